@@ -1,0 +1,62 @@
+/*
+ * symdyn/codegen.h -- emitters: C headers, LaTeX and plain text of derived
+ * dynamics (src/codegen).
+ *
+ * Every emitter appends to an sd_buf (symdyn/expr.h) and returns SD_OK or an
+ * error status with the message in the context.  On error the buffer's
+ * contents are unspecified: callers write files only after SD_OK, so no
+ * partial output ever reaches a user.  Output is deterministic: the same
+ * dynamics give byte-identical text on every run, machine and locale.
+ */
+#ifndef SYMDYN_CODEGEN_H
+#define SYMDYN_CODEGEN_H
+
+#include "symdyn/model.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct sd_codegen_opts {
+    const char *prefix;     /* identifier prefix; NULL: the model name, lower case */
+    int use_float;          /* 1: NAME_REAL defaults to float, literals get 'f' */
+    const char *source;     /* model file name for the banner; NULL: none */
+} sd_codegen_opts;
+
+/* One self-contained C99 header with NAME_mass_matrix, NAME_coriolis_matrix,
+ * NAME_gravity, NAME_dissipation, NAME_inverse_dynamics,
+ * NAME_forward_dynamics, NAME_kinetic_energy, NAME_potential_energy and
+ * NAME_default_params (see docs/generated-code.md). */
+SD_API sd_status sd_codegen_c(const sd_dynamics *d, const sd_codegen_opts *opts, sd_buf *out);
+
+/* Operation counts of one generated function. */
+typedef struct sd_op_counts {
+    size_t add;  /* additions and subtractions */
+    size_t mul;  /* multiplications (including negations by -1 folded away: not counted) */
+    size_t div;  /* divisions */
+    size_t call; /* calls to math.h functions (sin, cos, sqrt, ...) */
+} sd_op_counts;
+
+typedef struct sd_function_stats {
+    const char *name; /* e.g. "mass_matrix" (static string) */
+    sd_op_counts ops;
+} sd_function_stats;
+
+#define SD_CODEGEN_NFUNCS 8
+/* Operation counts of each generated function, in the order of the header. */
+SD_API sd_status sd_codegen_stats(const sd_dynamics *d, const sd_codegen_opts *opts,
+                                  sd_function_stats stats[SD_CODEGEN_NFUNCS]);
+
+/* `NAME = expr` lines (T, U, L, M[i,j], C[i,j], G[i], D[i], tau[i]) in the
+ * syntax of sd_parse, indices from 1. */
+SD_API sd_status sd_emit_text(const sd_dynamics *d, sd_buf *out);
+
+/* The Lagrangian, M, C, G (and D) as bmatrix and each equation of motion, in
+ * amsmath LaTeX; standalone != 0 gives a whole document for pdflatex. */
+SD_API sd_status sd_emit_latex(const sd_dynamics *d, int standalone, sd_buf *out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* SYMDYN_CODEGEN_H */

@@ -1,0 +1,8 @@
+/* symdyn/symdyn.h -- the whole public API of symdyn. */
+#ifndef SYMDYN_SYMDYN_H
+#define SYMDYN_SYMDYN_H
+#include "symdyn/version.h"
+#include "symdyn/expr.h"
+#include "symdyn/model.h"
+#include "symdyn/codegen.h"
+#endif

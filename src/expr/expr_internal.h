@@ -1,0 +1,152 @@
+/*
+ * expr_internal.h -- node layout and canonical forms of the expression core.
+ * Only src/expr/ includes this; other layers use include/symdyn/expr.h.
+ *
+ * CANONICAL FORMS (asserted by sd__check_canonical in debug builds)
+ *
+ *   NUM   q.num / q.den, den > 0, gcd(|num|, den) == 1.  Zero is 0/1.
+ *   REAL  a finite double (never NaN or inf).  -0.0 is stored as 0.0.
+ *   CONST named exact constant (pi).  Treated like a symbol by algebra.
+ *   SYM   interned by name; `name` is NUL-terminated and owned by the ctx.
+ *   FUNC  fn in {SIN, COS, TAN, EXP, LOG, ABS, SIGN}, one argument a[0].
+ *         SQRT never occurs as a node (it is POW / MUL with exponent 1/2).
+ *   POW   a[0] ^ a[1] where a[1] is not a number (numeric exponents live in
+ *         MUL pairs).  a[0] is not 1.
+ *   MUL   coef (number, != 0) * prod a[i]^c[i], i < n:
+ *           n >= 1; c[i] numbers != 0; a[i] not NUM/REAL and not MUL;
+ *           a[i] strictly increasing in sd_expr_cmp order (distinct);
+ *           n == 1 implies (coef != 1 or c[0] != 1) -- a bare x is just x.
+ *           A NUM/REAL base never occurs: numeric factors are folded into
+ *           coef, except that a rational power of a positive integer that is
+ *           not exact (2^(1/2)) is kept as a pair (base NUM 2, exponent 1/2).
+ *   ADD   coef (number) + sum c[i]*a[i], i < n:
+ *           n >= 1; c[i] numbers != 0; a[i] not a number, not ADD, and not a
+ *           MUL whose coef != 1 (that coefficient moves into c[i]);
+ *           a[i] strictly increasing in sd_expr_cmp order;
+ *           n == 1 implies (coef != 0 or c[0] != 1).
+ *
+ * STRUCTURAL ORDER (sd_expr_cmp): by kind rank NUM < REAL < CONST < SYM <
+ * FUNC < POW < MUL < ADD; numbers by value; symbols by name (strcmp); FUNC by
+ * fn then argument; POW by base then exponent; MUL/ADD by their pair lists
+ * compared from the last (largest) pair down, then by length, then by coef.
+ * It never looks at pointers, hashes or serial numbers.
+ *
+ * Every node carries `hash`, a structural hash used only for the hash-cons
+ * table, and `serial`, the creation index, used only as a memo-table key
+ * helper, never for ordering.
+ */
+#ifndef SYMDYN_EXPR_INTERNAL_H
+#define SYMDYN_EXPR_INTERNAL_H
+
+#include "symdyn/expr.h"
+
+#include <stdint.h>
+#include <stddef.h>
+
+/* Per-node flags: work already done (GiNaC flags.h). */
+enum {
+    SD_F_HAS_DONE = 1u << 0,  /* `symmask` below is valid */
+    SD_F_NORMAL = 1u << 1,    /* the node is its own trig normal form */
+    SD_F_EXPANDED = 1u << 2   /* the node is its own expansion */
+};
+
+struct sd_expr {
+    uint32_t hash;
+    uint8_t kind;    /* sd_kind */
+    uint8_t fn;      /* sd_fn, for FUNC */
+    uint16_t flags;
+    uint32_t n;      /* number of pairs (MUL/ADD), 1 for FUNC, 2 for POW */
+    uint32_t serial; /* creation index in the context */
+    uint64_t symmask; /* bloom mask of the symbols occurring (bit = hash%64) */
+    struct sd_expr *next; /* hash-cons bucket chain */
+    union {
+        struct { int64_t num, den; } q;   /* NUM */
+        double r;                          /* REAL */
+        struct { const char *name; struct sd_expr *dt; } s; /* SYM, CONST; dt = declared time derivative */
+        struct {
+            struct sd_expr *coef;          /* MUL, ADD: a number */
+            struct sd_expr **a;            /* FUNC: a[0]; POW: a[0], a[1]; MUL/ADD: exprs */
+            struct sd_expr **c;            /* MUL/ADD: the numbers paired with a[i] */
+        } v;
+    } u;
+};
+
+/* ---- context internals shared by the files of src/expr ---- */
+
+/* A pointer-keyed hash map (open addressing), for memo tables.  Keys and
+ * values are node pointers; key2 distinguishes e.g. the variable of a
+ * derivative.  Iteration order is never used for output. */
+typedef struct sd_memo {
+    struct sd_memo_slot { const void *k1, *k2; void *v; } *slots;
+    size_t cap, count;
+} sd_memo;
+
+void sd__memo_init(sd_memo *m);
+void sd__memo_free(sd_ctx *ctx, sd_memo *m);
+/* NULL if absent. */
+void *sd__memo_get(const sd_memo *m, const void *k1, const void *k2);
+/* 0 on success, -1 on out of memory (status set). */
+int sd__memo_put(sd_ctx *ctx, sd_memo *m, const void *k1, const void *k2, void *v);
+
+struct sd_ctx {
+    sd_alloc_fn alloc;
+    void *ud;
+    sd_status status;
+    char errmsg[512];
+    int err_line, err_col;
+
+    /* hash-cons table */
+    struct sd_expr **buckets;
+    size_t nbuckets, nnodes, budget;
+    uint32_t next_serial;
+
+    /* node arena: nodes and their pair arrays are carved from big blocks */
+    struct sd_block *blocks;
+
+    /* memo tables that live as long as the context */
+    sd_memo diff_memo;   /* (e, sym) -> de/dsym */
+    sd_memo dt_memo;     /* (e, NULL) -> de/dt */
+    sd_memo has_memo;    /* (e, sym) -> (void*)1 / (void*)2 */
+    sd_memo normal_memo; /* (e, NULL) -> normal form */
+
+    /* frequently used constants, made at context creation */
+    struct sd_expr *zero, *one, *minus_one, *half, *pi;
+};
+
+/* Allocation from the context's node arena (freed with the context). */
+void *sd__arena_alloc(sd_ctx *ctx, size_t size);
+
+/* Sets the sticky error if none is set; returns NULL for convenient
+ * `return sd__fail(...)`. */
+void *sd__fail(sd_ctx *ctx, sd_status st, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+/* Raw constructors: intern a node with exactly these fields.  Callers must
+ * pass canonical data (the public builders do the canonicalisation).  The
+ * arrays are copied. */
+sd_expr *sd__mk_num(sd_ctx *ctx, int64_t num, int64_t den); /* already reduced */
+sd_expr *sd__mk_real(sd_ctx *ctx, double v);
+sd_expr *sd__mk_func(sd_ctx *ctx, sd_fn fn, sd_expr *arg);
+sd_expr *sd__mk_pow(sd_ctx *ctx, sd_expr *base, sd_expr *exp);
+sd_expr *sd__mk_seq(sd_ctx *ctx, sd_kind kind, sd_expr *coef, size_t n, sd_expr *const *a,
+                    sd_expr *const *c);
+
+/* Number arithmetic on NUM/REAL nodes (exact when both exact; overflow
+ * promotes to REAL). */
+sd_expr *sd__num_add(sd_ctx *ctx, const sd_expr *a, const sd_expr *b);
+sd_expr *sd__num_mul(sd_ctx *ctx, const sd_expr *a, const sd_expr *b);
+sd_expr *sd__num_div(sd_ctx *ctx, const sd_expr *a, const sd_expr *b);
+sd_expr *sd__num_neg(sd_ctx *ctx, const sd_expr *a);
+int sd__num_cmp(const sd_expr *a, const sd_expr *b);
+
+#ifndef NDEBUG
+void sd__check_canonical(const sd_expr *e);
+#define SD_ASSERT_CANONICAL(e) sd__check_canonical(e)
+#else
+#define SD_ASSERT_CANONICAL(e) ((void)0)
+#endif
+
+#endif /* SYMDYN_EXPR_INTERNAL_H */
