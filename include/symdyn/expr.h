@@ -294,6 +294,12 @@ SD_API sd_expr *sd_expr_expand(sd_ctx *ctx, sd_expr *e);
  * their arguments.  Deterministic. */
 SD_API sd_expr *sd_expr_normal(sd_ctx *ctx, sd_expr *e);
 
+/* As sd_expr_normal, but gives up and returns e itself (no error) as soon as
+ * an intermediate polynomial would have more than max_terms terms: the way
+ * to "simplify where it pays" on 6- and 7-joint arms, whose fully expanded
+ * entries explode. */
+SD_API sd_expr *sd_expr_normal_bounded(sd_ctx *ctx, sd_expr *e, size_t max_terms);
+
 /* 1 if a and b are equal (normal(a - b) is 0), 0 if not, -1 on error. */
 SD_API int sd_expr_equal(sd_ctx *ctx, sd_expr *a, sd_expr *b);
 

@@ -91,6 +91,18 @@ SD_API int sd_model_add_frame(sd_model *m, const char *name, int parent, size_t 
                               const sd_xform *xforms);
 SD_API int sd_model_find_frame(const sd_model *m, const char *name);
 
+/* A Denavit-Hartenberg frame for joint coordinate `coord` after frame
+ * `parent` (-1: world).  Standard: Rz(theta) Tz(d) Tx(a) Rx(alpha);
+ * modified (Craig): Rx(alpha) Tx(a) Rz(theta) Tz(d).  For a revolute
+ * coordinate theta = q + offset (d constant); for a prismatic one
+ * d = q + offset (theta constant): pass the constant one in theta/d and the
+ * joint offset in offset.  Returns the frame index or -1. */
+typedef enum sd_dh_convention { SD_DH_STANDARD = 0, SD_DH_MODIFIED } sd_dh_convention;
+SD_API int sd_model_add_dh_frame(sd_model *m, const char *name, int parent,
+                                 sd_dh_convention conv, size_t coord, sd_expr *a,
+                                 sd_expr *alpha, sd_expr *d, sd_expr *theta,
+                                 sd_expr *offset);
+
 /* A rigid body attached to `frame`: mass, centre of mass `com` in frame
  * coordinates and the inertia tensor about the centre of mass in frame axes,
  * row-major 3x3 (must be symmetric).  Kinetic energy
