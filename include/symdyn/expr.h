@@ -405,6 +405,15 @@ SD_API sd_status sd_print_c(sd_buf *buf, const sd_expr *e, const sd_c_opts *opts
  * 17 digits when not an integer, with the float suffix when asked). */
 SD_API void sd_print_c_number(sd_buf *buf, const sd_expr *num, int use_float);
 
+/* ------------------------------------------------------------------------ */
+/* Additions of the core                                                     */
+
+/* The message of the last sd_expr_eval / sd_expr_eval_n that did not return
+ * SD_OK (e.g. "no value for symbol 'q1'"), "" after a successful one.  The
+ * sticky status is not set for a missing symbol, so this is where its name
+ * is reported.  Owned by the context. */
+SD_API const char *sd_expr_eval_errmsg(const sd_ctx *ctx);
+
 #ifdef __cplusplus
 }
 #endif

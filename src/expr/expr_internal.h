@@ -111,6 +111,12 @@ struct sd_ctx {
 
     /* frequently used constants, made at context creation */
     struct sd_expr *zero, *one, *minus_one, *half, *pi;
+
+    /* added by the core (node.c / calculus.c) */
+    char *arena_cur, *arena_end; /* free space of the current arena block */
+    size_t arena_next;           /* size of the next arena block */
+    uint64_t dt_mask;            /* symmask bits of symbols with a declared dt */
+    char evalmsg[256];           /* message of the last failed sd_expr_eval */
 };
 
 /* Allocation from the context's node arena (freed with the context). */
@@ -140,7 +146,43 @@ sd_expr *sd__num_add(sd_ctx *ctx, const sd_expr *a, const sd_expr *b);
 sd_expr *sd__num_mul(sd_ctx *ctx, const sd_expr *a, const sd_expr *b);
 sd_expr *sd__num_div(sd_ctx *ctx, const sd_expr *a, const sd_expr *b);
 sd_expr *sd__num_neg(sd_ctx *ctx, const sd_expr *a);
+/* sd__num_cmp orders by numeric value (exact comparison of rationals; a NUM and
+ * a REAL of equal value are ordered NUM first, so 0 means the same node). */
 int sd__num_cmp(const sd_expr *a, const sd_expr *b);
+
+/* ---- additions of the core (build.c, number.c, node.c) ---- */
+
+/* a ^ k for numbers a, k: either a number, or (non-exact rational power of a
+ * positive rational) coef * prod b_i^e_i with NUM bases b_i and exponents
+ * in (0, 1), returned as a canonical MUL.  0^-k is SD_EDOMAIN, a negative
+ * number to a non-integer power is SD_EDOMAIN. */
+sd_expr *sd__num_pow(sd_ctx *ctx, const sd_expr *a, const sd_expr *k);
+/* 1 if e is NUM/REAL and zero (0 or 0.0); 1 if e is an exact integer. */
+int sd__num_is_zero(const sd_expr *e);
+int sd__is_int(const sd_expr *e);
+/* -1, 0, 1: sign of a number. */
+int sd__num_sign(const sd_expr *e);
+double sd__num_to_double(const sd_expr *e);
+
+/* Canonicalising builders from (number, expr) lists, the workhorses of the
+ * public builders: sum coef + sum c[i]*a[i] and product
+ * coef * prod a[i]^c[i] for arbitrary a[i] (sums and products are
+ * flattened) and numbers c[i].  O(k log k); already sorted runs (the pairs
+ * of an existing sum) are merged in linear time.  NULL entries give NULL. */
+sd_expr *sd__add_pairs(sd_ctx *ctx, sd_expr *coef, size_t n, sd_expr *const *c,
+                       sd_expr *const *a);
+sd_expr *sd__mul_pairs(sd_ctx *ctx, sd_expr *coef, size_t n, sd_expr *const *c,
+                       sd_expr *const *a);
+
+/* 1 if the sin/cos symmetry rules treat e as "negative": a number < 0, a
+ * MUL with a negative coefficient, or an ADD whose first pair (smallest
+ * term in sd_expr_cmp order) has a negative coefficient. */
+int sd__is_negated(const sd_expr *e);
+
+/* 1 if e satisfies the canonical-form invariants above (its own fields and
+ * the order of its pairs; children are not checked), else 0.  Always
+ * compiled, so that tests can use it; sd__check_canonical asserts it. */
+int sd__canonical_ok(const sd_expr *e);
 
 #ifndef NDEBUG
 void sd__check_canonical(const sd_expr *e);

@@ -1,0 +1,290 @@
+/*
+ * ctx.c -- the context: allocator, sticky errors, text buffers.
+ *
+ * Everything a context owns is released by sd_ctx_free through the
+ * allocator it was created with; nothing here uses global state.
+ */
+#include "expr/expr_internal.h"
+
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* implemented in node.c */
+int sd__nodes_init(sd_ctx *ctx);
+void sd__nodes_free(sd_ctx *ctx);
+
+static void *default_alloc(void *ud, void *ptr, size_t osize, size_t nsize)
+{
+    (void)ud;
+    (void)osize;
+    if (nsize == 0) {
+        free(ptr);
+        return NULL;
+    }
+    return realloc(ptr, nsize);
+}
+
+sd_ctx *sd_ctx_new(sd_alloc_fn alloc, void *ud)
+{
+    sd_ctx *ctx;
+    if (!alloc) alloc = default_alloc;
+    ctx = (sd_ctx *)alloc(ud, NULL, 0, sizeof *ctx);
+    if (!ctx) return NULL;
+    memset(ctx, 0, sizeof *ctx);
+    ctx->alloc = alloc;
+    ctx->ud = ud;
+    ctx->status = SD_OK;
+    ctx->budget = SD_DEFAULT_NODE_BUDGET;
+    sd__memo_init(&ctx->diff_memo);
+    sd__memo_init(&ctx->dt_memo);
+    sd__memo_init(&ctx->has_memo);
+    sd__memo_init(&ctx->normal_memo);
+    if (sd__nodes_init(ctx) != 0) {
+        sd_ctx_free(ctx);
+        return NULL;
+    }
+    return ctx;
+}
+
+void sd_ctx_free(sd_ctx *ctx)
+{
+    sd_alloc_fn alloc;
+    void *ud;
+    if (!ctx) return;
+    sd__memo_free(ctx, &ctx->diff_memo);
+    sd__memo_free(ctx, &ctx->dt_memo);
+    sd__memo_free(ctx, &ctx->has_memo);
+    sd__memo_free(ctx, &ctx->normal_memo);
+    sd__nodes_free(ctx);
+    alloc = ctx->alloc;
+    ud = ctx->ud;
+    alloc(ud, ctx, sizeof *ctx, 0);
+}
+
+void sd_ctx_set_node_budget(sd_ctx *ctx, size_t max_nodes)
+{
+    if (ctx) ctx->budget = max_nodes;
+}
+
+size_t sd_ctx_node_count(const sd_ctx *ctx)
+{
+    return ctx ? ctx->nnodes : 0;
+}
+
+sd_status sd_ctx_status(const sd_ctx *ctx)
+{
+    return ctx ? ctx->status : SD_EINVAL;
+}
+
+const char *sd_ctx_errmsg(const sd_ctx *ctx)
+{
+    if (!ctx) return "no context";
+    return ctx->status == SD_OK ? "" : ctx->errmsg;
+}
+
+void sd_ctx_error_pos(const sd_ctx *ctx, int *line, int *col)
+{
+    if (line) *line = ctx ? ctx->err_line : 0;
+    if (col) *col = ctx ? ctx->err_col : 0;
+}
+
+void sd_ctx_clear_error(sd_ctx *ctx)
+{
+    if (!ctx) return;
+    ctx->status = SD_OK;
+    ctx->errmsg[0] = '\0';
+    ctx->err_line = ctx->err_col = 0;
+}
+
+/* The first error wins.  Out of memory uses a fixed string: formatting could
+ * itself need memory in some libcs. */
+static sd_status set_error(sd_ctx *ctx, sd_status st, int line, int col, const char *fmt,
+                           va_list ap)
+{
+    if (ctx->status != SD_OK) return ctx->status;
+    if (st == SD_OK) return SD_OK;
+    ctx->status = st;
+    ctx->err_line = line;
+    ctx->err_col = col;
+    if (st == SD_ENOMEM || !fmt) {
+        const char *m = st == SD_ENOMEM ? "out of memory" : "error";
+        size_t len = strlen(m);
+        memcpy(ctx->errmsg, m, len + 1);
+    } else {
+        vsnprintf(ctx->errmsg, sizeof ctx->errmsg, fmt, ap);
+    }
+    return st;
+}
+
+sd_status sd_ctx_error(sd_ctx *ctx, sd_status status, const char *fmt, ...)
+{
+    va_list ap;
+    sd_status r;
+    if (!ctx) return status;
+    va_start(ap, fmt);
+    r = set_error(ctx, status, 0, 0, fmt, ap);
+    va_end(ap);
+    return r;
+}
+
+sd_status sd_ctx_error_at(sd_ctx *ctx, sd_status status, int line, int col, const char *fmt,
+                          ...)
+{
+    va_list ap;
+    sd_status r;
+    if (!ctx) return status;
+    va_start(ap, fmt);
+    r = set_error(ctx, status, line, col, fmt, ap);
+    va_end(ap);
+    return r;
+}
+
+void *sd__fail(sd_ctx *ctx, sd_status st, const char *fmt, ...)
+{
+    va_list ap;
+    if (!ctx) return NULL;
+    va_start(ap, fmt);
+    set_error(ctx, st, 0, 0, fmt, ap);
+    va_end(ap);
+    return NULL;
+}
+
+void *sd_ctx_alloc(sd_ctx *ctx, size_t size)
+{
+    void *p;
+    if (!ctx) return NULL;
+    if (size == 0) size = 1;
+    p = ctx->alloc(ctx->ud, NULL, 0, size);
+    if (!p) sd__fail(ctx, SD_ENOMEM, NULL);
+    return p;
+}
+
+void *sd_ctx_realloc(sd_ctx *ctx, void *ptr, size_t osize, size_t nsize)
+{
+    void *p;
+    if (!ctx) return NULL;
+    if (nsize == 0) {
+        if (ptr) ctx->alloc(ctx->ud, ptr, osize, 0);
+        return NULL;
+    }
+    p = ctx->alloc(ctx->ud, ptr, ptr ? osize : 0, nsize);
+    if (!p) sd__fail(ctx, SD_ENOMEM, NULL);
+    return p;
+}
+
+void sd_ctx_dealloc(sd_ctx *ctx, void *ptr, size_t size)
+{
+    if (ctx && ptr) ctx->alloc(ctx->ud, ptr, size, 0);
+}
+
+/* ------------------------------------------------------------------------ */
+/* sd_buf                                                                    */
+
+void sd_buf_init(sd_buf *b, sd_ctx *ctx)
+{
+    b->ctx = ctx;
+    b->data = NULL;
+    b->len = b->cap = 0;
+    b->failed = 0;
+}
+
+void sd_buf_free(sd_buf *b)
+{
+    if (!b) return;
+    if (b->data) sd_ctx_dealloc(b->ctx, b->data, b->cap);
+    b->data = NULL;
+    b->len = b->cap = 0;
+}
+
+/* Room for `extra` more bytes plus the terminating NUL. */
+static int buf_reserve(sd_buf *b, size_t extra)
+{
+    size_t need, ncap;
+    char *p;
+    if (b->failed) return -1;
+    if (extra > (size_t)-1 / 2 - b->len) goto fail;
+    need = b->len + extra + 1;
+    if (need <= b->cap) return 0;
+    ncap = b->cap ? b->cap : 64;
+    while (ncap < need) ncap *= 2;
+    p = (char *)sd_ctx_realloc(b->ctx, b->data, b->cap, ncap);
+    if (!p) goto fail;
+    b->data = p;
+    b->cap = ncap;
+    return 0;
+fail:
+    b->failed = 1;
+    if (b->ctx) sd__fail(b->ctx, SD_ENOMEM, NULL);
+    return -1;
+}
+
+void sd_buf_putn(sd_buf *b, const char *s, size_t n)
+{
+    if (buf_reserve(b, n) != 0) return;
+    if (n) memcpy(b->data + b->len, s, n);
+    b->len += n;
+    b->data[b->len] = '\0';
+}
+
+void sd_buf_puts(sd_buf *b, const char *s)
+{
+    sd_buf_putn(b, s, strlen(s));
+}
+
+void sd_buf_printf(sd_buf *b, const char *fmt, ...)
+{
+    va_list ap;
+    char tmp[256];
+    int n;
+    if (b->failed) return;
+    va_start(ap, fmt);
+    n = vsnprintf(tmp, sizeof tmp, fmt, ap);
+    va_end(ap);
+    if (n < 0) return;
+    if ((size_t)n < sizeof tmp) {
+        sd_buf_putn(b, tmp, (size_t)n);
+        return;
+    }
+    if (buf_reserve(b, (size_t)n) != 0) return;
+    va_start(ap, fmt);
+    vsnprintf(b->data + b->len, (size_t)n + 1, fmt, ap);
+    va_end(ap);
+    b->len += (size_t)n;
+}
+
+/* printf's decimal point follows LC_NUMERIC (and may be several bytes), so
+ * every byte that is not part of the C number syntax is rewritten to one '.'. */
+void sd_buf_put_double(sd_buf *b, double v)
+{
+    char tmp[64], out[64];
+    size_t i, o = 0;
+    int has_point = 0, in_junk = 0;
+    if (v != v) {
+        sd_buf_puts(b, "nan");
+        return;
+    }
+    if (v > 1.7976931348623157e308 || v < -1.7976931348623157e308) {
+        sd_buf_puts(b, v > 0 ? "inf" : "-inf");
+        return;
+    }
+    snprintf(tmp, sizeof tmp, "%.17g", v);
+    for (i = 0; tmp[i] && o < sizeof out - 3; i++) {
+        char ch = tmp[i];
+        if ((ch >= '0' && ch <= '9') || ch == '-' || ch == '+' || ch == 'e' || ch == 'E') {
+            if (ch == 'e' || ch == 'E') has_point = 1;
+            out[o++] = ch;
+            in_junk = 0;
+        } else if (!in_junk) {
+            out[o++] = '.';
+            has_point = 1;
+            in_junk = 1;
+        }
+    }
+    if (!has_point) {
+        out[o++] = '.';
+        out[o++] = '0';
+    }
+    sd_buf_putn(b, out, o);
+}

@@ -1,0 +1,334 @@
+/*
+ * number.c -- exact int64 rationals and finite doubles.
+ *
+ * Exact arithmetic never wraps: integer fast paths use __builtin_*_overflow,
+ * the general rational case computes in 128 bits and reduces; a result that
+ * does not fit int64 (numerator in (INT64_MIN, INT64_MAX], so that negation
+ * is always exact) is promoted to a REAL.  A REAL result that is not finite
+ * is SD_EOVERFLOW (SD_EDOMAIN for NaN).
+ */
+#include "expr/expr_internal.h"
+
+#include <math.h>
+#include <stdint.h>
+
+typedef __int128 i128;
+
+static i128 gcd128(i128 a, i128 b)
+{
+    if (a < 0) a = -a;
+    if (b < 0) b = -b;
+    while (b) {
+        i128 t = a % b;
+        a = b;
+        b = t;
+    }
+    return a;
+}
+
+static int64_t gcd64(int64_t a, int64_t b)
+{
+    if (a < 0) a = -a;
+    if (b < 0) b = -b;
+    while (b) {
+        int64_t t = a % b;
+        a = b;
+        b = t;
+    }
+    return a;
+}
+
+double sd__num_to_double(const sd_expr *e)
+{
+    if (e->kind == SD_NUM) {
+        if (e->u.q.den == 1) return (double)e->u.q.num;
+        return (double)e->u.q.num / (double)e->u.q.den;
+    }
+    if (e->kind == SD_REAL) return e->u.r;
+    if (e->kind == SD_CONST) return 3.14159265358979323846;
+    return NAN;
+}
+
+static sd_expr *mk_real_checked(sd_ctx *ctx, double v)
+{
+    if (v != v) return sd__fail(ctx, SD_EDOMAIN, "numeric result is not a number");
+    if (!isfinite(v)) return sd__fail(ctx, SD_EOVERFLOW, "numeric overflow (%g)", v);
+    return sd__mk_real(ctx, v);
+}
+
+/* n/d (d != 0) reduced; REAL when it does not fit. */
+static sd_expr *mk_rat128(sd_ctx *ctx, i128 n, i128 d)
+{
+    i128 g;
+    if (d < 0) {
+        n = -n;
+        d = -d;
+    }
+    g = gcd128(n, d);
+    if (g > 1) {
+        n /= g;
+        d /= g;
+    }
+    if (n == 0) d = 1;
+    if (n > INT64_MAX || n <= INT64_MIN || d > INT64_MAX)
+        return mk_real_checked(ctx, (double)n / (double)d);
+    return sd__mk_num(ctx, (int64_t)n, (int64_t)d);
+}
+
+sd_expr *sd_expr_int(sd_ctx *ctx, int64_t v)
+{
+    if (!ctx || ctx->status != SD_OK) return NULL;
+    if (v == INT64_MIN) return sd__mk_real(ctx, (double)v);
+    return sd__mk_num(ctx, v, 1);
+}
+
+sd_expr *sd_expr_rational(sd_ctx *ctx, int64_t num, int64_t den)
+{
+    if (!ctx || ctx->status != SD_OK) return NULL;
+    if (den == 0) return sd__fail(ctx, SD_EDOMAIN, "division by zero in rational %lld/0",
+                                  (long long)num);
+    return mk_rat128(ctx, num, den);
+}
+
+sd_expr *sd_expr_real(sd_ctx *ctx, double v)
+{
+    if (!ctx || ctx->status != SD_OK) return NULL;
+    if (!isfinite(v)) return sd__fail(ctx, SD_EOVERFLOW, "real constant is not finite");
+    return sd__mk_real(ctx, v);
+}
+
+int sd__num_is_zero(const sd_expr *e)
+{
+    return (e->kind == SD_NUM && e->u.q.num == 0) || (e->kind == SD_REAL && e->u.r == 0.0);
+}
+
+int sd__is_int(const sd_expr *e)
+{
+    return e && e->kind == SD_NUM && e->u.q.den == 1;
+}
+
+int sd__num_sign(const sd_expr *e)
+{
+    if (e->kind == SD_NUM) return (e->u.q.num > 0) - (e->u.q.num < 0);
+    if (e->kind == SD_REAL) return (e->u.r > 0) - (e->u.r < 0);
+    if (e->kind == SD_CONST) return 1;
+    return 0;
+}
+
+sd_expr *sd__num_add(sd_ctx *ctx, const sd_expr *a, const sd_expr *b)
+{
+    if (!a || !b) return NULL;
+    if (a->kind == SD_NUM && b->kind == SD_NUM) {
+        int64_t r;
+        if (a->u.q.num == 0) return (sd_expr *)b;
+        if (b->u.q.num == 0) return (sd_expr *)a;
+        if (a->u.q.den == 1 && b->u.q.den == 1 &&
+            !__builtin_add_overflow(a->u.q.num, b->u.q.num, &r) && r != INT64_MIN)
+            return sd__mk_num(ctx, r, 1);
+        return mk_rat128(ctx, (i128)a->u.q.num * b->u.q.den + (i128)b->u.q.num * a->u.q.den,
+                         (i128)a->u.q.den * b->u.q.den);
+    }
+    return mk_real_checked(ctx, sd__num_to_double(a) + sd__num_to_double(b));
+}
+
+sd_expr *sd__num_mul(sd_ctx *ctx, const sd_expr *a, const sd_expr *b)
+{
+    if (!a || !b) return NULL;
+    if (a->kind == SD_NUM && b->kind == SD_NUM) {
+        int64_t r;
+        if (a->u.q.num == 1 && a->u.q.den == 1) return (sd_expr *)b;
+        if (b->u.q.num == 1 && b->u.q.den == 1) return (sd_expr *)a;
+        if (a->u.q.den == 1 && b->u.q.den == 1 &&
+            !__builtin_mul_overflow(a->u.q.num, b->u.q.num, &r) && r != INT64_MIN)
+            return sd__mk_num(ctx, r, 1);
+        return mk_rat128(ctx, (i128)a->u.q.num * b->u.q.num, (i128)a->u.q.den * b->u.q.den);
+    }
+    return mk_real_checked(ctx, sd__num_to_double(a) * sd__num_to_double(b));
+}
+
+sd_expr *sd__num_div(sd_ctx *ctx, const sd_expr *a, const sd_expr *b)
+{
+    if (!a || !b) return NULL;
+    if (sd__num_is_zero(b)) return sd__fail(ctx, SD_EDOMAIN, "division by zero");
+    if (a->kind == SD_NUM && b->kind == SD_NUM) {
+        if (b->u.q.num == 1 && b->u.q.den == 1) return (sd_expr *)a;
+        return mk_rat128(ctx, (i128)a->u.q.num * b->u.q.den, (i128)a->u.q.den * b->u.q.num);
+    }
+    return mk_real_checked(ctx, sd__num_to_double(a) / sd__num_to_double(b));
+}
+
+sd_expr *sd__num_neg(sd_ctx *ctx, const sd_expr *a)
+{
+    if (!a) return NULL;
+    if (a->kind == SD_NUM) {
+        if (a->u.q.num == 0) return (sd_expr *)a;
+        return sd__mk_num(ctx, -a->u.q.num, a->u.q.den); /* num > INT64_MIN always */
+    }
+    return sd__mk_real(ctx, -a->u.r);
+}
+
+int sd__num_cmp(const sd_expr *a, const sd_expr *b)
+{
+    if (a == b) return 0;
+    if (a->kind == SD_NUM && b->kind == SD_NUM) {
+        i128 l = (i128)a->u.q.num * b->u.q.den, r = (i128)b->u.q.num * a->u.q.den;
+        return (l > r) - (l < r);
+    } else {
+        double x = sd__num_to_double(a), y = sd__num_to_double(b);
+        if (x < y) return -1;
+        if (x > y) return 1;
+        return (int)a->kind - (int)b->kind;
+    }
+}
+
+/* ---- powers ---- */
+
+/* base^k exactly, or -1 on overflow (base > 0, k >= 0). */
+static int ipow_u(int64_t base, int64_t k, int64_t *out)
+{
+    int64_t r = 1, b = base;
+    while (k > 0) {
+        if (k & 1) {
+            if (__builtin_mul_overflow(r, b, &r)) return -1;
+        }
+        k >>= 1;
+        if (k && __builtin_mul_overflow(b, b, &b)) return -1;
+    }
+    *out = r;
+    return 0;
+}
+
+/* (n/d)^k for an integer k, exact or REAL. */
+static sd_expr *rat_pow_int(sd_ctx *ctx, int64_t n, int64_t d, int64_t k)
+{
+    int64_t an, ad, rn, rd;
+    int neg;
+    if (k == 0) return ctx->one;
+    if (n == 0) {
+        if (k < 0) return sd__fail(ctx, SD_EDOMAIN, "division by zero (0 to a negative power)");
+        return ctx->zero;
+    }
+    neg = n < 0 && (k & 1);
+    an = n < 0 ? -n : n;
+    ad = d;
+    if (k == INT64_MIN) goto real;
+    if (k < 0) {
+        int64_t t = an;
+        an = ad;
+        ad = t;
+        k = -k;
+    }
+    if (ipow_u(an, k, &rn) != 0 || ipow_u(ad, k, &rd) != 0) goto real;
+    return sd__mk_num(ctx, neg ? -rn : rn, rd);
+real:
+    return mk_real_checked(ctx, pow((double)n / (double)d, (double)k));
+}
+
+/* Integer q-th root of m > 0 if m is a perfect q-th power, else 0. */
+static int64_t exact_root(int64_t m, int64_t q)
+{
+    double est;
+    int64_t r, c, p;
+    if (m == 1) return 1;
+    if (q > 63) return 0;
+    est = pow((double)m, 1.0 / (double)q);
+    r = (int64_t)llround(est);
+    for (c = r - 1; c <= r + 1; c++) {
+        if (c < 1) continue;
+        if (ipow_u(c, q, &p) == 0 && p == m) return c;
+    }
+    return 0;
+}
+
+/* Splits m > 0 as m = s^q * rest, extracting q-th powers of small primes, so
+ * that 8^(1/2) becomes 2*2^(1/2).  Large prime factors are left alone (a
+ * documented limit: 2^(1/2)*3^(1/2) and 6^(1/2) also stay distinct). */
+static void extract_powers(int64_t m, int64_t q, int64_t *s, int64_t *rest)
+{
+    int64_t p, pq, sv = 1;
+    int64_t root;
+    for (p = 2; p < 200 && m > 1; p++) {
+        if (ipow_u(p, q, &pq) != 0 || pq > m) break;
+        while (m % pq == 0) {
+            m /= pq;
+            sv *= p;
+        }
+    }
+    root = exact_root(m, q);
+    if (root) {
+        sv *= root;
+        m = 1;
+    }
+    *s = sv;
+    *rest = m;
+}
+
+sd_expr *sd__num_pow(sd_ctx *ctx, const sd_expr *a, const sd_expr *k)
+{
+    int64_t p, q, fl, r, sn, rn, sd, rd;
+    sd_expr *coef, *bases[2], *exps[2];
+    size_t nb = 0;
+    if (!a || !k) return NULL;
+    if (ctx->status != SD_OK) return NULL;
+    if (k->kind == SD_NUM && k->u.q.den == 1) {
+        if (a->kind == SD_NUM) return rat_pow_int(ctx, a->u.q.num, a->u.q.den, k->u.q.num);
+        if (a->u.r == 0.0 && k->u.q.num < 0)
+            return sd__fail(ctx, SD_EDOMAIN, "division by zero (0.0 to a negative power)");
+        return mk_real_checked(ctx, pow(a->u.r, (double)k->u.q.num));
+    }
+    if (k->kind == SD_REAL || a->kind == SD_REAL) {
+        double x = sd__num_to_double(a), y = sd__num_to_double(k);
+        if (x == 0.0 && y < 0) return sd__fail(ctx, SD_EDOMAIN, "division by zero (0 to a negative power)");
+        if (x < 0) return sd__fail(ctx, SD_EDOMAIN, "negative number to a non-integer power");
+        return mk_real_checked(ctx, pow(x, y));
+    }
+    /* exact base, exact non-integer exponent p/q */
+    if (a->u.q.num == 0) {
+        if (k->u.q.num < 0) return sd__fail(ctx, SD_EDOMAIN, "division by zero (0 to a negative power)");
+        return ctx->zero;
+    }
+    if (a->u.q.num < 0) return sd__fail(ctx, SD_EDOMAIN, "negative number to a non-integer power");
+    p = k->u.q.num;
+    q = k->u.q.den;
+    fl = p >= 0 ? p / q : -((-p + q - 1) / q); /* floor(p/q) */
+    r = p - fl * q;                           /* 0 < r < q */
+    /* a^(p/q) = a^fl * n^(r/q) * d^(-r/q) = a^fl * d^-1 * n^(r/q) * d^((q-r)/q) */
+    coef = rat_pow_int(ctx, a->u.q.num, a->u.q.den, fl);
+    if (!coef) return NULL;
+    extract_powers(a->u.q.num, q, &sn, &rn);
+    extract_powers(a->u.q.den, q, &sd, &rd);
+    /* n = sn^q * rn: n^(r/q) = sn^r * rn^(r/q) */
+    {
+        sd_expr *t = rat_pow_int(ctx, sn, 1, r);
+        coef = sd__num_mul(ctx, coef, t);
+        if (!coef) return NULL;
+        if (rn > 1) {
+            sd_expr *g = sd__mk_num(ctx, r, q);
+            bases[nb] = sd__mk_num(ctx, rn, 1);
+            exps[nb++] = g;
+        }
+    }
+    /* d = sd^q * rd: d^(-r/q) = sd^-r * rd^-1 * rd^((q-r)/q) */
+    if (a->u.q.den > 1) {
+        sd_expr *t = rat_pow_int(ctx, sd, 1, -r);
+        coef = sd__num_mul(ctx, coef, t);
+        if (!coef) return NULL;
+        if (rd > 1) {
+            int64_t g = gcd64(q - r, q);
+            coef = sd__num_mul(ctx, coef, sd__mk_num(ctx, 1, rd));
+            bases[nb] = sd__mk_num(ctx, rd, 1);
+            exps[nb++] = sd__mk_num(ctx, (q - r) / g, q / g);
+        }
+    }
+    if (ctx->status != SD_OK) return NULL;
+    if (nb == 0) return coef;
+    if (nb == 2 && sd__num_cmp(bases[0], bases[1]) > 0) {
+        sd_expr *t = bases[0];
+        bases[0] = bases[1];
+        bases[1] = t;
+        t = exps[0];
+        exps[0] = exps[1];
+        exps[1] = t;
+    }
+    return sd__mk_seq(ctx, SD_MUL, coef, nb, bases, exps);
+}
