@@ -1,0 +1,370 @@
+/*
+ * print_c.c -- C expressions (sd_print_c, sd_print_c_number).
+ *
+ * Output is a valid C expression with explicit precedence, for <math.h>:
+ * sin cos tan exp log sqrt fabs pow (sinf ... powf in float mode, where every
+ * literal carries the f suffix, so nothing is promoted to double under
+ * -Wdouble-promotion).  sign(x) prints as
+ * ((x) > 0.0 ? 1.0 : ((x) < 0.0 ? -1.0 : 0.0)).  Integer powers with |k| <= 4
+ * are repeated multiplication (x*x, 1.0/(x*x*x)), others pow(x, 5.0);
+ * x^(1/2) is sqrt(x), x^(-1/2) is 1.0/sqrt(x).
+ *
+ * Numbers: integers as 3.0; rationals whose denominator is 2^a 5^b as their
+ * exact decimal (0.4318, 17.4); other rationals as (1.0/3.0), which the
+ * compiler folds to the correctly rounded double when numerator and
+ * denominator are below 2^53; reals with 17 significant digits (as written
+ * by sd_buf_put_double, locale independent); pi as its 17-digit double.
+ * Negative literals are parenthesised, (-0.5), so that a literal is a safe
+ * operand anywhere.  Symbols print as opts->sym_name returns them (it must
+ * return a primary expression such as `q[0]` or `m1`); without a callback
+ * they print as their names.
+ */
+#include "expr_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+enum { P_ADD = 1, P_MUL = 2, P_NEG = 3, P_ATOM = 5 };
+
+#define PRINT_MAX_DEPTH 1000
+
+typedef struct cp {
+    sd_buf *b;
+    const sd_c_opts *o;
+    int fl;
+    int depth;
+    sd_status st;
+} cp;
+
+typedef struct ncoef {
+    int neg, real;
+    uint64_t mag;
+    int64_t den;
+    double r;
+} ncoef;
+
+static void cx(cp *C, const sd_expr *e, int need);
+
+static void split(const sd_expr *num, ncoef *k)
+{
+    memset(k, 0, sizeof *k);
+    if (num->kind == SD_REAL) {
+        k->real = 1;
+        k->neg = num->u.r < 0;
+        k->r = fabs(num->u.r);
+    } else {
+        int64_t n = num->u.q.num;
+        k->neg = n < 0;
+        k->mag = n < 0 ? (uint64_t)0 - (uint64_t)n : (uint64_t)n;
+        k->den = num->u.q.den;
+    }
+}
+
+static int is_one(const ncoef *k) { return !k->real && k->mag == 1 && k->den == 1; }
+static int is_half(const ncoef *k) { return !k->real && k->mag == 1 && k->den == 2; }
+
+/* ---- literals --------------------------------------------------------- */
+
+static void put_f(sd_buf *b, int fl)
+{
+    if (fl) sd_buf_putn(b, "f", 1);
+}
+
+/* |value| of a rational; decimal when the denominator is 2^a 5^b and the
+ * scaled numerator fits 64 bits, (n.0/d.0) otherwise. */
+static void put_qmag(sd_buf *b, uint64_t mag, int64_t den, int fl)
+{
+    uint64_t d = (uint64_t)den, scale = 1, n;
+    int a = 0, f = 0, k, i, ok = 1;
+    char frac[32];
+    if (den == 1) {
+        sd_buf_printf(b, "%llu.0", (unsigned long long)mag);
+        put_f(b, fl);
+        return;
+    }
+    while (d % 2 == 0) d /= 2, a++;
+    while (d % 5 == 0) d /= 5, f++;
+    k = a > f ? a : f;
+    if (d == 1 && k <= 19) {
+        /* mag/den = mag * (10^k / den) / 10^k */
+        uint64_t mult = 1;
+        for (i = 0; i < k; i++) mult *= 10;
+        scale = mult;
+        mult /= (uint64_t)den;
+        if (mag > UINT64_MAX / mult) ok = 0;
+        if (ok) {
+            n = mag * mult;
+            for (i = k - 1; i >= 0; i--) {
+                frac[i] = (char)('0' + (int)(n % 10));
+                n /= 10;
+            }
+            frac[k] = 0;
+            sd_buf_printf(b, "%llu.%s", (unsigned long long)(mag * mult / scale), frac);
+            put_f(b, fl);
+            return;
+        }
+    }
+    sd_buf_printf(b, "(%llu.0%s/%lld.0%s)", (unsigned long long)mag, fl ? "f" : "", (long long)den,
+                  fl ? "f" : "");
+}
+
+static void put_real(sd_buf *b, double v, int fl)
+{
+    if (v < 0) {
+        sd_buf_puts(b, "(-");
+        sd_buf_put_double(b, -v);
+        put_f(b, fl);
+        sd_buf_putn(b, ")", 1);
+    } else {
+        sd_buf_put_double(b, v);
+        put_f(b, fl);
+    }
+}
+
+static void put_ncoef_mag(sd_buf *b, const ncoef *k, int fl)
+{
+    if (k->real) put_real(b, k->r, fl);
+    else put_qmag(b, k->mag, k->den, fl);
+}
+
+void sd_print_c_number(sd_buf *buf, const sd_expr *num, int use_float)
+{
+    ncoef k;
+    if (!buf) return;
+    if (!num) {
+        sd_ctx_error(buf->ctx, SD_EINVAL, "sd_print_c_number: NULL number");
+        return;
+    }
+    if (num->kind == SD_CONST) {
+        put_real(buf, sd_expr_number_to_double(num), use_float);
+        return;
+    }
+    if (num->kind != SD_NUM && num->kind != SD_REAL) {
+        sd_ctx_error(buf->ctx, SD_EINVAL, "sd_print_c_number: not a number");
+        return;
+    }
+    split(num, &k);
+    if (k.neg) sd_buf_puts(buf, "(-");
+    put_ncoef_mag(buf, &k, use_float);
+    if (k.neg) sd_buf_putn(buf, ")", 1);
+}
+
+/* ---- expressions ------------------------------------------------------ */
+
+static const char *fname(sd_fn fn, int fl)
+{
+    static const char *const d[SD_FN_COUNT] = {"sin", "cos", "tan", "exp", "log", "sqrt", "fabs", "sign"};
+    static const char *const f[SD_FN_COUNT] = {"sinf", "cosf", "tanf", "expf", "logf", "sqrtf", "fabsf", "sign"};
+    return (unsigned)fn < SD_FN_COUNT ? (fl ? f[fn] : d[fn]) : "?";
+}
+
+typedef struct plist {
+    size_t n;
+    sd_expr *const *a;
+    sd_expr *const *c;
+} plist;
+
+static const sd_expr *pbase(const plist *p, const sd_expr *t, size_t i) { return p->a ? p->a[i] : t; }
+
+static void pair_exp(const plist *p, size_t i, ncoef *x)
+{
+    if (p->c) split(p->c[i], x);
+    else memset(x, 0, sizeof *x), x->mag = 1, x->den = 1;
+}
+
+/* Number of '*'-joined items base^|x| prints as. */
+static size_t nitems(const ncoef *x)
+{
+    if (!x->real && x->den == 1 && x->mag <= 4) return (size_t)x->mag;
+    return 1;
+}
+
+static void lit(cp *C, const char *s) { sd_buf_puts(C->b, s); }
+
+/* base^|x| as items; alone: it is the only item after a '/'. */
+static void c_factor(cp *C, const sd_expr *base, const ncoef *x, int first, int alone)
+{
+    size_t i, m = nitems(x);
+    if (!x->real && x->den == 1 && x->mag <= 4) {
+        for (i = 0; i < m; i++) {
+            if (!first || i) lit(C, "*");
+            cx(C, base, alone ? P_ATOM : P_MUL);
+        }
+        return;
+    }
+    if (!first) lit(C, "*");
+    if (is_half(x)) {
+        lit(C, C->fl ? "sqrtf(" : "sqrt(");
+        cx(C, base, 0);
+        lit(C, ")");
+        return;
+    }
+    lit(C, C->fl ? "powf(" : "pow(");
+    cx(C, base, 0);
+    lit(C, ", ");
+    put_ncoef_mag(C->b, x, C->fl);
+    lit(C, ")");
+}
+
+static void c_prod(cp *C, const ncoef *k, const sd_expr *t, const plist *p, int need)
+{
+    size_t i, nnum = 0, nden = 0, done = 0;
+    int show, prec, par;
+    for (i = 0; i < p->n; i++) {
+        ncoef x;
+        pair_exp(p, i, &x);
+        if (x.neg) nden += nitems(&x);
+        else nnum += nitems(&x);
+    }
+    show = k->real || !is_one(k) || nnum == 0;
+    prec = (nden || nnum + (size_t)show > 1) ? P_MUL : P_ATOM;
+    if (k->neg && prec > P_NEG) prec = P_NEG;
+    par = prec < need;
+    if (par) lit(C, "(");
+    if (k->neg) lit(C, "-");
+    if (show) {
+        put_ncoef_mag(C->b, k, C->fl);
+        done = 1;
+    }
+    for (i = 0; i < p->n; i++) {
+        ncoef x;
+        pair_exp(p, i, &x);
+        if (x.neg) continue;
+        c_factor(C, pbase(p, t, i), &x, !done, 0);
+        done = 1;
+    }
+    if (nden) {
+        int first = 1;
+        lit(C, nden > 1 ? "/(" : "/");
+        for (i = 0; i < p->n; i++) {
+            ncoef x;
+            pair_exp(p, i, &x);
+            if (!x.neg) continue;
+            x.neg = 0;
+            c_factor(C, pbase(p, t, i), &x, first, nden == 1);
+            first = 0;
+        }
+        if (nden > 1) lit(C, ")");
+    }
+    if (par) lit(C, ")");
+}
+
+static void term_pairs(const sd_expr *t, plist *p)
+{
+    if (t->kind == SD_MUL) {
+        p->n = t->n;
+        p->a = t->u.v.a;
+        p->c = t->u.v.c;
+    } else {
+        p->n = 1;
+        p->a = NULL;
+        p->c = NULL;
+    }
+}
+
+static void c_add(cp *C, const sd_expr *e, int need)
+{
+    size_t i;
+    int first = 1, par = need > P_ADD;
+    const sd_expr *c0 = e->u.v.coef;
+    if (par) lit(C, "(");
+    if (!(c0->kind == SD_NUM && c0->u.q.num == 0)) {
+        ncoef k0;
+        split(c0, &k0);
+        if (k0.neg) lit(C, "-");
+        put_ncoef_mag(C->b, &k0, C->fl);
+        first = 0;
+    }
+    for (i = 0; i < e->n; i++) {
+        ncoef k;
+        plist p;
+        const sd_expr *t = e->u.v.a[i];
+        split(e->u.v.c[i], &k);
+        term_pairs(t, &p);
+        if (t->kind == SD_MUL && !sd_expr_is_one(t->u.v.coef)) p.n = 1, p.a = NULL, p.c = NULL;
+        if (k.neg) lit(C, first ? "-" : " - ");
+        else if (!first) lit(C, " + ");
+        k.neg = 0;
+        c_prod(C, &k, t, &p, P_MUL);
+        first = 0;
+    }
+    if (par) lit(C, ")");
+}
+
+static void c_sym(cp *C, const sd_expr *e)
+{
+    const char *s = e->u.s.name;
+    if (C->o && C->o->sym_name) {
+        s = C->o->sym_name(C->o->ud, e);
+        if (!s) {
+            C->st = sd_ctx_error(C->b->ctx, SD_EINVAL, "no C name for symbol '%s'", e->u.s.name);
+            return;
+        }
+    }
+    lit(C, s);
+}
+
+static void cx(cp *C, const sd_expr *e, int need)
+{
+    if (C->st != SD_OK) return;
+    if (++C->depth > PRINT_MAX_DEPTH) {
+        C->st = sd_ctx_error(C->b->ctx, SD_EINVAL,
+                             "expression nested too deeply to print (more than %d levels)",
+                             PRINT_MAX_DEPTH);
+        return;
+    }
+    switch ((sd_kind)e->kind) {
+    case SD_NUM:
+    case SD_REAL:
+    case SD_CONST: sd_print_c_number(C->b, e, C->fl); break;
+    case SD_SYM: c_sym(C, e); break;
+    case SD_FUNC:
+        if (e->fn == SD_FN_SIGN) {
+            const char *z = C->fl ? "0.0f" : "0.0";
+            lit(C, "((");
+            cx(C, e->u.v.a[0], 0);
+            sd_buf_printf(C->b, ") > %s ? %s : ((", z, C->fl ? "1.0f" : "1.0");
+            cx(C, e->u.v.a[0], 0);
+            sd_buf_printf(C->b, ") < %s ? %s : %s))", z, C->fl ? "-1.0f" : "-1.0", z);
+        } else {
+            lit(C, fname((sd_fn)e->fn, C->fl));
+            lit(C, "(");
+            cx(C, e->u.v.a[0], 0);
+            lit(C, ")");
+        }
+        break;
+    case SD_POW:
+        lit(C, C->fl ? "powf(" : "pow(");
+        cx(C, e->u.v.a[0], 0);
+        lit(C, ", ");
+        cx(C, e->u.v.a[1], 0);
+        lit(C, ")");
+        break;
+    case SD_MUL: {
+        ncoef k;
+        plist p;
+        split(e->u.v.coef, &k);
+        term_pairs(e, &p);
+        c_prod(C, &k, e, &p, need);
+        break;
+    }
+    case SD_ADD: c_add(C, e, need); break;
+    }
+    C->depth--;
+}
+
+sd_status sd_print_c(sd_buf *buf, const sd_expr *e, const sd_c_opts *opts)
+{
+    cp C;
+    if (!buf) return SD_EINVAL;
+    if (!e) return sd_ctx_error(buf->ctx, SD_EINVAL, "sd_print_c: NULL expression");
+    C.b = buf;
+    C.o = opts;
+    C.fl = opts ? opts->use_float : 0;
+    C.depth = 0;
+    C.st = SD_OK;
+    cx(&C, e, 0);
+    if (C.st != SD_OK) return C.st;
+    if (buf->failed) return SD_ENOMEM;
+    return SD_OK;
+}

@@ -1,0 +1,502 @@
+/*
+ * print_latex.c -- LaTeX (amsmath) output (sd_print_latex).
+ *
+ * Symbols: a name is HEAD[SUB][_dot|_ddot].  SUB is what follows the first
+ * '_' (theta_l -> \theta_{l}, I_m -> I_{m}) or a trailing run of digits
+ * (theta1 -> \theta_{1}, a12 -> a_{12}); HEAD and SUB print as Greek letters
+ * when they are Greek names (capitals without a LaTeX command print as the
+ * upright Latin letter they look like), one letter as itself, and longer
+ * words as \mathit{Im} (HEAD) or \mathrm{link} (SUB).  _dot/_ddot put \dot /
+ * \ddot over HEAD: theta1_dot -> \dot{\theta}_{1}.
+ *
+ * Products are juxtaposed in canonical order with the numeric coefficient
+ * first (\frac{1}{2} m l^{2}); "\," only after a function written without
+ * parentheses that is followed by something other than a function (so that
+ * \sin\theta \, x does not read as sin(theta x)); \cdot only between two
+ * numbers.  Negative powers go to one \frac.  \sin\theta_{1} for a symbol
+ * argument, \sin\left(\theta_{1} + \theta_{2}\right) otherwise, and
+ * \sin^{2}\theta_{1} for positive integer powers of a function.  log is the
+ * natural logarithm and prints as \ln.
+ */
+#include "expr_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+enum { P_ADD = 1, P_MUL = 2, P_NEG = 3, P_ATOM = 5 };
+
+#define PRINT_MAX_DEPTH 1000
+
+typedef struct lp {
+    sd_buf *b;
+    int depth;
+    sd_status st;
+} lp;
+
+typedef struct ncoef {
+    int neg, real;
+    uint64_t mag;
+    int64_t den;
+    double r;
+} ncoef;
+
+static void lx(lp *L, const sd_expr *e, int need);
+
+static void split(const sd_expr *num, ncoef *k)
+{
+    memset(k, 0, sizeof *k);
+    if (num->kind == SD_REAL) {
+        k->real = 1;
+        k->neg = num->u.r < 0;
+        k->r = fabs(num->u.r);
+    } else {
+        int64_t n = num->u.q.num;
+        k->neg = n < 0;
+        k->mag = n < 0 ? (uint64_t)0 - (uint64_t)n : (uint64_t)n;
+        k->den = num->u.q.den;
+    }
+}
+
+static int is_one(const ncoef *k) { return !k->real && k->mag == 1 && k->den == 1; }
+static int is_half(const ncoef *k) { return !k->real && k->mag == 1 && k->den == 2; }
+
+/* ---- names ------------------------------------------------------------ */
+
+static const char *const greek[] = {
+    "alpha", "beta", "gamma", "delta", "epsilon", "varepsilon", "zeta", "eta", "theta",
+    "vartheta", "iota", "kappa", "lambda", "mu", "nu", "xi", "pi", "varpi", "rho", "varrho",
+    "sigma", "varsigma", "tau", "upsilon", "phi", "varphi", "chi", "psi", "omega", "Gamma",
+    "Delta", "Theta", "Lambda", "Xi", "Pi", "Sigma", "Upsilon", "Phi", "Psi", "Omega"};
+
+/* Greek capitals (and omicron) that LaTeX writes as Latin letters. */
+static const struct {
+    const char *name, *tex;
+} greek_latin[] = {{"Alpha", "\\mathrm{A}"}, {"Beta", "\\mathrm{B}"},   {"Epsilon", "\\mathrm{E}"},
+                   {"Zeta", "\\mathrm{Z}"},  {"Eta", "\\mathrm{H}"},    {"Iota", "\\mathrm{I}"},
+                   {"Kappa", "\\mathrm{K}"}, {"Mu", "\\mathrm{M}"},     {"Nu", "\\mathrm{N}"},
+                   {"Omicron", "\\mathrm{O}"}, {"omicron", "o"},        {"Rho", "\\mathrm{P}"},
+                   {"Tau", "\\mathrm{T}"},   {"Chi", "\\mathrm{X}"}};
+
+static int eqn(const char *s, size_t n, const char *w) { return strlen(w) == n && memcmp(s, w, n) == 0; }
+
+/* s[0..n) as a LaTeX word; word_cmd is \mathit or \mathrm for long words. */
+static void put_word(lp *L, const char *s, size_t n, const char *word_cmd)
+{
+    size_t i;
+    for (i = 0; i < sizeof greek / sizeof greek[0]; i++) {
+        if (eqn(s, n, greek[i])) {
+            sd_buf_putn(L->b, "\\", 1);
+            sd_buf_puts(L->b, greek[i]);
+            return;
+        }
+    }
+    for (i = 0; i < sizeof greek_latin / sizeof greek_latin[0]; i++) {
+        if (eqn(s, n, greek_latin[i].name)) {
+            sd_buf_puts(L->b, greek_latin[i].tex);
+            return;
+        }
+    }
+    if (n == 1) {
+        sd_buf_putn(L->b, s, 1);
+        return;
+    }
+    sd_buf_puts(L->b, word_cmd);
+    sd_buf_putn(L->b, "{", 1);
+    for (i = 0; i < n; i++) {
+        if (s[i] == '_') sd_buf_puts(L->b, "\\_");
+        else sd_buf_putn(L->b, s + i, 1);
+    }
+    sd_buf_putn(L->b, "}", 1);
+}
+
+static int all_digits(const char *s, size_t n)
+{
+    size_t i;
+    if (!n) return 0;
+    for (i = 0; i < n; i++)
+        if (s[i] < '0' || s[i] > '9') return 0;
+    return 1;
+}
+
+static void put_name(lp *L, const char *name)
+{
+    size_t n = strlen(name), hn, sn = 0;
+    const char *acc = NULL, *sub = NULL;
+    const char *us;
+    if (n > 5 && strcmp(name + n - 5, "_ddot") == 0) acc = "\\ddot{", n -= 5;
+    else if (n > 4 && strcmp(name + n - 4, "_dot") == 0) acc = "\\dot{", n -= 4;
+    us = memchr(name, '_', n);
+    if (us && us != name && (size_t)(us - name) + 1 < n) {
+        hn = (size_t)(us - name);
+        sub = us + 1;
+        sn = n - hn - 1;
+    } else if (us) {
+        hn = n; /* leading or trailing '_': no split */
+    } else {
+        size_t d = n;
+        while (d > 0 && name[d - 1] >= '0' && name[d - 1] <= '9') d--;
+        if (d > 0 && d < n) {
+            hn = d;
+            sub = name + d;
+            sn = n - d;
+        } else {
+            hn = n;
+        }
+    }
+    if (acc) sd_buf_puts(L->b, acc);
+    put_word(L, name, hn, "\\mathit");
+    if (acc) sd_buf_putn(L->b, "}", 1);
+    if (sub) {
+        sd_buf_puts(L->b, "_{");
+        if (all_digits(sub, sn)) sd_buf_putn(L->b, sub, sn);
+        else put_word(L, sub, sn, "\\mathrm");
+        sd_buf_putn(L->b, "}", 1);
+    }
+}
+
+/* ---- numbers ---------------------------------------------------------- */
+
+/* A double, with an exponent as "\cdot 10^{k}". */
+static void put_real(lp *L, double v)
+{
+    size_t start = L->b->len;
+    char tmp[64], *e;
+    size_t n;
+    sd_buf_put_double(L->b, v);
+    if (L->b->failed) return;
+    n = L->b->len - start;
+    if (n >= sizeof tmp) return;
+    memcpy(tmp, L->b->data + start, n);
+    tmp[n] = 0;
+    e = strchr(tmp, 'e');
+    if (!e) e = strchr(tmp, 'E');
+    if (!e) return;
+    *e++ = 0;
+    L->b->len = start;
+    L->b->data[start] = 0;
+    if (*e == '+') e++;
+    {
+        int neg = *e == '-';
+        if (neg) e++;
+        while (*e == '0' && e[1]) e++;
+        if (strcmp(tmp, "1") != 0 && strcmp(tmp, "1.0") != 0) {
+            sd_buf_puts(L->b, tmp);
+            sd_buf_puts(L->b, " \\cdot ");
+        }
+        sd_buf_printf(L->b, "10^{%s%s}", neg ? "-" : "", e);
+    }
+}
+
+static void put_mag(lp *L, const ncoef *k)
+{
+    if (k->real) put_real(L, k->r);
+    else if (k->den == 1) sd_buf_printf(L->b, "%llu", (unsigned long long)k->mag);
+    else sd_buf_printf(L->b, "\\frac{%llu}{%lld}", (unsigned long long)k->mag, (long long)k->den);
+}
+
+/* ---- products --------------------------------------------------------- */
+
+typedef struct plist {
+    size_t n;
+    sd_expr *const *a;
+    sd_expr *const *c; /* NULL: the single exponent 1 */
+} plist;
+
+static const sd_expr *pbase(const plist *p, const sd_expr *t, size_t i) { return p->a ? p->a[i] : t; }
+
+static int is_atom_base(const sd_expr *e)
+{
+    return e->kind == SD_SYM || e->kind == SD_CONST ||
+           (e->kind == SD_NUM && e->u.q.den == 1 && e->u.q.num >= 0);
+}
+
+/* A function call printed without parentheses: \sin x. */
+static int bare_arg(const sd_expr *f)
+{
+    const sd_expr *a = f->u.v.a[0];
+    return f->kind == SD_FUNC && f->fn != SD_FN_ABS && (a->kind == SD_SYM || a->kind == SD_CONST);
+}
+
+static const char *fn_tex(sd_fn fn)
+{
+    switch (fn) {
+    case SD_FN_SIN: return "\\sin";
+    case SD_FN_COS: return "\\cos";
+    case SD_FN_TAN: return "\\tan";
+    case SD_FN_EXP: return "\\exp";
+    case SD_FN_LOG: return "\\ln";
+    case SD_FN_SIGN: return "\\operatorname{sgn}";
+    default: return "\\operatorname{?}";
+    }
+}
+
+/* f(x) with an optional positive integer power written as \sin^{k}. */
+static void lx_func(lp *L, const sd_expr *f, uint64_t power)
+{
+    const sd_expr *a = f->u.v.a[0];
+    if (f->fn == SD_FN_ABS) {
+        sd_buf_puts(L->b, "\\left|");
+        lx(L, a, 0);
+        sd_buf_puts(L->b, "\\right|");
+        if (power > 1) sd_buf_printf(L->b, "^{%llu}", (unsigned long long)power);
+        return;
+    }
+    sd_buf_puts(L->b, fn_tex((sd_fn)f->fn));
+    if (power > 1) sd_buf_printf(L->b, "^{%llu}", (unsigned long long)power);
+    if (bare_arg(f)) {
+        size_t before = L->b->len;
+        lx(L, a, 0);
+        /* "\sin" followed by a letter would make one control word */
+        if (!L->b->failed && L->b->len > before && L->b->data[before] != '\\') {
+            char c = L->b->data[before];
+            if ((c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z')) {
+                sd_buf_putn(L->b, " ", 1);
+                if (!L->b->failed) {
+                    memmove(L->b->data + before + 1, L->b->data + before, L->b->len - before - 1);
+                    L->b->data[before] = ' ';
+                }
+            }
+        }
+    } else {
+        sd_buf_puts(L->b, "\\left(");
+        lx(L, a, 0);
+        sd_buf_puts(L->b, "\\right)");
+    }
+}
+
+static void lx_paren(lp *L, const sd_expr *e)
+{
+    sd_buf_puts(L->b, "\\left(");
+    lx(L, e, 0);
+    sd_buf_puts(L->b, "\\right)");
+}
+
+/* Kinds of juxtaposed items, for the spacing between them. */
+enum { I_OTHER, I_NUMBER, I_BAREFN, I_FN };
+
+/* base^|x| as one item of a product; alone: the only item of its \frac part
+ * (no parentheses needed around a sum).  Returns the item kind. */
+static int lx_factor(lp *L, const sd_expr *base, const ncoef *x, int alone)
+{
+    if (!x || is_one(x)) {
+        if (base->kind == SD_FUNC) {
+            lx_func(L, base, 1);
+            return bare_arg(base) && base->fn != SD_FN_ABS ? I_BAREFN : I_FN;
+        }
+        if (base->kind == SD_ADD && !alone) lx_paren(L, base);
+        else lx(L, base, alone ? 0 : P_MUL);
+        return base->kind == SD_NUM ? I_NUMBER : I_OTHER;
+    }
+    if (is_half(x)) {
+        sd_buf_puts(L->b, "\\sqrt{");
+        lx(L, base, 0);
+        sd_buf_putn(L->b, "}", 1);
+        return I_OTHER;
+    }
+    if (base->kind == SD_FUNC && !x->real && x->den == 1 && base->fn != SD_FN_ABS) {
+        lx_func(L, base, x->mag);
+        return bare_arg(base) ? I_BAREFN : I_FN;
+    }
+    if (base->kind == SD_FUNC && base->fn == SD_FN_ABS && !x->real && x->den == 1) {
+        lx_func(L, base, x->mag);
+        return I_OTHER;
+    }
+    if (is_atom_base(base)) lx(L, base, P_ATOM);
+    else lx_paren(L, base);
+    sd_buf_puts(L->b, "^{");
+    if (x->real) put_real(L, x->r);
+    else if (x->den == 1) sd_buf_printf(L->b, "%llu", (unsigned long long)x->mag);
+    else sd_buf_printf(L->b, "%llu/%lld", (unsigned long long)x->mag, (long long)x->den);
+    sd_buf_putn(L->b, "}", 1);
+    return base->kind == SD_NUM ? I_NUMBER : I_OTHER;
+}
+
+static void sep(lp *L, int prev, int cur)
+{
+    if (prev == I_NUMBER && cur == I_NUMBER) sd_buf_puts(L->b, " \\cdot ");
+    else if (prev == I_BAREFN && cur != I_FN && cur != I_BAREFN) sd_buf_puts(L->b, " \\, ");
+    else sd_buf_putn(L->b, " ", 1);
+}
+
+/* The kind an item will have, before printing it (for the separator). */
+static int item_kind(const sd_expr *base, const ncoef *x)
+{
+    if (base->kind == SD_FUNC) {
+        if (x && !is_one(x) && (is_half(x) || x->real || x->den != 1)) return I_OTHER;
+        if (base->fn == SD_FN_ABS) return I_FN;
+        return bare_arg(base) ? I_BAREFN : I_FN;
+    }
+    if (x && is_half(x)) return I_OTHER;
+    return base->kind == SD_NUM ? I_NUMBER : I_OTHER;
+}
+
+/* One part (numerator or denominator) of a product: factors whose exponent
+ * has the given sign, after an optional numeric item. */
+static void lx_part(lp *L, const sd_expr *t, const plist *p, int want_neg, const ncoef *num_item,
+                    size_t nitems)
+{
+    size_t i;
+    int prev = -1;
+    if (num_item) {
+        put_mag(L, num_item);
+        prev = I_NUMBER;
+    }
+    for (i = 0; i < p->n; i++) {
+        ncoef x;
+        int k;
+        if (p->c) split(p->c[i], &x);
+        else memset(&x, 0, sizeof x), x.mag = 1, x.den = 1;
+        if (x.neg != want_neg) continue;
+        x.neg = 0;
+        k = item_kind(pbase(p, t, i), &x);
+        if (prev >= 0) sep(L, prev, k);
+        prev = lx_factor(L, pbase(p, t, i), &x, nitems == 1);
+    }
+}
+
+/* sign * |k| * prod; the caller has printed the sign when in a sum. */
+static void lx_prod(lp *L, const ncoef *k, const sd_expr *t, const plist *p, int need)
+{
+    size_t i, npos = 0, nneg = 0;
+    int par;
+    for (i = 0; i < p->n; i++) {
+        if (p->c && sd_expr_is_negative_number(p->c[i])) nneg++;
+        else npos++;
+    }
+    par = k->neg && need > P_NEG;
+    if (par) sd_buf_puts(L->b, "\\left(");
+    if (k->neg) sd_buf_putn(L->b, "-", 1);
+    if (nneg == 0) {
+        int show = k->real || !is_one(k);
+        if (show) {
+            ncoef m = *k;
+            m.neg = 0;
+            put_mag(L, &m);
+            if (npos) {
+                ncoef x0;
+                if (p->c) split(p->c[0], &x0);
+                else memset(&x0, 0, sizeof x0), x0.mag = 1, x0.den = 1;
+                sep(L, I_NUMBER, item_kind(pbase(p, t, 0), &x0));
+            }
+            lx_part(L, t, p, 0, NULL, npos + 1);
+        } else {
+            lx_part(L, t, p, 0, NULL, npos);
+        }
+    } else {
+        ncoef m = *k, d;
+        int show_num = m.real || m.mag != 1 || npos == 0;
+        m.neg = 0;
+        m.den = 1;
+        memset(&d, 0, sizeof d);
+        d.mag = k->real ? 1 : (uint64_t)k->den;
+        d.den = 1;
+        sd_buf_puts(L->b, "\\frac{");
+        lx_part(L, t, p, 0, show_num ? &m : NULL, npos + (show_num ? 1 : 0));
+        sd_buf_puts(L->b, "}{");
+        lx_part(L, t, p, 1, d.mag != 1 ? &d : NULL, nneg + (d.mag != 1 ? 1 : 0));
+        sd_buf_putn(L->b, "}", 1);
+    }
+    if (par) sd_buf_puts(L->b, "\\right)");
+}
+
+static void term_pairs(const sd_expr *t, plist *p)
+{
+    if (t->kind == SD_MUL) {
+        p->n = t->n;
+        p->a = t->u.v.a;
+        p->c = t->u.v.c;
+    } else {
+        p->n = 1;
+        p->a = NULL;
+        p->c = NULL;
+    }
+}
+
+static void lx_add(lp *L, const sd_expr *e, int need)
+{
+    size_t i;
+    int first = 1;
+    int par = need > P_ADD;
+    const sd_expr *c0 = e->u.v.coef;
+    if (par) sd_buf_puts(L->b, "\\left(");
+    if (!(c0->kind == SD_NUM && c0->u.q.num == 0)) {
+        lx(L, c0, 0);
+        first = 0;
+    }
+    for (i = 0; i < e->n; i++) {
+        ncoef k;
+        plist p;
+        const sd_expr *t = e->u.v.a[i];
+        split(e->u.v.c[i], &k);
+        term_pairs(t, &p);
+        if (t->kind == SD_MUL && !sd_expr_is_one(t->u.v.coef)) p.n = 1, p.a = NULL, p.c = NULL;
+        if (k.neg) sd_buf_puts(L->b, first ? "-" : " - ");
+        else if (!first) sd_buf_puts(L->b, " + ");
+        k.neg = 0;
+        lx_prod(L, &k, t, &p, P_MUL);
+        first = 0;
+    }
+    if (par) sd_buf_puts(L->b, "\\right)");
+}
+
+static void lx(lp *L, const sd_expr *e, int need)
+{
+    if (L->st != SD_OK) return;
+    if (++L->depth > PRINT_MAX_DEPTH) {
+        L->st = sd_ctx_error(L->b->ctx, SD_EINVAL,
+                             "expression nested too deeply to print (more than %d levels)",
+                             PRINT_MAX_DEPTH);
+        return;
+    }
+    switch ((sd_kind)e->kind) {
+    case SD_NUM:
+    case SD_REAL: {
+        ncoef k;
+        int par;
+        split(e, &k);
+        par = k.neg && need > P_NEG;
+        if (par) sd_buf_puts(L->b, "\\left(");
+        if (k.neg) sd_buf_putn(L->b, "-", 1);
+        put_mag(L, &k);
+        if (par) sd_buf_puts(L->b, "\\right)");
+        break;
+    }
+    case SD_CONST:
+        if (strcmp(e->u.s.name, "pi") == 0) sd_buf_puts(L->b, "\\pi");
+        else put_name(L, e->u.s.name);
+        break;
+    case SD_SYM: put_name(L, e->u.s.name); break;
+    case SD_FUNC: lx_func(L, e, 1); break;
+    case SD_POW:
+        if (is_atom_base(e->u.v.a[0])) lx(L, e->u.v.a[0], P_ATOM);
+        else lx_paren(L, e->u.v.a[0]);
+        sd_buf_puts(L->b, "^{");
+        lx(L, e->u.v.a[1], 0);
+        sd_buf_putn(L->b, "}", 1);
+        break;
+    case SD_MUL: {
+        ncoef k;
+        plist p;
+        split(e->u.v.coef, &k);
+        term_pairs(e, &p);
+        lx_prod(L, &k, e, &p, need);
+        break;
+    }
+    case SD_ADD: lx_add(L, e, need); break;
+    }
+    L->depth--;
+}
+
+sd_status sd_print_latex(sd_buf *buf, const sd_expr *e)
+{
+    lp L;
+    if (!buf) return SD_EINVAL;
+    if (!e) return sd_ctx_error(buf->ctx, SD_EINVAL, "sd_print_latex: NULL expression");
+    L.b = buf;
+    L.depth = 0;
+    L.st = SD_OK;
+    lx(&L, e, 0);
+    if (L.st != SD_OK) return L.st;
+    if (buf->failed) return SD_ENOMEM;
+    return SD_OK;
+}
