@@ -184,6 +184,17 @@ SD_API void sd_dynamics_free(sd_dynamics *d);
  * that must equal tau[i]. */
 SD_API sd_expr *sd_dynamics_el_residual(sd_dynamics *d, size_t i);
 
+/* ------------------------------------------------------------------------ */
+/* Warnings (appended by the lagrange module)                               */
+
+/* Problems that do not stop a derivation but deserve a look, recorded while
+ * the model is built: a numeric inertia tensor that violates the triangle
+ * inequality (the PUMA 560 data does), a body with zero mass but a nonzero
+ * inertia.  Messages are owned by the model; the model reader prefixes
+ * them with "path:line:col: warning: ".  i >= nwarnings gives NULL. */
+SD_API size_t sd_model_nwarnings(const sd_model *m);
+SD_API const char *sd_model_warning(const sd_model *m, size_t i);
+
 #ifdef __cplusplus
 }
 #endif

@@ -1,0 +1,569 @@
+/*
+ * src/lagrange/derive.c -- Euler-Lagrange derivation (sd_model_derive).
+ *
+ * The energies are never expanded as a whole.  Because T is a quadratic form
+ * in the velocities, M is assembled from Jacobians: for each mass
+ * m J_i.J_j, for each body also Jw_i^T I Jw_j with Jw the body-frame angular
+ * Jacobian; extra kinetic terms are differentiated twice.  Frame rotations
+ * and origins are composed one elementary transform at a time as DAGs over
+ * the parent's entries; each entry is brought to the trigonometric normal
+ * form only while that stays small (FRAME_BOUND terms), so planar chains
+ * stay compact and 7-joint arms do not explode.  C comes from the
+ * Newton-Euler recursion (rnea.c): V = C qd and tau come from it, and the
+ * Christoffel-symbol C is 1/2 dV/dqd (see below).
+ */
+#include "lagrange/rnea.h"
+
+#include <string.h>
+
+/* Per-entry bound of the normal form while composing frames. */
+#define FRAME_BOUND 64
+/* "simplify": per-entry bound of the normal form of M, C, G, D, V, tau, T,
+ * U, L.  An entry whose expansion needs more terms stays a DAG; so does one
+ * whose normal form, although within the bound, is a larger DAG than what
+ * it replaces (more than SIMPLIFY_SLACK_PCT percent larger): on a 7-joint
+ * arm expanded entries are bigger than the shared Jacobian products, on
+ * the lecture examples they are smaller.  Measured on the Panda, a bound of
+ * 2000 costs ~0.7 s for no gain over 500. */
+#define ENTRY_BOUND 500
+#define SIMPLIFY_SLACK_PCT 25
+
+typedef struct fstate {
+    sd_expr *R[9];  /* world rotation, row-major */
+    sd_expr *p[3];  /* world origin */
+    sd_expr **Jw;   /* n x 3: body-frame angular Jacobian, column j at Jw + 3j */
+} fstate;
+
+static sd_expr **new_vec(sd_ctx *ctx, size_t n)
+{
+    sd_expr **v;
+    if (n == 0) n = 1;
+    v = sd_ctx_alloc(ctx, n * sizeof(sd_expr *));
+    if (v) memset(v, 0, n * sizeof(sd_expr *));
+    return v;
+}
+
+static void free_vec(sd_ctx *ctx, sd_expr **v, size_t n)
+{
+    if (v) sd_ctx_dealloc(ctx, v, (n ? n : 1) * sizeof(sd_expr *));
+}
+
+static sd_expr *nb(sd_ctx *ctx, sd_expr *e, size_t bound)
+{
+    return e ? sd_expr_normal_bounded(ctx, e, bound) : NULL;
+}
+
+/* The normal form of e where it pays (see ENTRY_BOUND). */
+static sd_expr *simp(sd_ctx *ctx, sd_expr *e)
+{
+    sd_expr *r = nb(ctx, e, ENTRY_BOUND);
+    size_t se, sr;
+    if (!r || r == e) return r;
+    se = sd_expr_dag_size(ctx, e);
+    sr = sd_expr_dag_size(ctx, r);
+    return sr <= se + se * SIMPLIFY_SLACK_PCT / 100 + 4 ? r : e;
+}
+
+/* simp() for the entries of a vector or matrix as one: entries share
+ * subexpressions (Newton-Euler tau_i share the whole forward recursion), so
+ * the sizes that matter are those of the shared DAG of all of them, not of
+ * each entry alone.  All entries are replaced, or none. */
+static sd_status simp_all(sd_ctx *ctx, sd_expr **v, size_t count)
+{
+    sd_expr **r = new_vec(ctx, count);
+    size_t i, se, sr;
+    int changed = 0;
+    if (!r) return sd_ctx_status(ctx);
+    for (i = 0; i < count; i++) {
+        r[i] = nb(ctx, v[i], ENTRY_BOUND);
+        if (!r[i]) goto done;
+        changed |= r[i] != v[i];
+    }
+    if (changed) {
+        se = sd_expr_dag_size_n(ctx, count, v);
+        sr = sd_expr_dag_size_n(ctx, count, r);
+        if (sr <= se + se * SIMPLIFY_SLACK_PCT / 100 + 4) memcpy(v, r, count * sizeof *v);
+    }
+done:
+    free_vec(ctx, r, count);
+    return sd_ctx_status(ctx);
+}
+
+/* Local rotation matrix of an elementary rotation (shared with rnea.c). */
+void sd__local_rot(sd_ctx *ctx, const sd_xform *x, sd_expr *L[9], sd_expr *axis[3])
+{
+    sd_expr *c = sd_expr_cos(ctx, x->amount), *s = sd_expr_sin(ctx, x->amount);
+    sd_expr *z = sd_expr_int(ctx, 0), *one = sd_expr_int(ctx, 1), *ms = sd_expr_neg(ctx, s);
+    int r, k;
+    for (k = 0; k < 9; k++) L[k] = z;
+    for (k = 0; k < 3; k++) axis[k] = z;
+    switch (x->kind) {
+    case SD_ROT_X:
+        L[0] = one, L[4] = c, L[5] = ms, L[7] = s, L[8] = c;
+        axis[0] = one;
+        break;
+    case SD_ROT_Y:
+        L[0] = c, L[2] = s, L[4] = one, L[6] = ms, L[8] = c;
+        axis[1] = one;
+        break;
+    case SD_ROT_Z:
+        L[0] = c, L[1] = ms, L[3] = s, L[4] = c, L[8] = one;
+        axis[2] = one;
+        break;
+    default: { /* Rodrigues: c I + s [u]x + (1 - c) u u^T */
+        sd_expr *const *u = x->axis;
+        sd_expr *omc = sd_expr_sub(ctx, one, c);
+        sd_expr *cross[9];
+        cross[0] = z, cross[1] = sd_expr_neg(ctx, u[2]), cross[2] = u[1];
+        cross[3] = u[2], cross[4] = z, cross[5] = sd_expr_neg(ctx, u[0]);
+        cross[6] = sd_expr_neg(ctx, u[1]), cross[7] = u[0], cross[8] = z;
+        for (r = 0; r < 3; r++)
+            for (k = 0; k < 3; k++) {
+                sd_expr *t[3];
+                t[0] = r == k ? c : z;
+                t[1] = sd_expr_mul(ctx, s, cross[r * 3 + k]);
+                t[2] = sd_expr_mul_n(ctx, 3, (sd_expr *[]){omc, u[r], u[k]});
+                L[r * 3 + k] = sd_expr_add_n(ctx, 3, t);
+            }
+        for (k = 0; k < 3; k++) axis[k] = u[k];
+    }
+    }
+}
+
+static sd_status compose_frame(sd_model *m, size_t fi, fstate *fs, const fstate *parent)
+{
+    sd_ctx *ctx = m->ctx;
+    const sd__frame *f = &m->frames.v[fi];
+    size_t n = m->coords.n, j, xi;
+    int r, k;
+    sd_expr *z = sd_expr_int(ctx, 0), *one = sd_expr_int(ctx, 1);
+    if (parent) {
+        memcpy(fs->R, parent->R, sizeof fs->R);
+        memcpy(fs->p, parent->p, sizeof fs->p);
+        memcpy(fs->Jw, parent->Jw, 3 * n * sizeof(sd_expr *));
+    } else {
+        for (k = 0; k < 9; k++) fs->R[k] = k % 4 == 0 ? one : z;
+        for (k = 0; k < 3; k++) fs->p[k] = z;
+        for (j = 0; j < 3 * n; j++) fs->Jw[j] = z;
+    }
+    for (xi = 0; xi < f->n; xi++) {
+        const sd_xform *x = &f->x[xi];
+        if (x->kind >= SD_TRANS_X && x->kind <= SD_TRANS_Z) {
+            int ax = (int)x->kind - (int)SD_TRANS_X;
+            for (r = 0; r < 3; r++)
+                fs->p[r] = nb(ctx, sd_expr_add(ctx, fs->p[r],
+                                               sd_expr_mul(ctx, fs->R[r * 3 + ax], x->amount)),
+                              FRAME_BOUND);
+        } else {
+            sd_expr *L[9], *axis[3], *R2[9];
+            sd__local_rot(ctx, x, L, axis);
+            for (r = 0; r < 3; r++)
+                for (k = 0; k < 3; k++) {
+                    sd_expr *t[3];
+                    int mm;
+                    for (mm = 0; mm < 3; mm++) t[mm] = sd_expr_mul(ctx, fs->R[r * 3 + mm], L[mm * 3 + k]);
+                    R2[r * 3 + k] = nb(ctx, sd_expr_add_n(ctx, 3, t), FRAME_BOUND);
+                }
+            memcpy(fs->R, R2, sizeof R2);
+            /* Body-frame angular velocity: w' = L^T w + axis * d(angle)/dt. */
+            for (j = 0; j < n; j++) {
+                sd_expr *w[3], *da = sd_expr_diff(ctx, x->amount, m->coords.v[j].q);
+                for (r = 0; r < 3; r++) {
+                    sd_expr *t[4];
+                    int mm;
+                    for (mm = 0; mm < 3; mm++) t[mm] = sd_expr_mul(ctx, L[mm * 3 + r], fs->Jw[3 * j + mm]);
+                    t[3] = sd_expr_mul(ctx, axis[r], da);
+                    w[r] = nb(ctx, sd_expr_add_n(ctx, 4, t), FRAME_BOUND);
+                }
+                for (r = 0; r < 3; r++) fs->Jw[3 * j + r] = w[r];
+            }
+        }
+        if (sd_ctx_status(ctx) != SD_OK) return sd_ctx_status(ctx);
+    }
+    return sd_ctx_status(ctx);
+}
+
+/* One mass of the model: world position and linear Jacobian, and for a body
+ * its frame state and inertia. */
+typedef struct mass_item {
+    sd_expr *mass;
+    sd_expr *pos[3];
+    sd_expr **Jv; /* n x 3 */
+    const fstate *frame;   /* NULL for a point mass */
+    sd_expr *const *inertia;
+} mass_item;
+
+static sd_expr *dot3(sd_ctx *ctx, sd_expr *const *a, sd_expr *const *b)
+{
+    sd_expr *t[3];
+    int k;
+    for (k = 0; k < 3; k++) t[k] = sd_expr_mul(ctx, a[k], b[k]);
+    return sd_expr_add_n(ctx, 3, t);
+}
+
+/* a^T I b for a symmetric 3x3 I (row-major). */
+static sd_expr *quad3(sd_ctx *ctx, sd_expr *const *a, sd_expr *const *I, sd_expr *const *b)
+{
+    sd_expr *t[9];
+    int r, c, nt = 0;
+    for (r = 0; r < 3; r++)
+        for (c = 0; c < 3; c++)
+            if (!sd_expr_is_zero(I[r * 3 + c]))
+                t[nt++] = sd_expr_mul_n(ctx, 3, (sd_expr *[]){a[r], I[r * 3 + c], b[c]});
+    return sd_expr_add_n(ctx, (size_t)nt, t);
+}
+
+void sd_dynamics_free(sd_dynamics *d)
+{
+    sd_ctx *ctx;
+    size_t n, nn;
+    if (!d) return;
+    ctx = d->ctx;
+    n = d->n;
+    nn = n * n;
+    free_vec(ctx, d->q, n);
+    free_vec(ctx, d->qd, n);
+    free_vec(ctx, d->qdd, n);
+    free_vec(ctx, d->M, nn);
+    free_vec(ctx, d->C, nn);
+    free_vec(ctx, d->G, n);
+    free_vec(ctx, d->D, n);
+    free_vec(ctx, d->V, n);
+    free_vec(ctx, d->tau, n);
+    free_vec(ctx, d->M_compact, nn);
+    free_vec(ctx, d->C_compact, nn);
+    free_vec(ctx, d->G_compact, n);
+    free_vec(ctx, d->D_compact, n);
+    free_vec(ctx, d->tau_compact, n);
+    sd_ctx_dealloc(ctx, d, sizeof *d);
+}
+
+static sd_status check_model(sd_model *m)
+{
+    size_t i, j, k;
+    if (m->coords.n == 0) return sd_ctx_error(m->ctx, SD_EINVAL, "empty model: no coordinates");
+    /* A coordinate declared after a piece could make its symbol a velocity. */
+    for (i = 0; i < m->coords.n; i++) {
+        sd_expr *qd = m->coords.v[i].qd, *qdd = m->coords.v[i].qdd;
+        for (j = 0; j < m->points.n; j++)
+            for (k = 0; k < 3; k++)
+                if (sd_expr_has(m->ctx, m->points.v[j].pos[k], qd) ||
+                    sd_expr_has(m->ctx, m->points.v[j].pos[k], qdd))
+                    return sd_ctx_error(m->ctx, SD_EINVAL,
+                                        "position of '%.255s' depends on a velocity",
+                                        m->points.v[j].name);
+        for (j = 0; j < m->frames.n; j++)
+            for (k = 0; k < m->frames.v[j].n; k++)
+                if (sd_expr_has(m->ctx, m->frames.v[j].x[k].amount, qd) ||
+                    sd_expr_has(m->ctx, m->frames.v[j].x[k].amount, qdd))
+                    return sd_ctx_error(m->ctx, SD_EINVAL,
+                                        "frame '%.255s' depends on a velocity",
+                                        m->frames.v[j].name);
+    }
+    return SD_OK;
+}
+
+sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
+{
+    sd_ctx *ctx;
+    sd_dynamics *d = NULL;
+    fstate *fs = NULL;
+    sd_expr **jwbuf = NULL, **jvbuf = NULL, **terms = NULL, **dK = NULL;
+    mass_item *items = NULL;
+    size_t n, nn, nf, ni = 0, nitems, i, j, k, nterms_cap;
+    int simplify = opts ? opts->simplify : 1, compact = opts ? opts->compact : 0;
+    sd_expr *z, *half, *K, *T, *U, *Rt;
+
+    if (!m) return NULL;
+    ctx = m->ctx;
+    if (sd_ctx_status(ctx) != SD_OK) return NULL;
+    if (check_model(m) != SD_OK) return NULL;
+    n = m->coords.n;
+    nn = n * n;
+    nf = m->frames.n;
+    nitems = m->points.n + m->bodies.n;
+    z = sd_expr_int(ctx, 0);
+    half = sd_expr_rational(ctx, 1, 2);
+    if (!z || !half) return NULL;
+
+    d = sd_ctx_alloc(ctx, sizeof *d);
+    if (!d) return NULL;
+    memset(d, 0, sizeof *d);
+    d->ctx = ctx;
+    d->model = m;
+    d->n = n;
+    d->q = new_vec(ctx, n), d->qd = new_vec(ctx, n), d->qdd = new_vec(ctx, n);
+    d->M = new_vec(ctx, nn), d->C = new_vec(ctx, nn);
+    d->G = new_vec(ctx, n), d->D = new_vec(ctx, n), d->V = new_vec(ctx, n);
+    d->tau = new_vec(ctx, n);
+    fs = sd_ctx_alloc(ctx, (nf ? nf : 1) * sizeof(fstate));
+    jwbuf = new_vec(ctx, (nf ? nf : 1) * 3 * n);
+    items = sd_ctx_alloc(ctx, (nitems ? nitems : 1) * sizeof(mass_item));
+    jvbuf = new_vec(ctx, (nitems ? nitems : 1) * 3 * n);
+    nterms_cap = 2 * nitems + 2 * m->motors.n + 4;
+    terms = new_vec(ctx, nterms_cap);
+    dK = new_vec(ctx, n);
+    if (!d->q || !d->qd || !d->qdd || !d->M || !d->C || !d->G || !d->D || !d->V || !d->tau ||
+        !fs || !jwbuf || !items || !jvbuf || !terms || !dK)
+        goto fail;
+    for (i = 0; i < n; i++) {
+        d->q[i] = m->coords.v[i].q;
+        d->qd[i] = m->coords.v[i].qd;
+        d->qdd[i] = m->coords.v[i].qdd;
+    }
+
+    /* Frames, parents first (a parent always has a smaller index). */
+    for (i = 0; i < nf; i++) {
+        int p = m->frames.v[i].parent;
+        fs[i].Jw = jwbuf + i * 3 * n;
+        if (compose_frame(m, i, &fs[i], p >= 0 ? &fs[p] : NULL) != SD_OK) goto fail;
+    }
+
+    /* Masses: world positions and linear Jacobians. */
+    for (i = 0; i < m->points.n; i++, ni++) {
+        mass_item *it = &items[ni];
+        it->mass = m->points.v[i].mass;
+        memcpy(it->pos, m->points.v[i].pos, sizeof it->pos);
+        it->frame = NULL;
+        it->inertia = NULL;
+    }
+    for (i = 0; i < m->bodies.n; i++, ni++) {
+        mass_item *it = &items[ni];
+        const sd__body *b = &m->bodies.v[i];
+        const fstate *f = &fs[b->frame];
+        int r;
+        it->mass = b->mass;
+        for (r = 0; r < 3; r++) {
+            sd_expr *t[4];
+            int c;
+            t[0] = f->p[r];
+            for (c = 0; c < 3; c++) t[c + 1] = sd_expr_mul(ctx, f->R[r * 3 + c], b->com[c]);
+            it->pos[r] = nb(ctx, sd_expr_add_n(ctx, 4, t), FRAME_BOUND);
+        }
+        it->frame = f;
+        it->inertia = b->inertia;
+    }
+    for (i = 0; i < nitems; i++) {
+        mass_item *it = &items[i];
+        int r;
+        it->Jv = jvbuf + i * 3 * n;
+        for (j = 0; j < n; j++)
+            for (r = 0; r < 3; r++)
+                it->Jv[3 * j + r] = nb(ctx, sd_expr_diff(ctx, it->pos[r], d->q[j]), FRAME_BOUND);
+    }
+    if (sd_ctx_status(ctx) != SD_OK) goto fail;
+
+    /* Extra kinetic terms: their Hessian in the velocities. */
+    K = sd_expr_add_n(ctx, m->kinetic.n, m->kinetic.v);
+    for (i = 0; i < n; i++) dK[i] = sd_expr_diff(ctx, K, d->qd[i]);
+
+    /* Mass matrix, upper triangle, mirrored. */
+    for (i = 0; i < n; i++)
+        for (j = i; j < n; j++) {
+            size_t nt = 0;
+            for (k = 0; k < nitems; k++) {
+                const mass_item *it = &items[k];
+                if (!sd_expr_is_zero(it->mass))
+                    terms[nt++] = sd_expr_mul(ctx, it->mass,
+                                              dot3(ctx, it->Jv + 3 * i, it->Jv + 3 * j));
+                if (it->frame)
+                    terms[nt++] = quad3(ctx, it->frame->Jw + 3 * i, it->inertia,
+                                        it->frame->Jw + 3 * j);
+            }
+            if (i == j)
+                for (k = 0; k < m->motors.n; k++)
+                    if (m->motors.v[k].coord == i)
+                        terms[nt++] = sd_expr_mul(ctx, m->motors.v[k].im,
+                                                  sd_expr_powi(ctx, m->motors.v[k].kr, 2));
+            terms[nt++] = sd_expr_diff(ctx, dK[i], d->qd[j]);
+            d->M[i * n + j] = sd_expr_add_n(ctx, nt, terms);
+            d->M[j * n + i] = d->M[i * n + j];
+        }
+    if (simplify) simp_all(ctx, d->M, nn);
+    if (sd_ctx_status(ctx) != SD_OK) goto fail;
+
+    /* The extra kinetic terms must be quadratic forms in the velocities, or
+     * M qdd + C qd would not be their Euler-Lagrange part. */
+    if (m->kinetic.n) {
+        sd_expr *qf = z;
+        int eq;
+        for (i = 0; i < n; i++)
+            for (j = 0; j < n; j++)
+                qf = sd_expr_add(ctx, qf,
+                                 sd_expr_mul_n(ctx, 4, (sd_expr *[]){half, sd_expr_diff(ctx, dK[i], d->qd[j]),
+                                                                     d->qd[i], d->qd[j]}));
+        eq = sd_expr_equal(ctx, qf, K);
+        if (eq < 0) goto fail;
+        if (!eq) {
+            sd_ctx_error(ctx, SD_EINVAL,
+                         "kinetic terms must be quadratic forms in the velocities");
+            goto fail;
+        }
+    }
+
+    /* Kinetic energy from the velocities (for T, L and the residual check). */
+    {
+        size_t nt = 0;
+        sd_expr **tt = new_vec(ctx, 2 * nitems + m->motors.n + 1);
+        if (!tt) goto fail;
+        for (k = 0; k < nitems; k++) {
+            const mass_item *it = &items[k];
+            sd_expr *v[3], *w[3];
+            int r;
+            for (r = 0; r < 3; r++) {
+                sd_expr *s = z;
+                for (j = 0; j < n; j++)
+                    s = sd_expr_add(ctx, s, sd_expr_mul(ctx, it->Jv[3 * j + r], d->qd[j]));
+                v[r] = s;
+            }
+            if (!sd_expr_is_zero(it->mass))
+                tt[nt++] = sd_expr_mul_n(ctx, 3, (sd_expr *[]){half, it->mass, dot3(ctx, v, v)});
+            if (it->frame) {
+                for (r = 0; r < 3; r++) {
+                    sd_expr *s = z;
+                    for (j = 0; j < n; j++)
+                        s = sd_expr_add(ctx, s,
+                                        sd_expr_mul(ctx, it->frame->Jw[3 * j + r], d->qd[j]));
+                    w[r] = s;
+                }
+                tt[nt++] = sd_expr_mul(ctx, half, quad3(ctx, w, it->inertia, w));
+            }
+        }
+        for (k = 0; k < m->motors.n; k++)
+            tt[nt++] = sd_expr_mul_n(ctx, 4, (sd_expr *[]){half, m->motors.v[k].im,
+                                                            sd_expr_powi(ctx, m->motors.v[k].kr, 2),
+                                                            sd_expr_powi(ctx, d->qd[m->motors.v[k].coord], 2)});
+        tt[nt++] = K;
+        T = sd_expr_add_n(ctx, nt, tt);
+        free_vec(ctx, tt, 2 * nitems + m->motors.n + 1);
+    }
+
+    /* Potential energy and gravity vector. */
+    {
+        sd_expr **ut = new_vec(ctx, nitems + m->potential.n);
+        size_t nt = 0;
+        if (!ut) goto fail;
+        for (k = 0; k < nitems; k++)
+            ut[nt++] = sd_expr_neg(ctx, sd_expr_mul(ctx, items[k].mass,
+                                                    dot3(ctx, m->gravity, items[k].pos)));
+        for (k = 0; k < m->potential.n; k++) ut[nt++] = m->potential.v[k];
+        U = sd_expr_add_n(ctx, nt, ut);
+        free_vec(ctx, ut, nitems + m->potential.n);
+    }
+    for (i = 0; i < n; i++) {
+        d->G[i] = sd_expr_diff(ctx, U, d->q[i]);
+    }
+    if (simplify) simp_all(ctx, d->G, n);
+
+    /* C qd from the Newton-Euler recursion: O(n) nodes where sum_jk
+     * Gamma_ijk qd_j qd_k has O(n^3).  Then the Coriolis matrix of the
+     * Christoffel symbols of the first kind,
+     *     C_ij = sum_k Gamma_ijk qd_k,
+     *     Gamma_ijk = 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i),
+     * without forming the n^3 symbols: V_i = qd^T Gamma_i qd is a quadratic
+     * form whose matrix Gamma_i is symmetric in (j, k), so it determines it,
+     * and dV_i/dqd_j = 2 sum_k Gamma_ijk qd_k = 2 C_ij.  Differentiating the
+     * shared Newton-Euler DAG (memoised) keeps C a DAG of O(n^2) nodes.  The
+     * tests compare it with the Christoffel formula applied to M. */
+    if (sd__rnea(m, SD__RNEA_VEL, d->V) != SD_OK) goto fail;
+    for (i = 0; i < n; i++)
+        for (j = 0; j < n; j++)
+            d->C[i * n + j] = sd_expr_mul(ctx, half, sd_expr_diff(ctx, d->V[i], d->qd[j]));
+    if (sd_ctx_status(ctx) != SD_OK) goto fail;
+    if (simplify) simp_all(ctx, d->C, nn);
+    if (simplify) simp_all(ctx, d->V, n);
+
+    /* Rayleigh dissipation: general terms, viscous and Coulomb friction. */
+    Rt = sd_expr_add_n(ctx, m->dissipation.n, m->dissipation.v);
+    for (i = 0; i < n; i++) {
+        const sd__coord *c = &m->coords.v[i];
+        if (c->viscous)
+            Rt = sd_expr_add(ctx, Rt, sd_expr_mul_n(ctx, 3, (sd_expr *[]){half, c->viscous,
+                                                                          sd_expr_powi(ctx, c->qd, 2)}));
+        if (c->coulomb)
+            Rt = sd_expr_add(ctx, Rt, sd_expr_mul(ctx, c->coulomb,
+                                                  sd_expr_func(ctx, SD_FN_ABS, c->qd)));
+    }
+    for (i = 0; i < n; i++) {
+        d->D[i] = sd_expr_diff(ctx, Rt, d->qd[i]);
+    }
+    if (simplify) simp_all(ctx, d->D, n);
+
+    /* tau by symbolic Newton-Euler: for an n-joint arm a DAG of O(n) nodes
+     * instead of M qdd + C qd + G assembled from O(n^2) entries. */
+    if (sd__rnea(m, SD__RNEA_STATIC | SD__RNEA_VEL | SD__RNEA_ACC, d->tau) != SD_OK) goto fail;
+    for (i = 0; i < n; i++) {
+        d->tau[i] = sd_expr_add(ctx, d->tau[i], d->D[i]);
+    }
+    if (simplify) simp_all(ctx, d->tau, n);
+    if (simplify) {
+        T = simp(ctx, T);
+        U = simp(ctx, U);
+    }
+    d->T = T;
+    d->U = U;
+    d->L = sd_expr_sub(ctx, T, U);
+    if (simplify) d->L = simp(ctx, d->L);
+    d->R = Rt;
+    if (sd_ctx_status(ctx) != SD_OK) goto fail;
+
+    if (compact) {
+        sd_expr **state = new_vec(ctx, 2 * n);
+        if (!state) goto fail;
+        for (i = 0; i < n; i++) state[i] = d->q[i], state[n + i] = d->qd[i];
+        d->M_compact = new_vec(ctx, nn), d->C_compact = new_vec(ctx, nn);
+        d->G_compact = new_vec(ctx, n), d->D_compact = new_vec(ctx, n);
+        d->tau_compact = new_vec(ctx, n);
+        if (d->M_compact && d->C_compact && d->G_compact && d->D_compact && d->tau_compact) {
+            d->T_compact = sd_expr_compact(ctx, d->T, 2 * n, state);
+            d->U_compact = sd_expr_compact(ctx, d->U, 2 * n, state);
+            d->L_compact = sd_expr_compact(ctx, d->L, 2 * n, state);
+            for (i = 0; i < nn; i++) {
+                size_t r = i / n, c = i % n;
+                d->M_compact[i] = c < r ? d->M_compact[c * n + r]
+                                        : sd_expr_compact(ctx, d->M[i], 2 * n, state);
+                d->C_compact[i] = sd_expr_compact(ctx, d->C[i], 2 * n, state);
+            }
+            for (i = 0; i < n; i++) {
+                d->G_compact[i] = sd_expr_compact(ctx, d->G[i], 2 * n, state);
+                d->D_compact[i] = sd_expr_compact(ctx, d->D[i], 2 * n, state);
+                d->tau_compact[i] = sd_expr_compact(ctx, d->tau[i], 2 * n, state);
+            }
+        }
+        free_vec(ctx, state, 2 * n);
+        if (sd_ctx_status(ctx) != SD_OK) goto fail;
+    }
+
+    sd_ctx_dealloc(ctx, fs, (nf ? nf : 1) * sizeof(fstate));
+    free_vec(ctx, jwbuf, (nf ? nf : 1) * 3 * n);
+    sd_ctx_dealloc(ctx, items, (nitems ? nitems : 1) * sizeof(mass_item));
+    free_vec(ctx, jvbuf, (nitems ? nitems : 1) * 3 * n);
+    free_vec(ctx, terms, nterms_cap);
+    free_vec(ctx, dK, n);
+    return d;
+
+fail:
+    if (sd_ctx_status(ctx) == SD_OK) sd_ctx_error(ctx, SD_ENOMEM, "out of memory");
+    if (fs) sd_ctx_dealloc(ctx, fs, (nf ? nf : 1) * sizeof(fstate));
+    free_vec(ctx, jwbuf, (nf ? nf : 1) * 3 * n);
+    if (items) sd_ctx_dealloc(ctx, items, (nitems ? nitems : 1) * sizeof(mass_item));
+    free_vec(ctx, jvbuf, (nitems ? nitems : 1) * 3 * n);
+    free_vec(ctx, terms, nterms_cap);
+    free_vec(ctx, dK, n);
+    sd_dynamics_free(d);
+    return NULL;
+}
+
+sd_expr *sd_dynamics_el_residual(sd_dynamics *d, size_t i)
+{
+    sd_ctx *ctx;
+    sd_expr *dldqd;
+    if (!d || i >= d->n) {
+        if (d) sd_ctx_error(d->ctx, SD_EINVAL, "no coordinate %zu", i);
+        return NULL;
+    }
+    ctx = d->ctx;
+    dldqd = sd_expr_diff(ctx, d->L, d->qd[i]);
+    return sd_expr_add(ctx, sd_expr_sub(ctx, sd_expr_dt(ctx, dldqd), sd_expr_diff(ctx, d->L, d->q[i])),
+                       d->D[i]);
+}

@@ -1,0 +1,342 @@
+/*
+ * src/lagrange/rnea.c -- a second derivation path: symbolic recursive
+ * Newton-Euler over the model's frame tree.
+ *
+ * The Euler-Lagrange path builds M, C and G as separate matrices; evaluating
+ * tau = M qdd + C qd + G from them costs O(n^3) operations for an n-joint arm
+ * even after common-subexpression elimination.  Running the recursive
+ * Newton-Euler algorithm on expressions instead gives tau (and the bias
+ * C qd + G) as DAGs of O(n) size, with the structural zeros and constant
+ * folding of a particular robot (alpha = pi/2 makes cos(alpha) exactly 0)
+ * applied by the expression builders: this is how symbolic Newton-Euler
+ * generators reach a few hundred operations for a 6-joint arm.
+ *
+ * The recursion works on the elementary transforms of each frame (rotations
+ * about an axis, translations along an axis), each treated as a generalised
+ * joint whose amount is any expression of the coordinates: its rate is
+ * sum_j d(amount)/dq_j qd_j.  Vectors are kept in the coordinates of the
+ * current transform's child side.  Forward pass, for a rotation L = rot(u, th)
+ * (parent coordinates = L * child coordinates):
+ *     w' = L^T w + u th_dot
+ *     a_w' = L^T a_w + u th_ddot + (L^T w) x (u th_dot)      (angular accel.)
+ *     a' = L^T a                                               (origin accel.)
+ * and for a translation by s along u:
+ *     a' = a + a_w x (u s) + w x (w x (u s)) + 2 w x (u s_dot) + u s_ddot.
+ * Gravity enters as the acceleration -g of the world origin.  A body with
+ * mass m, centre of mass c and inertia I about c (frame axes) exerts the
+ * wrench  f = m (a + a_w x c + w x (w x c)),  n = I a_w + w x (I w) + c x f
+ * about the frame origin.  Backward pass: through a rotation f, n are mapped
+ * by L and the transform's coordinates receive (u . n) d(th)/dq_j; through a
+ * translation n += (u s) x f and the coordinates receive (u . f) ds/dq_j.
+ *
+ * Point masses, extra kinetic and potential terms and motors are added from
+ * their own definitions (d'Alembert for a point: m (p_ddot - g) . dp/dq_j;
+ * Euler-Lagrange for extra kinetic terms), so every model the Lagrangian
+ * layer accepts has a Newton-Euler tau that equals M qdd + C qd + G.
+ */
+#include "lagrange/rnea.h"
+
+#include <string.h>
+
+typedef struct rstate {
+    sd_expr *w[3], *aw[3], *a[3]; /* angular velocity, angular and linear acceleration */
+} rstate;
+
+typedef struct rctx {
+    sd_model *m;
+    sd_ctx *ctx;
+    unsigned parts;
+    size_t n;
+    sd_expr *zero;
+} rctx;
+
+static sd_expr *dot3(sd_ctx *ctx, sd_expr *const *a, sd_expr *const *b)
+{
+    sd_expr *t[3];
+    int k;
+    for (k = 0; k < 3; k++) t[k] = sd_expr_mul(ctx, a[k], b[k]);
+    return sd_expr_add_n(ctx, 3, t);
+}
+
+static void cross3(sd_ctx *ctx, sd_expr *const *a, sd_expr *const *b, sd_expr **out)
+{
+    sd_expr *r[3];
+    r[0] = sd_expr_sub(ctx, sd_expr_mul(ctx, a[1], b[2]), sd_expr_mul(ctx, a[2], b[1]));
+    r[1] = sd_expr_sub(ctx, sd_expr_mul(ctx, a[2], b[0]), sd_expr_mul(ctx, a[0], b[2]));
+    r[2] = sd_expr_sub(ctx, sd_expr_mul(ctx, a[0], b[1]), sd_expr_mul(ctx, a[1], b[0]));
+    memcpy(out, r, sizeof r);
+}
+
+static void add3(sd_ctx *ctx, sd_expr **acc, sd_expr *const *b)
+{
+    int k;
+    for (k = 0; k < 3; k++) acc[k] = sd_expr_add(ctx, acc[k], b[k]);
+}
+
+static void scale3(sd_ctx *ctx, sd_expr *s, sd_expr *const *v, sd_expr **out)
+{
+    int k;
+    for (k = 0; k < 3; k++) out[k] = sd_expr_mul(ctx, s, v[k]);
+}
+
+/* out = L v (transpose: out = L^T v), L row-major 3x3. */
+static void mat3_apply(sd_ctx *ctx, sd_expr *const *L, int transpose, sd_expr *const *v,
+                       sd_expr **out)
+{
+    sd_expr *r[3];
+    int i, k;
+    for (i = 0; i < 3; i++) {
+        sd_expr *t[3];
+        for (k = 0; k < 3; k++) t[k] = sd_expr_mul(ctx, transpose ? L[k * 3 + i] : L[i * 3 + k], v[k]);
+        r[i] = sd_expr_add_n(ctx, 3, t);
+    }
+    memcpy(out, r, sizeof r);
+}
+
+/* Rate and second rate of a transform amount: d(th)/dt and d^2(th)/dt^2,
+ * restricted to the requested parts of the dynamics. */
+static void amount_rates(rctx *r, sd_expr *th, sd_expr **dth, sd_expr **rate, sd_expr **accel)
+{
+    sd_ctx *ctx = r->ctx;
+    const sd_model *m = r->m;
+    size_t j, k;
+    sd_expr *v = r->zero, *acc = r->zero;
+    for (j = 0; j < r->n; j++) dth[j] = sd_expr_diff(ctx, th, m->coords.v[j].q);
+    if (r->parts & SD__RNEA_VEL)
+        for (j = 0; j < r->n; j++)
+            if (!sd_expr_is_zero(dth[j])) v = sd_expr_add(ctx, v, sd_expr_mul(ctx, dth[j], m->coords.v[j].qd));
+    if (r->parts & SD__RNEA_ACC)
+        for (j = 0; j < r->n; j++)
+            if (!sd_expr_is_zero(dth[j]))
+                acc = sd_expr_add(ctx, acc, sd_expr_mul(ctx, dth[j], m->coords.v[j].qdd));
+    if ((r->parts & SD__RNEA_VEL) && !sd_expr_is_number(v))
+        for (k = 0; k < r->n; k++) {
+            sd_expr *dv = sd_expr_diff(ctx, v, m->coords.v[k].q);
+            if (!sd_expr_is_zero(dv)) acc = sd_expr_add(ctx, acc, sd_expr_mul(ctx, dv, m->coords.v[k].qd));
+        }
+    *rate = v;
+    *accel = acc;
+}
+
+static void unit_axis(const rctx *r, const sd_xform *x, sd_expr **u)
+{
+    sd_ctx *ctx = r->ctx;
+    int k;
+    for (k = 0; k < 3; k++) u[k] = r->zero;
+    switch (x->kind) {
+    case SD_ROT_X: case SD_TRANS_X: u[0] = sd_expr_int(ctx, 1); break;
+    case SD_ROT_Y: case SD_TRANS_Y: u[1] = sd_expr_int(ctx, 1); break;
+    case SD_ROT_Z: case SD_TRANS_Z: u[2] = sd_expr_int(ctx, 1); break;
+    default: for (k = 0; k < 3; k++) u[k] = x->axis[k];
+    }
+}
+
+static int is_rotation(const sd_xform *x)
+{
+    return x->kind == SD_ROT_X || x->kind == SD_ROT_Y || x->kind == SD_ROT_Z ||
+           x->kind == SD_ROT_AXIS;
+}
+
+/* Forward pass through one transform. */
+static void forward_xform(rctx *r, const sd_xform *x, rstate *s, sd_expr **dth)
+{
+    sd_ctx *ctx = r->ctx;
+    sd_expr *u[3], *rate, *accel, *t[3], *t2[3];
+    amount_rates(r, x->amount, dth, &rate, &accel);
+    unit_axis(r, x, u);
+    if (is_rotation(x)) {
+        sd_expr *L[9], *axis[3];
+        sd__local_rot(ctx, x, L, axis);
+        mat3_apply(ctx, L, 1, s->w, s->w);
+        mat3_apply(ctx, L, 1, s->aw, s->aw);
+        mat3_apply(ctx, L, 1, s->a, s->a);
+        if (!sd_expr_is_zero(rate)) {
+            sd_expr *ur[3];
+            scale3(ctx, rate, u, ur);
+            cross3(ctx, s->w, ur, t); /* uses L^T w, before adding u rate */
+            add3(ctx, s->aw, t);
+            add3(ctx, s->w, ur);
+        }
+        if (!sd_expr_is_zero(accel)) {
+            scale3(ctx, accel, u, t);
+            add3(ctx, s->aw, t);
+        }
+    } else {
+        sd_expr *us[3];
+        scale3(ctx, x->amount, u, us);
+        cross3(ctx, s->aw, us, t);
+        add3(ctx, s->a, t);
+        cross3(ctx, s->w, us, t);
+        cross3(ctx, s->w, t, t2);
+        add3(ctx, s->a, t2);
+        if (!sd_expr_is_zero(rate)) {
+            sd_expr *ur[3];
+            scale3(ctx, sd_expr_mul(ctx, sd_expr_int(ctx, 2), rate), u, ur);
+            cross3(ctx, s->w, ur, t);
+            add3(ctx, s->a, t);
+        }
+        if (!sd_expr_is_zero(accel)) {
+            scale3(ctx, accel, u, t);
+            add3(ctx, s->a, t);
+        }
+    }
+}
+
+/* Backward pass through one transform: (f, n) from its child side to its
+ * parent side, projecting onto the coordinates it depends on. */
+static void backward_xform(rctx *r, const sd_xform *x, sd_expr **f, sd_expr **nm, sd_expr **tau)
+{
+    sd_ctx *ctx = r->ctx;
+    sd_expr *u[3], *proj;
+    size_t j;
+    unit_axis(r, x, u);
+    proj = is_rotation(x) ? dot3(ctx, u, nm) : dot3(ctx, u, f);
+    for (j = 0; j < r->n; j++) {
+        sd_expr *d = sd_expr_diff(ctx, x->amount, r->m->coords.v[j].q);
+        if (!sd_expr_is_zero(d)) tau[j] = sd_expr_add(ctx, tau[j], sd_expr_mul(ctx, d, proj));
+    }
+    if (is_rotation(x)) {
+        sd_expr *L[9], *axis[3];
+        sd__local_rot(ctx, x, L, axis);
+        mat3_apply(ctx, L, 0, f, f);
+        mat3_apply(ctx, L, 0, nm, nm);
+    } else {
+        sd_expr *us[3], *t[3];
+        scale3(ctx, x->amount, u, us);
+        cross3(ctx, us, f, t);
+        add3(ctx, nm, t);
+    }
+}
+
+/* Wrench of a body about its frame origin, in frame coordinates. */
+static void body_wrench(rctx *r, const sd__body *b, const rstate *s, sd_expr **f, sd_expr **nm)
+{
+    sd_ctx *ctx = r->ctx;
+    sd_expr *ac[3], *t[3], *t2[3], *Iw[3], *F[3];
+    memcpy(ac, s->a, sizeof ac);
+    cross3(ctx, s->aw, b->com, t);
+    add3(ctx, ac, t);
+    cross3(ctx, s->w, b->com, t);
+    cross3(ctx, s->w, t, t2);
+    add3(ctx, ac, t2);
+    scale3(ctx, b->mass, ac, F);
+    add3(ctx, f, F);
+    mat3_apply(ctx, b->inertia, 0, s->aw, t);
+    add3(ctx, nm, t);
+    mat3_apply(ctx, b->inertia, 0, s->w, Iw);
+    cross3(ctx, s->w, Iw, t);
+    add3(ctx, nm, t);
+    cross3(ctx, b->com, F, t);
+    add3(ctx, nm, t);
+}
+
+/* Contributions that are not rigid bodies on frames.  dth: scratch of n. */
+static void other_terms(rctx *r, sd_expr **tau, sd_expr **dth)
+{
+    sd_model *m = r->m;
+    sd_ctx *ctx = r->ctx;
+    size_t i, j, k, n = r->n;
+    for (i = 0; i < m->points.n; i++) {
+        const sd__point *pt = &m->points.v[i];
+        sd_expr *acc[3], *rate;
+        for (k = 0; k < 3; k++) {
+            amount_rates(r, pt->pos[k], dth, &rate, &acc[k]);
+            if ((r->parts & SD__RNEA_STATIC) && m->gravity[k])
+                acc[k] = sd_expr_sub(ctx, acc[k], m->gravity[k]);
+        }
+        for (j = 0; j < n; j++) {
+            sd_expr *J[3];
+            for (k = 0; k < 3; k++) J[k] = sd_expr_diff(ctx, pt->pos[k], m->coords.v[j].q);
+            tau[j] = sd_expr_add(ctx, tau[j], sd_expr_mul(ctx, pt->mass, dot3(ctx, acc, J)));
+        }
+    }
+    if (r->parts & SD__RNEA_STATIC)
+        for (i = 0; i < m->potential.n; i++)
+            for (j = 0; j < n; j++)
+                tau[j] = sd_expr_add(ctx, tau[j], sd_expr_diff(ctx, m->potential.v[i], m->coords.v[j].q));
+    if (r->parts & SD__RNEA_ACC)
+        for (i = 0; i < m->motors.n; i++) {
+            const sd__motor *mo = &m->motors.v[i];
+            sd_expr *t = sd_expr_mul_n(ctx, 4, (sd_expr *[]){mo->im, mo->kr, mo->kr,
+                                                          m->coords.v[mo->coord].qdd});
+            tau[mo->coord] = sd_expr_add(ctx, tau[mo->coord], t);
+        }
+    if (m->kinetic.n && (r->parts & (SD__RNEA_VEL | SD__RNEA_ACC))) {
+        /* Euler-Lagrange of the extra kinetic terms, with the parts not asked
+         * for substituted by zero. */
+        sd_expr *T = sd_expr_add_n(ctx, m->kinetic.n, m->kinetic.v);
+        size_t nz = 0, cap = 2 * n;
+        sd_expr **from = sd_ctx_alloc(ctx, cap * sizeof *from);
+        sd_expr **to = sd_ctx_alloc(ctx, cap * sizeof *to);
+        if (from && to) {
+            for (j = 0; j < n; j++) {
+                if (!(r->parts & SD__RNEA_VEL)) from[nz] = m->coords.v[j].qd, to[nz++] = r->zero;
+                if (!(r->parts & SD__RNEA_ACC)) from[nz] = m->coords.v[j].qdd, to[nz++] = r->zero;
+            }
+            for (j = 0; j < n; j++) {
+                sd_expr *el = sd_expr_sub(ctx, sd_expr_dt(ctx, sd_expr_diff(ctx, T, m->coords.v[j].qd)),
+                                          sd_expr_diff(ctx, T, m->coords.v[j].q));
+                if (nz) el = sd_expr_subs(ctx, el, nz, from, to);
+                tau[j] = sd_expr_add(ctx, tau[j], el);
+            }
+        }
+        sd_ctx_dealloc(ctx, from, cap * sizeof *from);
+        sd_ctx_dealloc(ctx, to, cap * sizeof *to);
+    }
+}
+
+sd_status sd__rnea(sd_model *m, unsigned parts, sd_expr **tau)
+{
+    sd_ctx *ctx = m->ctx;
+    rctx r;
+    size_t nf = m->frames.n, i, j, k;
+    rstate *st = NULL;
+    sd_expr **fw = NULL, **dth = NULL;
+    r.m = m, r.ctx = ctx, r.parts = parts, r.n = m->coords.n;
+    r.zero = sd_expr_int(ctx, 0);
+    if (!r.zero) return sd_ctx_status(ctx);
+    for (j = 0; j < r.n; j++) tau[j] = r.zero;
+    st = sd_ctx_alloc(ctx, (nf ? nf : 1) * sizeof *st);
+    fw = sd_ctx_alloc(ctx, (nf ? nf : 1) * 6 * sizeof *fw);
+    dth = sd_ctx_alloc(ctx, (r.n ? r.n : 1) * sizeof *dth);
+    if (!st || !fw || !dth) goto done;
+
+    /* Forward pass: parents have smaller indices than their children. */
+    for (i = 0; i < nf; i++) {
+        const sd__frame *f = &m->frames.v[i];
+        rstate *s = &st[i];
+        if (f->parent >= 0) {
+            *s = st[f->parent];
+        } else {
+            for (k = 0; k < 3; k++) {
+                s->w[k] = s->aw[k] = r.zero;
+                s->a[k] = (parts & SD__RNEA_STATIC) && m->gravity[k]
+                              ? sd_expr_neg(ctx, m->gravity[k]) : r.zero;
+            }
+        }
+        for (k = 0; k < f->n; k++) forward_xform(&r, &f->x[k], s, dth);
+        for (k = 0; k < 6; k++) fw[6 * i + k] = r.zero;
+    }
+    /* Bodies, then the backward pass from the leaves. */
+    for (i = 0; i < m->bodies.n; i++) {
+        const sd__body *b = &m->bodies.v[i];
+        body_wrench(&r, b, &st[b->frame], fw + 6 * (size_t)b->frame, fw + 6 * (size_t)b->frame + 3);
+    }
+    for (i = nf; i-- > 0;) {
+        const sd__frame *f = &m->frames.v[i];
+        sd_expr **fi = fw + 6 * i, **ni = fi + 3;
+        for (k = f->n; k-- > 0;) backward_xform(&r, &f->x[k], fi, ni, tau);
+        if (f->parent >= 0) {
+            add3(ctx, fw + 6 * (size_t)f->parent, fi);
+            add3(ctx, fw + 6 * (size_t)f->parent + 3, ni);
+        }
+    }
+    other_terms(&r, tau, dth);
+done:
+    if (st) sd_ctx_dealloc(ctx, st, (nf ? nf : 1) * sizeof *st);
+    if (fw) sd_ctx_dealloc(ctx, fw, (nf ? nf : 1) * 6 * sizeof *fw);
+    if (dth) sd_ctx_dealloc(ctx, dth, (r.n ? r.n : 1) * sizeof *dth);
+    for (j = 0; j < r.n; j++)
+        if (!tau[j]) return sd_ctx_status(ctx) != SD_OK ? sd_ctx_status(ctx) : SD_ENOMEM;
+    return sd_ctx_status(ctx);
+}
