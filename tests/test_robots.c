@@ -1,0 +1,522 @@
+/*
+ * tests/test_robots.c -- the derived dynamics of real and random robots
+ * against an independent numeric oracle (tests/oracle.c: Featherstone's
+ * RNEA and CRBA in doubles).
+ *
+ * For every robot: sd_model_load (or the C model API) + sd_model_derive,
+ * then M, C qd, G and tau evaluated with sd_expr_eval_n at random states
+ * must match the oracle to 1e-10 (relative to the largest entry, at least
+ * 1), and Mdot - 2C must be skew-symmetric (Mdot by central differences).
+ * The oracle reads the same data: the DH tables typed in again below, the
+ * URDF files through the XML reader.
+ */
+#include <stdint.h>
+#include <stdlib.h>
+#include <time.h>
+
+#include "oracle.h"
+#include "symdyn/symdyn.h"
+#include "test.h"
+
+#define TOL 1e-10
+#define OR_PI 3.14159265358979323846
+
+static uint64_t rng_state = 0x9E3779B97F4A7C15ull;
+static double urand(void) /* [0, 1) */
+{
+    rng_state ^= rng_state << 13;
+    rng_state ^= rng_state >> 7;
+    rng_state ^= rng_state << 17;
+    return (double)(rng_state >> 11) / 9007199254740992.0;
+}
+static double srand1(double a) { return (2 * urand() - 1) * a; }
+
+typedef struct evalset {
+    size_t n, nsyms;
+    sd_expr *syms[3 * OR_MAX + 256];
+    double vals[3 * OR_MAX + 256];
+    sd_expr **roots;
+    size_t nroots;
+} evalset;
+
+/* Symbols: q, qd, qdd of every coordinate, then parameters with defaults. */
+static void evalset_init(evalset *es, const sd_model *m, const sd_dynamics *d)
+{
+    size_t n = d->n, k = 0, i;
+    es->n = n;
+    for (i = 0; i < n; i++) es->syms[k++] = d->q[i];
+    for (i = 0; i < n; i++) es->syms[k++] = d->qd[i];
+    for (i = 0; i < n; i++) es->syms[k++] = d->qdd[i];
+    for (i = 0; i < sd_model_nparams(m) && k < sizeof es->syms / sizeof es->syms[0]; i++) {
+        double v;
+        if (sd_model_param_default(m, i, &v)) {
+            es->syms[k] = sd_model_param(m, i);
+            es->vals[k++] = v;
+        }
+    }
+    es->nsyms = k;
+    /* roots: M (n*n), C (n*n), V, G, D, tau */
+    es->nroots = 2 * n * n + 4 * n;
+    es->roots = malloc(es->nroots * sizeof *es->roots);
+    k = 0;
+    for (i = 0; i < n * n; i++) es->roots[k++] = d->M[i];
+    for (i = 0; i < n * n; i++) es->roots[k++] = d->C[i];
+    for (i = 0; i < n; i++) es->roots[k++] = d->V[i];
+    for (i = 0; i < n; i++) es->roots[k++] = d->G[i];
+    for (i = 0; i < n; i++) es->roots[k++] = d->D[i];
+    for (i = 0; i < n; i++) es->roots[k++] = d->tau[i];
+}
+
+/* out: M, C, V, G, D, tau in that order */
+static int evalset_run(evalset *es, sd_ctx *ctx, const double *q, const double *qd,
+                       const double *qdd, double *out)
+{
+    size_t n = es->n;
+    for (size_t i = 0; i < n; i++) {
+        es->vals[i] = q[i];
+        es->vals[n + i] = qd[i];
+        es->vals[2 * n + i] = qdd[i];
+    }
+    return sd_expr_eval_n(ctx, es->nroots, es->roots, es->nsyms, es->syms, es->vals, out) == SD_OK;
+}
+
+static double max_abs(const double *a, size_t n)
+{
+    double m = 1.0;
+    for (size_t i = 0; i < n; i++)
+        if (fabs(a[i]) > m) m = fabs(a[i]);
+    return m;
+}
+
+static double max_err(const double *a, const double *b, size_t n)
+{
+    double e = 0;
+    for (size_t i = 0; i < n; i++)
+        if (fabs(a[i] - b[i]) > e || a[i] != a[i]) e = a[i] != a[i] ? INFINITY : fabs(a[i] - b[i]);
+    return e;
+}
+
+/* The comparison of one derived model with its oracle at `nstates` states. */
+static void compare(const char *what, sd_model *m, sd_dynamics *d, const or_robot *r,
+                    int nstates, double *worst)
+{
+    size_t n = d->n, i, j;
+    evalset es;
+    double *out, *outp, *outm, q[OR_MAX], qd[OR_MAX], qdd[OR_MAX], zero[OR_MAX] = {0};
+    double Mo[OR_MAX * OR_MAX], t1[OR_MAX], t2[OR_MAX], Go[OR_MAX], Vo[OR_MAX], To[OR_MAX],
+        Do[OR_MAX];
+    CHECK_EQ_INT(n, r->ncoords);
+    if (n != r->ncoords) return;
+    for (i = 0; i < n; i++)
+        CHECK_MSG(r->coord_name[i][0] == 0 || strcmp(sd_expr_name(d->q[i]), r->coord_name[i]) == 0,
+                  "%s: coordinate %zu is %s, oracle %s", what, i, sd_expr_name(d->q[i]),
+                  r->coord_name[i]);
+    evalset_init(&es, m, d);
+    out = malloc(3 * es.nroots * sizeof *out);
+    outp = out + es.nroots;
+    outm = outp + es.nroots;
+    for (int s = 0; s < nstates; s++) {
+        double *M = out, *C = out + n * n, *V = C + n * n, *G = V + n, *D = G + n, *tau = D + n;
+        double e, sc, h = 1e-6;
+        for (i = 0; i < n; i++) {
+            q[i] = srand1(3.0);
+            qd[i] = srand1(2.0);
+            qdd[i] = srand1(2.0);
+        }
+        CHECK(evalset_run(&es, d->ctx, q, qd, qdd, out));
+        or_crba(r, q, Mo);
+        or_rnea(r, q, zero, zero, 1, Go);
+        or_rnea(r, q, qd, zero, 1, t1);
+        for (i = 0; i < n; i++) Vo[i] = t1[i] - Go[i];
+        or_rnea(r, q, qd, qdd, 1, To);
+        or_friction(r, qd, Do);
+        for (i = 0; i < n; i++) To[i] += Do[i];
+
+        /* the oracle against itself: CRBA columns = RNEA(q, 0, e_j) without gravity */
+        for (j = 0; j < n; j++) {
+            double ej[OR_MAX] = {0};
+            ej[j] = 1;
+            or_rnea(r, q, zero, ej, 0, t2);
+            for (i = 0; i < n; i++)
+                CHECK_NEAR(Mo[i * n + j], t2[i], 1e-12);
+        }
+
+        sc = max_abs(Mo, n * n);
+        e = max_err(M, Mo, n * n) / sc;
+        CHECK_MSG(e <= TOL, "%s state %d: M differs by %g (relative)", what, s, e);
+        if (e > *worst) *worst = e;
+        sc = max_abs(Go, n);
+        e = max_err(G, Go, n) / sc;
+        CHECK_MSG(e <= TOL, "%s state %d: G differs by %g", what, s, e);
+        if (e > *worst) *worst = e;
+        sc = max_abs(Vo, n);
+        e = max_err(V, Vo, n) / sc;
+        CHECK_MSG(e <= TOL, "%s state %d: C qd differs by %g", what, s, e);
+        if (e > *worst) *worst = e;
+        sc = max_abs(To, n);
+        e = max_err(tau, To, n) / sc;
+        CHECK_MSG(e <= TOL, "%s state %d: tau differs by %g", what, s, e);
+        if (e > *worst) *worst = e;
+        sc = max_abs(Do, n);
+        e = max_err(D, Do, n) / sc;
+        CHECK_MSG(e <= TOL, "%s state %d: D differs by %g", what, s, e);
+        /* C qd = V */
+        for (i = 0; i < n; i++) {
+            double cq = 0;
+            for (j = 0; j < n; j++) cq += C[i * n + j] * qd[j];
+            t1[i] = cq;
+        }
+        e = max_err(t1, V, n) / max_abs(V, n);
+        CHECK_MSG(e <= TOL, "%s state %d: C qd != V by %g", what, s, e);
+
+        /* Mdot - 2C skew-symmetric, Mdot = (M(q + h qd) - M(q - h qd)) / 2h */
+        {
+            double qp[OR_MAX], qm[OR_MAX], worst_sk = 0, scale;
+            for (i = 0; i < n; i++) qp[i] = q[i] + h * qd[i], qm[i] = q[i] - h * qd[i];
+            CHECK(evalset_run(&es, d->ctx, qp, qd, qdd, outp));
+            CHECK(evalset_run(&es, d->ctx, qm, qd, qdd, outm));
+            scale = max_abs(C, n * n);
+            for (i = 0; i < n; i++)
+                for (j = 0; j < n; j++) {
+                    double nij = (outp[i * n + j] - outm[i * n + j]) / (2 * h) - 2 * C[i * n + j];
+                    double nji = (outp[j * n + i] - outm[j * n + i]) / (2 * h) - 2 * C[j * n + i];
+                    if (fabs(nij + nji) > worst_sk) worst_sk = fabs(nij + nji);
+                }
+            CHECK_MSG(worst_sk <= 1e-6 * scale, "%s state %d: Mdot - 2C not skew (%g)", what, s,
+                      worst_sk);
+        }
+    }
+    free(out);
+    free(es.roots);
+}
+
+static char *read_all(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    char *buf;
+    long n;
+    if (!f) return NULL;
+    fseek(f, 0, SEEK_END);
+    n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    buf = malloc((size_t)n + 1);
+    if (fread(buf, 1, (size_t)n, f) != (size_t)n) n = 0;
+    fclose(f);
+    buf[n] = 0;
+    *len = (size_t)n;
+    return buf;
+}
+
+static double now(void) { return (double)clock() / CLOCKS_PER_SEC; }
+
+static void check_file(const char *path, const or_robot *r, size_t expect_coords)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    double t0 = now(), t1, worst = 0;
+    sd_model *m = sd_model_load(ctx, path);
+    sd_dynamics *d = NULL;
+    CHECK_MSG(m != NULL, "%s: %s", path, sd_ctx_errmsg(ctx));
+    if (m) {
+        d = sd_model_derive(m, NULL);
+        CHECK_MSG(d != NULL, "%s: %s", path, sd_ctx_errmsg(ctx));
+    }
+    t1 = now();
+    if (d) {
+        CHECK_EQ_INT(d->n, expect_coords);
+        compare(path, m, d, r, 5, &worst);
+        printf("%-32s n=%zu derive %.3f s, worst relative error %.2e\n", path, d->n, t1 - t0,
+               worst);
+    }
+    sd_dynamics_free(d);
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+}
+
+static void check_urdf(const char *path, size_t expect_coords)
+{
+    or_robot *r = malloc(sizeof *r);
+    size_t len;
+    char *text = read_all(path, &len), err[256];
+    CHECK_MSG(text != NULL, "cannot read %s", path);
+    if (!text) { free(r); return; }
+    CHECK_MSG(or_robot_from_urdf(r, text, len, err, sizeof err) == 0, "%s: %s", path, err);
+    CHECK_EQ_INT(r->ncoords, expect_coords);
+    check_file(path, r, expect_coords);
+    free(text);
+    free(r);
+}
+
+TEST(test_urdf_cartpole) { check_urdf("examples/robots/cartpole.urdf", 2); }
+TEST(test_urdf_pendulum5) { check_urdf("examples/robots/pendulum5.urdf", 5); }
+TEST(test_urdf_kuka_iiwa) { check_urdf("examples/robots/kuka_iiwa.urdf", 7); }
+TEST(test_urdf_panda) { check_urdf("examples/robots/panda.urdf", 8); }
+
+/* Everything the shared files lack: a mimic with multiplier and offset
+ * (and its own damping and friction), axes off x/y/z, a rotated inertial
+ * frame, a prismatic joint along a skew axis, a fixed joint, a tree. */
+static const char *const tricky_urdf =
+    "<robot name=\"tricky\">\n"
+    "<link name=\"base\"/>\n"
+    "<link name=\"a\"><inertial><origin xyz=\"0.1 0.2 0.3\" rpy=\"0.3 -0.2 0.7\"/><mass value=\"1.5\"/>"
+    "<inertia ixx=\"0.2\" ixy=\"0.01\" ixz=\"-0.02\" iyy=\"0.3\" iyz=\"0.03\" izz=\"0.25\"/></inertial></link>\n"
+    "<link name=\"b\"><inertial><origin xyz=\"0 0.3 0\"/><mass value=\"0.7\"/>"
+    "<inertia ixx=\"0.05\" ixy=\"0\" ixz=\"0\" iyy=\"0.04\" iyz=\"0\" izz=\"0.06\"/></inertial></link>\n"
+    "<link name=\"c\"><inertial><origin xyz=\"0.05 0 0.1\" rpy=\"1.5707963267949 0 0\"/><mass value=\"0.4\"/>"
+    "<inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.02\" iyz=\"0\" izz=\"0.015\"/></inertial></link>\n"
+    "<link name=\"d\"><inertial><mass value=\"0.3\"/>"
+    "<inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial></link>\n"
+    "<link name=\"e\"><inertial><origin xyz=\"0 0 0.2\"/><mass value=\"0.2\"/>"
+    "<inertia ixx=\"0.003\" ixy=\"0\" ixz=\"0\" iyy=\"0.002\" iyz=\"0\" izz=\"0.001\"/></inertial></link>\n"
+    "<joint name=\"ja\" type=\"revolute\"><parent link=\"base\"/><child link=\"a\"/>"
+    "<origin xyz=\"0 0 0.4\" rpy=\"0.1 0.2 0.3\"/><axis xyz=\"1 1 0\"/><dynamics damping=\"0.3\"/></joint>\n"
+    "<joint name=\"jb\" type=\"prismatic\"><parent link=\"a\"/><child link=\"b\"/>"
+    "<origin xyz=\"0.2 0 0\"/><axis xyz=\"0 0.6 0.8\"/><dynamics friction=\"0.2\"/></joint>\n"
+    "<joint name=\"jc\" type=\"continuous\"><parent link=\"a\"/><child link=\"c\"/>"
+    "<origin xyz=\"0 0.1 0\" rpy=\"-1.5707963267949 0 3.14159265358979\"/><axis xyz=\"0 -1 0\"/>"
+    "<mimic joint=\"ja\" multiplier=\"-2\" offset=\"0.25\"/><dynamics damping=\"0.1\" friction=\"0.05\"/></joint>\n"
+    "<joint name=\"jd\" type=\"fixed\"><parent link=\"c\"/><child link=\"d\"/><origin xyz=\"0.1 0.1 0\" rpy=\"0 0.5 0\"/></joint>\n"
+    "<joint name=\"je\" type=\"revolute\"><parent link=\"d\"/><child link=\"e\"/><axis xyz=\"0.2 -0.3 0.9\"/></joint>\n"
+    "</robot>\n";
+
+TEST(test_urdf_tricky)
+{
+    or_robot *r = malloc(sizeof *r);
+    char err[256];
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    sd_model *m;
+    sd_dynamics *d = NULL;
+    double worst = 0;
+    CHECK_MSG(or_robot_from_urdf(r, tricky_urdf, strlen(tricky_urdf), err, sizeof err) == 0, "%s", err);
+    CHECK_EQ_INT(r->ncoords, 3);
+    m = sd_model_read_urdf(ctx, "tricky.urdf", tricky_urdf, strlen(tricky_urdf));
+    CHECK_MSG(m != NULL, "%s", sd_ctx_errmsg(ctx));
+    if (m) d = sd_model_derive(m, NULL);
+    CHECK_MSG(d != NULL, "%s", sd_ctx_errmsg(ctx));
+    if (d) compare("tricky.urdf", m, d, r, 5, &worst);
+    sd_dynamics_free(d);
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+    free(r);
+}
+
+/* The DH tables of /work/shared/robots/README.md, typed in again. */
+TEST(test_dh_puma560)
+{
+    static const double dh[6][3] = {/* d, a, alpha */
+                                    {0, 0, OR_PI / 2},     {0, 0.4318, 0},
+                                    {0.15005, 0.0203, -OR_PI / 2}, {0.4318, 0, OR_PI / 2},
+                                    {0, 0, -OR_PI / 2},    {0, 0, 0}};
+    static const double mass[6] = {0, 17.4, 4.8, 0.82, 0.34, 0.09};
+    static const double com[6][3] = {{0, 0, 0},           {-0.3638, 0.006, 0.2275},
+                                     {-0.0203, -0.0141, 0.070}, {0, 0.019, 0},
+                                     {0, 0, 0},           {0, 0, 0.032}};
+    static const double Id[6][3] = {{0, 0.35, 0},        {0.13, 0.524, 0.539},
+                                    {0.066, 0.086, 0.0125}, {0.0018, 0.0013, 0.0018},
+                                    {0.0003, 0.0004, 0.0003}, {0.00015, 0.00015, 0.00004}};
+    or_robot *r = malloc(sizeof *r);
+    or_robot_init(r);
+    for (int i = 0; i < 6; i++) {
+        double I[9] = {Id[i][0], 0, 0, 0, Id[i][1], 0, 0, 0, Id[i][2]};
+        or_robot_add_dh(r, i - 1, 0, 0, i, dh[i][1], dh[i][2], dh[i][0], 0, 0, mass[i], com[i], I);
+        snprintf(r->coord_name[i], sizeof r->coord_name[i], "q%d", i + 1);
+    }
+    check_file("examples/robots/puma560.sdm", r, 6);
+    free(r);
+}
+
+TEST(test_dh_panda)
+{
+    static const double dh[7][3] = {/* a_{i-1}, d_i, alpha_{i-1} */
+                                    {0, 0.333, 0},         {0, 0, -OR_PI / 2},
+                                    {0, 0.316, OR_PI / 2},   {0.0825, 0, OR_PI / 2},
+                                    {-0.0825, 0.384, -OR_PI / 2}, {0, 0, OR_PI / 2},
+                                    {0.088, 0, OR_PI / 2}};
+    static const double p[7][10] = {
+        /* m, com, Ixx, Iyy, Izz, Ixy, Ixz, Iyz */
+        {4.970684, 0.003875, 0.002081, -0.04762, 0.70337, 0.70661, 0.009117, -0.000139, 0.006772, 0.019169},
+        {0.646926, -0.003141, -0.02872, 0.003495, 0.007962, 0.02811, 0.025995, -0.003925, 0.010254, 0.000704},
+        {3.228604, 0.027518, 0.039252, -0.066502, 0.037242, 0.036155, 0.01083, -0.004761, -0.011396, -0.012805},
+        {3.587895, -0.05317, 0.104419, 0.027454, 0.025853, 0.019552, 0.028323, 0.007796, -0.001332, 0.008641},
+        {1.225946, -0.011953, 0.041065, -0.038437, 0.035549, 0.029474, 0.008627, -0.002117, -0.004037, 0.000229},
+        {1.666555, 0.060149, -0.014117, -0.010517, 0.001964, 0.004354, 0.005433, 0.000109, -0.001158, 0.000341},
+        {0.735522, 0.010517, -0.004252, 0.061597, 0.012516, 0.010027, 0.004815, -0.000428, -0.001196, -0.000741}};
+    or_robot *r = malloc(sizeof *r);
+    or_robot_init(r);
+    for (int i = 0; i < 7; i++) {
+        const double *b = p[i];
+        double I[9] = {b[4], b[7], b[8], b[7], b[5], b[9], b[8], b[9], b[6]};
+        or_robot_add_dh(r, i - 1, 1, 0, i, dh[i][0], dh[i][2], dh[i][1], 0, 0, b[0], b + 1, I);
+        snprintf(r->coord_name[i], sizeof r->coord_name[i], "q%d", i + 1);
+    }
+    check_file("examples/robots/panda.sdm", r, 7);
+    free(r);
+}
+
+/* ---- random chains and trees through the C model API ------------------- */
+
+static sd_expr *R(sd_ctx *c, double v) { return sd_expr_real(c, v); }
+
+static void random_model(int nb, int tree, int simplify)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    sd_model *m = sd_model_new(ctx, "random");
+    or_robot *r = malloc(sizeof *r);
+    int frames[OR_MAX];
+    double worst = 0;
+    char what[64];
+    sd_expr *g[3];
+    sd_dynamics *d;
+    sd_derive_opts opts = {simplify, 0};
+    or_robot_init(r);
+    snprintf(what, sizeof what, "random %s of %d bodies", tree ? "tree" : "chain", nb);
+    g[0] = R(ctx, 0.3), g[1] = R(ctx, -0.2), g[2] = sd_expr_rational(ctx, -981, 100);
+    r->g[0] = 0.3, r->g[1] = -0.2, r->g[2] = -9.81;
+    CHECK(sd_model_set_gravity(m, g) == SD_OK);
+    for (int i = 0; i < nb; i++) {
+        sd_xform x[16];
+        size_t nx = 0;
+        or_body b;
+        or_pose t;
+        char name[32];
+        int kind = (int)(urand() * 5); /* 0-1 revolute, 2 revolute general axis, 3 prismatic, 4 fixed */
+        memset(&b, 0, sizeof b);
+        memset(x, 0, sizeof x);
+        b.parent = tree ? (int)(urand() * (i + 1)) - 1 : i - 1;
+        b.mult = 1;
+        if (i == 0 && kind == 4) kind = 0;
+        /* pre: translations and rotations about random elementary axes */
+        or_pose_identity(&b.pre);
+        for (int k = 0; k < 3; k++) {
+            double v = srand1(0.5);
+            int ax = (int)(urand() * 3);
+            int rot = urand() < 0.5;
+            x[nx].kind = (sd_xform_kind)((rot ? SD_ROT_X : SD_TRANS_X) + ax);
+            x[nx++].amount = R(ctx, rot ? v * 4 : v);
+            if (rot) {
+                if (ax == 0) or_pose_rotx(&t, v * 4);
+                else if (ax == 1) or_pose_roty(&t, v * 4);
+                else or_pose_rotz(&t, v * 4);
+            } else {
+                or_pose_trans(&t, ax == 0 ? v : 0, ax == 1 ? v : 0, ax == 2 ? v : 0);
+            }
+            or_pose_then(&b.pre, &t);
+        }
+        if (kind == 4) {
+            b.type = OR_FIXED;
+            b.coord = -1;
+        } else {
+            sd_expr *q;
+            int ci;
+            snprintf(name, sizeof name, "q%d", i + 1);
+            ci = sd_model_add_coord(m, name, kind == 3 ? SD_PRISMATIC : SD_REVOLUTE);
+            CHECK(ci >= 0);
+            if (ci < 0) break;
+            snprintf(r->coord_name[ci], sizeof r->coord_name[ci], "%s", name);
+            b.coord = ci;
+            r->ncoords = (size_t)ci + 1;
+            q = sd_model_q(m, (size_t)ci);
+            if (kind <= 1 || kind == 3) {
+                int ax = (int)(urand() * 3);
+                double sgn = urand() < 0.5 ? -1 : 1;
+                b.type = kind == 3 ? OR_PRISMATIC : OR_REVOLUTE;
+                b.axis[ax] = sgn;
+                x[nx].kind = (sd_xform_kind)((kind == 3 ? SD_TRANS_X : SD_ROT_X) + ax);
+                x[nx++].amount = sgn < 0 ? sd_expr_neg(ctx, q) : q;
+            } else {
+                double a[3], nn;
+                do {
+                    for (int k = 0; k < 3; k++) a[k] = srand1(1);
+                    nn = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+                } while (nn < 0.2);
+                b.type = OR_REVOLUTE;
+                x[nx].kind = SD_ROT_AXIS;
+                x[nx].amount = q;
+                for (int k = 0; k < 3; k++) {
+                    b.axis[k] = a[k] / nn;
+                    x[nx].axis[k] = R(ctx, b.axis[k]);
+                }
+                nx++;
+            }
+        }
+        /* post: a translation and a rotation */
+        or_pose_identity(&b.post);
+        {
+            double tx = srand1(0.5), ang = srand1(3);
+            x[nx].kind = SD_TRANS_Y;
+            x[nx++].amount = R(ctx, tx);
+            or_pose_trans(&t, 0, tx, 0), or_pose_then(&b.post, &t);
+            x[nx].kind = SD_ROT_X;
+            x[nx++].amount = R(ctx, ang);
+            or_pose_rotx(&t, ang), or_pose_then(&b.post, &t);
+        }
+        snprintf(name, sizeof name, "f%d", i + 1);
+        frames[i] = sd_model_add_frame(m, name, b.parent >= 0 ? frames[b.parent] : -1, nx, x);
+        CHECK_MSG(frames[i] >= 0, "%s", sd_ctx_errmsg(ctx));
+        /* a physical inertia: three point masses about the com */
+        {
+            sd_expr *com[3], *I[9];
+            double w[3], pts[3][3];
+            b.mass = 0.5 + 2 * urand();
+            for (int k = 0; k < 3; k++) b.com[k] = srand1(0.4), com[k] = R(ctx, b.com[k]);
+            for (int k = 0; k < 3; k++) {
+                w[k] = b.mass / 3 * 0.3;
+                for (int l = 0; l < 3; l++) pts[k][l] = srand1(0.3);
+            }
+            for (int a = 0; a < 3; a++)
+                for (int c = 0; c < 3; c++) {
+                    double s = 0;
+                    for (int k = 0; k < 3; k++) {
+                        double r2 = pts[k][0] * pts[k][0] + pts[k][1] * pts[k][1] + pts[k][2] * pts[k][2];
+                        s += w[k] * ((a == c ? r2 : 0) - pts[k][a] * pts[k][c]);
+                    }
+                    b.I[3 * a + c] = s;
+                }
+            for (int k = 0; k < 9; k++) I[k] = R(ctx, b.I[k]);
+            snprintf(name, sizeof name, "b%d", i + 1);
+            CHECK_MSG(sd_model_add_body(m, name, frames[i], R(ctx, b.mass), com, I) == SD_OK, "%s",
+                      sd_ctx_errmsg(ctx));
+        }
+        if (b.coord >= 0 && urand() < 0.5) {
+            b.damping = urand();
+            CHECK(sd_model_add_viscous(m, (size_t)b.coord, R(ctx, b.damping)) == SD_OK);
+        }
+        or_robot_add(r, &b);
+    }
+    if (r->ncoords == 0) { /* all fixed: nothing to derive */
+        sd_model_free(m);
+        sd_ctx_free(ctx);
+        free(r);
+        return;
+    }
+    d = sd_model_derive(m, &opts);
+    CHECK_MSG(d != NULL, "%s: %s", what, sd_ctx_errmsg(ctx));
+    if (d) compare(what, m, d, r, 3, &worst);
+    sd_dynamics_free(d);
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+    free(r);
+}
+
+TEST(test_random_chains)
+{
+    for (int k = 0; k < 8; k++) random_model(1 + k, 0, k % 2);
+}
+
+TEST(test_random_trees)
+{
+    for (int k = 0; k < 8; k++) random_model(8 - k, 1, k % 2);
+}
+
+int main(void)
+{
+    RUN(test_urdf_cartpole);
+    RUN(test_urdf_pendulum5);
+    RUN(test_urdf_kuka_iiwa);
+    RUN(test_urdf_panda);
+    RUN(test_urdf_tricky);
+    RUN(test_dh_puma560);
+    RUN(test_dh_panda);
+    RUN(test_random_chains);
+    RUN(test_random_trees);
+    return TEST_REPORT();
+}
