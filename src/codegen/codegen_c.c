@@ -1,0 +1,1344 @@
+/*
+ * src/codegen/codegen_c.c -- the firmware-ready C99 header (sd_codegen_c)
+ * and the operation counts of its functions (sd_codegen_stats).
+ *
+ * Each generated function is lowered into a small SSA program ("IR"): one
+ * node per distinct operation, hash-consed on (op, operands), so equal
+ * subexpressions are computed once even where the expression DAG does not
+ * share them (n-ary sums and products are split into binary operations in
+ * their canonical order, so shared prefixes coincide).  Expressions are
+ * walked with the public inspection API only.  The same IR is counted for
+ * sd_codegen_stats and printed for sd_codegen_c, so the figures are those of
+ * the emitted code.  Numbers are never ordered by pointer or hash: node ids
+ * follow the structural order of the traversal, so output is byte-identical
+ * from run to run.
+ */
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "symdyn/codegen.h"
+#include "symdyn/version.h"
+
+/* ------------------------------------------------------------------------ */
+/* Pointer-keyed map (lookups only, never iterated)                          */
+
+typedef struct pmap {
+    const void **keys;
+    int *vals;
+    size_t cap, n;
+} pmap;
+
+static size_t ptr_hash(const void *p)
+{
+    uint64_t x = (uint64_t)(uintptr_t)p;
+    x ^= x >> 33;
+    x *= 0xff51afd7ed558ccdULL;
+    x ^= x >> 33;
+    return (size_t)x;
+}
+
+static void pmap_free(sd_ctx *ctx, pmap *m)
+{
+    sd_ctx_dealloc(ctx, (void *)m->keys, m->cap * sizeof *m->keys);
+    sd_ctx_dealloc(ctx, m->vals, m->cap * sizeof *m->vals);
+    memset(m, 0, sizeof *m);
+}
+
+static int pmap_get(const pmap *m, const void *key, int *val)
+{
+    size_t i;
+    if (!m->cap) return 0;
+    for (i = ptr_hash(key) & (m->cap - 1); m->keys[i]; i = (i + 1) & (m->cap - 1)) {
+        if (m->keys[i] == key) {
+            *val = m->vals[i];
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static int pmap_put(sd_ctx *ctx, pmap *m, const void *key, int val)
+{
+    size_t i;
+    if ((m->n + 1) * 2 > m->cap) {
+        size_t ncap = m->cap ? m->cap * 2 : 64, j;
+        pmap nm;
+        nm.keys = sd_ctx_alloc(ctx, ncap * sizeof *nm.keys);
+        nm.vals = sd_ctx_alloc(ctx, ncap * sizeof *nm.vals);
+        if (!nm.keys || !nm.vals) {
+            sd_ctx_dealloc(ctx, (void *)nm.keys, nm.keys ? ncap * sizeof *nm.keys : 0);
+            sd_ctx_dealloc(ctx, nm.vals, nm.vals ? ncap * sizeof *nm.vals : 0);
+            return -1;
+        }
+        memset((void *)nm.keys, 0, ncap * sizeof *nm.keys);
+        nm.cap = ncap;
+        nm.n = 0;
+        for (j = 0; j < m->cap; j++) {
+            if (m->keys[j]) {
+                for (i = ptr_hash(m->keys[j]) & (ncap - 1); nm.keys[i]; i = (i + 1) & (ncap - 1)) {
+                }
+                nm.keys[i] = m->keys[j];
+                nm.vals[i] = m->vals[j];
+                nm.n++;
+            }
+        }
+        pmap_free(ctx, m);
+        *m = nm;
+    }
+    for (i = ptr_hash(key) & (m->cap - 1); m->keys[i]; i = (i + 1) & (m->cap - 1)) {
+        if (m->keys[i] == key) {
+            m->vals[i] = val;
+            return 0;
+        }
+    }
+    m->keys[i] = key;
+    m->vals[i] = val;
+    m->n++;
+    return 0;
+}
+
+/* ------------------------------------------------------------------------ */
+/* The IR                                                                    */
+
+enum { OP_NUM, OP_VAR, OP_ADD, OP_SUB, OP_MUL, OP_DIV, OP_NEG, OP_CALL, OP_POW, OP_CHECK };
+/* variable classes: parameter, coordinate, velocity, acceleration, input */
+enum { V_P, V_Q, V_QD, V_QDD, V_TAU, V_NCLASS };
+
+typedef struct irn {
+    int op, fn, a, b, vc, vi;
+    sd_expr *num; /* OP_NUM */
+} irn;
+
+typedef struct gen gen;
+
+typedef struct ir {
+    sd_ctx *ctx;
+    const gen *g;
+    irn *nd;
+    size_t n, cap;
+    int *ht; /* node id + 1, open addressing */
+    size_t hcap;
+    pmap memo; /* sd_expr -> 2 * id + negated */
+    int allowed; /* bit mask of the variable classes this function takes */
+    int depth;
+    int failed;
+} ir;
+
+/* a value with a pending sign: -(node v) when neg */
+typedef struct sv {
+    int v, neg;
+} sv;
+
+#define LOWER_MAX_DEPTH 1000
+
+struct gen {
+    const sd_dynamics *d;
+    sd_ctx *ctx;
+    size_t n, np;
+    int fl;
+    char prefix[128];
+    char **pname;   /* mangled parameter names */
+    size_t *pnamesz;
+    pmap syms;      /* symbol -> vc * 2^24 + index */
+};
+
+static int ir_fail(ir *r, sd_status st, const char *msg, const char *arg)
+{
+    if (!r->failed) {
+        r->failed = 1;
+        if (sd_ctx_status(r->ctx) == SD_OK) {
+            if (arg) sd_ctx_error(r->ctx, st, "%s '%s'", msg, arg);
+            else sd_ctx_error(r->ctx, st, "%s", msg);
+        }
+    }
+    return -1;
+}
+
+static void ir_init(ir *r, const gen *g, int allowed)
+{
+    memset(r, 0, sizeof *r);
+    r->ctx = g->ctx;
+    r->g = g;
+    r->allowed = allowed;
+}
+
+static void ir_free(ir *r)
+{
+    sd_ctx_dealloc(r->ctx, r->nd, r->cap * sizeof *r->nd);
+    sd_ctx_dealloc(r->ctx, r->ht, r->hcap * sizeof *r->ht);
+    pmap_free(r->ctx, &r->memo);
+    r->nd = NULL;
+    r->ht = NULL;
+    r->cap = r->hcap = r->n = 0;
+}
+
+static size_t irn_hash(const irn *k)
+{
+    uint64_t h = 1469598103934665603ULL;
+    int f[6];
+    int i;
+    f[0] = k->op; f[1] = k->fn; f[2] = k->a; f[3] = k->b; f[4] = k->vc; f[5] = k->vi;
+    for (i = 0; i < 6; i++) h = (h ^ (uint64_t)(uint32_t)f[i]) * 1099511628211ULL;
+    h ^= (uint64_t)ptr_hash(k->num);
+    h *= 1099511628211ULL;
+    return (size_t)(h ^ (h >> 31));
+}
+
+static int irn_eq(const irn *x, const irn *y)
+{
+    return x->op == y->op && x->fn == y->fn && x->a == y->a && x->b == y->b && x->vc == y->vc &&
+           x->vi == y->vi && x->num == y->num;
+}
+
+static int ir_intern(ir *r, const irn *k)
+{
+    size_t i;
+    if (r->failed) return -1;
+    if (r->n + 1 > r->cap) {
+        size_t ncap = r->cap ? r->cap * 2 : 64;
+        irn *nd = sd_ctx_realloc(r->ctx, r->nd, r->cap * sizeof *nd, ncap * sizeof *nd);
+        if (!nd) return ir_fail(r, SD_ENOMEM, "out of memory", NULL);
+        r->nd = nd;
+        r->cap = ncap;
+    }
+    if ((r->n + 1) * 2 > r->hcap) {
+        size_t ncap = r->hcap ? r->hcap * 2 : 128, j;
+        int *ht = sd_ctx_alloc(r->ctx, ncap * sizeof *ht);
+        if (!ht) return ir_fail(r, SD_ENOMEM, "out of memory", NULL);
+        memset(ht, 0, ncap * sizeof *ht);
+        for (j = 0; j < r->n; j++) {
+            for (i = irn_hash(&r->nd[j]) & (ncap - 1); ht[i]; i = (i + 1) & (ncap - 1)) {
+            }
+            ht[i] = (int)j + 1;
+        }
+        sd_ctx_dealloc(r->ctx, r->ht, r->hcap * sizeof *r->ht);
+        r->ht = ht;
+        r->hcap = ncap;
+    }
+    for (i = irn_hash(k) & (r->hcap - 1); r->ht[i]; i = (i + 1) & (r->hcap - 1)) {
+        if (irn_eq(&r->nd[r->ht[i] - 1], k)) return r->ht[i] - 1;
+    }
+    r->nd[r->n] = *k;
+    r->ht[i] = (int)r->n + 1;
+    return (int)r->n++;
+}
+
+static irn irn_make(int op, int a, int b)
+{
+    irn k;
+    memset(&k, 0, sizeof k);
+    k.op = op;
+    k.a = a;
+    k.b = b;
+    k.vc = k.vi = -1;
+    return k;
+}
+
+static int ir_num(ir *r, sd_expr *num)
+{
+    irn k = irn_make(OP_NUM, -1, -1);
+    if (!num) return ir_fail(r, sd_ctx_status(r->ctx) ? sd_ctx_status(r->ctx) : SD_ENOMEM,
+                             "cannot build a constant", NULL);
+    k.num = num;
+    return ir_intern(r, &k);
+}
+
+static int ir_int(ir *r, int64_t v) { return ir_num(r, sd_expr_int(r->ctx, v)); }
+
+static int ir_var(ir *r, int vc, int vi)
+{
+    irn k = irn_make(OP_VAR, -1, -1);
+    k.vc = vc;
+    k.vi = vi;
+    return ir_intern(r, &k);
+}
+
+static sd_expr *lit(const ir *r, int id) { return r->nd[id].op == OP_NUM ? r->nd[id].num : NULL; }
+static int lit_is(const ir *r, int id, int64_t v)
+{
+    sd_expr *e = lit(r, id);
+    return e && sd_expr_kind(e) == SD_NUM && sd_expr_is_rational(e, v, 1);
+}
+
+static int fold(ir *r, int op, int a, int b)
+{
+    sd_expr *x = lit(r, a), *y = b >= 0 ? lit(r, b) : NULL, *z = NULL;
+    switch (op) {
+    case OP_ADD: z = sd_expr_add(r->ctx, x, y); break;
+    case OP_SUB: z = sd_expr_sub(r->ctx, x, y); break;
+    case OP_MUL: z = sd_expr_mul(r->ctx, x, y); break;
+    case OP_DIV: z = sd_expr_div(r->ctx, x, y); break;
+    case OP_NEG: z = sd_expr_neg(r->ctx, x); break;
+    default: break;
+    }
+    if (!z || !sd_expr_is_number(z)) return ir_fail(r, SD_EDOMAIN, "cannot fold constants", NULL);
+    return ir_num(r, z);
+}
+
+static int ir_neg(ir *r, int a)
+{
+    irn k;
+    if (a < 0) return -1;
+    if (lit(r, a)) return fold(r, OP_NEG, a, -1);
+    if (r->nd[a].op == OP_NEG) return r->nd[a].a;
+    k = irn_make(OP_NEG, a, -1);
+    return ir_intern(r, &k);
+}
+
+static int ir_bin(ir *r, int op, int a, int b)
+{
+    irn k;
+    if (a < 0 || b < 0) return -1;
+    if (lit(r, a) && lit(r, b) && !(op == OP_DIV && sd_expr_is_zero(lit(r, b))))
+        return fold(r, op, a, b);
+    switch (op) {
+    case OP_ADD:
+        if (lit_is(r, a, 0)) return b;
+        if (lit_is(r, b, 0)) return a;
+        break;
+    case OP_SUB:
+        if (lit_is(r, b, 0)) return a;
+        if (lit_is(r, a, 0)) return ir_neg(r, b);
+        if (a == b) return ir_int(r, 0);
+        break;
+    case OP_MUL:
+        if (lit_is(r, a, 0) || lit_is(r, b, 0)) return ir_int(r, 0);
+        if (lit_is(r, a, 1)) return b;
+        if (lit_is(r, b, 1)) return a;
+        if (lit_is(r, a, -1)) return ir_neg(r, b);
+        if (lit_is(r, b, -1)) return ir_neg(r, a);
+        break;
+    case OP_DIV:
+        if (lit_is(r, b, 1)) return a;
+        if (lit_is(r, b, -1)) return ir_neg(r, a);
+        if (lit_is(r, a, 0)) return ir_int(r, 0);
+        break;
+    default: break;
+    }
+    /* commutative operations in a fixed operand order, so a*b and b*a share */
+    if ((op == OP_ADD || op == OP_MUL) && a > b) {
+        int t = a;
+        a = b;
+        b = t;
+    }
+    k = irn_make(op, a, b);
+    return ir_intern(r, &k);
+}
+
+static int ir_call(ir *r, int fn, int a)
+{
+    irn k;
+    if (a < 0) return -1;
+    k = irn_make(OP_CALL, a, -1);
+    k.fn = fn;
+    return ir_intern(r, &k);
+}
+
+static int ir_check(ir *r, int a)
+{
+    irn k;
+    if (a < 0) return -1;
+    k = irn_make(OP_CHECK, a, -1);
+    return ir_intern(r, &k);
+}
+
+static int mat(ir *r, sv x)
+{
+    if (x.v < 0) return -1;
+    return x.neg ? ir_neg(r, x.v) : x.v;
+}
+
+static sv sv_make(int v, int neg)
+{
+    sv s;
+    s.v = v;
+    s.neg = neg;
+    return s;
+}
+
+static sv sv_add(ir *r, sv x, sv y)
+{
+    if (x.v < 0 || y.v < 0) return sv_make(-1, 0);
+    if (!x.neg && !y.neg) return sv_make(ir_bin(r, OP_ADD, x.v, y.v), 0);
+    if (!x.neg && y.neg) return sv_make(ir_bin(r, OP_SUB, x.v, y.v), 0);
+    if (x.neg && !y.neg) return sv_make(ir_bin(r, OP_SUB, y.v, x.v), 0);
+    return sv_make(ir_bin(r, OP_ADD, x.v, y.v), 1);
+}
+
+static sv sv_mul(ir *r, sv x, sv y)
+{
+    if (x.v < 0 || y.v < 0) return sv_make(-1, 0);
+    return sv_make(ir_bin(r, OP_MUL, x.v, y.v), x.neg ^ y.neg);
+}
+
+/* x^k by repeated squaring (k >= 1) */
+static int ir_powi(ir *r, int x, int64_t k)
+{
+    int h;
+    if (x < 0) return -1;
+    if (k == 1) return x;
+    h = ir_powi(r, x, k / 2);
+    h = ir_bin(r, OP_MUL, h, h);
+    return (k & 1) ? ir_bin(r, OP_MUL, h, x) : h;
+}
+
+/* a signed number leaf */
+static sv sv_number(ir *r, sd_expr *e)
+{
+    if (sd_expr_is_negative_number(e)) return sv_make(ir_num(r, sd_expr_neg(r->ctx, e)), 1);
+    return sv_make(ir_num(r, e), 0);
+}
+
+static sv lower(ir *r, sd_expr *e);
+
+static sv lower_mul(ir *r, sd_expr *e)
+{
+    size_t i, np = sd_expr_npairs(e);
+    sv num = sv_make(-1, 0), den = sv_make(-1, 0), c = sv_number(r, sd_expr_coef(e));
+    for (i = 0; i < np && !r->failed; i++) {
+        sd_expr *x = sd_expr_pair_num(e, i), *base = sd_expr_pair_expr(e, i);
+        int64_t xn = 0, xd = 0;
+        sv f;
+        int inv = 0;
+        if (sd_expr_kind(x) == SD_NUM) sd_expr_num_value(x, &xn, &xd);
+        if (xd == 1 && xn != 0 && xn >= -64 && xn <= 64) {
+            sv b = lower(r, base);
+            int64_t k = xn < 0 ? -xn : xn;
+            f = sv_make(ir_powi(r, b.v, k), b.neg && (k & 1));
+            inv = xn < 0;
+        } else if (xd == 2 && xn >= -129 && xn <= 129) {
+            int64_t k = xn < 0 ? -xn : xn;
+            int s = ir_call(r, SD_FN_SQRT, mat(r, lower(r, base)));
+            f = sv_make(ir_powi(r, s, k), 0);
+            inv = xn < 0;
+        } else {
+            irn k = irn_make(OP_POW, mat(r, lower(r, base)), mat(r, sv_number(r, x)));
+            f = sv_make(k.a >= 0 && k.b >= 0 ? ir_intern(r, &k) : -1, 0);
+        }
+        if (inv) den = den.v < 0 ? f : sv_mul(r, den, f);
+        else num = num.v < 0 ? f : sv_mul(r, num, f);
+    }
+    /* the coefficient last, so that 2*a*b and a*b share a*b */
+    num = num.v < 0 ? c : sv_mul(r, num, c);
+    if (den.v >= 0) num = sv_make(ir_bin(r, OP_DIV, num.v, den.v), num.neg ^ den.neg);
+    return num;
+}
+
+static sv lower_add(ir *r, sd_expr *e)
+{
+    size_t i, np = sd_expr_npairs(e);
+    sv acc = sv_make(-1, 0);
+    sd_expr *c0 = sd_expr_coef(e);
+    for (i = 0; i < np && !r->failed; i++) {
+        sv t = lower(r, sd_expr_pair_expr(e, i)), c = sv_number(r, sd_expr_pair_num(e, i));
+        t = sv_mul(r, t, c);
+        acc = acc.v < 0 ? t : sv_add(r, acc, t);
+    }
+    if (c0 && !sd_expr_is_zero(c0)) acc = acc.v < 0 ? sv_number(r, c0) : sv_add(r, acc, sv_number(r, c0));
+    if (acc.v < 0 && !r->failed) acc = sv_make(ir_int(r, 0), 0);
+    return acc;
+}
+
+static sv lower_func(ir *r, sd_expr *e)
+{
+    sd_fn fn = sd_expr_fn(e);
+    sv a = lower(r, sd_expr_fn_arg(e));
+    if (a.v < 0) return a;
+    switch (fn) {
+    case SD_FN_SIN:
+    case SD_FN_TAN:
+    case SD_FN_SIGN: return sv_make(ir_call(r, (int)fn, a.v), a.neg);
+    case SD_FN_COS:
+    case SD_FN_ABS: return sv_make(ir_call(r, (int)fn, a.v), 0);
+    default: return sv_make(ir_call(r, (int)fn, mat(r, a)), 0);
+    }
+}
+
+static sv lower(ir *r, sd_expr *e)
+{
+    int memo;
+    sv res = sv_make(-1, 0);
+    if (r->failed) return res;
+    if (!e) {
+        ir_fail(r, SD_EINVAL, "missing expression in the dynamics", NULL);
+        return res;
+    }
+    if (pmap_get(&r->memo, e, &memo)) return sv_make(memo >> 1, memo & 1);
+    if (++r->depth > LOWER_MAX_DEPTH) {
+        ir_fail(r, SD_EINVAL, "expression nested too deeply for code generation", NULL);
+        return res;
+    }
+    switch (sd_expr_kind(e)) {
+    case SD_NUM:
+    case SD_REAL:
+    case SD_CONST: res = sv_number(r, e); break;
+    case SD_SYM: {
+        int code;
+        if (!pmap_get(&r->g->syms, e, &code)) {
+            ir_fail(r, SD_EINVAL, "codegen: symbol is not a coordinate, velocity or parameter:",
+                    sd_expr_name(e));
+        } else if (!(r->allowed & (1 << (code >> 24)))) {
+            ir_fail(r, SD_EINVAL, "codegen: unexpected symbol in this function:", sd_expr_name(e));
+        } else {
+            res = sv_make(ir_var(r, code >> 24, code & 0xffffff), 0);
+        }
+        break;
+    }
+    case SD_FUNC: res = lower_func(r, e); break;
+    case SD_POW: {
+        irn k = irn_make(OP_POW, mat(r, lower(r, sd_expr_pow_base(e))),
+                         mat(r, lower(r, sd_expr_pow_exp(e))));
+        if (k.a >= 0 && k.b >= 0) res = sv_make(ir_intern(r, &k), 0);
+        break;
+    }
+    case SD_MUL: res = lower_mul(r, e); break;
+    case SD_ADD: res = lower_add(r, e); break;
+    }
+    r->depth--;
+    if (res.v < 0 || r->failed) return sv_make(-1, 0);
+    if (pmap_put(r->ctx, &r->memo, e, res.v * 2 + res.neg))
+        ir_fail(r, SD_ENOMEM, "out of memory", NULL);
+    return res;
+}
+
+/* ------------------------------------------------------------------------ */
+/* The functions of the header                                               */
+
+enum {
+    F_MASS, F_CORIOLIS, F_GRAVITY, F_DISSIPATION, F_INVERSE, F_FORWARD, F_KINETIC, F_POTENTIAL
+};
+
+static const char *const fn_names[SD_CODEGEN_NFUNCS] = {
+    "mass_matrix", "coriolis_matrix", "gravity", "dissipation",
+    "inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy"};
+
+/* variable classes each function takes, in signature order */
+static const int fn_args[SD_CODEGEN_NFUNCS] = {
+    1 << V_P | 1 << V_Q,
+    1 << V_P | 1 << V_Q | 1 << V_QD,
+    1 << V_P | 1 << V_Q,
+    1 << V_P | 1 << V_Q | 1 << V_QD,
+    1 << V_P | 1 << V_Q | 1 << V_QD | 1 << V_QDD,
+    1 << V_P | 1 << V_Q | 1 << V_QD | 1 << V_TAU,
+    1 << V_P | 1 << V_Q | 1 << V_QD,
+    1 << V_P | 1 << V_Q};
+
+#define VARIANT_COMPACT 1   /* the *_compact forms of the dynamics */
+#define VARIANT_COMPOSE 2   /* inverse dynamics as M qdd + V + G + D */
+
+typedef struct outv {
+    const char *arr; /* output array; NULL: the return value */
+    size_t idx;
+    int val;         /* node, or -1 for a copy */
+    size_t copy_of;  /* output index copied from (mirrored entries of M) */
+} outv;
+
+typedef struct outs {
+    outv *o;
+    size_t n, cap;
+} outs;
+
+static int outs_add(ir *r, outs *os, const char *arr, size_t idx, int val, size_t copy_of)
+{
+    if (os->n == os->cap) {
+        size_t ncap = os->cap ? os->cap * 2 : 16;
+        outv *o = sd_ctx_realloc(r->ctx, os->o, os->cap * sizeof *o, ncap * sizeof *o);
+        if (!o) return ir_fail(r, SD_ENOMEM, "out of memory", NULL);
+        os->o = o;
+        os->cap = ncap;
+    }
+    os->o[os->n].arr = arr;
+    os->o[os->n].idx = idx;
+    os->o[os->n].val = val;
+    os->o[os->n].copy_of = copy_of;
+    os->n++;
+    return 0;
+}
+
+static sd_expr *pick(sd_expr **plain, sd_expr **compact, size_t i, int variant)
+{
+    if ((variant & VARIANT_COMPACT) && compact && compact[i]) return compact[i];
+    return plain ? plain[i] : NULL;
+}
+
+static sv lower_or_zero(ir *r, sd_expr *e)
+{
+    if (!e) return sv_make(ir_int(r, 0), 0);
+    return lower(r, e);
+}
+
+/* Builds the IR of function fn; returns 0, or -1 on error, or 1 if the
+ * variant does not apply (nothing to try). */
+static int build(const gen *g, int fn, int variant, ir *r, outs *os)
+{
+    const sd_dynamics *d = g->d;
+    size_t n = g->n, i, j;
+    ir_init(r, g, fn_args[fn]);
+    os->n = 0;
+    if ((variant & VARIANT_COMPOSE) && fn != F_INVERSE) return 1;
+    if ((variant & VARIANT_COMPACT) && fn != F_INVERSE && fn != F_FORWARD) {
+        sd_expr **c = fn == F_MASS ? d->M_compact : fn == F_CORIOLIS ? d->C_compact
+                    : fn == F_GRAVITY ? d->G_compact : fn == F_DISSIPATION ? d->D_compact : NULL;
+        if (fn == F_KINETIC ? !d->T_compact : fn == F_POTENTIAL ? !d->U_compact : !c) return 1;
+    }
+    if ((variant & VARIANT_COMPACT) && fn == F_INVERSE && !(variant & VARIANT_COMPOSE) &&
+        !d->tau_compact)
+        return 1;
+    switch (fn) {
+    case F_MASS:
+        /* the lower half, row by row; the upper half mirrors it */
+        for (i = 0; i < n; i++) {
+            for (j = 0; j <= i; j++) {
+                int v = mat(r, lower_or_zero(r, pick(d->M, d->M_compact, i * n + j, variant)));
+                outs_add(r, os, "M", i * n + j, v, 0);
+            }
+        }
+        for (i = 0; i < n; i++)
+            for (j = i + 1; j < n; j++) outs_add(r, os, "M", i * n + j, -1, j * (j + 1) / 2 + i);
+        break;
+    case F_CORIOLIS:
+        for (i = 0; i < n * n; i++)
+            outs_add(r, os, "C", i, mat(r, lower_or_zero(r, pick(d->C, d->C_compact, i, variant))), 0);
+        break;
+    case F_GRAVITY:
+        for (i = 0; i < n; i++)
+            outs_add(r, os, "G", i, mat(r, lower_or_zero(r, pick(d->G, d->G_compact, i, variant))), 0);
+        break;
+    case F_DISSIPATION:
+        for (i = 0; i < n; i++)
+            outs_add(r, os, "D", i, mat(r, lower_or_zero(r, pick(d->D, d->D_compact, i, variant))), 0);
+        break;
+    case F_INVERSE:
+        for (i = 0; i < n; i++) {
+            sv t;
+            if (!(variant & VARIANT_COMPOSE)) {
+                t = lower_or_zero(r, pick(d->tau, d->tau_compact, i, variant));
+            } else {
+                /* bias first, then the rows of M times qdd */
+                t = lower_or_zero(r, d->V ? d->V[i] : NULL);
+                t = sv_add(r, t, lower_or_zero(r, pick(d->G, d->G_compact, i, variant)));
+                t = sv_add(r, t, lower_or_zero(r, pick(d->D, d->D_compact, i, variant)));
+                for (j = 0; j < n; j++) {
+                    size_t k = i >= j ? i * n + j : j * n + i;
+                    sv m = lower_or_zero(r, pick(d->M, d->M_compact, k, variant));
+                    t = sv_add(r, t, sv_mul(r, m, sv_make(ir_var(r, V_QDD, (int)j), 0)));
+                }
+            }
+            outs_add(r, os, "tau", i, mat(r, t), 0);
+        }
+        break;
+    case F_FORWARD: {
+        /* M (lower half) and b = tau - (V + G + D) with shared CSE, then
+         * LDL^T unrolled: x_ij = A_ij - sum_k L_ik x_jk, d_j = x_jj,
+         * L_ij = x_ij / d_j; then L y = b, z = y / d, L^T qdd = z. */
+        size_t nn = n * n;
+        int *A, *X, *L, *inv, *y;
+        size_t sz = (3 * nn + 2 * n) * sizeof(int);
+        int *mem = sd_ctx_alloc(g->ctx, sz);
+        if (!mem) return ir_fail(r, SD_ENOMEM, "out of memory", NULL);
+        A = mem;
+        X = A + nn;
+        L = X + nn;
+        inv = L + nn;
+        y = inv + n;
+        for (i = 0; i < n; i++)
+            for (j = 0; j <= i; j++)
+                A[i * n + j] = mat(r, lower_or_zero(r, pick(d->M, d->M_compact, i * n + j, variant)));
+        for (i = 0; i < n; i++) {
+            sv t = lower_or_zero(r, d->V ? d->V[i] : NULL);
+            t = sv_add(r, t, lower_or_zero(r, pick(d->G, d->G_compact, i, variant)));
+            t = sv_add(r, t, lower_or_zero(r, pick(d->D, d->D_compact, i, variant)));
+            t.neg ^= 1;
+            y[i] = mat(r, sv_add(r, sv_make(ir_var(r, V_TAU, (int)i), 0), t));
+        }
+        for (j = 0; j < n && !r->failed; j++) {
+            size_t nz = 0;
+            sd_expr *c;
+            for (i = j; i < n; i++) {
+                size_t k;
+                int x = A[i * n + j];
+                for (k = 0; k < j; k++)
+                    x = ir_bin(r, OP_SUB, x, ir_bin(r, OP_MUL, L[i * n + k], X[j * n + k]));
+                X[i * n + j] = x;
+                if (i > j && x >= 0 && !lit_is(r, x, 0)) nz++;
+            }
+            if (r->failed) break;
+            c = lit(r, X[j * n + j]);
+            if (!c || !(sd_expr_number_to_double(c) > 0.0)) ir_check(r, X[j * n + j]);
+            /* a reciprocal only where it saves divisions (column not empty) */
+            inv[j] = nz ? ir_bin(r, OP_DIV, ir_int(r, 1), X[j * n + j]) : -1;
+            for (i = j + 1; i < n; i++)
+                L[i * n + j] = nz ? ir_bin(r, OP_MUL, X[i * n + j], inv[j]) : ir_int(r, 0);
+        }
+        for (i = 0; i < n; i++)
+            for (j = 0; j < i; j++)
+                y[i] = ir_bin(r, OP_SUB, y[i], ir_bin(r, OP_MUL, L[i * n + j], y[j]));
+        for (i = 0; i < n; i++)
+            y[i] = inv[i] >= 0 ? ir_bin(r, OP_MUL, y[i], inv[i]) : ir_bin(r, OP_DIV, y[i], X[i * n + i]);
+        for (i = n; i-- > 0;)
+            for (j = i + 1; j < n; j++)
+                y[i] = ir_bin(r, OP_SUB, y[i], ir_bin(r, OP_MUL, L[j * n + i], y[j]));
+        for (i = 0; i < n; i++) outs_add(r, os, "qdd", i, y[i], 0);
+        sd_ctx_dealloc(g->ctx, mem, sz);
+        break;
+    }
+    case F_KINETIC:
+        outs_add(r, os, NULL, 0,
+                 mat(r, lower_or_zero(r, (variant & VARIANT_COMPACT) && d->T_compact ? d->T_compact : d->T)), 0);
+        break;
+    case F_POTENTIAL:
+        outs_add(r, os, NULL, 0,
+                 mat(r, lower_or_zero(r, (variant & VARIANT_COMPACT) && d->U_compact ? d->U_compact : d->U)), 0);
+        break;
+    }
+    return r->failed ? -1 : 0;
+}
+
+/* ------------------------------------------------------------------------ */
+/* Liveness, counting and printing                                           */
+
+typedef struct prog {
+    unsigned char *live;
+    int *uses, *outuses, *tnum;
+    size_t n;
+} prog;
+
+static void prog_free(sd_ctx *ctx, prog *p)
+{
+    sd_ctx_dealloc(ctx, p->live, p->n);
+    sd_ctx_dealloc(ctx, p->uses, p->n * sizeof(int));
+    sd_ctx_dealloc(ctx, p->outuses, p->n * sizeof(int));
+    sd_ctx_dealloc(ctx, p->tnum, p->n * sizeof(int));
+    memset(p, 0, sizeof *p);
+}
+
+static int prog_analyse(ir *r, const outs *os, prog *p, sd_op_counts *ops)
+{
+    size_t i, n = r->n ? r->n : 1;
+    memset(p, 0, sizeof *p);
+    p->n = n;
+    p->live = sd_ctx_alloc(r->ctx, n);
+    p->uses = sd_ctx_alloc(r->ctx, n * sizeof(int));
+    p->outuses = sd_ctx_alloc(r->ctx, n * sizeof(int));
+    p->tnum = sd_ctx_alloc(r->ctx, n * sizeof(int));
+    if (!p->live || !p->uses || !p->outuses || !p->tnum) {
+        sd_ctx_dealloc(r->ctx, p->live, p->live ? n : 0);
+        sd_ctx_dealloc(r->ctx, p->uses, p->uses ? n * sizeof(int) : 0);
+        sd_ctx_dealloc(r->ctx, p->outuses, p->outuses ? n * sizeof(int) : 0);
+        sd_ctx_dealloc(r->ctx, p->tnum, p->tnum ? n * sizeof(int) : 0);
+        memset(p, 0, sizeof *p);
+        return ir_fail(r, SD_ENOMEM, "out of memory", NULL);
+    }
+    memset(p->live, 0, n);
+    memset(p->uses, 0, n * sizeof(int));
+    memset(p->outuses, 0, n * sizeof(int));
+    memset(p->tnum, 0xff, n * sizeof(int));
+    for (i = 0; i < os->n; i++) {
+        int v = os->o[i].val;
+        if (v >= 0) {
+            p->live[v] = 1;
+            p->uses[v]++;
+            p->outuses[v]++;
+        }
+    }
+    for (i = 0; i < r->n; i++)
+        if (r->nd[i].op == OP_CHECK) p->live[i] = 1;
+    /* operands always have smaller ids: one backward pass marks liveness */
+    memset(ops, 0, sizeof *ops);
+    for (i = r->n; i-- > 0;) {
+        const irn *k = &r->nd[i];
+        if (!p->live[i]) continue;
+        if (k->op >= OP_ADD) {
+            if (k->a >= 0) {
+                p->live[k->a] = 1;
+                p->uses[k->a]++;
+            }
+            if (k->b >= 0 && k->op != OP_NEG && k->op != OP_CALL && k->op != OP_CHECK) {
+                p->live[k->b] = 1;
+                p->uses[k->b]++;
+            }
+        }
+        switch (k->op) {
+        case OP_ADD:
+        case OP_SUB: ops->add++; break;
+        case OP_MUL: ops->mul++; break;
+        case OP_DIV: ops->div++; break;
+        case OP_CALL:
+        case OP_POW: ops->call++; break;
+        default: break;
+        }
+    }
+    return 0;
+}
+
+static double op_cost(const sd_op_counts *o)
+{
+    return (double)o->add + (double)o->mul + 4.0 * (double)o->div + 8.0 * (double)o->call;
+}
+
+/* a hoisted sin/cos of a coordinate */
+static int is_trig_of_q(const ir *r, int id)
+{
+    const irn *k = &r->nd[id];
+    return k->op == OP_CALL && (k->fn == SD_FN_SIN || k->fn == SD_FN_COS) &&
+           r->nd[k->a].op == OP_VAR && r->nd[k->a].vc == V_Q;
+}
+
+static int is_inlined(const ir *r, const prog *p, int id)
+{
+    int op = r->nd[id].op;
+    return op >= OP_ADD && op != OP_CHECK && !is_trig_of_q(r, id) && p->uses[id] == 1 &&
+           p->outuses[id] == 1;
+}
+
+static void put_double(sd_buf *b, double v, int fl)
+{
+    char s[64], *c;
+    snprintf(s, sizeof s, "%.17g", v);
+    for (c = s; *c; c++)
+        if (!((*c >= '0' && *c <= '9') || *c == '-' || *c == '+' || *c == 'e' || *c == 'E')) *c = '.';
+    sd_buf_puts(b, s);
+    if (!strchr(s, '.') && !strchr(s, 'e')) sd_buf_puts(b, ".0");
+    if (fl) sd_buf_puts(b, "f");
+}
+
+/* exact rationals exactly: n.0, a terminating binary fraction in decimal
+ * (0.5, 0.125), otherwise (n.0/d.0), folded by the compiler */
+static void put_number(sd_buf *b, const sd_expr *e, int fl)
+{
+    const char *f = fl ? "f" : "";
+    if (sd_expr_kind(e) == SD_NUM) {
+        int64_t nu, de;
+        int k = 0;
+        sd_expr_num_value(e, &nu, &de);
+        while (k < 30 && ((de >> k) & 1) == 0) k++;
+        if (de == 1) {
+            sd_buf_printf(b, "%lld.0%s", (long long)nu, f);
+        } else if (k < 30 && de == ((int64_t)1 << k) && nu < ((int64_t)1 << 40) &&
+                   nu > -((int64_t)1 << 40)) {
+            char s[96], *c;
+            snprintf(s, sizeof s, "%.*f", k, (double)nu / (double)de);
+            for (c = s; *c; c++)
+                if (!((*c >= '0' && *c <= '9') || *c == '-')) *c = '.';
+            sd_buf_printf(b, "%s%s", s, f);
+        } else {
+            sd_buf_printf(b, "(%lld.0%s/%lld.0%s)", (long long)nu, f, (long long)de, f);
+        }
+        return;
+    }
+    put_double(b, sd_expr_number_to_double(e), fl);
+}
+
+static const char *const var_arrays[V_NCLASS] = {"p", "q", "qd", "qdd", "tau"};
+
+static void put_operand(sd_buf *b, const ir *r, const prog *p, int id);
+
+static void put_node_expr(sd_buf *b, const ir *r, const prog *p, int id)
+{
+    const irn *k = &r->nd[id];
+    static const char *const opstr[] = {"", "", " + ", " - ", " * ", " / "};
+    const char *f = r->g->fl ? "f" : "";
+    switch (k->op) {
+    case OP_ADD:
+    case OP_SUB:
+    case OP_MUL:
+    case OP_DIV:
+        put_operand(b, r, p, k->a);
+        sd_buf_puts(b, opstr[k->op]);
+        put_operand(b, r, p, k->b);
+        break;
+    case OP_NEG:
+        sd_buf_puts(b, "-");
+        put_operand(b, r, p, k->a);
+        break;
+    case OP_POW:
+        sd_buf_printf(b, "pow%s(", f);
+        put_operand(b, r, p, k->a);
+        sd_buf_puts(b, ", ");
+        put_operand(b, r, p, k->b);
+        sd_buf_puts(b, ")");
+        break;
+    case OP_CALL:
+        if (k->fn == SD_FN_SIGN) {
+            sd_buf_puts(b, "(");
+            put_operand(b, r, p, k->a);
+            sd_buf_printf(b, " > 0.0%s ? 1.0%s : (", f, f);
+            put_operand(b, r, p, k->a);
+            sd_buf_printf(b, " < 0.0%s ? -1.0%s : 0.0%s))", f, f, f);
+        } else {
+            sd_buf_printf(b, "%s%s(", k->fn == SD_FN_ABS ? "fabs" : sd_fn_name((sd_fn)k->fn), f);
+            put_operand(b, r, p, k->a);
+            sd_buf_puts(b, ")");
+        }
+        break;
+    default: put_operand(b, r, p, id); break;
+    }
+}
+
+static void put_operand(sd_buf *b, const ir *r, const prog *p, int id)
+{
+    const irn *k = &r->nd[id];
+    if (k->op == OP_NUM) {
+        /* a negative literal as an operand: parenthesised, "x - (-2.0)" */
+        size_t at = b->len;
+        put_number(b, k->num, r->g->fl);
+        if (!b->failed && b->len > at && b->data[at] == '-') {
+            size_t len = b->len - at;
+            sd_buf_puts(b, "()");
+            if (!b->failed) {
+                memmove(b->data + at + 1, b->data + at, len);
+                b->data[at] = '(';
+                b->data[at + len + 1] = ')';
+            }
+        }
+    } else if (k->op == OP_VAR) {
+        if (k->vc == V_P) sd_buf_printf(b, "p->%s", r->g->pname[k->vi]);
+        else sd_buf_printf(b, "%s[%d]", var_arrays[k->vc], k->vi);
+    } else if (is_trig_of_q(r, id)) {
+        sd_buf_printf(b, "%c%d", k->fn == SD_FN_SIN ? 's' : 'c', r->nd[k->a].vi + 1);
+    } else if (is_inlined(r, p, id)) {
+        put_node_expr(b, r, p, id);
+    } else {
+        sd_buf_printf(b, "t%d", p->tnum[id]);
+    }
+}
+
+static const char *const arg_type[V_NCLASS] = {"params *", "real ", "real ", "real ", "real "};
+
+static void emit_function(const gen *g, int fn, ir *r, const outs *os, prog *p, sd_buf *b)
+{
+    size_t n = g->n, i;
+    int used = 0, pass, c, tcount = 0, first = 1;
+    const char *P = g->prefix;
+    const char *outarr = fn == F_MASS ? "M" : fn == F_CORIOLIS ? "C" : fn == F_GRAVITY ? "G"
+                       : fn == F_DISSIPATION ? "D" : fn == F_INVERSE ? "tau" : fn == F_FORWARD ? "qdd"
+                       : NULL;
+    size_t outlen = fn == F_MASS || fn == F_CORIOLIS ? n * n : n;
+    for (i = 0; i < r->n; i++)
+        if (p->live[i] && r->nd[i].op == OP_VAR) used |= 1 << r->nd[i].vc;
+    /* signature comment, CasADi style */
+    sd_buf_printf(b, "/* %s:(", fn_names[fn]);
+    for (c = V_Q; c < V_NCLASS; c++) {
+        if (!(fn_args[fn] & (1 << c))) continue;
+        sd_buf_printf(b, "%s%s[%zu]", first ? "" : ",", var_arrays[c], n);
+        first = 0;
+    }
+    if (outarr) sd_buf_printf(b, ")->(%s[%zu]) */\n", outarr, outlen);
+    else sd_buf_printf(b, ")->(%s) */\n", fn == F_KINETIC ? "T" : "U");
+    if (fn == F_FORWARD) sd_buf_printf(b, "static inline int %s_%s(", P, fn_names[fn]);
+    else if (outarr) sd_buf_printf(b, "static inline void %s_%s(", P, fn_names[fn]);
+    else sd_buf_printf(b, "static inline %s_real %s_%s(", P, P, fn_names[fn]);
+    first = 1;
+    for (c = 0; c < V_NCLASS; c++) {
+        if (!(fn_args[fn] & (1 << c))) continue;
+        if (!first) sd_buf_puts(b, ", ");
+        sd_buf_printf(b, "const %s_%s%s%s", P, arg_type[c], var_arrays[c], c == V_P ? "" : "[]");
+        first = 0;
+    }
+    if (outarr) sd_buf_printf(b, ", %s_real %s[]", P, outarr);
+    sd_buf_puts(b, ")\n{\n");
+    for (c = 0; c < V_NCLASS; c++)
+        if ((fn_args[fn] & (1 << c)) && !(used & (1 << c))) sd_buf_printf(b, "    (void)%s;\n", var_arrays[c]);
+    /* sin/cos of the coordinates first, then the temporaries in order */
+    for (pass = 0; pass < 2; pass++) {
+        for (i = 0; i < r->n; i++) {
+            const irn *k = &r->nd[i];
+            int id = (int)i;
+            if (!p->live[i] || k->op < OP_ADD || is_trig_of_q(r, id) != (pass == 0)) continue;
+            if (k->op == OP_CHECK) {
+                sd_buf_puts(b, "    if (!(");
+                put_operand(b, r, p, k->a);
+                sd_buf_printf(b, " > 0.0%s)) return 1;\n", g->fl ? "f" : "");
+                continue;
+            }
+            if (is_inlined(r, p, id)) continue;
+            if (pass == 0) {
+                sd_buf_printf(b, "    const %s_real ", P);
+                put_operand(b, r, p, id);
+                sd_buf_puts(b, " = ");
+            } else {
+                p->tnum[i] = tcount++;
+                sd_buf_printf(b, "    const %s_real t%d = ", P, p->tnum[i]);
+            }
+            put_node_expr(b, r, p, id);
+            sd_buf_puts(b, ";\n");
+        }
+    }
+    for (i = 0; i < os->n; i++) {
+        const outv *o = &os->o[i];
+        if (!o->arr) sd_buf_puts(b, "    return ");
+        else sd_buf_printf(b, "    %s[%zu] = ", o->arr, o->idx);
+        if (o->val >= 0) put_operand(b, r, p, o->val);
+        else sd_buf_printf(b, "%s[%zu]", os->o[o->copy_of].arr, os->o[o->copy_of].idx);
+        sd_buf_puts(b, ";\n");
+    }
+    if (fn == F_FORWARD) sd_buf_puts(b, "    return 0;\n");
+    sd_buf_puts(b, "}\n");
+}
+
+/* Builds every applicable variant of fn, keeps the cheapest (first on a
+ * tie), counts it and prints it when b != NULL. */
+static sd_status do_function(const gen *g, int fn, sd_buf *b, sd_op_counts *ops)
+{
+    int variant, best = -1;
+    double best_cost = 0.0;
+    ir r;
+    outs os;
+    prog p;
+    sd_op_counts cnt;
+    memset(&os, 0, sizeof os);
+    for (variant = 0; variant < 4; variant++) {
+        int rc = build(g, fn, variant, &r, &os);
+        if (rc == 0 && prog_analyse(&r, &os, &p, &cnt) == 0) {
+            if (best < 0 || op_cost(&cnt) < best_cost) {
+                best = variant;
+                best_cost = op_cost(&cnt);
+            }
+            prog_free(g->ctx, &p);
+        }
+        ir_free(&r);
+        if (rc < 0 || r.failed) {
+            sd_ctx_dealloc(g->ctx, os.o, os.cap * sizeof *os.o);
+            return sd_ctx_status(g->ctx) ? sd_ctx_status(g->ctx) : SD_EINVAL;
+        }
+    }
+    if (best < 0 || build(g, fn, best, &r, &os) != 0 || prog_analyse(&r, &os, &p, ops) != 0) {
+        ir_free(&r);
+        sd_ctx_dealloc(g->ctx, os.o, os.cap * sizeof *os.o);
+        return sd_ctx_status(g->ctx) ? sd_ctx_status(g->ctx) : SD_EINVAL;
+    }
+    if (b) emit_function(g, fn, &r, &os, &p, b);
+    prog_free(g->ctx, &p);
+    ir_free(&r);
+    sd_ctx_dealloc(g->ctx, os.o, os.cap * sizeof *os.o);
+    return SD_OK;
+}
+
+/* ------------------------------------------------------------------------ */
+/* Names                                                                     */
+
+static const char *const c_keywords[] = {
+    /* C keywords (C99, C11, C23) */
+    "auto", "break", "case", "char", "const", "continue", "default", "do", "double", "else",
+    "enum", "extern", "float", "for", "goto", "if", "inline", "int", "long", "register",
+    "restrict", "return", "short", "signed", "sizeof", "static", "struct", "switch", "typedef",
+    "union", "unsigned", "void", "volatile", "while", "_Bool", "_Complex", "_Imaginary",
+    "_Alignas", "_Alignof", "_Atomic", "_Generic", "_Noreturn", "_Static_assert",
+    "_Thread_local", "bool", "true", "false", "nullptr", "alignas", "alignof", "constexpr",
+    "static_assert", "thread_local", "typeof", "typeof_unqual",
+    /* names of the generated code */
+    "p", "q", "qd", "qdd", "tau", "M", "C", "G", "D", "unused_", NULL};
+
+/* math.h functions (also with an f or l suffix) and macros */
+static const char *const math_names[] = {
+    "acos", "asin", "atan", "atan2", "cos", "sin", "tan", "acosh", "asinh", "atanh", "cosh",
+    "sinh", "tanh", "exp", "exp2", "expm1", "frexp", "ilogb", "ldexp", "log", "log10", "log1p",
+    "log2", "logb", "modf", "scalbn", "scalbln", "cbrt", "fabs", "hypot", "pow", "sqrt", "erf",
+    "erfc", "lgamma", "tgamma", "ceil", "floor", "nearbyint", "rint", "lrint", "llrint",
+    "round", "lround", "llround", "trunc", "fmod", "remainder", "remquo", "copysign", "nan",
+    "nextafter", "nexttoward", "fdim", "fmax", "fmin", "fma", "j0", "j1", "jn", "y0", "y1",
+    "yn", "gamma", "drem", "finite", "significand", "scalb", "isnan", "isinf", "isfinite",
+    "isnormal", "signbit", "fpclassify", "isgreater", "isgreaterequal", "isless",
+    "islessequal", "islessgreater", "isunordered", "HUGE_VAL", "HUGE_VALF", "HUGE_VALL",
+    "INFINITY", "NAN", "MATH_ERRNO", "MATH_ERREXCEPT", "math_errhandling", "float_t",
+    "double_t", "errno", "sincos", "exp10", "pow10", NULL};
+
+static int is_reserved(const char *s)
+{
+    size_t i, len = strlen(s);
+    for (i = 0; c_keywords[i]; i++)
+        if (strcmp(s, c_keywords[i]) == 0) return 1;
+    for (i = 0; math_names[i]; i++) {
+        size_t l = strlen(math_names[i]);
+        if (strcmp(s, math_names[i]) == 0) return 1;
+        /* sinf, cosl, ... */
+        if (len == l + 1 && (s[l] == 'f' || s[l] == 'l') && strncmp(s, math_names[i], l) == 0)
+            return 1;
+    }
+    /* s1, c2, t0: the generated locals; M_PI, FP_NAN, __x, _X: reserved */
+    if ((s[0] == 's' || s[0] == 'c' || s[0] == 't') && s[1]) {
+        for (i = 1; s[i] >= '0' && s[i] <= '9'; i++) {
+        }
+        if (!s[i]) return 1;
+    }
+    if (strncmp(s, "M_", 2) == 0 || strncmp(s, "FP_", 3) == 0) return 1;
+    if (s[0] == '_' && (s[1] == '_' || (s[1] >= 'A' && s[1] <= 'Z'))) return 1;
+    return 0;
+}
+
+static void gen_free(gen *g)
+{
+    size_t i;
+    if (g->pname) {
+        for (i = 0; i < g->np; i++) sd_ctx_dealloc(g->ctx, g->pname[i], g->pnamesz[i]);
+        sd_ctx_dealloc(g->ctx, g->pname, g->np * sizeof *g->pname);
+        sd_ctx_dealloc(g->ctx, g->pnamesz, g->np * sizeof *g->pnamesz);
+    }
+    pmap_free(g->ctx, &g->syms);
+}
+
+static sd_status gen_init(gen *g, const sd_dynamics *d, const sd_codegen_opts *opts)
+{
+    size_t i, j;
+    const char *src;
+    memset(g, 0, sizeof *g);
+    if (!d || !d->ctx) return SD_EINVAL;
+    g->d = d;
+    g->ctx = d->ctx;
+    g->n = d->n;
+    g->fl = opts ? opts->use_float : 0;
+    if (!d->model || !d->q || !d->qd || !d->qdd || !d->M || d->n == 0)
+        return sd_ctx_error(g->ctx, SD_EINVAL, "codegen: incomplete dynamics");
+    if (d->n > 4096) return sd_ctx_error(g->ctx, SD_EINVAL, "codegen: too many coordinates");
+    /* identifier prefix: given, or the model name in lower case */
+    src = opts && opts->prefix ? opts->prefix : sd_model_name(d->model);
+    if (!src || !src[0]) src = "model";
+    for (i = 0; src[i]; i++) {
+        char c = src[i];
+        int ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_' ||
+                 (i > 0 && c >= '0' && c <= '9');
+        if (i + 1 >= sizeof g->prefix)
+            return sd_ctx_error(g->ctx, SD_EINVAL, "codegen: prefix too long");
+        if (!ok && opts && opts->prefix)
+            return sd_ctx_error(g->ctx, SD_EINVAL, "codegen: invalid prefix '%s'", src);
+        if (!ok) c = (c >= '0' && c <= '9') ? c : '_';
+        if (!opts || !opts->prefix) c = (c >= 'A' && c <= 'Z') ? (char)(c - 'A' + 'a') : c;
+        g->prefix[i] = c;
+    }
+    if (g->prefix[0] >= '0' && g->prefix[0] <= '9') {
+        memmove(g->prefix + 2, g->prefix, sizeof g->prefix - 2);
+        g->prefix[0] = 'm';
+        g->prefix[1] = '_';
+        g->prefix[sizeof g->prefix - 1] = 0;
+    }
+    /* parameters, mangled where they collide with C or generated names */
+    g->np = sd_model_nparams(d->model);
+    if (g->np) {
+        g->pname = sd_ctx_alloc(g->ctx, g->np * sizeof *g->pname);
+        g->pnamesz = sd_ctx_alloc(g->ctx, g->np * sizeof *g->pnamesz);
+        if (!g->pname || !g->pnamesz) {
+            sd_ctx_dealloc(g->ctx, g->pname, g->pname ? g->np * sizeof *g->pname : 0);
+            sd_ctx_dealloc(g->ctx, g->pnamesz, g->pnamesz ? g->np * sizeof *g->pnamesz : 0);
+            g->pname = NULL;
+            return SD_ENOMEM;
+        }
+        memset(g->pname, 0, g->np * sizeof *g->pname);
+        memset(g->pnamesz, 0, g->np * sizeof *g->pnamesz);
+    }
+    for (i = 0; i < g->np; i++) {
+        sd_expr *s = sd_model_param(d->model, i);
+        const char *nm = s ? sd_expr_name(s) : NULL;
+        size_t len;
+        if (!nm) {
+            gen_free(g);
+            return sd_ctx_error(g->ctx, SD_EINVAL, "codegen: parameter %zu has no name", i);
+        }
+        len = strlen(nm);
+        g->pnamesz[i] = len + 2;
+        g->pname[i] = sd_ctx_alloc(g->ctx, len + 2);
+        if (!g->pname[i]) {
+            g->pnamesz[i] = 0;
+            gen_free(g);
+            return SD_ENOMEM;
+        }
+        memcpy(g->pname[i], nm, len + 1);
+        if (is_reserved(nm)) memcpy(g->pname[i] + len, "_", 2);
+        for (j = 0; j < i; j++) {
+            if (strcmp(g->pname[i], g->pname[j]) == 0) {
+                sd_status st = sd_ctx_error(g->ctx, SD_EINVAL,
+                                            "codegen: parameter names '%s' and '%s' collide "
+                                            "after mangling",
+                                            sd_expr_name(sd_model_param(d->model, j)), nm);
+                gen_free(g);
+                return st;
+            }
+        }
+        if (pmap_put(g->ctx, &g->syms, s, V_P << 24 | (int)i)) {
+            gen_free(g);
+            return SD_ENOMEM;
+        }
+    }
+    for (i = 0; i < g->n; i++) {
+        if (pmap_put(g->ctx, &g->syms, d->q[i], V_Q << 24 | (int)i) ||
+            pmap_put(g->ctx, &g->syms, d->qd[i], V_QD << 24 | (int)i) ||
+            pmap_put(g->ctx, &g->syms, d->qdd[i], V_QDD << 24 | (int)i)) {
+            gen_free(g);
+            return SD_ENOMEM;
+        }
+    }
+    return SD_OK;
+}
+
+/* ------------------------------------------------------------------------ */
+/* The header                                                                */
+
+static void put_upper(sd_buf *b, const char *s)
+{
+    for (; *s; s++) {
+        char c = *s;
+        sd_buf_putn(b, c >= 'a' && c <= 'z' ? (c = (char)(c - 'a' + 'A'), &c) : &c, 1);
+    }
+}
+
+/* a comment-safe copy of s (no comment terminators, no control characters) */
+static void put_comment_text(sd_buf *b, const char *s)
+{
+    for (; *s; s++) {
+        char c = *s;
+        if ((unsigned char)c < 32 || c == 127) c = ' ';
+        if (c == '/' && s[1] == '*') c = '|';
+        if (c == '*' && s[1] == '/') c = '+';
+        sd_buf_putn(b, &c, 1);
+    }
+}
+
+static void emit_preamble(const gen *g, const sd_codegen_opts *opts, sd_buf *b)
+{
+    const sd_dynamics *d = g->d;
+    const char *P = g->prefix, *fl = g->fl ? "f" : "";
+    const char *src = opts && opts->source ? opts->source : sd_model_name(d->model);
+    size_t i, nmangled = 0;
+    sd_buf_puts(b, "/* ");
+    sd_buf_printf(b, "%s.h -- generated by symdyn %s from ", P, SD_VERSION_STRING);
+    put_comment_text(b, src ? src : "(unnamed model)");
+    sd_buf_puts(b, ", do not edit.\n *\n");
+    sd_buf_puts(b, " * Rigid-body dynamics of model \"");
+    put_comment_text(b, sd_model_name(d->model) ? sd_model_name(d->model) : "");
+    sd_buf_printf(b, "\" (%zu degree%s of freedom):\n", g->n, g->n == 1 ? "" : "s");
+    sd_buf_puts(b,
+                " *\n"
+                " *     M(q) qdd + C(q, qd) qd + G(q) + D(q, qd) = tau\n"
+                " *\n"
+                " * USAGE\n"
+                " *   #include \"this header\" in any number of C99 (or later) files.  Every\n"
+                " *   function is `static inline`: no separate implementation file, no\n"
+                " *   link-time symbols.  It needs <math.h> and nothing else: no malloc,\n"
+                " *   no stdio, no global state, no recursion, no loops; the caller owns\n"
+                " *   every array (all arrays are row-major, matrices n*n).\n"
+                " *\n"
+                " * NUMBER TYPE\n");
+    sd_buf_printf(b,
+                  " *   %s_real is %s_REAL, by default %s (generated %s).  The literals\n"
+                  " *   and math functions were generated for %s: to change precision,\n"
+                  " *   regenerate (symdyn c --float) rather than redefining %s_REAL.\n",
+                  P, P, g->fl ? "float" : "double", g->fl ? "with --float" : "without --float",
+                  g->fl ? "float (1.0f, sinf)" : "double (1.0, sin)", P);
+    sd_buf_puts(b, " *\n * COORDINATES (index: name)\n");
+    for (i = 0; i < g->n; i++) {
+        sd_buf_printf(b, " *   q[%zu] = ", i);
+        put_comment_text(b, sd_expr_name(d->q[i]) ? sd_expr_name(d->q[i]) : "?");
+        sd_buf_printf(b, " (%s)%s\n",
+                      sd_model_coord_kind(d->model, i) == SD_REVOLUTE ? "revolute, rad" : "prismatic",
+                      sd_model_is_actuated(d->model, i) ? "" : ", unactuated: pass tau = 0");
+    }
+    sd_buf_printf(b, " *   qd[] and qdd[] are their first and second time derivatives.\n"
+                     " *\n * PARAMETERS (%s_params, filled by %s_default_params)\n", P, P);
+    if (!g->np) sd_buf_puts(b, " *   none; the struct holds one unused placeholder member\n"
+                               " *   (`char unused_`) because C forbids empty structs.\n");
+    for (i = 0; i < g->np; i++) {
+        double v;
+        sd_buf_printf(b, " *   p->%s", g->pname[i]);
+        if (sd_model_param_default(d->model, i, &v)) {
+            sd_buf_puts(b, " = ");
+            put_double(b, v, 0);
+        } else {
+            sd_buf_puts(b, " (no default: 0)");
+        }
+        if (strcmp(g->pname[i], sd_expr_name(sd_model_param(d->model, i))) != 0) nmangled++;
+        sd_buf_puts(b, "\n");
+    }
+    if (nmangled) {
+        sd_buf_puts(b, " *   Renamed because they collide with C keywords, <math.h> or generated\n"
+                       " *   names:");
+        for (i = 0; i < g->np; i++) {
+            const char *orig = sd_expr_name(sd_model_param(d->model, i));
+            if (strcmp(g->pname[i], orig) != 0) sd_buf_printf(b, " %s -> %s", orig, g->pname[i]);
+        }
+        sd_buf_puts(b, "\n");
+    }
+    sd_buf_printf(b,
+                  " *\n"
+                  " * FUNCTIONS\n"
+                  " *   %s_default_params(p)                 defaults where the model gives them, 0 otherwise\n"
+                  " *   %s_mass_matrix(p, q, M)              M(q), symmetric positive definite\n"
+                  " *   %s_coriolis_matrix(p, q, qd, C)      C(q, qd) from Christoffel symbols\n"
+                  " *   %s_gravity(p, q, G)                  G(q) = dU/dq\n"
+                  " *   %s_dissipation(p, q, qd, D)          D = dR/dqd (friction)\n"
+                  " *   %s_inverse_dynamics(p, q, qd, qdd, tau)  tau = M qdd + C qd + G + D\n"
+                  " *   %s_forward_dynamics(p, q, qd, tau, qdd)  solves M qdd = tau - C qd - G - D;\n"
+                  " *       returns 0, or 1 (qdd untouched) if M is not positive definite\n"
+                  " *   %s_kinetic_energy(p, q, qd)          T = 1/2 qd^T M qd\n"
+                  " *   %s_potential_energy(p, q)            U\n"
+                  " */\n",
+                  P, P, P, P, P, P, P, P, P);
+    sd_buf_puts(b, "#ifndef SYMDYN_GENERATED_");
+    put_upper(b, P);
+    sd_buf_puts(b, "_H\n#define SYMDYN_GENERATED_");
+    put_upper(b, P);
+    sd_buf_puts(b, "_H\n\n#include <math.h>\n\n");
+    sd_buf_printf(b, "#define %s_DOF %zu\n\n#ifndef %s_REAL\n#define %s_REAL %s\n#endif\n", P,
+                  g->n, P, P, g->fl ? "float" : "double");
+    sd_buf_printf(b, "typedef %s_REAL %s_real;\n\n", P, P);
+    sd_buf_printf(b, "typedef struct %s_params {\n", P);
+    if (!g->np) sd_buf_puts(b, "    char unused_; /* the model has no parameters */\n");
+    for (i = 0; i < g->np; i++) {
+        const char *orig = sd_expr_name(sd_model_param(d->model, i));
+        sd_buf_printf(b, "    %s_real %s;", P, g->pname[i]);
+        if (strcmp(orig, g->pname[i]) != 0) sd_buf_printf(b, " /* model name: %s */", orig);
+        sd_buf_puts(b, "\n");
+    }
+    sd_buf_printf(b, "} %s_params;\n\n", P);
+    sd_buf_printf(b, "/* default_params:()->(p) */\nstatic inline void %s_default_params(%s_params *p)\n{\n",
+                  P, P);
+    if (!g->np) sd_buf_puts(b, "    p->unused_ = 0;\n");
+    for (i = 0; i < g->np; i++) {
+        double v = 0.0;
+        sd_model_param_default(d->model, i, &v);
+        sd_buf_printf(b, "    p->%s = ", g->pname[i]);
+        put_double(b, v, 0);
+        sd_buf_printf(b, "%s;\n", fl);
+    }
+    sd_buf_puts(b, "}\n");
+}
+
+sd_status sd_codegen_c(const sd_dynamics *d, const sd_codegen_opts *opts, sd_buf *out)
+{
+    gen g;
+    sd_status st;
+    int fn;
+    if (!d || !out) return d && d->ctx ? sd_ctx_error(d->ctx, SD_EINVAL, "codegen: NULL argument") : SD_EINVAL;
+    st = gen_init(&g, d, opts);
+    if (st != SD_OK) return st;
+    emit_preamble(&g, opts, out);
+    for (fn = 0; fn < SD_CODEGEN_NFUNCS && st == SD_OK; fn++) {
+        sd_op_counts ops;
+        sd_buf_puts(out, "\n");
+        st = do_function(&g, fn, out, &ops);
+    }
+    if (st == SD_OK) {
+        sd_buf_puts(out, "\n#endif /* SYMDYN_GENERATED_");
+        put_upper(out, g.prefix);
+        sd_buf_puts(out, "_H */\n");
+        if (out->failed) st = SD_ENOMEM;
+    }
+    gen_free(&g);
+    return st;
+}
+
+sd_status sd_codegen_stats(const sd_dynamics *d, const sd_codegen_opts *opts,
+                           sd_function_stats stats[SD_CODEGEN_NFUNCS])
+{
+    gen g;
+    sd_status st;
+    int fn;
+    if (!d || !stats) return d && d->ctx ? sd_ctx_error(d->ctx, SD_EINVAL, "codegen: NULL argument") : SD_EINVAL;
+    st = gen_init(&g, d, opts);
+    if (st != SD_OK) return st;
+    for (fn = 0; fn < SD_CODEGEN_NFUNCS && st == SD_OK; fn++) {
+        stats[fn].name = fn_names[fn];
+        st = do_function(&g, fn, NULL, &stats[fn].ops);
+    }
+    gen_free(&g);
+    return st;
+}

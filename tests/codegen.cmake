@@ -1,0 +1,125 @@
+# codegen.cmake -- tests of the generated C headers (src/codegen).
+#
+# At build time every examples/lecture/*.sdm and examples/arm3.sdm is turned
+# into a header, in double (prefix = model name) and float (prefix
+# NAME_f, --float), by the CLI (`symdyn c MODEL -o FILE [--float]
+# [--prefix NAME]`) or, with SYMDYN_CODEGEN_TOOL=gen_header, by the small
+# stand-in tests/codegen/gen_header.c.  Then, per header:
+#   codegen_strict_<p>    object library: the header compiled with the strict
+#                         flags of the contract (-std=c99 ... -pedantic -Werror)
+#   codegen_clang_<p>     the same compile with clang, when clang exists
+#   codegen_nm_<p>        the object references no malloc/free/printf/...
+#   codegen_identities_<p> identities at 1000 random states, RK4 energy drift
+#   codegen_same_<p>      a second generation is byte-identical
+# and test_codegen_lecture (tests/test_codegen_lecture.c) checks the values
+# against the lecture's reference results; examples/firmware is built and run.
+
+set(SYMDYN_CODEGEN_TOOL "cli" CACHE STRING
+  "generator of the test headers: cli (symdyn c) or gen_header (tests/codegen/gen_header.c)")
+
+add_executable(symdyn_gen_header ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/gen_header.c)
+target_link_libraries(symdyn_gen_header PRIVATE symdyn symdyn_flags)
+
+if(SYMDYN_CODEGEN_TOOL STREQUAL "cli" AND TARGET symdyn_cli)
+  set(_cg_tool $<TARGET_FILE:symdyn_cli> c)
+  set(_cg_tool_dep symdyn_cli)
+else()
+  set(_cg_tool $<TARGET_FILE:symdyn_gen_header>)
+  set(_cg_tool_dep symdyn_gen_header)
+endif()
+
+set(_cg_dir ${CMAKE_CURRENT_BINARY_DIR}/codegen)
+file(MAKE_DIRECTORY ${_cg_dir} ${_cg_dir}/again)
+set(_cg_strict_flags -Wall -Wextra -Wconversion -Wdouble-promotion -Wshadow -pedantic -Werror)
+find_program(SYMDYN_CLANG NAMES clang)
+find_program(SYMDYN_NM NAMES nm)
+find_program(SYMDYN_SH sh)
+
+file(GLOB _cg_models CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/examples/lecture/*.sdm)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/examples/arm3.sdm)
+  list(APPEND _cg_models ${CMAKE_CURRENT_SOURCE_DIR}/examples/arm3.sdm)
+endif()
+
+set(_cg_headers "")
+# symdyn_codegen_header(<model file> <prefix> <output> [--float])
+function(_cg_generate model prefix output)
+  file(RELATIVE_PATH _rel ${CMAKE_CURRENT_SOURCE_DIR} ${model})
+  add_custom_command(OUTPUT ${output}
+    COMMAND ${_cg_tool} ${_rel} -o ${output} --prefix ${prefix} ${ARGN}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+    DEPENDS ${_cg_tool_dep} ${model}
+    COMMENT "symdyn c ${_rel} (${prefix})" VERBATIM)
+endfunction()
+
+foreach(model ${_cg_models})
+  get_filename_component(_name ${model} NAME_WE)
+  string(MAKE_C_IDENTIFIER "${_name}" _name)
+  string(TOLOWER "${_name}" _name)
+  foreach(prec double float)
+    if(prec STREQUAL "float")
+      set(_p ${_name}_f)
+      set(_fl --float)
+    else()
+      set(_p ${_name})
+      set(_fl "")
+    endif()
+    set(_h ${_cg_dir}/${_p}.h)
+    _cg_generate(${model} ${_p} ${_h} ${_fl})
+    _cg_generate(${model} ${_p} ${_cg_dir}/again/${_p}.h ${_fl})
+    list(APPEND _cg_headers ${_h} ${_cg_dir}/again/${_p}.h)
+
+    set(_ut ${_cg_dir}/ut_${_p})
+    file(MAKE_DIRECTORY ${_ut})
+    file(WRITE ${_ut}/under_test.h.tmp "#include \"${_h}\"\n#define PFX ${_p}\n")
+    configure_file(${_ut}/under_test.h.tmp ${_ut}/under_test.h COPYONLY)
+
+    add_library(codegen_strict_${_p} OBJECT
+      ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/strict.c ${_h})
+    target_include_directories(codegen_strict_${_p} PRIVATE ${_ut})
+    target_compile_options(codegen_strict_${_p} PRIVATE ${_cg_strict_flags})
+    set_target_properties(codegen_strict_${_p} PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+
+    add_executable(codegen_identities_${_p}
+      ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/identities.c ${_h})
+    target_include_directories(codegen_identities_${_p} PRIVATE ${_ut}
+      ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+    target_link_libraries(codegen_identities_${_p} PRIVATE symdyn_flags m)
+    add_dependencies(codegen_identities_${_p} codegen_strict_${_p})
+    add_test(NAME codegen_identities_${_p} COMMAND codegen_identities_${_p})
+
+    if(SYMDYN_CLANG AND NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+      add_test(NAME codegen_clang_${_p}
+        COMMAND ${SYMDYN_CLANG} -std=c99 ${_cg_strict_flags} -I${_ut}
+          -c ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/strict.c -o ${_cg_dir}/clang_${_p}.o)
+    endif()
+    if(SYMDYN_NM AND SYMDYN_SH)
+      add_test(NAME codegen_nm_${_p}
+        COMMAND ${SYMDYN_SH} ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/check_nm.sh ${SYMDYN_NM}
+          $<TARGET_OBJECTS:codegen_strict_${_p}>)
+    endif()
+    add_test(NAME codegen_same_${_p}
+      COMMAND ${CMAKE_COMMAND} -E compare_files ${_h} ${_cg_dir}/again/${_p}.h)
+  endforeach()
+endforeach()
+
+add_custom_target(codegen_headers ALL DEPENDS ${_cg_headers})
+
+# the lecture reference values (tests/test_codegen_lecture.c, globbed as a test)
+if(TARGET test_codegen_lecture)
+  target_include_directories(test_codegen_lecture PRIVATE ${_cg_dir})
+  add_dependencies(test_codegen_lecture codegen_headers)
+endif()
+
+# examples/firmware: a simulation loop as a firmware user writes it
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/examples/firmware/main.c)
+  set(_fw_h ${_cg_dir}/firmware/robot_dynamics.h)
+  file(MAKE_DIRECTORY ${_cg_dir}/firmware)
+  _cg_generate(${CMAKE_CURRENT_SOURCE_DIR}/examples/firmware/arm.sdm robot ${_fw_h} --float)
+  add_executable(codegen_firmware_example ${CMAKE_CURRENT_SOURCE_DIR}/examples/firmware/main.c
+    ${_fw_h})
+  target_include_directories(codegen_firmware_example PRIVATE ${_cg_dir}/firmware)
+  target_compile_options(codegen_firmware_example PRIVATE ${_cg_strict_flags})
+  set_target_properties(codegen_firmware_example PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+  target_link_libraries(codegen_firmware_example PRIVATE m)
+  add_test(NAME codegen_firmware_example COMMAND codegen_firmware_example)
+endif()
