@@ -35,19 +35,48 @@ file(GLOB SYMDYN_LIB_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/codegen/*.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/import/*.c)
 
-add_library(symdyn STATIC ${SYMDYN_LIB_SOURCES})
-target_include_directories(symdyn PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# The sources are compiled once (position independent, hidden visibility so
+# that only SD_API symbols are exported) and archived into the static library
+# and linked into the shared one.  On Windows SD_API differs between the two
+# (dllexport), so there they are compiled separately.
+option(SYMDYN_BUILD_SHARED "Also build the shared library (libsymdyn.so)" ON)
+function(symdyn_setup_lib_target tgt)
+  target_include_directories(${tgt} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  set_target_properties(${tgt} PROPERTIES C_VISIBILITY_PRESET hidden
+    POSITION_INDEPENDENT_CODE ON)
+endfunction()
+
+add_library(symdyn_objects OBJECT ${SYMDYN_LIB_SOURCES})
+symdyn_setup_lib_target(symdyn_objects)
+target_link_libraries(symdyn_objects PRIVATE symdyn_flags)
+
+add_library(symdyn STATIC $<TARGET_OBJECTS:symdyn_objects>)
+symdyn_setup_lib_target(symdyn)
 target_link_libraries(symdyn PRIVATE $<BUILD_INTERFACE:symdyn_flags> PUBLIC m)
-set_target_properties(symdyn PROPERTIES C_VISIBILITY_PRESET hidden POSITION_INDEPENDENT_CODE ON)
 add_library(symdyn::symdyn ALIAS symdyn)
+
+if(SYMDYN_BUILD_SHARED)
+  if(WIN32)
+    add_library(symdyn_shared SHARED ${SYMDYN_LIB_SOURCES})
+  else()
+    add_library(symdyn_shared SHARED $<TARGET_OBJECTS:symdyn_objects>)
+  endif()
+  symdyn_setup_lib_target(symdyn_shared)
+  target_compile_definitions(symdyn_shared PRIVATE SYMDYN_SHARED_BUILD)
+  target_link_libraries(symdyn_shared PRIVATE $<BUILD_INTERFACE:symdyn_flags> PUBLIC m)
+  set_target_properties(symdyn_shared PROPERTIES OUTPUT_NAME symdyn EXPORT_NAME shared
+    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+  add_library(symdyn::shared ALIAS symdyn_shared)
+endif()
 
 file(GLOB SYMDYN_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.c)
 if(SYMDYN_CLI_SOURCES)
   add_executable(symdyn_cli ${SYMDYN_CLI_SOURCES})
-  set_target_properties(symdyn_cli PROPERTIES OUTPUT_NAME symdyn)
+  set_target_properties(symdyn_cli PROPERTIES OUTPUT_NAME symdyn EXPORT_NAME cli)
+  add_executable(symdyn::cli ALIAS symdyn_cli)
   target_include_directories(symdyn_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(symdyn_cli PRIVATE symdyn symdyn_flags)
 endif()

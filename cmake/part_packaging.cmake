@@ -1,0 +1,58 @@
+# part_packaging.cmake -- install rules, the CMake package (symdynConfig.cmake,
+# symdynConfigVersion.cmake, exported targets symdyn::symdyn, symdyn::shared,
+# symdyn::cli), the pkg-config file and the symdyn_generate() helper.
+include(CMakePackageConfigHelpers)
+
+set(SYMDYN_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/symdyn"
+  CACHE STRING "Where symdynConfig.cmake is installed (relative to the prefix)")
+
+# The source build gets symdyn_generate() too (add_subdirectory users and our
+# own tests); it then runs the symdyn_cli target of this tree.
+include(${CMAKE_CURRENT_LIST_DIR}/symdynGenerate.cmake)
+
+set(_symdyn_install_targets symdyn)
+if(TARGET symdyn_shared)
+  list(APPEND _symdyn_install_targets symdyn_shared)
+endif()
+if(TARGET symdyn_cli)
+  list(APPEND _symdyn_install_targets symdyn_cli)
+endif()
+install(TARGETS ${_symdyn_install_targets} EXPORT symdynTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/symdyn
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+install(EXPORT symdynTargets NAMESPACE symdyn:: DESTINATION ${SYMDYN_INSTALL_CMAKEDIR})
+
+configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/symdynConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/symdynConfig.cmake
+  INSTALL_DESTINATION ${SYMDYN_INSTALL_CMAKEDIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/symdynConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/symdynConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/symdynConfigVersion.cmake
+  ${CMAKE_CURRENT_LIST_DIR}/symdynGenerate.cmake
+  DESTINATION ${SYMDYN_INSTALL_CMAKEDIR})
+
+# pkg-config: the prefix is computed from the .pc file's own location, so
+# the package stays correct when installed with `cmake --install --prefix`.
+set(_symdyn_pcdir "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
+if(IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}" OR IS_ABSOLUTE "${CMAKE_INSTALL_INCLUDEDIR}")
+  set(SYMDYN_PC_PREFIX "${CMAKE_INSTALL_PREFIX}")
+  set(SYMDYN_PC_LIBDIR "${CMAKE_INSTALL_FULL_LIBDIR}")
+  set(SYMDYN_PC_INCLUDEDIR "${CMAKE_INSTALL_FULL_INCLUDEDIR}")
+else()
+  file(RELATIVE_PATH _symdyn_up "/root/${_symdyn_pcdir}" "/root")
+  string(REGEX REPLACE "/$" "" _symdyn_up "${_symdyn_up}")
+  set(SYMDYN_PC_PREFIX "\${pcfiledir}/${_symdyn_up}")
+  set(SYMDYN_PC_LIBDIR "\${prefix}/${CMAKE_INSTALL_LIBDIR}")
+  set(SYMDYN_PC_INCLUDEDIR "\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}")
+endif()
+configure_file(${CMAKE_CURRENT_LIST_DIR}/symdyn.pc.in ${CMAKE_CURRENT_BINARY_DIR}/symdyn.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/symdyn.pc DESTINATION ${_symdyn_pcdir})
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/docs/symdyn.1)
+  install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/docs/symdyn.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+endif()

@@ -1,0 +1,474 @@
+/*
+ * test_cli.c -- the symdyn tool as a user runs it (env SYMDYN_CLI): exit
+ * codes, message formats, no partial output, atomic -o, /dev/full, stdin,
+ * --help and --version.  Runs from the repository root (examples/).
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include <dirent.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "symdyn/version.h"
+#include "test.h"
+
+static const char *cli;
+static char tmpdir[512];
+static char out_path[600], err_path[600];
+static char *out_text, *err_text;
+static char good_model[512];
+static char bad_model[600];
+static int bad_line;
+
+static char *read_file(const char *path, size_t *len_out)
+{
+    FILE *f = fopen(path, "rb");
+    char *buf;
+    long n;
+    size_t got;
+    if (!f)
+        return NULL;
+    if (fseek(f, 0, SEEK_END) != 0 || (n = ftell(f)) < 0 || fseek(f, 0, SEEK_SET) != 0) {
+        fclose(f);
+        return NULL;
+    }
+    buf = malloc((size_t)n + 1);
+    if (!buf) {
+        fclose(f);
+        return NULL;
+    }
+    got = fread(buf, 1, (size_t)n, f);
+    buf[got] = '\0';
+    fclose(f);
+    if (len_out)
+        *len_out = got;
+    return buf;
+}
+
+static int write_text(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "wb");
+    if (!f)
+        return -1;
+    fputs(text, f);
+    return fclose(f) == 0 ? 0 : -1;
+}
+
+/* Runs `symdyn ARGS` through the shell with stdout and stderr captured into
+ * out_text / err_text (stdout to `to` instead when not NULL); returns the
+ * exit code (-1 if it did not exit). */
+static int run_to(const char *args, const char *to)
+{
+    char cmd[4096];
+    int st;
+    free(out_text);
+    free(err_text);
+    out_text = err_text = NULL;
+    unlink(out_path); /* no stale capture when stdout goes elsewhere */
+    snprintf(cmd, sizeof cmd, "'%s' %s >'%s' 2>'%s'", cli, args, to ? to : out_path, err_path);
+    st = system(cmd);
+    out_text = read_file(out_path, NULL);
+    err_text = read_file(err_path, NULL);
+    if (!out_text)
+        out_text = calloc(1, 1);
+    if (!err_text)
+        err_text = calloc(1, 1);
+    if (st == -1 || !WIFEXITED(st))
+        return -1;
+    return WEXITSTATUS(st);
+}
+
+static int run(const char *args)
+{
+    return run_to(args, NULL);
+}
+
+static int starts_with(const char *s, const char *prefix)
+{
+    return s && strncmp(s, prefix, strlen(prefix)) == 0;
+}
+
+/* 1 if msg starts with "path:LINE:COL: error: " (LINE, COL positive); the
+ * line number goes to *line. */
+static int is_located_error(const char *msg, const char *path, int *line)
+{
+    const char *p;
+    char *end;
+    long l, c;
+    if (!starts_with(msg, path) || msg[strlen(path)] != ':')
+        return 0;
+    p = msg + strlen(path) + 1;
+    l = strtol(p, &end, 10);
+    if (end == p || *end != ':' || l <= 0)
+        return 0;
+    p = end + 1;
+    c = strtol(p, &end, 10);
+    if (end == p || c <= 0)
+        return 0;
+    if (line)
+        *line = (int)l;
+    return starts_with(end, ": error: ");
+}
+
+/* Files in tmpdir whose name contains ".tmp." (leftover temporaries). */
+static int count_temporaries(void)
+{
+    DIR *d = opendir(tmpdir);
+    struct dirent *e;
+    int n = 0;
+    if (!d)
+        return -1;
+    while ((e = readdir(d)) != NULL)
+        if (strstr(e->d_name, ".tmp."))
+            n++;
+    closedir(d);
+    return n;
+}
+
+static int find_good_model(void)
+{
+    static const char *const candidates[] = {
+        "examples/lecture/pendulum.sdm", "examples/lecture/planar2.sdm",
+        "examples/lecture/cart_spring.sdm"};
+    size_t i;
+    DIR *d;
+    struct dirent *e;
+    for (i = 0; i < sizeof candidates / sizeof candidates[0]; i++)
+        if (access(candidates[i], R_OK) == 0) {
+            snprintf(good_model, sizeof good_model, "%s", candidates[i]);
+            return 1;
+        }
+    d = opendir("examples/lecture");
+    if (!d)
+        return 0;
+    while ((e = readdir(d)) != NULL) {
+        size_t n = strlen(e->d_name);
+        if (n > 4 && strcmp(e->d_name + n - 4, ".sdm") == 0 &&
+            strlen(e->d_name) < sizeof good_model - 20) {
+            snprintf(good_model, sizeof good_model, "examples/lecture/%s", e->d_name);
+            closedir(d);
+            return 1;
+        }
+    }
+    closedir(d);
+    return 0;
+}
+
+/* A copy of the good model with a garbage line appended: the reader must
+ * reject it at that line. */
+static int make_bad_model(void)
+{
+    size_t len, i;
+    char *text = read_file(good_model, &len), *bad;
+    int lines = 0;
+    if (!text)
+        return 0;
+    for (i = 0; i < len; i++)
+        if (text[i] == '\n')
+            lines++;
+    if (len > 0 && text[len - 1] != '\n')
+        lines++;
+    bad = malloc(len + 64);
+    if (!bad) {
+        free(text);
+        return 0;
+    }
+    memcpy(bad, text, len);
+    if (len > 0 && text[len - 1] != '\n')
+        bad[len++] = '\n';
+    strcpy(bad + len, "@@@ this is not a model line\n");
+    snprintf(bad_model, sizeof bad_model, "%s/bad.sdm", tmpdir);
+    bad_line = lines + 1;
+    i = (size_t)write_text(bad_model, bad);
+    free(text);
+    free(bad);
+    return i == 0;
+}
+
+TEST(version_and_help)
+{
+    char args[256];
+    static const char *const cmds[] = {"text", "latex", "c", "info", "check"};
+    size_t i;
+    CHECK_EQ_INT(run("--version"), 0);
+    CHECK(starts_with(out_text, "symdyn " SD_VERSION_STRING));
+    CHECK(strstr(out_text, "library " SD_VERSION_STRING) != NULL);
+    CHECK_EQ_INT(run("--help"), 0);
+    CHECK(starts_with(out_text, "usage: symdyn"));
+    CHECK(err_text[0] == '\0');
+    CHECK_EQ_INT(run("-h"), 0);
+    CHECK(starts_with(out_text, "usage: symdyn"));
+    for (i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
+        char want[64];
+        snprintf(args, sizeof args, "%s --help", cmds[i]);
+        snprintf(want, sizeof want, "usage: symdyn %s ", cmds[i]);
+        CHECK_EQ_INT(run(args), 0);
+        CHECK_MSG(starts_with(out_text, want), "%s", out_text);
+        snprintf(args, sizeof args, "%s -h", cmds[i]);
+        CHECK_EQ_INT(run(args), 0);
+        CHECK(starts_with(out_text, want));
+    }
+    CHECK_EQ_INT(run("c --help"), 0);
+    CHECK(strstr(out_text, "--prefix") && strstr(out_text, "--float") &&
+          strstr(out_text, "-o"));
+    /* --help on a full stdout is a write error, not success */
+    if (access("/dev/full", W_OK) == 0)
+        CHECK(run_to("--help", "/dev/full") != 0);
+}
+
+TEST(usage_errors)
+{
+    static const char *const bad[] = {
+        "",                          /* no command */
+        "frobnicate x.sdm",          /* unknown command */
+        "--bogus",                   /* unknown option before the command */
+        "text",                      /* no MODEL */
+        "text a.sdm b.sdm",          /* two models */
+        "text --float x.sdm",        /* option of another command */
+        "latex --bogus x.sdm",       /* unknown option */
+        "c --prefix 1abc x.sdm",     /* prefix not an identifier */
+        "c x.sdm -o",                /* -o without a file */
+        "info --max-nodes abc x.sdm" /* bad number */
+    };
+    size_t i;
+    for (i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        CHECK_MSG(run(bad[i]) == 2, "'%s' did not exit 2", bad[i]);
+        CHECK_MSG(out_text[0] == '\0', "'%s' printed to stdout", bad[i]);
+        if (i > 0)
+            CHECK_MSG(starts_with(err_text, "symdyn: error: "), "'%s': %s", bad[i], err_text);
+    }
+}
+
+TEST(missing_file)
+{
+    CHECK_EQ_INT(run("text no/such/model.sdm"), 1);
+    CHECK(out_text[0] == '\0');
+    CHECK_MSG(starts_with(err_text, "no/such/model.sdm:") ||
+                  starts_with(err_text, "symdyn: error: "),
+              "%s", err_text);
+    CHECK(strstr(err_text, "error") != NULL);
+}
+
+TEST(good_model_commands)
+{
+    char args[1024], *first;
+    snprintf(args, sizeof args, "text %s", good_model);
+    CHECK_EQ_INT(run(args), 0);
+    CHECK(strstr(out_text, "M[1,1] = ") != NULL);
+    CHECK(strstr(out_text, "tau[1] = ") != NULL);
+    first = strdup(out_text);
+    CHECK_EQ_INT(run(args), 0);
+    CHECK(first && strcmp(first, out_text) == 0); /* deterministic */
+    /* the C locale is used whatever the environment says */
+    snprintf(args, sizeof args, "text %s", good_model);
+    {
+        char lc[1100];
+        snprintf(lc, sizeof lc, "%s", args);
+        setenv("LC_ALL", "de_DE.UTF-8", 1);
+        CHECK_EQ_INT(run(lc), 0);
+        unsetenv("LC_ALL");
+        CHECK(first && strcmp(first, out_text) == 0);
+    }
+    /* standard input gives the same result */
+    snprintf(args, sizeof args, "text - < '%s'", good_model);
+    CHECK_EQ_INT(run(args), 0);
+    CHECK(first && strcmp(first, out_text) == 0);
+    free(first);
+
+    snprintf(args, sizeof args, "latex %s", good_model);
+    CHECK_EQ_INT(run(args), 0);
+    CHECK(strstr(out_text, "bmatrix") != NULL);
+    CHECK(strstr(out_text, "\\documentclass") == NULL);
+    snprintf(args, sizeof args, "latex --standalone %s", good_model);
+    CHECK_EQ_INT(run(args), 0);
+    CHECK(strstr(out_text, "\\documentclass") != NULL);
+
+    snprintf(args, sizeof args, "c %s --prefix zzrobot", good_model);
+    CHECK_EQ_INT(run(args), 0);
+    CHECK(strstr(out_text, "zzrobot_mass_matrix") != NULL);
+    CHECK(strstr(out_text, "zzrobot_forward_dynamics") != NULL);
+    snprintf(args, sizeof args, "c %s --prefix zzrobot --stats", good_model);
+    CHECK_EQ_INT(run(args), 0);
+    CHECK(strstr(out_text, "zzrobot_mass_matrix") != NULL);
+    CHECK(strstr(err_text, "mass_matrix") != NULL && strstr(err_text, "total") != NULL);
+
+    snprintf(args, sizeof args, "info %s", good_model);
+    CHECK_EQ_INT(run(args), 0);
+    CHECK(strstr(out_text, "coordinates (") != NULL);
+    CHECK(strstr(out_text, "parameters (") != NULL);
+    CHECK(strstr(out_text, "warnings:") != NULL);
+    CHECK(strstr(out_text, "mass_matrix") != NULL);
+
+    snprintf(args, sizeof args, "check %s", good_model);
+    CHECK_EQ_INT(run(args), 0);
+    CHECK_MSG(starts_with(out_text, "OK"), "%s%s", out_text, err_text);
+}
+
+TEST(bad_model_messages)
+{
+    char args[1024];
+    int line = 0;
+    static const char *const cmds[] = {"text", "latex", "c", "info", "check"};
+    size_t i;
+    for (i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
+        snprintf(args, sizeof args, "%s '%s'", cmds[i], bad_model);
+        CHECK_EQ_INT(run(args), 1);
+        CHECK(out_text[0] == '\0'); /* never partial output */
+        CHECK_MSG(is_located_error(err_text, bad_model, &line), "%s", err_text);
+        CHECK_EQ_INT(line, bad_line);
+    }
+    /* from stdin the path is "-" */
+    snprintf(args, sizeof args, "text - < '%s'", bad_model);
+    CHECK_EQ_INT(run(args), 1);
+    CHECK(out_text[0] == '\0');
+    CHECK_MSG(is_located_error(err_text, "-", &line), "%s", err_text);
+}
+
+TEST(node_budget)
+{
+    char args[1024];
+    snprintf(args, sizeof args, "text --max-nodes 20 %s", good_model);
+    CHECK_EQ_INT(run(args), 1);
+    CHECK(out_text[0] == '\0');
+    CHECK_MSG(strstr(err_text, "error: ") != NULL, "%s", err_text);
+    snprintf(args, sizeof args, "text --max-nodes=0 %s", good_model);
+    CHECK_EQ_INT(run(args), 0);
+}
+
+TEST(atomic_output)
+{
+    char target[700], args[2048], *content;
+    struct stat st;
+    snprintf(target, sizeof target, "%s/robot.h", tmpdir);
+    CHECK(write_text(target, "OLD CONTENT\n") == 0);
+
+    /* a failing run leaves the old file and no temporary */
+    snprintf(args, sizeof args, "c '%s' -o '%s'", bad_model, target);
+    CHECK_EQ_INT(run(args), 1);
+    content = read_file(target, NULL);
+    CHECK(content && strcmp(content, "OLD CONTENT\n") == 0);
+    free(content);
+    CHECK_EQ_INT(count_temporaries(), 0);
+    snprintf(args, sizeof args, "c --max-nodes 20 %s -o '%s'", good_model, target);
+    CHECK_EQ_INT(run(args), 1);
+    content = read_file(target, NULL);
+    CHECK(content && strcmp(content, "OLD CONTENT\n") == 0);
+    free(content);
+    CHECK_EQ_INT(count_temporaries(), 0);
+
+    /* a directory that does not exist */
+    snprintf(args, sizeof args, "c %s -o '%s/no/such/dir/x.h'", good_model, tmpdir);
+    CHECK_EQ_INT(run(args), 1);
+    CHECK(starts_with(err_text, "symdyn: error: "));
+
+    /* success replaces it, prints nothing on stdout, leaves no temporary */
+    snprintf(args, sizeof args, "c %s --prefix arm -o '%s'", good_model, target);
+    CHECK_EQ_INT(run(args), 0);
+    CHECK(out_text[0] == '\0');
+    content = read_file(target, NULL);
+    CHECK(content && strstr(content, "arm_mass_matrix") != NULL);
+    free(content);
+    CHECK_EQ_INT(count_temporaries(), 0);
+    CHECK(stat(target, &st) == 0 && S_ISREG(st.st_mode));
+
+    /* same bytes as the header on stdout */
+    snprintf(args, sizeof args, "c %s --prefix arm", good_model);
+    CHECK_EQ_INT(run(args), 0);
+    content = read_file(target, NULL);
+    CHECK(content && strcmp(content, out_text) == 0);
+    free(content);
+}
+
+TEST(dev_full)
+{
+    char args[1024];
+    if (access("/dev/full", W_OK) != 0) {
+        CHECK(1); /* no /dev/full here: nothing to test */
+        return;
+    }
+    snprintf(args, sizeof args, "c %s -o /dev/full", good_model);
+    CHECK(run(args) != 0);
+    CHECK(starts_with(err_text, "symdyn: error: "));
+    snprintf(args, sizeof args, "text %s", good_model);
+    CHECK(run_to(args, "/dev/full") != 0);
+    CHECK(strstr(err_text, "error") != NULL);
+}
+
+TEST(urdf_input)
+{
+    static const char *const robots[] = {"../shared/robots/cartpole.urdf",
+                                         "tests/data/cartpole.urdf"};
+    char args[1024];
+    size_t i;
+    for (i = 0; i < sizeof robots / sizeof robots[0]; i++) {
+        if (access(robots[i], R_OK) != 0)
+            continue;
+        snprintf(args, sizeof args, "info %s", robots[i]);
+        CHECK_MSG(run(args) == 0, "%s", err_text);
+        CHECK(strstr(out_text, "coordinates (2)") != NULL);
+        snprintf(args, sizeof args, "info - < %s", robots[i]);
+        CHECK_MSG(run(args) == 0, "%s", err_text);
+        CHECK(strstr(out_text, "coordinates (2)") != NULL);
+        return;
+    }
+    CHECK(1); /* no URDF file available */
+}
+
+static void cleanup_tmpdir(void)
+{
+    DIR *d = opendir(tmpdir);
+    struct dirent *e;
+    char p[1200];
+    if (!d)
+        return;
+    while ((e = readdir(d)) != NULL) {
+        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
+            continue;
+        snprintf(p, sizeof p, "%s/%s", tmpdir, e->d_name);
+        unlink(p);
+    }
+    closedir(d);
+    rmdir(tmpdir);
+}
+
+int main(void)
+{
+    const char *base = getenv("SYMDYN_BUILD_DIR");
+    int rc;
+    cli = getenv("SYMDYN_CLI");
+    if (!cli || access(cli, X_OK) != 0) {
+        fprintf(stderr, "test_cli: SYMDYN_CLI must name the built symdyn tool\n");
+        return 1;
+    }
+    snprintf(tmpdir, sizeof tmpdir, "%s/test_cli.XXXXXX", base ? base : "/tmp");
+    if (!mkdtemp(tmpdir)) {
+        fprintf(stderr, "test_cli: cannot create %s\n", tmpdir);
+        return 1;
+    }
+    snprintf(out_path, sizeof out_path, "%s/stdout", tmpdir);
+    snprintf(err_path, sizeof err_path, "%s/stderr", tmpdir);
+
+    RUN(version_and_help);
+    RUN(usage_errors);
+    RUN(missing_file);
+    if (find_good_model() && make_bad_model()) {
+        RUN(good_model_commands);
+        RUN(bad_model_messages);
+        RUN(node_budget);
+        RUN(atomic_output);
+        RUN(dev_full);
+    } else {
+        fprintf(stderr, "test_cli: no model in examples/lecture/\n");
+        test_failed_tests++;
+    }
+    RUN(urdf_input);
+    rc = TEST_REPORT();
+    free(out_text);
+    free(err_text);
+    cleanup_tmpdir();
+    return rc;
+}
