@@ -305,8 +305,8 @@ TEST(latex_listing)
     CHECK(strstr(t, "M(q) = \\begin{bmatrix}") != NULL);
     CHECK(strstr(t, "G(q) = \\begin{bmatrix}") != NULL);
     CHECK(strstr(t, "D(q,\\dot{q}) = \\begin{bmatrix}") != NULL);
-    CHECK(strstr(t, " &= 0 \\\\\n") != NULL);      /* q1 is not actuated */
-    CHECK(strstr(t, " &= \\tau_{2}\n") != NULL);
+    CHECK(strstr(t, "\\\\\n0 &= ") != NULL || strstr(t, "{align*}\n0 &= ") != NULL); /* q1 is not actuated */
+    CHECK(strstr(t, "\\tau_{2} &= ") != NULL);
     CHECK(strstr(t, "elastic\\_joint") != NULL);
     sd_buf_free(&f.b);
     sd_buf_init(&f.b, f.ctx);
