@@ -1,0 +1,149 @@
+/* bench/gen_bench.c -- symdyn_gen_bench: nanoseconds per call of the
+ * generated C functions (mass_matrix, coriolis_matrix, gravity,
+ * inverse_dynamics, forward_dynamics).
+ *
+ * This file is compiled once per model, against the header that the CLI
+ * generated at build time (`symdyn c MODEL --prefix gb_NAME -o gb_NAME.h`,
+ * cmake/part_bench.cmake), with
+ *     -DGB_PREFIX=gb_NAME -DGB_HEADER="gb_NAME.h" -DGB_LABEL="path"
+ * giving a function gb_NAME_bench(); and once more with
+ *     -DGB_MAIN -DGB_MODELS="X(gb_a)X(gb_b)..."
+ * as the driver that calls them all.  The generated code is compiled with
+ * -O2 as a user would compile it.
+ *
+ * Method: 64 pseudo-random states (q, qd, qdd, tau in [-1, 1]) are cycled
+ * through so the compiler cannot hoist the work out of the loop; every
+ * output feeds a volatile sink.  The calls per batch are calibrated so a
+ * batch takes about 0.2 ms; the figure printed is the median over 31
+ * batches.  The whole program takes well under a second per model. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#define GB_CAT_(a, b) a##b
+#define GB_CAT(a, b) GB_CAT_(a, b)
+
+#define GB_NSTATES 64
+#define GB_BATCHES 31
+#define GB_TARGET_NS 200000.0
+
+static double gb_now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e9 + (double)ts.tv_nsec;
+}
+
+/* Makes the compiler assume the array is read: every output entry must be
+ * computed (summing one entry lets it drop the rest, and entries that are
+ * structurally constant would take no time at all). */
+#if defined(__GNUC__)
+#define GB_USE(arr) __asm__ __volatile__("" : : "g"(arr) : "memory")
+#else
+#define GB_USE(arr) ((void)0)
+#endif
+
+static int gb_cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+#if defined(GB_MAIN)
+
+#define X(p) void GB_CAT(p, _bench)(void);
+GB_MODELS
+#undef X
+
+int main(int argc, char **argv)
+{
+    (void)argc;
+    (void)argv;
+    printf("generated code, ns per call (median of %d batches, -O2)\n\n", GB_BATCHES);
+    printf("%-34s %3s %12s %12s %12s %12s %12s\n", "model", "n", "mass_matrix", "coriolis",
+           "gravity", "inverse_dyn", "forward_dyn");
+#define X(p) GB_CAT(p, _bench)();
+    GB_MODELS
+#undef X
+    return 0;
+}
+
+#elif defined(GB_PREFIX)
+
+#include GB_HEADER
+
+#define P(name) GB_CAT(GB_PREFIX, name)
+#define N P(_DOF)
+typedef P(_real) gb_real;
+
+void P(_bench)(void);
+
+static volatile double P(_sink);
+
+typedef struct P(_states) {
+    gb_real q[GB_NSTATES][N], qd[GB_NSTATES][N], qdd[GB_NSTATES][N], tau[GB_NSTATES][N];
+} P(_states);
+
+/* Runs the statements (which use state s) `count` times; returns ns per call. */
+#define GB_TIME(count, ...)                                                  \
+    do {                                                                      \
+        double t0_ = gb_now_ns();                                             \
+        for (long k_ = 0; k_ < (count); k_++) {                               \
+            int s = (int)(k_ & (GB_NSTATES - 1));                             \
+            __VA_ARGS__;                                                      \
+        }                                                                     \
+        ns_ = (gb_now_ns() - t0_) / (double)(count);                          \
+    } while (0)
+
+#define GB_MEASURE(result, ...)                                              \
+    do {                                                                      \
+        double ns_ = 0, v_[GB_BATCHES];                                       \
+        long cnt_ = 64;                                                       \
+        for (;;) { /* calibrate: a batch of about GB_TARGET_NS */             \
+            GB_TIME(cnt_, __VA_ARGS__);                                              \
+            if (ns_ * (double)cnt_ >= GB_TARGET_NS || cnt_ >= (1L << 24))     \
+                break;                                                        \
+            cnt_ *= 2;                                                        \
+        }                                                                     \
+        for (int b_ = 0; b_ < GB_BATCHES; b_++) {                             \
+            GB_TIME(cnt_, __VA_ARGS__);                                              \
+            v_[b_] = ns_;                                                     \
+        }                                                                     \
+        qsort(v_, GB_BATCHES, sizeof v_[0], gb_cmp);                          \
+        (result) = v_[GB_BATCHES / 2];                                        \
+    } while (0)
+
+void P(_bench)(void)
+{
+    static P(_states) st; /* static: a 7-DOF set is too big for some stacks */
+    P(_params) prm;
+    gb_real M[N * N], C[N * N], out[N];
+    double t_m, t_c, t_g, t_id, t_fd, acc = 0;
+    unsigned long x = 88172645463325252UL;
+    P(_default_params)(&prm);
+    for (int s = 0; s < GB_NSTATES; s++)
+        for (int i = 0; i < N; i++) {
+            gb_real *v[4] = {&st.q[s][i], &st.qd[s][i], &st.qdd[s][i], &st.tau[s][i]};
+            for (int k = 0; k < 4; k++) {
+                x ^= x << 13, x ^= x >> 7, x ^= x << 17; /* xorshift64 */
+                *v[k] = (gb_real)((double)(x >> 11) / 9007199254740992.0 * 2.0 - 1.0);
+            }
+        }
+    GB_MEASURE(t_m, P(_mass_matrix)(&prm, st.q[s], M); GB_USE(M); acc += M[0]);
+    GB_MEASURE(t_c, P(_coriolis_matrix)(&prm, st.q[s], st.qd[s], C); GB_USE(C); acc += C[0]);
+    GB_MEASURE(t_g, P(_gravity)(&prm, st.q[s], out); GB_USE(out); acc += out[0]);
+    GB_MEASURE(t_id, P(_inverse_dynamics)(&prm, st.q[s], st.qd[s], st.qdd[s], out); GB_USE(out);
+               acc += out[0]);
+    GB_MEASURE(t_fd, acc += P(_forward_dynamics)(&prm, st.q[s], st.qd[s], st.tau[s], out);
+               GB_USE(out); acc += out[0]);
+    P(_sink) = acc;
+    printf("%-34s %3d %12.1f %12.1f %12.1f %12.1f %12.1f\n", GB_LABEL, (int)N, t_m, t_c, t_g,
+           t_id, t_fd);
+    fflush(stdout);
+}
+
+#else
+#error "compile with -DGB_MAIN or -DGB_PREFIX=..."
+#endif

@@ -1,0 +1,79 @@
+# cmake/part_bench.cmake -- benchmark programs (built by default, not tests).
+#
+#   symdyn_bench      derivation / simplification / codegen times and sizes
+#   symdyn_gen_bench  ns per call of the generated C functions, compiled (not
+#                     in the default build: make symdyn_gen_bench)
+#                     against headers that the CLI generates at build time
+#
+# Run them from the build directory: ./symdyn_bench, ./symdyn_gen_bench
+# (docs/benchmarks.md).
+
+add_executable(symdyn_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench.c)
+target_link_libraries(symdyn_bench PRIVATE symdyn symdyn_flags)
+target_compile_definitions(symdyn_bench PRIVATE
+  SYMDYN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+# Generated-code benchmark: one object per model, compiled from the same
+# bench/gen_bench.c with the model's header and prefix, plus a driver.
+if(TARGET symdyn_cli AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/gen_bench.c)
+  set(SYMDYN_GEN_BENCH_MODELS)
+  set(_gb_candidates
+    planar2 examples/lecture/planar2.sdm
+    arm3    examples/arm3.sdm)
+  file(GLOB _gb_robots CONFIGURE_DEPENDS
+    ${CMAKE_CURRENT_SOURCE_DIR}/examples/robots/*.sdm
+    ${CMAKE_CURRENT_SOURCE_DIR}/examples/robots/*.urdf)
+  list(SORT _gb_robots)
+  # The 7-DOF arms generate 2-6 MB headers that take minutes to compile at
+  # -O2 each; they are in only with -DSYMDYN_GEN_BENCH_BIG=ON.
+  option(SYMDYN_GEN_BENCH_BIG "symdyn_gen_bench also times the 7-DOF arms (slow build)" OFF)
+  foreach(r ${_gb_robots})
+    get_filename_component(_stem ${r} NAME_WE)
+    if(NOT SYMDYN_GEN_BENCH_BIG AND _stem MATCHES "^(kuka_iiwa|panda)$")
+      continue()
+    endif()
+    get_filename_component(_ext ${r} LAST_EXT)
+    string(MAKE_C_IDENTIFIER "${_stem}" _id)
+    if(_ext STREQUAL ".urdf")
+      set(_id "${_id}_urdf")
+    endif()
+    file(RELATIVE_PATH _rel ${CMAKE_CURRENT_SOURCE_DIR} ${r})
+    list(APPEND _gb_candidates ${_id} ${_rel})
+  endforeach()
+
+  set(_gb_dir ${CMAKE_CURRENT_BINARY_DIR}/gen_bench)
+  file(MAKE_DIRECTORY ${_gb_dir})
+  set(_gb_objects)
+  set(_gb_list "")
+  list(LENGTH _gb_candidates _len)
+  math(EXPR _last "${_len} - 1")
+  foreach(i RANGE 0 ${_last} 2)
+    math(EXPR j "${i} + 1")
+    list(GET _gb_candidates ${i} _id)
+    list(GET _gb_candidates ${j} _rel)
+    set(_src ${CMAKE_CURRENT_SOURCE_DIR}/${_rel})
+    if(NOT EXISTS ${_src})
+      continue()
+    endif()
+    set(_hdr ${_gb_dir}/gb_${_id}.h)
+    add_custom_command(OUTPUT ${_hdr}
+      COMMAND $<TARGET_FILE:symdyn_cli> c ${_src} --prefix gb_${_id} -o ${_hdr}
+      DEPENDS symdyn_cli ${_src}
+      COMMENT "symdyn c ${_rel} (benchmark header)"
+      VERBATIM)
+    add_library(gen_bench_${_id} OBJECT EXCLUDE_FROM_ALL ${CMAKE_CURRENT_SOURCE_DIR}/bench/gen_bench.c ${_hdr})
+    target_include_directories(gen_bench_${_id} PRIVATE ${_gb_dir})
+    target_compile_definitions(gen_bench_${_id} PRIVATE
+      GB_PREFIX=gb_${_id} GB_HEADER="gb_${_id}.h" GB_LABEL="${_rel}")
+    # Generated code is compiled as users compile it: optimised, no sanitizers.
+    target_compile_options(gen_bench_${_id} PRIVATE -O2)
+    list(APPEND _gb_objects $<TARGET_OBJECTS:gen_bench_${_id}>)
+    string(APPEND _gb_list "X(gb_${_id})")
+  endforeach()
+  if(_gb_objects)
+    add_executable(symdyn_gen_bench EXCLUDE_FROM_ALL ${CMAKE_CURRENT_SOURCE_DIR}/bench/gen_bench.c ${_gb_objects})
+    target_compile_definitions(symdyn_gen_bench PRIVATE GB_MAIN "GB_MODELS=${_gb_list}")
+    target_compile_options(symdyn_gen_bench PRIVATE -O2)
+    target_link_libraries(symdyn_gen_bench PRIVATE m)
+  endif()
+endif()

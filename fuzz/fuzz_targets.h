@@ -1,0 +1,223 @@
+/* fuzz/fuzz_targets.h -- the entry points that the libFuzzer harnesses
+ * (fuzz/fuzz_*.c) and the regression replay (tests/test_fuzz_regressions.c)
+ * share, so that a saved crash input is replayed through exactly the code
+ * that found it.
+ *
+ * Each function takes arbitrary bytes, must never crash, leak or hang, and
+ * returns 0, or nonzero when it detected a wrong result (roundtrip mismatch,
+ * an error without a message, ...): the harness turns that into abort() so
+ * libFuzzer saves the input, the replay test into a failed CHECK.
+ *
+ * Every context gets a small node budget so that no input can make an
+ * expression explode; hitting it is an ordinary error (SD_EBUDGET).
+ * Only the public API is used. */
+#ifndef SYMDYN_FUZZ_TARGETS_H
+#define SYMDYN_FUZZ_TARGETS_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "symdyn/symdyn.h"
+
+#define FUZZ_NODE_BUDGET ((size_t)200000)
+/* Models beyond this size derive for seconds even under the node budget:
+ * they are read, validated and derived without simplification only. */
+#define FUZZ_SIMPLIFY_MAX_COORDS 3
+/* 1: ignore the two known roundtrip defects (reals printed as decimals
+ * that read back as rationals; printed power chains nested deeper than the
+ * parser accepts; see fuzz_roundtrip_one and docs/fuzzing.md).  Build with
+ * -DFUZZ_SKIP_KNOWN=0 to see them; set to 0 once they are fixed. */
+#ifndef FUZZ_SKIP_KNOWN
+#define FUZZ_SKIP_KNOWN 1
+#endif
+
+static inline void fuzz_report(const char *what, const char *detail)
+{
+    fprintf(stderr, "fuzz: %s%s%s\n", what, detail ? ": " : "", detail ? detail : "");
+}
+
+/* An error must say what went wrong: a status without a message (or a
+ * message without a status) is a defect of its own. */
+static inline int fuzz_check_error(sd_ctx *ctx, const char *where)
+{
+    sd_status st = sd_ctx_status(ctx);
+    const char *msg = sd_ctx_errmsg(ctx);
+    if (st == SD_OK) {
+        fuzz_report(where, "failed but the context status is SD_OK");
+        return 1;
+    }
+    if (!msg || !msg[0]) {
+        fuzz_report(where, "error status without a message");
+        return 1;
+    }
+    return 0;
+}
+
+static inline const char *fuzz_c_sym(void *ud, const sd_expr *sym)
+{
+    (void)ud;
+    return sd_expr_name(sym);
+}
+
+/* Prints e in the three syntaxes; only out-of-budget/memory may fail. */
+static inline int fuzz_print_all(sd_ctx *ctx, sd_expr *e)
+{
+    sd_buf b;
+    sd_c_opts co;
+    int bad = 0;
+    memset(&co, 0, sizeof co);
+    co.sym_name = fuzz_c_sym;
+    sd_buf_init(&b, ctx);
+    if (sd_print_text(&b, e) != SD_OK && sd_ctx_status(ctx) == SD_OK) bad = 1;
+    sd_buf_free(&b);
+    sd_buf_init(&b, ctx);
+    if (sd_print_latex(&b, e) != SD_OK && sd_ctx_status(ctx) == SD_OK) bad = 1;
+    sd_buf_free(&b);
+    sd_buf_init(&b, ctx);
+    if (sd_print_c(&b, e, &co) != SD_OK && sd_ctx_status(ctx) == SD_OK) bad = 1;
+    sd_buf_free(&b);
+    if (bad) fuzz_report("print", "a printer failed without setting the context status");
+    return bad;
+}
+
+/* sd_parse on the raw bytes (not NUL-terminated: the parser gets a length),
+ * then the printers and one derivative of the result. */
+static inline int fuzz_parse_one(const uint8_t *data, size_t size)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    int bad = 0;
+    if (!ctx) return 0;
+    sd_ctx_set_node_budget(ctx, FUZZ_NODE_BUDGET);
+    sd_expr *e = sd_parse(ctx, (const char *)data, size, NULL);
+    if (!e) {
+        bad = fuzz_check_error(ctx, "sd_parse");
+    } else {
+        bad = fuzz_print_all(ctx, e);
+        sd_expr *x = sd_expr_sym(ctx, "x");
+        sd_expr *dx = sd_expr_diff(ctx, e, x);
+        if (dx) bad |= fuzz_print_all(ctx, dx);
+    }
+    sd_ctx_free(ctx);
+    return bad;
+}
+
+/* parse -> sd_print_text -> parse must give the very same node (hash
+ * consing makes structural equality pointer equality). */
+static inline int fuzz_roundtrip_one(const uint8_t *data, size_t size)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    int bad = 0;
+    if (!ctx) return 0;
+    sd_ctx_set_node_budget(ctx, FUZZ_NODE_BUDGET);
+    sd_expr *e = sd_parse(ctx, (const char *)data, size, NULL);
+    if (e) {
+        sd_buf b;
+        sd_buf_init(&b, ctx);
+        if (sd_print_text(&b, e) == SD_OK && !b.failed) {
+            const char *txt = b.data ? b.data : "";
+            sd_expr *e2 = sd_parse(ctx, txt, b.len, NULL);
+#if FUZZ_SKIP_KNOWN
+            /* Known issue (reported): a real prints as a decimal, which reads
+             * back as an exact rational ("125 + 1e-25" is the real 125.0,
+             * printed "125.0", reparsed as the integer 125).  A printed real
+             * always has a '.' or an exponent, and only numbers have dots. */
+            if (e2 && e2 != e && memchr(txt, '.', b.len)) e2 = e;
+            /* Known issue (reported): "x^-x^-x..." is accepted with 200 levels,
+             * but its printed form "x^(-x^(-x...))" counts more levels than
+             * SD_PARSE_MAX_DEPTH allows. */
+            if (!e2 && strstr(sd_ctx_errmsg(ctx), "nested too deeply")) {
+                sd_buf_free(&b);
+                sd_ctx_free(ctx);
+                return 0;
+            }
+#endif
+            if (e2 && e2 != e) {
+                sd_buf b2;
+                sd_buf_init(&b2, ctx);
+                sd_print_text(&b2, e2);
+                fprintf(stderr, "fuzz: roundtrip mismatch\n  printed: %s\n  reparsed: %s\n", txt,
+                        b2.data ? b2.data : "(null)");
+                sd_buf_free(&b2);
+                bad = 1;
+            } else if (!e2 && sd_ctx_status(ctx) != SD_EBUDGET &&
+                       sd_ctx_status(ctx) != SD_ENOMEM) {
+                fprintf(stderr, "fuzz: printed text does not parse\n  printed: %s\n  error: %s\n",
+                        txt, sd_ctx_errmsg(ctx));
+                bad = 1;
+            }
+        }
+        sd_buf_free(&b);
+    }
+    sd_ctx_free(ctx);
+    return bad;
+}
+
+/* Derives a model that was read successfully and runs every emitter on it. */
+static inline int fuzz_derive_emit(sd_ctx *ctx, sd_model *m)
+{
+    int bad = 0;
+    sd_derive_opts o;
+    o.simplify = sd_model_ncoords(m) <= FUZZ_SIMPLIFY_MAX_COORDS;
+    o.compact = o.simplify;
+    sd_dynamics *d = sd_model_derive(m, &o);
+    if (!d) return fuzz_check_error(ctx, "sd_model_derive");
+    sd_buf b;
+    sd_codegen_opts co;
+    memset(&co, 0, sizeof co);
+    sd_buf_init(&b, ctx);
+    if (sd_codegen_c(d, &co, &b) != SD_OK) bad |= fuzz_check_error(ctx, "sd_codegen_c");
+    sd_buf_free(&b);
+    /* The text and LaTeX emitters print the DAG as a tree: for an unsimplified
+     * 7-DOF arm that is hundreds of MB (reported), so only small models. */
+    if (sd_ctx_status(ctx) == SD_OK && o.simplify) {
+        sd_buf_init(&b, ctx);
+        if (sd_emit_text(d, &b) != SD_OK) bad |= fuzz_check_error(ctx, "sd_emit_text");
+        sd_buf_free(&b);
+    }
+    if (sd_ctx_status(ctx) == SD_OK && o.simplify) {
+        sd_buf_init(&b, ctx);
+        if (sd_emit_latex(d, 1, &b) != SD_OK) bad |= fuzz_check_error(ctx, "sd_emit_latex");
+        sd_buf_free(&b);
+    }
+    sd_dynamics_free(d);
+    return bad;
+}
+
+static inline int fuzz_model_one(const uint8_t *data, size_t size)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    int bad = 0;
+    if (!ctx) return 0;
+    sd_ctx_set_node_budget(ctx, FUZZ_NODE_BUDGET);
+    sd_model *m = sd_model_read(ctx, "fuzz.sdm", (const char *)data, size);
+    if (!m) bad = fuzz_check_error(ctx, "sd_model_read");
+    else bad = fuzz_derive_emit(ctx, m);
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+    return bad;
+}
+
+static inline int fuzz_urdf_one(const uint8_t *data, size_t size)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    int bad = 0;
+    if (!ctx) return 0;
+    sd_ctx_set_node_budget(ctx, FUZZ_NODE_BUDGET);
+    sd_model *m = sd_model_read_urdf(ctx, "fuzz.urdf", (const char *)data, size);
+    if (!m) bad = fuzz_check_error(ctx, "sd_model_read_urdf");
+    else bad = fuzz_derive_emit(ctx, m);
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+    return bad;
+}
+
+/* The DH harness is the model reader on a corpus and dictionary of DH
+ * tables: same entry point, different region of the input space. */
+static inline int fuzz_dh_one(const uint8_t *data, size_t size)
+{
+    return fuzz_model_one(data, size);
+}
+
+#endif

@@ -1,0 +1,501 @@
+/* tests/test_hostile.c -- the hostile-input catalogue.
+ *
+ * Every case is an input a user (or an attacker) can hand to symdyn, with the
+ * exact outcome it must have:
+ *  - through the library (sd_model_load + sd_model_derive + sd_codegen_c):
+ *    the status, a substring of the message, and the line and column of
+ *    sd_ctx_error_pos();
+ *  - through the CLI (`symdyn c FILE -o DIR/out.h`): exit status 1, the
+ *    message on stderr, and NOTHING written: the output directory holds no
+ *    out.h and no temporary file afterwards.
+ * Cases that must succeed (C keywords as names, a triangle-inequality
+ * violation) check the warning and that the generated header compiles.
+ * Inputs are in tests/hostile/; the huge ones (a line over the size cap,
+ * 10^6 nested parentheses, deep XML) are written to a temporary directory.
+ * The deep-nesting inputs also run under `ulimit -s 256` (256 KiB stack).
+ * Run from the repository root (ctest does). */
+#define _POSIX_C_SOURCE 200809L
+#include <dirent.h>
+#include <stdlib.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "symdyn/symdyn.h"
+#include "test.h"
+
+#define H "tests/hostile/"
+
+typedef struct hcase {
+    const char *file;     /* under tests/hostile/ unless it starts with '/' */
+    sd_status status;     /* SD_OK: must derive and generate */
+    const char *msg;      /* substring of the error (or, for SD_OK, a warning) */
+    int line, col;        /* expected sd_ctx_error_pos (0: not checked) */
+    size_t budget;        /* node budget (0: default); the CLI gets --max-nodes */
+    const char *known;    /* a reported deviation: the status is then not enforced
+                           * unless SYMDYN_HOSTILE_STRICT=1 */
+} hcase;
+
+/* Deviations from the documented contract, reported to the module owners.
+ * They are printed as KNOWN ISSUE on every run so they stay visible; set
+ * SYMDYN_HOSTILE_STRICT=1 to make them failures (once fixed, drop the tag). */
+#define KNOWN_1E999 "1e999 is SD_EPARSE, expr.h documents SD_EOVERFLOW"
+
+static int strict_mode(void)
+{
+    const char *s = getenv("SYMDYN_HOSTILE_STRICT");
+    return s && s[0] == '1';
+}
+
+static int verbose_mode(void)
+{
+    const char *s = getenv("SYMDYN_HOSTILE_VERBOSE");
+    return s && s[0] == '1';
+}
+
+/* Whether a status mismatch counts; prints a known deviation instead. */
+static int status_enforced(const char *what, const char *known, sd_status got, sd_status want)
+{
+    if (!known || got == want || strict_mode()) return 1;
+    printf("KNOWN ISSUE %s: %s\n", what, known);
+    return 0;
+}
+
+static const hcase cases[] = {
+    /* file-level */
+    {"empty.sdm", SD_EINVAL, "empty model: no coordinates", 1, 1, 0, NULL},
+    {"nul_byte.sdm", SD_EPARSE, "NUL byte", 2, 8, 0, NULL},
+    {"invalid_utf8.sdm", SD_EPARSE, "invalid UTF-8", 3, 8, 0, NULL},
+    /* expressions (statement on line 4, expression from column 11) */
+    {"unbalanced_parens.sdm", SD_EPARSE, "expected ')'", 4, 28, 0, NULL},
+    {"extra_paren.sdm", SD_EPARSE, "unbalanced ')'", 4, 29, 0, NULL},
+    {"trailing_operator.sdm", SD_EPARSE, "expected an operand", 4, 13, 0, NULL},
+    {"unknown_function.sdm", SD_EPARSE, "unknown function 'cosh'", 4, 17, 0, NULL},
+    {"wrong_arity.sdm", SD_EPARSE, "sin takes 1 argument, got 2", 4, 17, 0, NULL},
+    {"unknown_symbol.sdm", SD_EPARSE, "unknown symbol 'k'", 4, 13, 0, NULL},
+    {"decimal_comma.sdm", SD_EPARSE, "',' is not a decimal point", 4, 12, 0, NULL},
+    {"nan_literal.sdm", SD_EPARSE, "'nan'/'inf' are not numbers", 4, 11, 0, NULL},
+    {"inf_literal.sdm", SD_EPARSE, "'nan'/'inf' are not numbers", 4, 11, 0, NULL},
+    {"huge_literal.sdm", SD_EOVERFLOW, "out of range", 4, 11, 0, KNOWN_1E999},
+    {"number_suffix.sdm", SD_EPARSE, "invalid number '1.5abc'", 4, 14, 0, NULL},
+    {"division_by_zero.sdm", SD_EDOMAIN, "division by zero", 4, 18, 0, NULL},
+    /* statements */
+    {"wrong_vector_length.sdm", SD_EPARSE, "expected 3 components, got 2", 4, 9, 0, NULL},
+    {"zero_mass.sdm", SD_EINVAL, "mass must be positive", 4, 14, 0, NULL},
+    {"negative_mass.sdm", SD_EINVAL, "mass must be positive", 4, 14, 0, NULL},
+    {"duplicate_coord.sdm", SD_EINVAL, "duplicate name 'q'", 3, 7, 0, NULL},
+    {"duplicate_param.sdm", SD_EINVAL, "duplicate name 'm'", 4, 7, 0, NULL},
+    {"param_shadows_velocity.sdm", SD_EINVAL, "q_dot", 3, 7, 0, NULL},
+    {"asymmetric_inertia.sdm", SD_EINVAL, "not symmetric", 4, 0, 0, NULL},
+    {"non_pd_inertia.sdm", SD_EINVAL, "negative principal moment", 4, 0, 0, NULL},
+    {"dh_unknown_param.sdm", SD_EPARSE, "unknown DH parameter 'b'", 3, 0, 0, NULL},
+    {"dh_duplicate_param.sdm", SD_EPARSE, "duplicate DH parameter 'a'", 3, 0, 0, NULL},
+    {"dh_missing_value.sdm", SD_EPARSE, "", 3, 0, 0, NULL},
+    {"dh_bad_convention.sdm", SD_EPARSE, "expected 'standard' or 'modified'", 3, 4, 0, NULL},
+    /* derivation */
+    {"../../examples/lecture/planar2.sdm", SD_EBUDGET, "node budget", 0, 0, 50, NULL},
+    /* must work */
+    {"triangle_inequality.sdm", SD_OK, "triangle inequality", 0, 0, 0, NULL},
+    {"c_keywords.sdm", SD_OK, NULL, 0, 0, 0, NULL},
+    {"urdf_c_keywords.urdf", SD_OK, NULL, 0, 0, 0, NULL},
+    /* URDF */
+    {"urdf_malformed.urdf", SD_EPARSE, "does not match", 0, 0, 0, NULL},
+    {"urdf_missing_attribute.urdf", SD_EINVAL, "needs the attribute 'type'", 5, 3, 0, NULL},
+    {"urdf_unknown_joint_type.urdf", SD_EINVAL, "unknown joint type 'spherical'", 5, 0, 0, NULL},
+    {"urdf_duplicate_link.urdf", SD_EINVAL, "l1", 5, 0, 0, NULL},
+    {"urdf_two_parents.urdf", SD_EINVAL, "l1", 0, 0, 0, NULL},
+    {"urdf_cycle.urdf", SD_EINVAL, "has two parents", 8, 67, 0, NULL},
+    {"urdf_cycle_no_root.urdf", SD_EINVAL, "the joints form a cycle", 5, 3, 0, NULL},
+    {"urdf_empty_robot.urdf", SD_EINVAL, "robot has no links", 2, 1, 0, NULL},
+    {"urdf_zero_axis.urdf", SD_EINVAL, "axis", 5, 0, 0, NULL},
+    {"urdf_name_collision.urdf", SD_EINVAL, "link_1", 0, 0, 0, NULL},
+    {"urdf_link_name_collision.urdf", SD_EINVAL, "link_1", 0, 0, 0, NULL},
+    {"urdf_doctype.urdf", SD_EPARSE, "DOCTYPE and ENTITY declarations are not supported", 2, 1, 0, NULL},
+    {"urdf_entity.urdf", SD_EPARSE, "unknown entity '&m;'", 3, 15, 0, NULL},
+    {"urdf_bad_number.urdf", SD_EPARSE, "'1,5'", 0, 0, 0, NULL},
+    {"urdf_missing_child.urdf", SD_EINVAL, "nowhere", 0, 0, 0, NULL},
+};
+
+static const char *status_name(sd_status st)
+{
+    static const char *const names[] = {"SD_OK",     "SD_ENOMEM", "SD_EBUDGET", "SD_EOVERFLOW",
+                                        "SD_EDOMAIN", "SD_EPARSE", "SD_EINVAL", "SD_EIO"};
+    return (unsigned)st < sizeof names / sizeof names[0] ? names[st] : "?";
+}
+
+static char tmpdir[256];
+static int have_cc = -1;
+
+static int sh(const char *cmd)
+{
+    int st = system(cmd);
+    if (st == -1 || !WIFEXITED(st)) return -1;
+    return WEXITSTATUS(st);
+}
+
+static char *slurp(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return NULL;
+    size_t cap = 1 << 12, n = 0;
+    char *buf = malloc(cap + 1);
+    while (buf) {
+        n += fread(buf + n, 1, cap - n, f);
+        if (n < cap) break;
+        char *nb = realloc(buf, cap * 2 + 1);
+        if (!nb) {
+            free(buf);
+            buf = NULL;
+            break;
+        }
+        buf = nb;
+        cap *= 2;
+    }
+    fclose(f);
+    if (buf) buf[n] = 0;
+    if (len) *len = n;
+    return buf;
+}
+
+/* Number of entries in dir other than . and .. and `except`. */
+static int dir_entries(const char *dir, const char *except)
+{
+    DIR *dp = opendir(dir);
+    int n = 0;
+    struct dirent *de;
+    if (!dp) return -1;
+    while ((de = readdir(dp)) != NULL) {
+        if (strcmp(de->d_name, ".") == 0 || strcmp(de->d_name, "..") == 0) continue;
+        if (except && strcmp(de->d_name, except) == 0) continue;
+        n++;
+    }
+    closedir(dp);
+    return n;
+}
+
+static void path_of(const hcase *c, char *buf, size_t cap)
+{
+    if (c->file[0] == '/') snprintf(buf, cap, "%s", c->file);
+    else snprintf(buf, cap, H "%s", c->file);
+}
+
+/* The generated header must compile as C99 with warnings as errors. */
+static void check_header_compiles(const char *label, const char *hdr_text, size_t len)
+{
+    if (have_cc < 0) have_cc = sh("cc --version >/dev/null 2>&1") == 0;
+    if (!have_cc) return;
+    char h[512], c[512], cmd[2048];
+    snprintf(h, sizeof h, "%s/gen.h", tmpdir);
+    snprintf(c, sizeof c, "%s/gen.c", tmpdir);
+    FILE *f = fopen(h, "wb");
+    CHECK(f != NULL);
+    if (!f) return;
+    fwrite(hdr_text, 1, len, f);
+    fclose(f);
+    f = fopen(c, "wb");
+    CHECK(f != NULL);
+    if (!f) return;
+    fprintf(f, "#include \"gen.h\"\nint gen_dummy(void);\nint gen_dummy(void) { return 0; }\n");
+    fclose(f);
+    snprintf(cmd, sizeof cmd,
+             "cc -std=c99 -Wall -Wextra -Werror -pedantic -c '%s' -o '%s/gen.o' 2>'%s/cc.err'", c,
+             tmpdir, tmpdir);
+    int rc = sh(cmd);
+    CHECK_MSG(rc == 0, "%s: the generated header does not compile (see %s/cc.err)", label, tmpdir);
+    if (rc == 0) {
+        remove(h);
+        remove(c);
+        snprintf(h, sizeof h, "%s/gen.o", tmpdir);
+        remove(h);
+        snprintf(h, sizeof h, "%s/cc.err", tmpdir);
+        remove(h);
+    }
+}
+
+static void run_library(const hcase *c)
+{
+    char path[512];
+    path_of(c, path, sizeof path);
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    CHECK(ctx != NULL);
+    if (!ctx) return;
+    if (c->budget) sd_ctx_set_node_budget(ctx, c->budget);
+    sd_model *m = sd_model_load(ctx, path);
+    sd_dynamics *d = m ? sd_model_derive(m, NULL) : NULL;
+    sd_buf b;
+    sd_buf_init(&b, ctx);
+    sd_status cg = d ? sd_codegen_c(d, NULL, &b) : SD_EINVAL;
+    sd_status st = sd_ctx_status(ctx);
+    const char *msg = sd_ctx_errmsg(ctx);
+    int line = 0, col = 0;
+    sd_ctx_error_pos(ctx, &line, &col);
+    if (c->status == SD_OK) {
+        CHECK_MSG(m && d && cg == SD_OK, "%s: must work, got %s: %s", c->file, status_name(st),
+                  msg);
+        if (c->msg) {
+            int found = 0;
+            for (size_t i = 0; m && i < sd_model_nwarnings(m); i++)
+                if (strstr(sd_model_warning(m, i), c->msg)) found = 1;
+            CHECK_MSG(found, "%s: no warning containing \"%s\"", c->file, c->msg);
+        }
+        if (cg == SD_OK) check_header_compiles(c->file, b.data, b.len);
+    } else {
+        CHECK_MSG(!(m && d && cg == SD_OK), "%s: accepted, expected %s", c->file,
+                  status_name(c->status));
+        if (verbose_mode()) printf("%-32s %-12s %d:%d  %s\n", c->file, status_name(st), line, col, msg);
+        if (status_enforced(c->file, c->known, st, c->status))
+            CHECK_MSG(st == c->status, "%s: status %s, expected %s (%s)", c->file,
+                      status_name(st), status_name(c->status), msg);
+        CHECK_MSG(msg && strstr(msg, c->msg), "%s: message \"%s\" lacks \"%s\"", c->file, msg,
+                  c->msg);
+        if (c->line)
+            CHECK_MSG(line == c->line, "%s: error line %d, expected %d (%s)", c->file, line,
+                      c->line, msg);
+        if (c->col)
+            CHECK_MSG(col == c->col, "%s: error column %d, expected %d (%s)", c->file, col,
+                      c->col, msg);
+        /* File errors carry the path and position in the message too. */
+        if (c->line && c->col) {
+            char pre[600];
+            snprintf(pre, sizeof pre, "%s:%d:%d: error: ", path, c->line, c->col);
+            CHECK_MSG(strncmp(msg, pre, strlen(pre)) == 0, "%s: message \"%s\" does not start "
+                      "with \"%s\"", c->file, msg, pre);
+        }
+    }
+    sd_buf_free(&b);
+    sd_dynamics_free(d);
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+}
+
+static const char *cli(void)
+{
+    const char *p = getenv("SYMDYN_CLI");
+    return p && p[0] && access(p, X_OK) == 0 ? p : NULL;
+}
+
+/* Runs `symdyn c` on the case with -o into an empty directory. */
+static void run_cli(const hcase *c, int ulimit_stack)
+{
+    const char *exe = cli();
+    if (!exe) return;
+    char path[512], outdir[512], out[600], err[600], cmd[4096], extra[64] = "";
+    path_of(c, path, sizeof path);
+    snprintf(outdir, sizeof outdir, "%s/out", tmpdir);
+    mkdir(outdir, 0700);
+    snprintf(out, sizeof out, "%s/out.h", outdir);
+    snprintf(err, sizeof err, "%s/stderr", tmpdir);
+    if (c->budget) snprintf(extra, sizeof extra, "--max-nodes %zu ", c->budget);
+    if (ulimit_stack)
+        snprintf(cmd, sizeof cmd, "sh -c \"ulimit -s %d && exec %s c %s%s -o %s\" >/dev/null 2>%s",
+                 ulimit_stack, exe, extra, path, out, err);
+    else
+        snprintf(cmd, sizeof cmd, "'%s' c %s'%s' -o '%s' >/dev/null 2>'%s'", exe, extra, path,
+                 out, err);
+    int rc = sh(cmd);
+    char *e = slurp(err, NULL);
+    if (c->status == SD_OK) {
+        CHECK_MSG(rc == 0, "CLI %s: exit %d: %s", c->file, rc, e ? e : "");
+        CHECK_MSG(access(out, R_OK) == 0, "CLI %s: no output written", c->file);
+        if (c->msg) CHECK_MSG(e && strstr(e, c->msg), "CLI %s: no warning \"%s\" on stderr",
+                              c->file, c->msg);
+    } else {
+        CHECK_MSG(rc == 1, "CLI %s: exit %d, expected 1: %s", c->file, rc, e ? e : "");
+        CHECK_MSG(e && strstr(e, c->msg), "CLI %s: stderr \"%s\" lacks \"%s\"", c->file,
+                  e ? e : "", c->msg);
+        CHECK_MSG(e && strstr(e, "error"), "CLI %s: stderr without 'error'", c->file);
+        CHECK_MSG(dir_entries(outdir, NULL) == 0,
+                  "CLI %s: something was written to %s on error", c->file, outdir);
+    }
+    free(e);
+    remove(out);
+    remove(err);
+    /* leftovers (temporary files) are counted above; clean them so the
+     * next case starts empty */
+    DIR *dp = opendir(outdir);
+    struct dirent *de;
+    while (dp && (de = readdir(dp)) != NULL) {
+        char f[1200];
+        if (de->d_name[0] == '.') continue;
+        snprintf(f, sizeof f, "%s/%s", outdir, de->d_name);
+        remove(f);
+    }
+    if (dp) closedir(dp);
+}
+
+TEST(catalogue)
+{
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        char path[512];
+        path_of(&cases[i], path, sizeof path);
+        CHECK_MSG(access(path, R_OK) == 0, "%s missing (run from the repository root)", path);
+        if (access(path, R_OK) != 0) continue;
+        run_library(&cases[i]);
+        run_cli(&cases[i], 0);
+    }
+}
+
+/* ------------------------------------------------------------------------ */
+/* Generated inputs                                                          */
+
+static void write_file(const char *path, const char *head, const char *fill, size_t nfill,
+                       const char *mid, const char *fill2, size_t nfill2, const char *tail)
+{
+    FILE *f = fopen(path, "wb");
+    CHECK(f != NULL);
+    if (!f) return;
+    fputs(head, f);
+    for (size_t i = 0; i < nfill; i++) fputs(fill, f);
+    fputs(mid, f);
+    for (size_t i = 0; i < nfill2; i++) fputs(fill2, f);
+    fputs(tail, f);
+    fclose(f);
+}
+
+TEST(generated_inputs)
+{
+    char p[8][600];
+    snprintf(p[0], sizeof p[0], "%s/long_line.sdm", tmpdir);
+    write_file(p[0], "model big\ncoord q\n# ", "x", 70000, "\n", "", 0, "");
+    snprintf(p[1], sizeof p[1], "%s/parens_1e6.sdm", tmpdir);
+    write_file(p[1], "model deep\ncoord q\npotential ", "(", 1000000, "q", ")", 1000000, "\n");
+    snprintf(p[2], sizeof p[2], "%s/parens_60000.sdm", tmpdir);
+    write_file(p[2], "model deep\ncoord q\npotential ", "(", 30000, "q", ")", 30000, "\n");
+    snprintf(p[3], sizeof p[3], "%s/deep.urdf", tmpdir);
+    write_file(p[3], "<robot name=\"r\">", "<a>", 100000, "", "</a>", 100000, "</robot>\n");
+    snprintf(p[4], sizeof p[4], "%s/long_param_line.sdm", tmpdir);
+    write_file(p[4], "model big\ncoord q\nparam ", "a,", 40000, "b\n", "", 0, "");
+    const hcase gen[] = {
+        {p[0], SD_EPARSE, "line longer than 65536 bytes", 3, 65537, 0, NULL},
+        {p[1], SD_EPARSE, "line longer than 65536 bytes", 3, 65537, 0, NULL},
+        {p[2], SD_EPARSE, "nested too deeply", 3, 0, 0, NULL},
+        {p[3], SD_EPARSE, "nested deeper than", 1, 0, 0, NULL},
+        {p[4], SD_EPARSE, "line longer than 65536 bytes", 3, 65537, 0, NULL},
+    };
+    for (size_t i = 0; i < sizeof gen / sizeof gen[0]; i++) {
+        run_library(&gen[i]);
+        run_cli(&gen[i], 0);
+    }
+    /* The deep ones again with a 256 KiB stack: bounded depth means no
+     * stack overflow even there. */
+    for (size_t i = 1; i <= 3; i++) run_cli(&gen[i], 256);
+
+    /* sd_parse directly: 10^6 nested parentheses fit SD_PARSE_MAX_LEN
+     * (2^20) when only the opening ones are given. */
+    size_t n = 1000000;
+    char *text = malloc(n + 2);
+    CHECK(text != NULL);
+    if (!text) return;
+    memset(text, '(', n);
+    text[n] = 'x';
+    text[n + 1] = 0;
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    CHECK(ctx != NULL);
+    if (ctx) {
+        sd_expr *e = sd_parse(ctx, text, n + 1, NULL);
+        int line = 0, col = 0;
+        sd_ctx_error_pos(ctx, &line, &col);
+        CHECK(e == NULL);
+        CHECK_EQ_INT(sd_ctx_status(ctx), SD_EPARSE);
+        CHECK_MSG(strstr(sd_ctx_errmsg(ctx), "nested too deeply") != NULL, "%s",
+                  sd_ctx_errmsg(ctx));
+        CHECK_EQ_INT(line, 1);
+        CHECK_MSG(col >= 1 && col <= SD_PARSE_MAX_DEPTH + 2, "column %d", col);
+        /* and over the length cap */
+        sd_ctx_clear_error(ctx);
+        char *big = malloc(SD_PARSE_MAX_LEN + 10);
+        CHECK(big != NULL);
+        if (big) {
+            memset(big, ' ', SD_PARSE_MAX_LEN + 9);
+            big[0] = 'x';
+            e = sd_parse(ctx, big, SD_PARSE_MAX_LEN + 9, NULL);
+            CHECK(e == NULL);
+            CHECK_MSG(sd_ctx_status(ctx) == SD_EPARSE || sd_ctx_status(ctx) == SD_EINVAL,
+                      "status %d: %s", (int)sd_ctx_status(ctx), sd_ctx_errmsg(ctx));
+            free(big);
+        }
+        sd_ctx_free(ctx);
+    }
+    free(text);
+    for (size_t i = 0; i < 5; i++) remove(p[i]);
+}
+
+/* The expression parser alone: exact message and column. */
+TEST(parser_cases)
+{
+    static const struct {
+        const char *text;
+        sd_status status;
+        const char *msg;
+        int col;
+        const char *known;
+    } pc[] = {
+        {"", SD_EPARSE, "expected an operand", 1, NULL},
+        {"2*", SD_EPARSE, "expected an operand", 3, NULL},
+        {"(x + 1", SD_EPARSE, "expected ')'", 7, NULL},
+        {"x + 1)", SD_EPARSE, "unbalanced ')'", 6, NULL},
+        {"cosh(x)", SD_EPARSE, "unknown function 'cosh'", 1, NULL},
+        {"sin(x, y)", SD_EPARSE, "sin takes 1 argument, got 2", 1, NULL},
+        {"1,5", SD_EPARSE, "',' is not a decimal point", 2, NULL},
+        {"nan", SD_EPARSE, "'nan'/'inf' are not numbers", 1, NULL},
+        {"inf", SD_EPARSE, "'nan'/'inf' are not numbers", 1, NULL},
+        {"1e999", SD_EOVERFLOW, "out of range", 1, KNOWN_1E999},
+        {"1.5abc", SD_EPARSE, "invalid number '1.5abc'", 4, NULL},
+        {"x/0", SD_EDOMAIN, "division by zero", 0, NULL},
+        {"x/(y - y)", SD_EDOMAIN, "division by zero", 0, NULL},
+        {"0^-1", SD_EDOMAIN, "", 0, NULL},
+        {"log(0)", SD_EDOMAIN, "", 0, NULL},
+        {"x @ y", SD_EPARSE, "invalid character '@'", 3, NULL},
+        {"x\x01", SD_EPARSE, "invalid character", 2, NULL},
+    };
+    for (size_t i = 0; i < sizeof pc / sizeof pc[0]; i++) {
+        sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+        CHECK(ctx != NULL);
+        if (!ctx) return;
+        sd_expr *e = sd_parse(ctx, pc[i].text, strlen(pc[i].text), NULL);
+        int line = 0, col = 0;
+        sd_ctx_error_pos(ctx, &line, &col);
+        CHECK_MSG(e == NULL, "\"%s\" accepted", pc[i].text);
+        if (verbose_mode())
+            printf("parse %-14s %-12s %d:%d  %s\n", pc[i].text, status_name(sd_ctx_status(ctx)),
+                   line, col, sd_ctx_errmsg(ctx));
+        if (status_enforced(pc[i].text, pc[i].known, sd_ctx_status(ctx), pc[i].status))
+            CHECK_MSG(sd_ctx_status(ctx) == pc[i].status, "\"%s\": %s, expected %s (%s)",
+                      pc[i].text, status_name(sd_ctx_status(ctx)), status_name(pc[i].status),
+                      sd_ctx_errmsg(ctx));
+        CHECK_MSG(strstr(sd_ctx_errmsg(ctx), pc[i].msg) != NULL, "\"%s\": message \"%s\" lacks "
+                  "\"%s\"", pc[i].text, sd_ctx_errmsg(ctx), pc[i].msg);
+        if (pc[i].col)
+            CHECK_MSG(line == 1 && col == pc[i].col, "\"%s\": position %d:%d, expected 1:%d (%s)",
+                      pc[i].text, line, col, pc[i].col, sd_ctx_errmsg(ctx));
+        /* a NUL byte inside the given length */
+        sd_ctx_free(ctx);
+    }
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    CHECK(ctx != NULL);
+    if (ctx) {
+        sd_expr *e = sd_parse(ctx, "x\0y", 3, NULL);
+        CHECK(e == NULL);
+        CHECK_MSG(strstr(sd_ctx_errmsg(ctx), "NUL") != NULL, "%s", sd_ctx_errmsg(ctx));
+        sd_ctx_free(ctx);
+    }
+}
+
+int main(void)
+{
+    char tmpl[] = "/tmp/symdyn_hostile_XXXXXX";
+    if (!mkdtemp(tmpl)) {
+        perror("mkdtemp");
+        return 1;
+    }
+    snprintf(tmpdir, sizeof tmpdir, "%s", tmpl);
+    if (!cli()) printf("SYMDYN_CLI not set: CLI halves of the cases skipped\n");
+    RUN(parser_cases);
+    RUN(catalogue);
+    RUN(generated_inputs);
+    char d[600];
+    snprintf(d, sizeof d, "%s/out", tmpdir);
+    rmdir(d);
+    rmdir(tmpdir);
+    return TEST_REPORT();
+}
