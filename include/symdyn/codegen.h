@@ -55,6 +55,15 @@ SD_API sd_status sd_emit_text(const sd_dynamics *d, sd_buf *out);
  * amsmath LaTeX; standalone != 0 gives a whole document for pdflatex. */
 SD_API sd_status sd_emit_latex(const sd_dynamics *d, int standalone, sd_buf *out);
 
+/* Operations the generator's lowering needs to evaluate these roots together
+ * (shared work counted once), with exactly the lowering of the emitted code:
+ * the same figures sd_codegen_stats reports for a function computing these
+ * roots.  Every symbol counts as an input (a free variable); NULL roots are
+ * zeros.  use_float as in sd_codegen_opts.  Lets a caller choose among
+ * equivalent forms of an expression by what the generator will emit. */
+SD_API sd_status sd_codegen_count_ops(sd_ctx *ctx, size_t n, sd_expr *const *roots, int use_float,
+                                      sd_op_counts *out);
+
 #ifdef __cplusplus
 }
 #endif

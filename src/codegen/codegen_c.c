@@ -15,6 +15,7 @@
  */
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "symdyn/codegen.h"
@@ -123,6 +124,24 @@ typedef struct ir {
     int allowed; /* bit mask of the variable classes this function takes */
     int depth;
     int failed;
+    int anysym;  /* sd_codegen_count_ops: any symbol is an input */
+    pmap extra;  /* anysym: symbol -> input index, in order of first use */
+    /* linear combinations already computed: record i has the pairs
+     * (lt, lc)[lr[i].off .. +len] sorted by term node, value lr[i].val;
+     * lhead[node] / lnext / lrec chain the records containing a term */
+    struct linrec *lr;
+    size_t lrn, lrcap;
+    int *lt;
+    sd_expr **lc;
+    size_t lpn, lpcap;
+    int *lhead;
+    size_t lheadcap;
+    int *lnext, *lrec;
+    size_t lentn, lentcap;
+    unsigned *lstamp;
+    unsigned stamp;
+    size_t lstampcap, lccap, lreccap;
+    struct rootlist *collect; /* non-NULL: build() only lists the roots it would lower */
 } ir;
 
 /* a value with a pending sign: -(node v) when neg */
@@ -155,6 +174,29 @@ static int ir_fail(ir *r, sd_status st, const char *msg, const char *arg)
     return -1;
 }
 
+typedef struct linrec {
+    size_t off, len;
+    int v, neg;
+} linrec;
+
+static void lin_free(ir *r)
+{
+    sd_ctx_dealloc(r->ctx, r->lr, r->lrcap * sizeof *r->lr);
+    sd_ctx_dealloc(r->ctx, r->lstamp, r->lstampcap * sizeof *r->lstamp);
+    sd_ctx_dealloc(r->ctx, r->lt, r->lpcap * sizeof *r->lt);
+    sd_ctx_dealloc(r->ctx, r->lc, r->lccap * sizeof *r->lc);
+    sd_ctx_dealloc(r->ctx, r->lhead, r->lheadcap * sizeof *r->lhead);
+    sd_ctx_dealloc(r->ctx, r->lnext, r->lentcap * sizeof *r->lnext);
+    sd_ctx_dealloc(r->ctx, r->lrec, r->lreccap * sizeof *r->lrec);
+    r->lr = NULL;
+    r->lstamp = NULL;
+    r->lt = NULL;
+    r->lc = NULL;
+    r->lhead = r->lnext = r->lrec = NULL;
+    r->lrn = r->lrcap = r->lpn = r->lpcap = r->lheadcap = r->lentn = r->lentcap = 0;
+    r->lstampcap = r->lccap = r->lreccap = 0;
+}
+
 static void ir_init(ir *r, const gen *g, int allowed)
 {
     memset(r, 0, sizeof *r);
@@ -168,6 +210,8 @@ static void ir_free(ir *r)
     sd_ctx_dealloc(r->ctx, r->nd, r->cap * sizeof *r->nd);
     sd_ctx_dealloc(r->ctx, r->ht, r->hcap * sizeof *r->ht);
     pmap_free(r->ctx, &r->memo);
+    pmap_free(r->ctx, &r->extra);
+    lin_free(r);
     r->nd = NULL;
     r->ht = NULL;
     r->cap = r->hcap = r->n = 0;
@@ -272,7 +316,9 @@ static int fold(ir *r, int op, int a, int b)
     case OP_NEG: z = sd_expr_neg(r->ctx, x); break;
     default: break;
     }
-    if (!z || !sd_expr_is_number(z)) return ir_fail(r, SD_EDOMAIN, "cannot fold constants", NULL);
+    if (!z) return ir_fail(r, SD_ENOMEM, "cannot fold constants", NULL);
+    /* pi/2 and the like are no number: computed at run time */
+    if (!sd_expr_is_number(z)) return -2;
     return ir_num(r, z);
 }
 
@@ -280,7 +326,10 @@ static int ir_neg(ir *r, int a)
 {
     irn k;
     if (a < 0) return -1;
-    if (lit(r, a)) return fold(r, OP_NEG, a, -1);
+    if (lit(r, a)) {
+        int f = fold(r, OP_NEG, a, -1);
+        if (f != -2) return f;
+    }
     if (r->nd[a].op == OP_NEG) return r->nd[a].a;
     k = irn_make(OP_NEG, a, -1);
     return ir_intern(r, &k);
@@ -290,8 +339,10 @@ static int ir_bin(ir *r, int op, int a, int b)
 {
     irn k;
     if (a < 0 || b < 0) return -1;
-    if (lit(r, a) && lit(r, b) && !(op == OP_DIV && sd_expr_is_zero(lit(r, b))))
-        return fold(r, op, a, b);
+    if (lit(r, a) && lit(r, b) && !(op == OP_DIV && sd_expr_is_zero(lit(r, b)))) {
+        int f = fold(r, op, a, b);
+        if (f != -2) return f;
+    }
     switch (op) {
     case OP_ADD:
         if (lit_is(r, a, 0)) return b;
@@ -390,6 +441,304 @@ static sv sv_number(ir *r, sd_expr *e)
     return sv_make(ir_num(r, e), 0);
 }
 
+/* ------------------------------------------------------------------------ */
+/* Linear combinations                                                       */
+/*
+ * A sum sum c_i t_i (numeric c_i) is lowered as a set of (term node,
+ * coefficient) pairs.  Every combination computed (each prefix of a chain
+ * too) is recorded, so a later sum reuses the largest recorded subset of its
+ * pairs, possibly scaled by a number (k*S costs one multiplication instead of
+ * recomputing S).  The rest is grouped by |coefficient|: k*(a + b - c)
+ * instead of k*a + k*b - k*c.  Records are searched through a per-term index
+ * in a bounded number of steps; ids are structural, so the choice is
+ * deterministic.
+ */
+
+#define LIN_SEARCH_BUDGET 3000  /* records inspected per search */
+#define LIN_MAX_PIECES 64       /* subset reuses per sum */
+#define LIN_POOL_MAX ((size_t)1 << 20)
+#define LIN_PREFIX_MAX 128      /* prefixes recorded per sum */
+
+/* *p grows from *cap to ncap elements; *cap follows what is allocated */
+static int grow_to(ir *r, void **p, size_t *cap, size_t elsz, size_t ncap)
+{
+    void *q;
+    if (*cap >= ncap) return 0;
+    q = sd_ctx_realloc(r->ctx, *p, *cap * elsz, ncap * elsz);
+    if (!q) return ir_fail(r, SD_ENOMEM, "out of memory", NULL);
+    *p = q;
+    *cap = ncap;
+    return 0;
+}
+
+static void lin_record(ir *r, const int *T, sd_expr *const *C, size_t n, sv val)
+{
+    size_t i, old;
+    linrec *L;
+    if (n < 2 || val.v < 0 || r->failed || r->lpn + n > LIN_POOL_MAX) return;
+    if (r->lrn == r->lrcap || r->lrn == r->lstampcap) {
+        size_t nc = r->lrcap ? r->lrcap * 2 : 256;
+        old = r->lstampcap;
+        if (grow_to(r, (void **)&r->lr, &r->lrcap, sizeof *r->lr, nc) ||
+            grow_to(r, (void **)&r->lstamp, &r->lstampcap, sizeof *r->lstamp, nc))
+            return;
+        memset(r->lstamp + old, 0, (nc - old) * sizeof *r->lstamp);
+    }
+    if (r->lpn + n > r->lpcap || r->lpn + n > r->lccap) {
+        size_t nc = r->lpcap ? r->lpcap * 2 : 1024;
+        while (nc < r->lpn + n) nc *= 2;
+        if (grow_to(r, (void **)&r->lt, &r->lpcap, sizeof *r->lt, nc) ||
+            grow_to(r, (void **)&r->lc, &r->lccap, sizeof *r->lc, nc))
+            return;
+    }
+    if (r->lentn + n > r->lentcap || r->lentn + n > r->lreccap) {
+        size_t nc = r->lentcap ? r->lentcap * 2 : 1024;
+        while (nc < r->lentn + n) nc *= 2;
+        if (grow_to(r, (void **)&r->lnext, &r->lentcap, sizeof *r->lnext, nc) ||
+            grow_to(r, (void **)&r->lrec, &r->lreccap, sizeof *r->lrec, nc))
+            return;
+    }
+    if (r->lheadcap < r->cap) {
+        old = r->lheadcap;
+        if (grow_to(r, (void **)&r->lhead, &r->lheadcap, sizeof *r->lhead, r->cap)) return;
+        memset(r->lhead + old, 0xff, (r->cap - old) * sizeof *r->lhead);
+    }
+    L = &r->lr[r->lrn];
+    L->off = r->lpn;
+    L->len = n;
+    L->v = val.v;
+    L->neg = val.neg;
+    for (i = 0; i < n; i++) {
+        r->lt[r->lpn + i] = T[i];
+        r->lc[r->lpn + i] = C[i];
+        r->lnext[r->lentn] = r->lhead[T[i]];
+        r->lrec[r->lentn] = (int)r->lrn;
+        r->lhead[T[i]] = (int)r->lentn++;
+    }
+    r->lpn += n;
+    r->lrn++;
+}
+
+static int num_is(sd_expr *e, int64_t v) { return sd_expr_kind(e) == SD_NUM && sd_expr_is_rational(e, v, 1); }
+
+/* k with cp = k * cs exactly, or NULL */
+static sd_expr *coef_ratio(ir *r, sd_expr *cp, sd_expr *cs)
+{
+    if (cp == cs) return sd_expr_int(r->ctx, 1);
+    if (num_is(cs, 1)) return cp;
+    if (num_is(cs, -1)) return sd_expr_neg(r->ctx, cp);
+    if (sd_expr_kind(cp) == SD_NUM && sd_expr_kind(cs) == SD_NUM) return sd_expr_div(r->ctx, cp, cs);
+    if (sd_expr_neg(r->ctx, cs) == cp) return sd_expr_int(r->ctx, -1);
+    return NULL;
+}
+
+/* Record rec as a subset of the pairs (T, C)[0..n) not yet owned: returns the
+ * scale k (S * k matches those pairs) or NULL; marks them in own[] with
+ * piece when mark. */
+static sd_expr *lin_subset(ir *r, int rec, const int *T, sd_expr *const *C, int *own, size_t n,
+                           int mark, int piece)
+{
+    const linrec *L = &r->lr[rec];
+    const int *ST = r->lt + L->off;
+    sd_expr *const *SC = r->lc + L->off;
+    sd_expr *k = NULL;
+    size_t i = 0, j;
+    int unit = 0;
+    for (j = 0; j < L->len; j++) {
+        while (i < n && (T[i] < ST[j] || own[i] >= 0)) i++;
+        if (i == n || T[i] != ST[j]) return NULL;
+        if (!k) {
+            k = coef_ratio(r, C[i], SC[j]);
+            if (!k) return NULL;
+            unit = num_is(k, 1);
+        } else if (unit ? C[i] != SC[j] : sd_expr_mul(r->ctx, k, SC[j]) != C[i]) {
+            return NULL;
+        }
+        if (mark) own[i] = piece;
+        i++;
+    }
+    return k;
+}
+
+/* the largest recorded subset of the unowned pairs, or -1 */
+static int lin_find(ir *r, const int *T, sd_expr *const *C, int *own, size_t n, size_t nfree,
+                    sd_expr **kout)
+{
+    size_t i, budget = LIN_SEARCH_BUDGET;
+    int best = -1;
+    size_t bestscore = 0;
+    if (!r->lrn || !r->lhead) return -1;
+    if (++r->stamp == 0) {
+        memset(r->lstamp, 0, r->lstampcap * sizeof *r->lstamp);
+        r->stamp = 1;
+    }
+    for (i = 0; i < n && budget; i++) {
+        int e;
+        if (own[i] >= 0 || (size_t)T[i] >= r->lheadcap) continue;
+        for (e = r->lhead[T[i]]; e >= 0 && budget; e = r->lnext[e], budget--) {
+            int rec = r->lrec[e];
+            size_t len = r->lr[rec].len, score;
+            sd_expr *k;
+            if (r->lstamp[rec] == r->stamp) continue;
+            r->lstamp[rec] = r->stamp;
+            if (len > nfree || 2 * len <= bestscore) continue;
+            k = lin_subset(r, rec, T, C, own, n, 0, 0);
+            if (!k) continue;
+            score = 2 * len - (num_is(k, 1) || num_is(k, -1) ? 0 : 1);
+            if (score > bestscore) {
+                best = rec;
+                bestscore = score;
+                *kout = k;
+            }
+        }
+    }
+    return best;
+}
+
+static sv sv_scaled(ir *r, sv x, sd_expr *k)
+{
+    if (x.v < 0 || !k) return sv_make(-1, 0);
+    if (num_is(k, 1)) return x;
+    if (num_is(k, -1)) return sv_make(x.v, !x.neg);
+    return sv_mul(r, x, sv_number(r, k));
+}
+
+static sd_expr *num_abs(ir *r, sd_expr *k)
+{
+    return sd_expr_is_negative_number(k) ? sd_expr_neg(r->ctx, k) : k;
+}
+
+typedef struct lpiece {
+    sv val;
+    sd_expr *k;  /* val * k is the piece */
+    int first;   /* smallest pair index owned (chain order) */
+    int group;   /* index of the piece it is grouped into, or -1 */
+} lpiece;
+
+/* Records the pairs owned by pieces of rank <= m (rank[] per piece). */
+static void lin_record_owned(ir *r, const int *T, sd_expr *const *C, const int *own, size_t n,
+                             const int *rank, int m, sd_expr *div, sv val, int *tt, sd_expr **cc)
+{
+    size_t i, k = 0;
+    for (i = 0; i < n; i++) {
+        if (rank[own[i]] > m) continue;
+        tt[k] = T[i];
+        cc[k] = C[i];
+        if (div) {
+            if (C[i] == div) cc[k] = sd_expr_int(r->ctx, 1);
+            else if (sd_expr_kind(C[i]) == SD_NUM && sd_expr_kind(div) == SD_NUM) cc[k] = sd_expr_div(r->ctx, C[i], div);
+            else if (sd_expr_neg(r->ctx, C[i]) == div) cc[k] = sd_expr_int(r->ctx, -1);
+            else return;
+        }
+        k++;
+    }
+    lin_record(r, tt, cc, k, val);
+}
+
+/* sum C[i] * node T[i]; T sorted ascending without duplicates */
+static sv lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
+{
+    size_t i, npc = 0, nfree = n, sz;
+    int *own, *rank, *order, *tt;
+    sd_expr **cc;
+    lpiece *pc;
+    sv acc = sv_make(-1, 0);
+    void *mem;
+    int p, m, nchain = 0;
+    if (r->failed) return acc;
+    if (n == 0) return sv_make(ir_int(r, 0), 0);
+    if (n == 1) return sv_scaled(r, sv_make(T[0], 0), C[0]);
+    sz = n * (4 * sizeof(int) + sizeof(sd_expr *) + sizeof(lpiece)) + 16;
+    mem = sd_ctx_alloc(r->ctx, sz);
+    if (!mem) {
+        ir_fail(r, SD_ENOMEM, "out of memory", NULL);
+        return acc;
+    }
+    pc = mem;
+    cc = (sd_expr **)(pc + n);
+    own = (int *)(cc + n);
+    rank = own + n;
+    order = rank + n;
+    tt = order + n;
+    for (i = 0; i < n; i++) own[i] = -1;
+    /* recorded subsets, largest first */
+    while (nfree >= 2 && npc < LIN_MAX_PIECES && !r->failed) {
+        sd_expr *k = NULL;
+        int rec = lin_find(r, T, C, own, n, nfree, &k);
+        if (rec < 0) break;
+        if (r->lr[rec].len == n) {
+            sd_ctx_dealloc(r->ctx, mem, sz);
+            return sv_scaled(r, sv_make(r->lr[rec].v, r->lr[rec].neg), k);
+        }
+        lin_subset(r, rec, T, C, own, n, 1, (int)npc);
+        pc[npc].val = sv_make(r->lr[rec].v, r->lr[rec].neg);
+        pc[npc].k = k;
+        pc[npc].group = -1;
+        nfree -= r->lr[rec].len;
+        npc++;
+    }
+    /* the rest term by term */
+    for (i = 0; i < n; i++) {
+        if (own[i] >= 0) continue;
+        own[i] = (int)npc;
+        pc[npc].val = sv_make(T[i], 0);
+        pc[npc].k = C[i];
+        pc[npc].group = -1;
+        npc++;
+    }
+    for (p = 0; p < (int)npc; p++) pc[p].first = -1;
+    for (i = 0; i < n; i++)
+        if (pc[own[i]].first < 0) pc[own[i]].first = (int)i;
+    /* pieces sharing |k| != 1: |k| * (x + y - z) */
+    for (p = 0; p < (int)npc && !r->failed; p++) {
+        sd_expr *ak;
+        int q, cnt = 1;
+        sv in;
+        if (pc[p].group >= 0) continue;
+        ak = num_abs(r, pc[p].k);
+        if (num_is(ak, 1)) continue;
+        for (q = p + 1; q < (int)npc; q++)
+            if (pc[q].group < 0 && num_abs(r, pc[q].k) == ak) cnt++;
+        if (cnt < 2) continue;
+        /* chain order inside the group: by first pair */
+        in = sv_make(-1, 0);
+        m = 0;
+        for (q = 0; q < (int)npc; q++) rank[q] = INT32_MAX;
+        for (i = 0; i < n; i++) {
+            int o = own[i];
+            sv x;
+            if (o < p || pc[o].group >= 0 || pc[o].first != (int)i || num_abs(r, pc[o].k) != ak) continue;
+            x = sv_make(pc[o].val.v, pc[o].val.neg ^ sd_expr_is_negative_number(pc[o].k));
+            in = in.v < 0 ? x : sv_add(r, in, x);
+            rank[o] = 0;
+            if (o != p) pc[o].group = p;
+        }
+        lin_record_owned(r, T, C, own, n, rank, 0, ak, in, tt, cc);
+        pc[p].val = sv_scaled(r, in, ak);
+        pc[p].k = sd_expr_int(r->ctx, 1);
+        lin_record_owned(r, T, C, own, n, rank, 0, NULL, pc[p].val, tt, cc);
+    }
+    /* the chain, in the order of first pairs; prefixes recorded */
+    for (p = 0; p < (int)npc; p++) rank[p] = INT32_MAX;
+    for (i = 0; i < n && !r->failed; i++) {
+        int o = own[i];
+        if (pc[o].first != (int)i || pc[o].group >= 0) continue;
+        order[nchain] = o;
+        rank[o] = nchain++;
+    }
+    for (p = 0; p < (int)npc; p++)
+        if (pc[p].group >= 0) rank[p] = rank[pc[p].group];
+    for (m = 0; m < nchain && !r->failed; m++) {
+        lpiece *x = &pc[order[m]];
+        sv t = sv_scaled(r, x->val, x->k);
+        acc = m == 0 ? t : sv_add(r, acc, t);
+        if (m > 0 && (m < LIN_PREFIX_MAX || m == nchain - 1))
+            lin_record_owned(r, T, C, own, n, rank, m, NULL, acc, tt, cc);
+    }
+    sd_ctx_dealloc(r->ctx, mem, sz);
+    return acc;
+}
+
 static sv lower(ir *r, sd_expr *e);
 
 static sv lower_mul(ir *r, sd_expr *e)
@@ -427,16 +776,65 @@ static sv lower_mul(ir *r, sd_expr *e)
 
 static sv lower_add(ir *r, sd_expr *e)
 {
-    size_t i, np = sd_expr_npairs(e);
-    sv acc = sv_make(-1, 0);
-    sd_expr *c0 = sd_expr_coef(e);
-    for (i = 0; i < np && !r->failed; i++) {
-        sv t = lower(r, sd_expr_pair_expr(e, i)), c = sv_number(r, sd_expr_pair_num(e, i));
-        t = sv_mul(r, t, c);
-        acc = acc.v < 0 ? t : sv_add(r, acc, t);
+    size_t i, j, k, np = sd_expr_npairs(e), sz = (np + 1) * (sizeof(int) + sizeof(sd_expr *));
+    sd_expr *c0 = sd_expr_coef(e), **C;
+    int *T;
+    sv acc;
+    void *mem = sd_ctx_alloc(r->ctx, sz);
+    if (!mem) {
+        ir_fail(r, SD_ENOMEM, "out of memory", NULL);
+        return sv_make(-1, 0);
     }
-    if (c0 && !sd_expr_is_zero(c0)) acc = acc.v < 0 ? sv_number(r, c0) : sv_add(r, acc, sv_number(r, c0));
-    if (acc.v < 0 && !r->failed) acc = sv_make(ir_int(r, 0), 0);
+    C = mem;
+    T = (int *)(C + np + 1);
+    for (i = k = 0; i < np + 1 && !r->failed; i++) {
+        sv t;
+        sd_expr *c;
+        if (i == np) {
+            if (!c0 || sd_expr_is_zero(c0)) break;
+            t = sv_make(ir_int(r, 1), 0);
+            c = c0;
+        } else {
+            t = lower(r, sd_expr_pair_expr(e, i));
+            c = sd_expr_pair_num(e, i);
+        }
+        if (t.v < 0) break;
+        if (t.neg) c = sd_expr_neg(r->ctx, c);
+        if (!c) {
+            ir_fail(r, SD_ENOMEM, "cannot build a constant", NULL);
+            break;
+        }
+        /* sorted by node, equal nodes merged (insertion: sums are short) */
+        for (j = k; j > 0 && T[j - 1] > t.v; j--) {
+            T[j] = T[j - 1];
+            C[j] = C[j - 1];
+        }
+        if (j > 0 && T[j - 1] == t.v) {
+            size_t m;
+            C[j - 1] = sd_expr_add(r->ctx, C[j - 1], c);
+            for (m = j; m < k; m++) {
+                T[m] = T[m + 1];
+                C[m] = C[m + 1];
+            }
+            if (!C[j - 1] || !sd_expr_is_number(C[j - 1])) {
+                ir_fail(r, SD_EDOMAIN, "cannot fold constants", NULL);
+                break;
+            }
+            if (sd_expr_is_zero(C[j - 1])) {
+                for (m = j - 1; m + 1 < k; m++) {
+                    T[m] = T[m + 1];
+                    C[m] = C[m + 1];
+                }
+                k--;
+            }
+            continue;
+        }
+        T[j] = t.v;
+        C[j] = c;
+        k++;
+    }
+    acc = r->failed ? sv_make(-1, 0) : lin_emit(r, T, C, k);
+    sd_ctx_dealloc(r->ctx, mem, sz);
     return acc;
 }
 
@@ -475,7 +873,13 @@ static sv lower(ir *r, sd_expr *e)
     case SD_CONST: res = sv_number(r, e); break;
     case SD_SYM: {
         int code;
-        if (!pmap_get(&r->g->syms, e, &code)) {
+        if (r->anysym && !pmap_get(&r->g->syms, e, &code)) {
+            if (!pmap_get(&r->extra, e, &code)) {
+                code = V_P << 24 | (int)r->extra.n;
+                if (pmap_put(r->ctx, &r->extra, e, code)) ir_fail(r, SD_ENOMEM, "out of memory", NULL);
+            }
+            if (!r->failed) res = sv_make(ir_var(r, code >> 24, code & 0xffffff), 0);
+        } else if (!pmap_get(&r->g->syms, e, &code)) {
             ir_fail(r, SD_EINVAL, "codegen: symbol is not a coordinate, velocity or parameter:",
                     sd_expr_name(e));
         } else if (!(r->allowed & (1 << (code >> 24)))) {
@@ -526,6 +930,8 @@ static const int fn_args[SD_CODEGEN_NFUNCS] = {
 
 #define VARIANT_COMPACT 1   /* the *_compact forms of the dynamics */
 #define VARIANT_COMPOSE 2   /* inverse dynamics as M qdd + V + G + D */
+#define VARIANT_PRELOWER 4  /* sums lowered smallest first (prelower) */
+#define NVARIANTS 8
 
 typedef struct outv {
     const char *arr; /* output array; NULL: the return value */
@@ -562,19 +968,140 @@ static sd_expr *pick(sd_expr **plain, sd_expr **compact, size_t i, int variant)
     return plain ? plain[i] : NULL;
 }
 
+typedef struct rootlist {
+    sd_expr **e;
+    size_t n, cap;
+} rootlist;
+
 static sv lower_or_zero(ir *r, sd_expr *e)
 {
     if (!e) return sv_make(ir_int(r, 0), 0);
+    if (r->collect) {
+        rootlist *rs = r->collect;
+        if (rs->n == rs->cap) {
+            size_t nc = rs->cap ? rs->cap * 2 : 64;
+            sd_expr **ne = sd_ctx_realloc(r->ctx, rs->e, rs->cap * sizeof *ne, nc * sizeof *ne);
+            if (!ne) {
+                ir_fail(r, SD_ENOMEM, "out of memory", NULL);
+                return sv_make(-1, 0);
+            }
+            rs->e = ne;
+            rs->cap = nc;
+        }
+        rs->e[rs->n++] = e;
+        return sv_make(ir_var(r, V_QDD, 0), 0);
+    }
     return lower(r, e);
+}
+
+typedef struct sumref {
+    sd_expr *e;
+    size_t size, order;
+} sumref;
+
+static int sumref_cmp(const void *a, const void *b)
+{
+    const sumref *x = a, *y = b;
+    if (x->size != y->size) return x->size < y->size ? -1 : 1;
+    return x->order < y->order ? -1 : x->order > y->order;
+}
+
+/* Lowers the sums reachable from the roots smallest first (then in the
+ * order of a depth-first walk), so a larger sum finds its smaller subsets
+ * already computed and reuses them. */
+static void prelower(ir *r, const rootlist *rs)
+{
+    pmap seen;
+    sd_expr **stack = NULL;
+    sumref *sums = NULL;
+    size_t sp = 0, scap = 0, ns = 0, ncap = 0, i;
+    memset(&seen, 0, sizeof seen);
+    for (i = 0; i < rs->n && !r->failed; i++) {
+        int dummy;
+        if (!rs->e[i] || pmap_get(&seen, rs->e[i], &dummy)) continue;
+        if (pmap_put(r->ctx, &seen, rs->e[i], 0)) break;
+        /* explicit stack: no recursion on user-controlled depth */
+        if (sp == scap) {
+            size_t nc = scap ? scap * 2 : 256;
+            if (grow_to(r, (void **)&stack, &scap, sizeof *stack, nc)) break;
+        }
+        stack[sp++] = rs->e[i];
+        while (sp && !r->failed) {
+            sd_expr *e = stack[--sp], *kids[2];
+            size_t nk = 0, np = 0, j;
+            sd_kind kd = sd_expr_kind(e);
+            if (kd == SD_ADD || kd == SD_MUL) np = sd_expr_npairs(e);
+            if (kd == SD_ADD) {
+                if (ns == ncap) {
+                    size_t nc = ncap ? ncap * 2 : 256;
+                    if (grow_to(r, (void **)&sums, &ncap, sizeof *sums, nc)) break;
+                }
+                sums[ns].e = e;
+                sums[ns].size = np;
+                sums[ns].order = ns;
+                ns++;
+            }
+            if (kd == SD_FUNC) kids[nk++] = sd_expr_fn_arg(e);
+            if (kd == SD_POW) {
+                kids[nk++] = sd_expr_pow_base(e);
+                kids[nk++] = sd_expr_pow_exp(e);
+            }
+            for (j = 0; j < np + nk && !r->failed; j++) {
+                sd_expr *k = j < np ? sd_expr_pair_expr(e, np - 1 - j) : kids[j - np];
+                if (!k || pmap_get(&seen, k, &dummy)) continue;
+                if (pmap_put(r->ctx, &seen, k, 0)) {
+                    ir_fail(r, SD_ENOMEM, "out of memory", NULL);
+                    break;
+                }
+                if (sp == scap && grow_to(r, (void **)&stack, &scap, sizeof *stack, scap * 2)) break;
+                stack[sp++] = k;
+            }
+        }
+    }
+    if (sums && !r->failed) {
+        qsort(sums, ns, sizeof *sums, sumref_cmp);
+        for (i = 0; i < ns && !r->failed; i++) lower(r, sums[i].e);
+    }
+    sd_ctx_dealloc(r->ctx, stack, scap * sizeof *stack);
+    sd_ctx_dealloc(r->ctx, sums, ncap * sizeof *sums);
+    pmap_free(r->ctx, &seen);
+}
+
+/* Rewrites of the finished IR before counting and printing (shared by
+ * sd_codegen_c, sd_codegen_stats and sd_codegen_count_ops). */
+static void optimise(ir *r, outs *os)
+{
+    (void)r;
+    (void)os;
 }
 
 /* Builds the IR of function fn; returns 0, or -1 on error, or 1 if the
  * variant does not apply (nothing to try). */
+static int build_pass(const gen *g, int fn, int variant, ir *r, outs *os);
+
 static int build(const gen *g, int fn, int variant, ir *r, outs *os)
+{
+    rootlist rs;
+    int rc;
+    memset(&rs, 0, sizeof rs);
+    ir_init(r, g, fn_args[fn]);
+    r->collect = &rs;
+    rc = (variant & VARIANT_PRELOWER) ? build_pass(g, fn, variant, r, os) : 0;
+    r->collect = NULL;
+    if (rc == 0) {
+        ir_free(r);
+        ir_init(r, g, fn_args[fn]);
+        prelower(r, &rs);
+        rc = r->failed ? -1 : build_pass(g, fn, variant, r, os);
+    }
+    sd_ctx_dealloc(g->ctx, rs.e, rs.cap * sizeof *rs.e);
+    return rc;
+}
+
+static int build_pass(const gen *g, int fn, int variant, ir *r, outs *os)
 {
     const sd_dynamics *d = g->d;
     size_t n = g->n, i, j;
-    ir_init(r, g, fn_args[fn]);
     os->n = 0;
     if ((variant & VARIANT_COMPOSE) && fn != F_INVERSE) return 1;
     if ((variant & VARIANT_COMPACT) && fn != F_INVERSE && fn != F_FORWARD) {
@@ -637,6 +1164,7 @@ static int build(const gen *g, int fn, int variant, ir *r, outs *os)
         size_t sz = (3 * nn + 2 * n) * sizeof(int);
         int *mem = sd_ctx_alloc(g->ctx, sz);
         if (!mem) return ir_fail(r, SD_ENOMEM, "out of memory", NULL);
+        memset(mem, 0xff, sz); /* -1: no node, also where a failure stops early */
         A = mem;
         X = A + nn;
         L = X + nn;
@@ -692,6 +1220,7 @@ static int build(const gen *g, int fn, int variant, ir *r, outs *os)
                  mat(r, lower_or_zero(r, (variant & VARIANT_COMPACT) && d->U_compact ? d->U_compact : d->U)), 0);
         break;
     }
+    if (!r->failed && !r->collect) optimise(r, os);
     return r->failed ? -1 : 0;
 }
 
@@ -988,7 +1517,7 @@ static sd_status do_function(const gen *g, int fn, sd_buf *b, sd_op_counts *ops)
     prog p;
     sd_op_counts cnt;
     memset(&os, 0, sizeof os);
-    for (variant = 0; variant < 4; variant++) {
+    for (variant = 0; variant < NVARIANTS; variant++) {
         int rc = build(g, fn, variant, &r, &os);
         if (rc == 0 && prog_analyse(&r, &os, &p, &cnt) == 0) {
             if (best < 0 || op_cost(&cnt) < best_cost) {
@@ -1341,4 +1870,49 @@ sd_status sd_codegen_stats(const sd_dynamics *d, const sd_codegen_opts *opts,
     }
     gen_free(&g);
     return st;
+}
+
+/* one lowering of the roots for sd_codegen_count_ops */
+static int count_once(gen *g, size_t n, sd_expr *const *roots, int pre, sd_op_counts *out)
+{
+    ir r;
+    outs os;
+    prog p;
+    rootlist rs;
+    size_t i;
+    int rc = 0;
+    memset(&os, 0, sizeof os);
+    ir_init(&r, g, (1 << V_NCLASS) - 1);
+    r.anysym = 1;
+    rs.e = (sd_expr **)roots;
+    rs.n = rs.cap = n;
+    if (pre) prelower(&r, &rs);
+    for (i = 0; i < n && !r.failed; i++) outs_add(&r, &os, "r", i, mat(&r, lower_or_zero(&r, roots[i])), 0);
+    if (!r.failed) optimise(&r, &os);
+    if (r.failed || prog_analyse(&r, &os, &p, out) != 0) rc = -1;
+    else prog_free(g->ctx, &p);
+    ir_free(&r);
+    sd_ctx_dealloc(g->ctx, os.o, os.cap * sizeof *os.o);
+    return rc;
+}
+
+sd_status sd_codegen_count_ops(sd_ctx *ctx, size_t n, sd_expr *const *roots, int use_float,
+                               sd_op_counts *out)
+{
+    gen g;
+    sd_op_counts a, b;
+    if (!ctx) return SD_EINVAL;
+    if (!out || (n && !roots)) return sd_ctx_error(ctx, SD_EINVAL, "codegen: NULL argument");
+    memset(out, 0, sizeof *out);
+    memset(&g, 0, sizeof g);
+    g.ctx = ctx;
+    g.fl = use_float;
+    /* the two orders of lowering sd_codegen_c tries, the cheaper kept */
+    if (count_once(&g, n, roots, 0, &a) || count_once(&g, n, roots, 1, &b)) {
+        pmap_free(ctx, &g.syms);
+        return sd_ctx_status(ctx) ? sd_ctx_status(ctx) : SD_EINVAL;
+    }
+    *out = op_cost(&b) < op_cost(&a) ? b : a;
+    pmap_free(ctx, &g.syms);
+    return SD_OK;
 }

@@ -1,0 +1,104 @@
+/* tests/test_codegen_opt.c -- sd_codegen_count_ops and the lowering of
+ * linear combinations (common coefficients factored, computed sums reused),
+ * checked against the emitted code of real models. */
+#include <string.h>
+
+#include "symdyn/symdyn.h"
+#include "test.h"
+
+static sd_expr *P(sd_ctx *ctx, const char *s) { return sd_parse(ctx, s, strlen(s), NULL); }
+
+static size_t total(const sd_op_counts *o) { return o->add + o->mul + o->div; }
+
+static sd_op_counts count(sd_ctx *ctx, size_t n, const char *const *src)
+{
+    sd_expr *e[8];
+    sd_op_counts o;
+    size_t i;
+    memset(&o, 0xff, sizeof o);
+    for (i = 0; i < n; i++) e[i] = src[i] ? P(ctx, src[i]) : NULL;
+    CHECK_EQ_INT(sd_codegen_count_ops(ctx, n, e, 0, &o), SD_OK);
+    return o;
+}
+
+TEST(common_coefficient_factored)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    const char *a[] = {"7/20*x + 7/20*y - 7/20*z"};
+    const char *b[] = {"7/20*x + 7/20*y + 3*z + 3*w"};
+    sd_op_counts o = count(ctx, 1, a);
+    CHECK_EQ_INT(o.add, 2);
+    CHECK_EQ_INT(o.mul, 1);
+    o = count(ctx, 1, b);
+    CHECK_EQ_INT(o.add, 3);
+    CHECK_EQ_INT(o.mul, 2);
+    sd_ctx_free(ctx);
+}
+
+TEST(subsets_reused)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    /* a+b+c computed once and reused by the larger sums, in either order */
+    const char *a[] = {"a + b + c + d", "a + b + c", "a + b + c + e"};
+    /* a scaled subset: 5*(a + b) reuses a + b */
+    const char *b[] = {"a + b + x*y", "5*a + 5*b"};
+    sd_op_counts o = count(ctx, 3, a);
+    CHECK_EQ_INT(o.add, 4);
+    CHECK_EQ_INT(o.mul, 0);
+    o = count(ctx, 2, b);
+    CHECK_EQ_INT(o.add, 2);
+    CHECK_EQ_INT(o.mul, 2);
+    sd_ctx_free(ctx);
+}
+
+TEST(edge_cases)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    const char *z[] = {NULL, "0"};
+    const char *pi[] = {"sin(q + pi/2) + 2*pi*x"};
+    sd_op_counts o = count(ctx, 2, z);
+    sd_expr *e = P(ctx, "x");
+    CHECK_EQ_INT(total(&o) + o.call, 0);
+    o = count(ctx, 1, pi);
+    CHECK(o.call == 1 || o.call == 0);
+    CHECK(total(&o) >= 2);
+    CHECK_EQ_INT(sd_ctx_status(ctx), SD_OK);
+    CHECK_EQ_INT(sd_codegen_count_ops(ctx, 1, &e, 0, NULL), SD_EINVAL);
+    CHECK_EQ_INT(sd_codegen_count_ops(ctx, 1, NULL, 0, &o), SD_EINVAL);
+    CHECK_EQ_INT(sd_codegen_count_ops(NULL, 1, &e, 0, &o), SD_EINVAL);
+    sd_ctx_free(ctx);
+}
+
+/* count_ops on a model's gravity vector is what sd_codegen_stats reports
+ * for the gravity function when no compact form competes. */
+TEST(matches_stats)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    sd_model *m = sd_model_load(ctx, "examples/robots/puma560.sdm");
+    sd_dynamics *d = m ? sd_model_derive(m, NULL) : NULL;
+    CHECK_MSG(d != NULL, "%s", sd_ctx_errmsg(ctx));
+    if (d) {
+        sd_function_stats st[SD_CODEGEN_NFUNCS];
+        sd_op_counts o;
+        CHECK_EQ_INT(sd_codegen_stats(d, NULL, st), SD_OK);
+        CHECK_EQ_INT(sd_codegen_count_ops(ctx, d->n, d->G, 0, &o), SD_OK);
+        CHECK(total(&o) >= total(&st[2].ops));
+        if (!d->G_compact) CHECK_EQ_INT(total(&o), total(&st[2].ops));
+        /* the targets for the PUMA 560 with numeric parameters */
+        CHECK(total(&st[4].ops) < 700);
+        CHECK(total(&st[0].ops) < 388);
+        CHECK(total(&st[2].ops) < 57);
+        sd_dynamics_free(d);
+    }
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+}
+
+int main(void)
+{
+    RUN(common_coefficient_factored);
+    RUN(subsets_reused);
+    RUN(edge_cases);
+    RUN(matches_stats);
+    return TEST_REPORT();
+}
