@@ -24,11 +24,20 @@ static sd_model *load(sd_ctx *ctx, const char *path)
 }
 
 /* Checks tau_i == refs[i] exactly for the example at path. */
+/* Top-level terms of e as printed: the pairs of a sum and its constant. */
+static size_t count_terms(const sd_expr *e)
+{
+    if (!e) return 0;
+    if (sd_expr_kind(e) != SD_ADD) return 1;
+    return sd_expr_npairs(e) + (sd_expr_is_zero(sd_expr_coef(e)) ? 0 : 1);
+}
+
 static void check_example(const char *path, size_t n, const char *const *refs)
 {
     sd_ctx *ctx = sd_ctx_new(NULL, NULL);
     sd_model *m = load(ctx, path);
-    sd_dynamics *d = m ? sd_model_derive(m, NULL) : NULL;
+    sd_derive_opts opts = {1, 1};
+    sd_dynamics *d = m ? sd_model_derive(m, &opts) : NULL;
     size_t i;
     CHECK_MSG(d != NULL, "%s: %s", path, sd_ctx_errmsg(ctx));
     if (d) {
@@ -37,6 +46,10 @@ static void check_example(const char *path, size_t n, const char *const *refs)
             sd_expr *ref = P(ctx, refs[i]);
             int eq = sd_expr_equal(ctx, d->tau[i], ref);
             CHECK_MSG(eq == 1, "%s: tau[%zu] differs from %s", path, i, refs[i]);
+            /* the printed (compact) form is no longer than the reference expanded */
+            CHECK_MSG(count_terms(d->tau_compact[i]) <= count_terms(sd_expr_expand(ctx, ref)),
+                      "%s: tau[%zu] prints with %zu terms, the expanded reference has %zu", path,
+                      i, count_terms(d->tau_compact[i]), count_terms(sd_expr_expand(ctx, ref)));
             if (eq != 1) {
                 sd_buf b;
                 sd_buf_init(&b, ctx);

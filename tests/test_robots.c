@@ -321,6 +321,9 @@ TEST(test_dh_puma560)
         snprintf(r->coord_name[i], sizeof r->coord_name[i], "q%d", i + 1);
     }
     check_file("examples/robots/puma560.sdm", r, 6);
+    /* all 60 inertial parameters, the lengths and g symbolic; the oracle
+     * comparison evaluates them at their defaults */
+    check_file("examples/robots/puma560_symbolic.sdm", r, 6);
     free(r);
 }
 

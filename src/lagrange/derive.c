@@ -8,11 +8,23 @@
  * and origins are composed one elementary transform at a time as DAGs over
  * the parent's entries; each entry is brought to the trigonometric normal
  * form only while that stays small (FRAME_BOUND terms), so planar chains
- * stay compact and 7-joint arms do not explode.  C comes from the
- * Newton-Euler recursion (rnea.c): V = C qd and tau come from it, and the
- * Christoffel-symbol C is 1/2 dV/dqd (see below).
+ * stay compact and 7-joint arms do not explode.  V = C qd and tau come from
+ * the Newton-Euler recursion (rnea.c).
+ *
+ * Every quantity has several exact forms, and derive() keeps per quantity
+ * the one whose generated code has the fewest operations (see "Choosing
+ * among equivalent forms" below): M from the Jacobians or as d tau_acc/d qdd
+ * of the Newton-Euler tau with accelerations only; C as 1/2 dV/dqd or by the
+ * Christoffel formula of the chosen M (and of the runner-up); G as dU/dq or
+ * the Newton-Euler tau of gravity alone; with "simplify" each also in its
+ * normal form where the entries are small enough for that to pay.  Measured
+ * (ops of the generated M / C / G / tau): PUMA 560 388 / 1327 / 57 / 862,
+ * Panda 1868 / 8820 / 281 / 1924, iiwa 1198 / 5522 / 161 / 1321, against
+ * 388 / 2480 / 57 / 862, 5079 / 9023 / 499 / 1924, 1540 / 5522 / 161 / 1582
+ * with the fixed choices before, in 40-70% of the time.
  */
 #include "lagrange/rnea.h"
+#include "symdyn/codegen.h"
 
 #include <string.h>
 
@@ -64,28 +76,157 @@ static sd_expr *simp(sd_ctx *ctx, sd_expr *e)
     return sr <= se + se * SIMPLIFY_SLACK_PCT / 100 + 4 ? r : e;
 }
 
-/* simp() for the entries of a vector or matrix as one: entries share
- * subexpressions (Newton-Euler tau_i share the whole forward recursion), so
- * the sizes that matter are those of the shared DAG of all of them, not of
- * each entry alone.  All entries are replaced, or none. */
-static sd_status simp_all(sd_ctx *ctx, sd_expr **v, size_t count)
+/* ---- Choosing among equivalent forms ------------------------------------
+ *
+ * M, C, G, V and tau each have several exact forms, and which one the
+ * generator turns into the fewest operations depends on the robot: the
+ * normal form wins on planar and lecture models (terms cancel), the
+ * unexpanded DAG on 7-joint arms (expanded entries are bigger than the
+ * shared Jacobian products), the Newton-Euler form where Jacobian products
+ * repeat work.  So derive() builds the candidates that are cheap enough and
+ * keeps, per quantity, the one with the smallest operation count of the
+ * generated code (sd_codegen_count_ops: adds + muls + divs of the shared
+ * CSE'd program, exactly what sd_codegen_c emits).  Ties keep the earlier
+ * candidate, so the choice is deterministic. */
+
+/* The candidates of one quantity, count entries each. */
+#define MAX_CAND 6
+typedef struct cands {
+    sd_ctx *ctx;
+    size_t count, nc, best;
+    sd_expr **v[MAX_CAND];
+    size_t cost[MAX_CAND];
+    int dag; /* the generator cannot lower these: compare DAG sizes instead */
+} cands;
+
+/* Operations of the generated code for v[0..count) together.  Where the
+ * generator refuses an expression (its error is not the derivation's:
+ * sd_codegen_c reports it if asked), every candidate of the set is compared
+ * by its DAG size instead.  Out of memory stays an error. */
+static size_t ops_cost(cands *cs, sd_expr *const *v)
 {
-    sd_expr **r = new_vec(ctx, count);
-    size_t i, se, sr;
+    sd_op_counts oc;
+    size_t k;
+    if (!cs->dag) {
+        sd_status st = sd_codegen_count_ops(cs->ctx, cs->count, v, 0, &oc);
+        if (st == SD_OK) return oc.add + oc.mul + oc.div;
+        if (st == SD_ENOMEM) return (size_t)-1;
+        sd_ctx_clear_error(cs->ctx);
+        cs->dag = 1;
+        for (k = 0; k + 1 < cs->nc; k++)
+            if (cs->cost[k] != (size_t)-1)
+                cs->cost[k] = sd_expr_dag_size_n(cs->ctx, cs->count, cs->v[k]);
+    }
+    return sd_expr_dag_size_n(cs->ctx, cs->count, v);
+}
+
+static void cands_init(cands *cs, sd_ctx *ctx, size_t count)
+{
+    memset(cs, 0, sizeof *cs);
+    cs->ctx = ctx;
+    cs->count = count;
+}
+
+/* A new candidate's storage (NULL on error or when full). */
+static sd_expr **cands_new(cands *cs)
+{
+    sd_expr **v;
+    if (cs->nc == MAX_CAND) return NULL;
+    v = new_vec(cs->ctx, cs->count);
+    if (v) cs->cost[cs->nc] = (size_t)-1, cs->v[cs->nc++] = v;
+    return v;
+}
+
+/* Costs the last candidate; drops it if it failed to build. */
+static void cands_done(cands *cs)
+{
+    size_t i, k = cs->nc - 1;
+    for (i = 0; i < cs->count; i++)
+        if (!cs->v[k][i]) break;
+    cs->cost[k] = i < cs->count || sd_ctx_status(cs->ctx) != SD_OK
+                      ? (size_t)-1 : ops_cost(cs, cs->v[k]);
+    for (i = 0; i <= k; i++)
+        if (cs->cost[i] < cs->cost[cs->best] || i == 0) cs->best = i;
+}
+
+/* Adds the normal form (bounded) of candidate k as a new candidate, unless
+ * it changes nothing or k costs more than NORMAL_MAX_OPS operations per
+ * entry: expanded entries that large have never been smaller than the DAG
+ * on the robots measured (PUMA 560 M: 39 ops per entry, the normal form
+ * saves 53%; PUMA C: 60, costs 14% more; Panda and iiwa M: 181 and 83,
+ * costs 50% and 30% more; tau: 128 to 276, costs 20% to 270% more), and
+ * expanding them is most of the derivation time (the normal forms of C
+ * took 70% of it on the Panda). */
+#define NORMAL_MAX_OPS 50
+static void cands_add_normal(cands *cs, size_t k)
+{
+    sd_expr **v;
+    size_t i;
     int changed = 0;
-    if (!r) return sd_ctx_status(ctx);
-    for (i = 0; i < count; i++) {
-        r[i] = nb(ctx, v[i], ENTRY_BOUND);
-        if (!r[i]) goto done;
-        changed |= r[i] != v[i];
+    if (k >= cs->nc || !cs->v[k][0] || cs->cost[k] > NORMAL_MAX_OPS * cs->count) return;
+    v = cands_new(cs);
+    if (!v) return;
+    for (i = 0; i < cs->count; i++) {
+        v[i] = nb(cs->ctx, cs->v[k][i], ENTRY_BOUND);
+        if (!v[i]) break;
+        changed |= v[i] != cs->v[k][i];
     }
-    if (changed) {
-        se = sd_expr_dag_size_n(ctx, count, v);
-        sr = sd_expr_dag_size_n(ctx, count, r);
-        if (sr <= se + se * SIMPLIFY_SLACK_PCT / 100 + 4) memcpy(v, r, count * sizeof *v);
+    if (!changed && i == cs->count) {
+        free_vec(cs->ctx, v, cs->count);
+        cs->nc--;
+        return;
     }
+    cands_done(cs);
+}
+
+static sd_expr **cands_best(const cands *cs) { return cs->v[cs->best]; }
+
+static void cands_free(cands *cs)
+{
+    size_t k;
+    for (k = 0; k < cs->nc; k++) free_vec(cs->ctx, cs->v[k], cs->count);
+    cs->nc = 0;
+}
+
+/* The Coriolis matrix of the Christoffel symbols of M (n x n, symmetric):
+ *     C_ij = sum_k 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i) qd_k
+ *          = 1/2 (Mdot_ij + A_ij),   A_ij = sum_k (dM_ik/dq_j - dM_jk/dq_i) qd_k,
+ * with Mdot symmetric and A antisymmetric: C_ji = 1/2 (Mdot_ij - A_ij)
+ * shares both with C_ij, which halves the generated code. */
+static sd_status christoffel(sd_ctx *ctx, size_t n, sd_expr *const *M, sd_expr *const *q,
+                             sd_expr *const *qd, sd_expr *half, sd_expr **C)
+{
+    sd_expr **dM = new_vec(ctx, n * n * n), **t = new_vec(ctx, n);
+    size_t i, j, k;
+    if (!dM || !t) goto done;
+    /* dM[(i n + j) n + k] = dM_ij / dq_k, computed for i <= j and mirrored */
+    for (i = 0; i < n; i++)
+        for (j = i; j < n; j++)
+            for (k = 0; k < n; k++) {
+                sd_expr *e = sd_expr_diff(ctx, M[i * n + j], q[k]);
+                dM[(i * n + j) * n + k] = dM[(j * n + i) * n + k] = e;
+            }
+    for (i = 0; i < n; i++)
+        for (j = i; j < n; j++) {
+            sd_expr *md, *a;
+            for (k = 0; k < n; k++) t[k] = sd_expr_mul(ctx, dM[(i * n + j) * n + k], qd[k]);
+            md = sd_expr_add_n(ctx, n, t);
+            if (i == j) {
+                C[i * n + i] = sd_expr_mul(ctx, half, md);
+                continue;
+            }
+            for (k = 0; k < n; k++)
+                t[k] = sd_expr_mul(ctx, sd_expr_sub(ctx, dM[(i * n + k) * n + j],
+                                                    dM[(j * n + k) * n + i]), qd[k]);
+            a = sd_expr_add_n(ctx, n, t);
+            C[i * n + j] = sd_expr_mul(ctx, half, sd_expr_add(ctx, md, a));
+            C[j * n + i] = sd_expr_mul(ctx, half, sd_expr_sub(ctx, md, a));
+        }
 done:
-    free_vec(ctx, r, count);
+    free_vec(ctx, dM, n * n * n);
+    free_vec(ctx, t, n);
+    if (sd_ctx_status(ctx) == SD_OK && (!dM || !t))
+        return sd_ctx_error(ctx, SD_ENOMEM, "out of memory");
     return sd_ctx_status(ctx);
 }
 
@@ -213,6 +354,133 @@ static sd_expr *quad3(sd_ctx *ctx, sd_expr *const *a, sd_expr *const *I, sd_expr
     return sd_expr_add_n(ctx, (size_t)nt, t);
 }
 
+/* Lower triangle (row by row, j <= i: the entries the generator evaluates)
+ * of the symmetric n x n matrix M into tri, and back. */
+static void tri_get(size_t n, sd_expr *const *M, sd_expr **tri)
+{
+    size_t i, j, e = 0;
+    for (i = 0; i < n; i++)
+        for (j = 0; j <= i; j++) tri[e++] = M[i * n + j];
+}
+
+static void tri_put(size_t n, sd_expr *const *tri, sd_expr **M)
+{
+    size_t i, j, e = 0;
+    for (i = 0; i < n; i++)
+        for (j = 0; j <= i; j++, e++) M[i * n + j] = M[j * n + i] = tri[e];
+}
+
+/* M: the Jacobian form (in d->M on entry), M_ij = d tau_acc_i / d qdd_j of
+ * the Newton-Euler tau with accelerations only (linear in qdd, so its
+ * derivative is M: the shared forward recursion makes it a DAG of O(n^2)
+ * rather than a sum over the masses per entry), and their normal forms. */
+static sd_status choose_mass(sd_model *m, sd_dynamics *d, int simplify, sd_expr **alt)
+{
+    sd_ctx *ctx = m->ctx;
+    size_t n = d->n, nt = n * (n + 1) / 2, i, j, e;
+    sd_expr **v, **tacc = new_vec(ctx, n);
+    cands cs;
+    cands_init(&cs, ctx, nt);
+    if (!tacc) return sd_ctx_status(ctx);
+    if ((v = cands_new(&cs)) != NULL) {
+        tri_get(n, d->M, v);
+        cands_done(&cs);
+    }
+    if ((v = cands_new(&cs)) != NULL && sd__rnea(m, SD__RNEA_ACC, tacc) == SD_OK) {
+        for (i = 0, e = 0; i < n; i++)
+            for (j = 0; j <= i; j++) v[e++] = sd_expr_diff(ctx, tacc[i], d->qdd[j]);
+        cands_done(&cs);
+    }
+    if (simplify) cands_add_normal(&cs, 0);
+    if (simplify) cands_add_normal(&cs, 1);
+    if (sd_ctx_status(ctx) == SD_OK && cs.nc > 0) tri_put(n, cands_best(&cs), d->M);
+    /* The Christoffel formula of the other form of M can be the smaller C
+     * (PUMA 560: of the normal form of M). */
+    alt[0] = NULL;
+    if (sd_ctx_status(ctx) == SD_OK && cs.nc > 1)
+        tri_put(n, cs.v[cs.best == 1 ? (cs.nc > 2 ? 2 : 0) : 1], alt);
+    cands_free(&cs);
+    free_vec(ctx, tacc, n);
+    return sd_ctx_status(ctx);
+}
+
+/* V = C qd and C.  C: 1/2 dV/dqd of the Newton-Euler V (see derive()), the
+ * Christoffel formula applied to the chosen M and to the runner-up, and
+ * their normal forms.  The Christoffel form differentiates every entry of M
+ * by every q_k; the derivative is memoised per (node, symbol), so that is at
+ * most (DAG size of M) * n node visits: built only below CHR_BUDGET of them
+ * (the Panda's M needs ~15000). */
+#define CHR_BUDGET 1000000
+static sd_status choose_coriolis(sd_model *m, sd_dynamics *d, int simplify, sd_expr *half,
+                                 sd_expr *const *altM)
+{
+    sd_ctx *ctx = m->ctx;
+    size_t n = d->n, nn = n * n, i, j, msize;
+    sd_expr **v;
+    cands cs;
+    if (sd__rnea(m, SD__RNEA_VEL, d->V) != SD_OK) return sd_ctx_status(ctx);
+    cands_init(&cs, ctx, nn);
+    if ((v = cands_new(&cs)) != NULL) {
+        for (i = 0; i < n; i++)
+            for (j = 0; j < n; j++)
+                v[i * n + j] = sd_expr_mul(ctx, half, sd_expr_diff(ctx, d->V[i], d->qd[j]));
+        cands_done(&cs);
+    }
+    msize = sd_expr_dag_size_n(ctx, nn, d->M);
+    if (msize * n <= CHR_BUDGET && (v = cands_new(&cs)) != NULL) {
+        christoffel(ctx, n, d->M, d->q, d->qd, half, v);
+        cands_done(&cs);
+    }
+    if (altM[0] && sd_expr_dag_size_n(ctx, nn, altM) * n <= CHR_BUDGET && (v = cands_new(&cs)) != NULL) {
+        christoffel(ctx, n, altM, d->q, d->qd, half, v);
+        cands_done(&cs);
+    }
+    if (simplify) {
+        size_t k, nc = cs.nc;
+        for (k = 0; k < nc; k++) cands_add_normal(&cs, k);
+    }
+    if (sd_ctx_status(ctx) == SD_OK && cs.nc > 0) memcpy(d->C, cands_best(&cs), nn * sizeof *d->C);
+    cands_free(&cs);
+    return sd_ctx_status(ctx);
+}
+
+/* The smaller of v and its normal form, in place. */
+static sd_status choose_normal(sd_ctx *ctx, sd_expr **v, size_t count)
+{
+    cands cs;
+    sd_expr **c;
+    cands_init(&cs, ctx, count);
+    if ((c = cands_new(&cs)) != NULL) {
+        memcpy(c, v, count * sizeof *v);
+        cands_done(&cs);
+        cands_add_normal(&cs, 0);
+    }
+    if (sd_ctx_status(ctx) == SD_OK && cs.nc > 0) memcpy(v, cands_best(&cs), count * sizeof *v);
+    cands_free(&cs);
+    return sd_ctx_status(ctx);
+}
+
+/* G: dU/dq (in d->G on entry) and the Newton-Euler tau of gravity and
+ * potential terms alone, and their normal forms. */
+static sd_status choose_gravity(sd_model *m, sd_dynamics *d, int simplify)
+{
+    sd_ctx *ctx = m->ctx;
+    size_t n = d->n;
+    sd_expr **v;
+    cands cs;
+    cands_init(&cs, ctx, n);
+    if ((v = cands_new(&cs)) != NULL) {
+        memcpy(v, d->G, n * sizeof *v);
+        cands_done(&cs);
+    }
+    if ((v = cands_new(&cs)) != NULL && sd__rnea(m, SD__RNEA_STATIC, v) == SD_OK) cands_done(&cs);
+    if (simplify) cands_add_normal(&cs, 0);
+    if (simplify) cands_add_normal(&cs, 1);
+    if (sd_ctx_status(ctx) == SD_OK && cs.nc > 0) memcpy(d->G, cands_best(&cs), n * sizeof *d->G);
+    cands_free(&cs);
+    return sd_ctx_status(ctx);
+}
+
 void sd_dynamics_free(sd_dynamics *d)
 {
     sd_ctx *ctx;
@@ -268,7 +536,7 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
     sd_ctx *ctx;
     sd_dynamics *d = NULL;
     fstate *fs = NULL;
-    sd_expr **jwbuf = NULL, **jvbuf = NULL, **terms = NULL, **dK = NULL;
+    sd_expr **jwbuf = NULL, **jvbuf = NULL, **terms = NULL, **dK = NULL, **altM = NULL;
     mass_item *items = NULL;
     size_t n, nn, nf, ni = 0, nitems, i, j, k, nterms_cap;
     int simplify = opts ? opts->simplify : 1, compact = opts ? opts->compact : 0;
@@ -303,7 +571,8 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
     nterms_cap = 2 * nitems + 2 * m->motors.n + 4;
     terms = new_vec(ctx, nterms_cap);
     dK = new_vec(ctx, n);
-    if (!d->q || !d->qd || !d->qdd || !d->M || !d->C || !d->G || !d->D || !d->V || !d->tau ||
+    altM = new_vec(ctx, nn);
+    if (!altM || !d->q || !d->qd || !d->qdd || !d->M || !d->C || !d->G || !d->D || !d->V || !d->tau ||
         !fs || !jwbuf || !items || !jvbuf || !terms || !dK)
         goto fail;
     for (i = 0; i < n; i++) {
@@ -379,8 +648,7 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
             d->M[i * n + j] = sd_expr_add_n(ctx, nt, terms);
             d->M[j * n + i] = d->M[i * n + j];
         }
-    if (simplify) simp_all(ctx, d->M, nn);
-    if (sd_ctx_status(ctx) != SD_OK) goto fail;
+    if (sd_ctx_status(ctx) != SD_OK || choose_mass(m, d, simplify, altM) != SD_OK) goto fail;
 
     /* The extra kinetic terms must be quadratic forms in the velocities, or
      * M qdd + C qd would not be their Euler-Lagrange part. */
@@ -453,25 +721,22 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
     for (i = 0; i < n; i++) {
         d->G[i] = sd_expr_diff(ctx, U, d->q[i]);
     }
-    if (simplify) simp_all(ctx, d->G, n);
+    if (choose_gravity(m, d, simplify) != SD_OK) goto fail;
 
     /* C qd from the Newton-Euler recursion: O(n) nodes where sum_jk
      * Gamma_ijk qd_j qd_k has O(n^3).  Then the Coriolis matrix of the
      * Christoffel symbols of the first kind,
      *     C_ij = sum_k Gamma_ijk qd_k,
      *     Gamma_ijk = 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i),
-     * without forming the n^3 symbols: V_i = qd^T Gamma_i qd is a quadratic
-     * form whose matrix Gamma_i is symmetric in (j, k), so it determines it,
-     * and dV_i/dqd_j = 2 sum_k Gamma_ijk qd_k = 2 C_ij.  Differentiating the
-     * shared Newton-Euler DAG (memoised) keeps C a DAG of O(n^2) nodes.  The
-     * tests compare it with the Christoffel formula applied to M. */
-    if (sd__rnea(m, SD__RNEA_VEL, d->V) != SD_OK) goto fail;
-    for (i = 0; i < n; i++)
-        for (j = 0; j < n; j++)
-            d->C[i * n + j] = sd_expr_mul(ctx, half, sd_expr_diff(ctx, d->V[i], d->qd[j]));
-    if (sd_ctx_status(ctx) != SD_OK) goto fail;
-    if (simplify) simp_all(ctx, d->C, nn);
-    if (simplify) simp_all(ctx, d->V, n);
+     * either from that formula or without forming the n^3 symbols: V_i =
+     * qd^T Gamma_i qd is a quadratic form whose matrix Gamma_i is symmetric
+     * in (j, k), so it determines it, and dV_i/dqd_j = 2 sum_k Gamma_ijk qd_k
+     * = 2 C_ij.  Differentiating the shared Newton-Euler DAG (memoised) keeps
+     * C a DAG of O(n^2) nodes.  Both are exactly the same C; choose_coriolis
+     * keeps the smaller.  The tests compare it with the formula applied to
+     * M. */
+    if (choose_coriolis(m, d, simplify, half, altM) != SD_OK) goto fail;
+    if (simplify && choose_normal(ctx, d->V, n) != SD_OK) goto fail;
 
     /* Rayleigh dissipation: general terms, viscous and Coulomb friction. */
     Rt = sd_expr_add_n(ctx, m->dissipation.n, m->dissipation.v);
@@ -487,7 +752,7 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
     for (i = 0; i < n; i++) {
         d->D[i] = sd_expr_diff(ctx, Rt, d->qd[i]);
     }
-    if (simplify) simp_all(ctx, d->D, n);
+    if (simplify && choose_normal(ctx, d->D, n) != SD_OK) goto fail;
 
     /* tau by symbolic Newton-Euler: for an n-joint arm a DAG of O(n) nodes
      * instead of M qdd + C qd + G assembled from O(n^2) entries. */
@@ -495,10 +760,9 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
     for (i = 0; i < n; i++) {
         d->tau[i] = sd_expr_add(ctx, d->tau[i], d->D[i]);
     }
-    if (simplify) simp_all(ctx, d->tau, n);
+    if (simplify && choose_normal(ctx, d->tau, n) != SD_OK) goto fail;
     if (simplify) {
-        T = simp(ctx, T);
-        U = simp(ctx, U);
+        if (choose_normal(ctx, &T, 1) != SD_OK || choose_normal(ctx, &U, 1) != SD_OK) goto fail;
     }
     d->T = T;
     d->U = U;
@@ -540,6 +804,7 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
     free_vec(ctx, jvbuf, (nitems ? nitems : 1) * 3 * n);
     free_vec(ctx, terms, nterms_cap);
     free_vec(ctx, dK, n);
+    free_vec(ctx, altM, nn);
     return d;
 
 fail:
@@ -550,6 +815,7 @@ fail:
     free_vec(ctx, jvbuf, (nitems ? nitems : 1) * 3 * n);
     free_vec(ctx, terms, nterms_cap);
     free_vec(ctx, dK, n);
+    free_vec(ctx, altM, nn);
     sd_dynamics_free(d);
     return NULL;
 }
