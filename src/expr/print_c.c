@@ -19,7 +19,7 @@
  * return a primary expression such as `q[0]` or `m1`); without a callback
  * they print as their names.
  */
-#include "expr_internal.h"
+#include "print_common.h"
 
 #include <math.h>
 #include <string.h>
@@ -36,32 +36,8 @@ typedef struct cp {
     sd_status st;
 } cp;
 
-typedef struct ncoef {
-    int neg, real;
-    uint64_t mag;
-    int64_t den;
-    double r;
-} ncoef;
-
 static void cx(cp *C, const sd_expr *e, int need);
 
-static void split(const sd_expr *num, ncoef *k)
-{
-    memset(k, 0, sizeof *k);
-    if (num->kind == SD_REAL) {
-        k->real = 1;
-        k->neg = num->u.r < 0;
-        k->r = fabs(num->u.r);
-    } else {
-        int64_t n = num->u.q.num;
-        k->neg = n < 0;
-        k->mag = n < 0 ? (uint64_t)0 - (uint64_t)n : (uint64_t)n;
-        k->den = num->u.q.den;
-    }
-}
-
-static int is_one(const ncoef *k) { return !k->real && k->mag == 1 && k->den == 1; }
-static int is_half(const ncoef *k) { return !k->real && k->mag == 1 && k->den == 2; }
 
 /* ---- literals --------------------------------------------------------- */
 
@@ -121,7 +97,7 @@ static void put_real(sd_buf *b, double v, int fl)
     }
 }
 
-static void put_ncoef_mag(sd_buf *b, const ncoef *k, int fl)
+static void put_ncoef_mag(sd_buf *b, const sd__ncoef *k, int fl)
 {
     if (k->real) put_real(b, k->r, fl);
     else put_qmag(b, k->mag, k->den, fl);
@@ -129,7 +105,7 @@ static void put_ncoef_mag(sd_buf *b, const ncoef *k, int fl)
 
 void sd_print_c_number(sd_buf *buf, const sd_expr *num, int use_float)
 {
-    ncoef k;
+    sd__ncoef k;
     if (!buf) return;
     if (!num) {
         sd_ctx_error(buf->ctx, SD_EINVAL, "sd_print_c_number: NULL number");
@@ -143,7 +119,7 @@ void sd_print_c_number(sd_buf *buf, const sd_expr *num, int use_float)
         sd_ctx_error(buf->ctx, SD_EINVAL, "sd_print_c_number: not a number");
         return;
     }
-    split(num, &k);
+    sd__ncoef_split(num, &k);
     if (k.neg) sd_buf_puts(buf, "(-");
     put_ncoef_mag(buf, &k, use_float);
     if (k.neg) sd_buf_putn(buf, ")", 1);
@@ -158,22 +134,8 @@ static const char *fname(sd_fn fn, int fl)
     return (unsigned)fn < SD_FN_COUNT ? (fl ? f[fn] : d[fn]) : "?";
 }
 
-typedef struct plist {
-    size_t n;
-    sd_expr *const *a;
-    sd_expr *const *c;
-} plist;
-
-static const sd_expr *pbase(const plist *p, const sd_expr *t, size_t i) { return p->a ? p->a[i] : t; }
-
-static void pair_exp(const plist *p, size_t i, ncoef *x)
-{
-    if (p->c) split(p->c[i], x);
-    else memset(x, 0, sizeof *x), x->mag = 1, x->den = 1;
-}
-
 /* Number of '*'-joined items base^|x| prints as. */
-static size_t nitems(const ncoef *x)
+static size_t nitems(const sd__ncoef *x)
 {
     if (!x->real && x->den == 1 && x->mag <= 4) return (size_t)x->mag;
     return 1;
@@ -182,7 +144,7 @@ static size_t nitems(const ncoef *x)
 static void lit(cp *C, const char *s) { sd_buf_puts(C->b, s); }
 
 /* base^|x| as items; alone: it is the only item after a '/'. */
-static void c_factor(cp *C, const sd_expr *base, const ncoef *x, int first, int alone)
+static void c_factor(cp *C, const sd_expr *base, const sd__ncoef *x, int first, int alone)
 {
     size_t i, m = nitems(x);
     if (!x->real && x->den == 1 && x->mag <= 4) {
@@ -193,7 +155,7 @@ static void c_factor(cp *C, const sd_expr *base, const ncoef *x, int first, int 
         return;
     }
     if (!first) lit(C, "*");
-    if (is_half(x)) {
+    if (sd__ncoef_is_half(x)) {
         lit(C, C->fl ? "sqrtf(" : "sqrt(");
         cx(C, base, 0);
         lit(C, ")");
@@ -206,17 +168,17 @@ static void c_factor(cp *C, const sd_expr *base, const ncoef *x, int first, int 
     lit(C, ")");
 }
 
-static void c_prod(cp *C, const ncoef *k, const sd_expr *t, const plist *p, int need)
+static void c_prod(cp *C, const sd__ncoef *k, const sd_expr *t, const sd__plist *p, int need)
 {
     size_t i, nnum = 0, nden = 0, done = 0;
     int show, prec, par;
     for (i = 0; i < p->n; i++) {
-        ncoef x;
-        pair_exp(p, i, &x);
+        sd__ncoef x;
+        sd__pair_exp(p, i, &x);
         if (x.neg) nden += nitems(&x);
         else nnum += nitems(&x);
     }
-    show = k->real || !is_one(k) || nnum == 0;
+    show = k->real || !sd__ncoef_is_one(k) || nnum == 0;
     prec = (nden || nnum + (size_t)show > 1) ? P_MUL : P_ATOM;
     if (k->neg && prec > P_NEG) prec = P_NEG;
     par = prec < need;
@@ -227,39 +189,26 @@ static void c_prod(cp *C, const ncoef *k, const sd_expr *t, const plist *p, int 
         done = 1;
     }
     for (i = 0; i < p->n; i++) {
-        ncoef x;
-        pair_exp(p, i, &x);
+        sd__ncoef x;
+        sd__pair_exp(p, i, &x);
         if (x.neg) continue;
-        c_factor(C, pbase(p, t, i), &x, !done, 0);
+        c_factor(C, sd__pbase(p, t, i), &x, !done, 0);
         done = 1;
     }
     if (nden) {
         int first = 1;
         lit(C, nden > 1 ? "/(" : "/");
         for (i = 0; i < p->n; i++) {
-            ncoef x;
-            pair_exp(p, i, &x);
+            sd__ncoef x;
+            sd__pair_exp(p, i, &x);
             if (!x.neg) continue;
             x.neg = 0;
-            c_factor(C, pbase(p, t, i), &x, first, nden == 1);
+            c_factor(C, sd__pbase(p, t, i), &x, first, nden == 1);
             first = 0;
         }
         if (nden > 1) lit(C, ")");
     }
     if (par) lit(C, ")");
-}
-
-static void term_pairs(const sd_expr *t, plist *p)
-{
-    if (t->kind == SD_MUL) {
-        p->n = t->n;
-        p->a = t->u.v.a;
-        p->c = t->u.v.c;
-    } else {
-        p->n = 1;
-        p->a = NULL;
-        p->c = NULL;
-    }
 }
 
 static void c_add(cp *C, const sd_expr *e, int need)
@@ -269,18 +218,18 @@ static void c_add(cp *C, const sd_expr *e, int need)
     const sd_expr *c0 = e->u.v.coef;
     if (par) lit(C, "(");
     if (!(c0->kind == SD_NUM && c0->u.q.num == 0)) {
-        ncoef k0;
-        split(c0, &k0);
+        sd__ncoef k0;
+        sd__ncoef_split(c0, &k0);
         if (k0.neg) lit(C, "-");
         put_ncoef_mag(C->b, &k0, C->fl);
         first = 0;
     }
     for (i = 0; i < e->n; i++) {
-        ncoef k;
-        plist p;
+        sd__ncoef k;
+        sd__plist p;
         const sd_expr *t = e->u.v.a[i];
-        split(e->u.v.c[i], &k);
-        term_pairs(t, &p);
+        sd__ncoef_split(e->u.v.c[i], &k);
+        sd__term_pairs(t, &p);
         if (t->kind == SD_MUL && !sd_expr_is_one(t->u.v.coef)) p.n = 1, p.a = NULL, p.c = NULL;
         if (k.neg) lit(C, first ? "-" : " - ");
         else if (!first) lit(C, " + ");
@@ -341,10 +290,10 @@ static void cx(cp *C, const sd_expr *e, int need)
         lit(C, ")");
         break;
     case SD_MUL: {
-        ncoef k;
-        plist p;
-        split(e->u.v.coef, &k);
-        term_pairs(e, &p);
+        sd__ncoef k;
+        sd__plist p;
+        sd__ncoef_split(e->u.v.coef, &k);
+        sd__term_pairs(e, &p);
         c_prod(C, &k, e, &p, need);
         break;
     }

@@ -18,7 +18,7 @@
  * \sin^{2}\theta_{1} for positive integer powers of a function.  log is the
  * natural logarithm and prints as \ln.
  */
-#include "expr_internal.h"
+#include "print_common.h"
 
 #include <math.h>
 #include <string.h>
@@ -33,32 +33,8 @@ typedef struct lp {
     sd_status st;
 } lp;
 
-typedef struct ncoef {
-    int neg, real;
-    uint64_t mag;
-    int64_t den;
-    double r;
-} ncoef;
-
 static void lx(lp *L, const sd_expr *e, int need);
 
-static void split(const sd_expr *num, ncoef *k)
-{
-    memset(k, 0, sizeof *k);
-    if (num->kind == SD_REAL) {
-        k->real = 1;
-        k->neg = num->u.r < 0;
-        k->r = fabs(num->u.r);
-    } else {
-        int64_t n = num->u.q.num;
-        k->neg = n < 0;
-        k->mag = n < 0 ? (uint64_t)0 - (uint64_t)n : (uint64_t)n;
-        k->den = num->u.q.den;
-    }
-}
-
-static int is_one(const ncoef *k) { return !k->real && k->mag == 1 && k->den == 1; }
-static int is_half(const ncoef *k) { return !k->real && k->mag == 1 && k->den == 2; }
 
 /* ---- names ------------------------------------------------------------ */
 
@@ -187,7 +163,7 @@ static void put_real(lp *L, double v)
     }
 }
 
-static void put_mag(lp *L, const ncoef *k)
+static void put_mag(lp *L, const sd__ncoef *k)
 {
     if (k->real) put_real(L, k->r);
     else if (k->den == 1) sd_buf_printf(L->b, "%llu", (unsigned long long)k->mag);
@@ -195,14 +171,6 @@ static void put_mag(lp *L, const ncoef *k)
 }
 
 /* ---- products --------------------------------------------------------- */
-
-typedef struct plist {
-    size_t n;
-    sd_expr *const *a;
-    sd_expr *const *c; /* NULL: the single exponent 1 */
-} plist;
-
-static const sd_expr *pbase(const plist *p, const sd_expr *t, size_t i) { return p->a ? p->a[i] : t; }
 
 static int is_atom_base(const sd_expr *e)
 {
@@ -276,9 +244,9 @@ enum { I_OTHER, I_NUMBER, I_BAREFN, I_FN };
 
 /* base^|x| as one item of a product; alone: the only item of its \frac part
  * (no parentheses needed around a sum).  Returns the item kind. */
-static int lx_factor(lp *L, const sd_expr *base, const ncoef *x, int alone)
+static int lx_factor(lp *L, const sd_expr *base, const sd__ncoef *x, int alone)
 {
-    if (!x || is_one(x)) {
+    if (!x || sd__ncoef_is_one(x)) {
         if (base->kind == SD_FUNC) {
             lx_func(L, base, 1);
             return bare_arg(base) && base->fn != SD_FN_ABS ? I_BAREFN : I_FN;
@@ -287,7 +255,7 @@ static int lx_factor(lp *L, const sd_expr *base, const ncoef *x, int alone)
         else lx(L, base, alone ? 0 : P_MUL);
         return base->kind == SD_NUM ? I_NUMBER : I_OTHER;
     }
-    if (is_half(x)) {
+    if (sd__ncoef_is_half(x)) {
         sd_buf_puts(L->b, "\\sqrt{");
         lx(L, base, 0);
         sd_buf_putn(L->b, "}", 1);
@@ -319,20 +287,20 @@ static void sep(lp *L, int prev, int cur)
 }
 
 /* The kind an item will have, before printing it (for the separator). */
-static int item_kind(const sd_expr *base, const ncoef *x)
+static int item_kind(const sd_expr *base, const sd__ncoef *x)
 {
     if (base->kind == SD_FUNC) {
-        if (x && !is_one(x) && (is_half(x) || x->real || x->den != 1)) return I_OTHER;
+        if (x && !sd__ncoef_is_one(x) && (sd__ncoef_is_half(x) || x->real || x->den != 1)) return I_OTHER;
         if (base->fn == SD_FN_ABS) return I_FN;
         return bare_arg(base) ? I_BAREFN : I_FN;
     }
-    if (x && is_half(x)) return I_OTHER;
+    if (x && sd__ncoef_is_half(x)) return I_OTHER;
     return base->kind == SD_NUM ? I_NUMBER : I_OTHER;
 }
 
 /* One part (numerator or denominator) of a product: factors whose exponent
  * has the given sign, after an optional numeric item. */
-static void lx_part(lp *L, const sd_expr *t, const plist *p, int want_neg, const ncoef *num_item,
+static void lx_part(lp *L, const sd_expr *t, const sd__plist *p, int want_neg, const sd__ncoef *num_item,
                     size_t nitems)
 {
     size_t i;
@@ -342,20 +310,20 @@ static void lx_part(lp *L, const sd_expr *t, const plist *p, int want_neg, const
         prev = I_NUMBER;
     }
     for (i = 0; i < p->n; i++) {
-        ncoef x;
+        sd__ncoef x;
         int k;
-        if (p->c) split(p->c[i], &x);
+        if (p->c) sd__ncoef_split(p->c[i], &x);
         else memset(&x, 0, sizeof x), x.mag = 1, x.den = 1;
         if (x.neg != want_neg) continue;
         x.neg = 0;
-        k = item_kind(pbase(p, t, i), &x);
+        k = item_kind(sd__pbase(p, t, i), &x);
         if (prev >= 0) sep(L, prev, k);
-        prev = lx_factor(L, pbase(p, t, i), &x, nitems == 1);
+        prev = lx_factor(L, sd__pbase(p, t, i), &x, nitems == 1);
     }
 }
 
 /* sign * |k| * prod; the caller has printed the sign when in a sum. */
-static void lx_prod(lp *L, const ncoef *k, const sd_expr *t, const plist *p, int need)
+static void lx_prod(lp *L, const sd__ncoef *k, const sd_expr *t, const sd__plist *p, int need)
 {
     size_t i, npos = 0, nneg = 0;
     int par;
@@ -367,23 +335,23 @@ static void lx_prod(lp *L, const ncoef *k, const sd_expr *t, const plist *p, int
     if (par) sd_buf_puts(L->b, "\\left(");
     if (k->neg) sd_buf_putn(L->b, "-", 1);
     if (nneg == 0) {
-        int show = k->real || !is_one(k);
+        int show = k->real || !sd__ncoef_is_one(k);
         if (show) {
-            ncoef m = *k;
+            sd__ncoef m = *k;
             m.neg = 0;
             put_mag(L, &m);
             if (npos) {
-                ncoef x0;
-                if (p->c) split(p->c[0], &x0);
+                sd__ncoef x0;
+                if (p->c) sd__ncoef_split(p->c[0], &x0);
                 else memset(&x0, 0, sizeof x0), x0.mag = 1, x0.den = 1;
-                sep(L, I_NUMBER, item_kind(pbase(p, t, 0), &x0));
+                sep(L, I_NUMBER, item_kind(sd__pbase(p, t, 0), &x0));
             }
             lx_part(L, t, p, 0, NULL, npos + 1);
         } else {
             lx_part(L, t, p, 0, NULL, npos);
         }
     } else {
-        ncoef m = *k, d;
+        sd__ncoef m = *k, d;
         int show_num = m.real || m.mag != 1 || npos == 0;
         m.neg = 0;
         m.den = 1;
@@ -399,19 +367,6 @@ static void lx_prod(lp *L, const ncoef *k, const sd_expr *t, const plist *p, int
     if (par) sd_buf_puts(L->b, "\\right)");
 }
 
-static void term_pairs(const sd_expr *t, plist *p)
-{
-    if (t->kind == SD_MUL) {
-        p->n = t->n;
-        p->a = t->u.v.a;
-        p->c = t->u.v.c;
-    } else {
-        p->n = 1;
-        p->a = NULL;
-        p->c = NULL;
-    }
-}
-
 static void lx_add(lp *L, const sd_expr *e, int need)
 {
     size_t i;
@@ -424,11 +379,11 @@ static void lx_add(lp *L, const sd_expr *e, int need)
         first = 0;
     }
     for (i = 0; i < e->n; i++) {
-        ncoef k;
-        plist p;
+        sd__ncoef k;
+        sd__plist p;
         const sd_expr *t = e->u.v.a[i];
-        split(e->u.v.c[i], &k);
-        term_pairs(t, &p);
+        sd__ncoef_split(e->u.v.c[i], &k);
+        sd__term_pairs(t, &p);
         if (t->kind == SD_MUL && !sd_expr_is_one(t->u.v.coef)) p.n = 1, p.a = NULL, p.c = NULL;
         if (k.neg) sd_buf_puts(L->b, first ? "-" : " - ");
         else if (!first) sd_buf_puts(L->b, " + ");
@@ -451,9 +406,9 @@ static void lx(lp *L, const sd_expr *e, int need)
     switch ((sd_kind)e->kind) {
     case SD_NUM:
     case SD_REAL: {
-        ncoef k;
+        sd__ncoef k;
         int par;
-        split(e, &k);
+        sd__ncoef_split(e, &k);
         par = k.neg && need > P_NEG;
         if (par) sd_buf_puts(L->b, "\\left(");
         if (k.neg) sd_buf_putn(L->b, "-", 1);
@@ -475,10 +430,10 @@ static void lx(lp *L, const sd_expr *e, int need)
         sd_buf_putn(L->b, "}", 1);
         break;
     case SD_MUL: {
-        ncoef k;
-        plist p;
-        split(e->u.v.coef, &k);
-        term_pairs(e, &p);
+        sd__ncoef k;
+        sd__plist p;
+        sd__ncoef_split(e->u.v.coef, &k);
+        sd__term_pairs(e, &p);
         lx_prod(L, &k, e, &p, need);
         break;
     }

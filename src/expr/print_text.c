@@ -16,7 +16,7 @@
  * and only the parentheses the precedence needs (plus around a power's
  * exponent unless it is an atom).
  */
-#include "expr_internal.h"
+#include "print_common.h"
 
 #include <math.h>
 #include <string.h>
@@ -36,37 +36,13 @@ typedef struct tp {
 
 /* A number split into sign and magnitude, so that x + (-2)*y prints as
  * x - 2*y.  mag is unsigned so that the magnitude of INT64_MIN fits. */
-typedef struct ncoef {
-    int neg, real;
-    uint64_t mag;
-    int64_t den;
-    double r; /* |value| for reals */
-} ncoef;
-
 static const char *const fn_names[SD_FN_COUNT] = {"sin", "cos", "tan", "exp",
                                                   "log", "sqrt", "abs", "sign"};
 
 static void pr(tp *T, const sd_expr *e, int need);
 
-static void split(const sd_expr *num, ncoef *k)
-{
-    memset(k, 0, sizeof *k);
-    if (num->kind == SD_REAL) {
-        k->real = 1;
-        k->neg = num->u.r < 0;
-        k->r = fabs(num->u.r);
-    } else {
-        int64_t n = num->u.q.num;
-        k->neg = n < 0;
-        k->mag = n < 0 ? (uint64_t)0 - (uint64_t)n : (uint64_t)n;
-        k->den = num->u.q.den;
-    }
-}
-
-static int is_one(const ncoef *k) { return !k->real && k->mag == 1 && k->den == 1; }
-static int is_half(const ncoef *k) { return !k->real && k->mag == 1 && k->den == 2; }
 /* -2^63 has no positive int64 form: it keeps its sign inside parentheses. */
-static int is_min(const ncoef *k) { return !k->real && k->neg && k->mag == (uint64_t)1 << 63; }
+static int is_min(const sd__ncoef *k) { return !k->real && k->neg && k->mag == (uint64_t)1 << 63; }
 
 static void open_if(tp *T, int cond)
 {
@@ -78,13 +54,13 @@ static void close_if(tp *T, int cond)
 }
 
 /* Magnitude of k (k->neg ignored, except for -2^63). */
-static int mag_prec(const ncoef *k)
+static int mag_prec(const sd__ncoef *k)
 {
     if (k->real || k->den == 1) return P_ATOM;
     return P_MUL;
 }
 
-static void put_mag(tp *T, const ncoef *k, int need)
+static void put_mag(tp *T, const sd__ncoef *k, int need)
 {
     int par = mag_prec(k) < need;
     open_if(T, par);
@@ -97,8 +73,8 @@ static void put_mag(tp *T, const ncoef *k, int need)
 
 static int num_prec(const sd_expr *e)
 {
-    ncoef k;
-    split(e, &k);
+    sd__ncoef k;
+    sd__ncoef_split(e, &k);
     if (is_min(&k)) return mag_prec(&k);
     if (k.neg) return P_NEG < mag_prec(&k) ? P_NEG : mag_prec(&k);
     return mag_prec(&k);
@@ -106,9 +82,9 @@ static int num_prec(const sd_expr *e)
 
 static void pr_num(tp *T, const sd_expr *e, int need)
 {
-    ncoef k;
+    sd__ncoef k;
     int par = num_prec(e) < need;
-    split(e, &k);
+    sd__ncoef_split(e, &k);
     open_if(T, par);
     if (k.neg && !is_min(&k)) sd_buf_putn(T->b, "-", 1);
     put_mag(T, &k, 0);
@@ -116,24 +92,24 @@ static void pr_num(tp *T, const sd_expr *e, int need)
 }
 
 /* One factor base^|exp| of a product (exp NULL means 1). */
-static int factor_prec(const sd_expr *base, const ncoef *x);
+static int factor_prec(const sd_expr *base, const sd__ncoef *x);
 
 static int expr_prec(const sd_expr *e);
 
-static int factor_prec(const sd_expr *base, const ncoef *x)
+static int factor_prec(const sd_expr *base, const sd__ncoef *x)
 {
-    if (!x || is_one(x)) return expr_prec(base);
-    if (is_half(x)) return P_ATOM;
+    if (!x || sd__ncoef_is_one(x)) return expr_prec(base);
+    if (sd__ncoef_is_half(x)) return P_ATOM;
     return P_POW;
 }
 
-static void pr_factor(tp *T, const sd_expr *base, const ncoef *x, int need)
+static void pr_factor(tp *T, const sd_expr *base, const sd__ncoef *x, int need)
 {
     int par = factor_prec(base, x) < need;
     open_if(T, par);
-    if (!x || is_one(x)) {
+    if (!x || sd__ncoef_is_one(x)) {
         pr(T, base, 0);
-    } else if (is_half(x)) {
+    } else if (sd__ncoef_is_half(x)) {
         sd_buf_puts(T->b, "sqrt(");
         pr(T, base, 0);
         sd_buf_putn(T->b, ")", 1);
@@ -147,47 +123,23 @@ static void pr_factor(tp *T, const sd_expr *base, const ncoef *x, int need)
 
 /* The pairs of a product term: a MUL's own pairs, or the term as one
  * factor. */
-typedef struct plist {
-    size_t n;
-    sd_expr *const *a;
-    sd_expr *const *c; /* NULL: every exponent is 1 */
-} plist;
-
-static void term_pairs(const sd_expr *t, plist *p)
-{
-    if (t->kind == SD_MUL) {
-        p->n = t->n;
-        p->a = t->u.v.a;
-        p->c = t->u.v.c;
-    } else {
-        p->n = 1;
-        p->a = NULL;
-        p->c = NULL;
-    }
-}
-
-static const sd_expr *pbase(const plist *p, const sd_expr *t, size_t i)
-{
-    return p->a ? p->a[i] : t;
-}
-
 /* Precedence of sign*|k|*prod as pr_prod prints it. */
-static int prod_prec(const ncoef *k, const sd_expr *t, const plist *p)
+static int prod_prec(const sd__ncoef *k, const sd_expr *t, const sd__plist *p)
 {
     size_t i, npos = 0, nneg = 0;
     int only = P_ATOM;
     int numeric_num = 0;
     for (i = 0; i < p->n; i++) {
-        ncoef x;
-        if (p->c) split(p->c[i], &x);
+        sd__ncoef x;
+        if (p->c) sd__ncoef_split(p->c[i], &x);
         else x.neg = 0;
         if (x.neg) nneg++;
         else {
             npos++;
-            only = factor_prec(pbase(p, t, i), p->c ? &x : NULL);
+            only = factor_prec(sd__pbase(p, t, i), p->c ? &x : NULL);
         }
     }
-    numeric_num = k->real || !is_one(k) || npos == 0;
+    numeric_num = k->real || !sd__ncoef_is_one(k) || npos == 0;
     {
         int prec;
         if (nneg || (!k->real && k->den != 1)) prec = P_MUL;
@@ -201,7 +153,7 @@ static int prod_prec(const ncoef *k, const sd_expr *t, const plist *p)
 
 /* Prints sign * |k| * prod base_i^exp_i: coefficient first, factors with
  * negative exponents after one '/'. */
-static void pr_prod(tp *T, const ncoef *k, const sd_expr *t, const plist *p, int need)
+static void pr_prod(tp *T, const sd__ncoef *k, const sd_expr *t, const sd__plist *p, int need)
 {
     size_t i, npos = 0, nneg = 0, items = 0;
     int par = prod_prec(k, t, p) < need;
@@ -220,20 +172,20 @@ static void pr_prod(tp *T, const ncoef *k, const sd_expr *t, const plist *p, int
     if (k->neg && !is_min(k)) sd_buf_putn(T->b, "-", 1);
     /* numerator */
     if (npos == 0 || k->real || k->mag != 1 || (rational_coef && npos > 0)) {
-        ncoef num = *k;
+        sd__ncoef num = *k;
         if (npos == 0 && rational_coef && !npos_coef_first)
             num.den = 1; /* 3/(2*y): den joins the denominator */
         put_mag(T, &num, items || npos ? P_MUL : 0);
         items++;
     }
     for (i = 0; i < p->n; i++) {
-        ncoef x;
+        sd__ncoef x;
         if (p->c) {
-            split(p->c[i], &x);
+            sd__ncoef_split(p->c[i], &x);
             if (x.neg) continue;
         }
         if (items++) sd_buf_putn(T->b, "*", 1);
-        pr_factor(T, pbase(p, t, i), p->c ? &x : NULL, P_MUL);
+        pr_factor(T, sd__pbase(p, t, i), p->c ? &x : NULL, P_MUL);
     }
     /* denominator */
     {
@@ -247,12 +199,12 @@ static void pr_prod(tp *T, const ncoef *k, const sd_expr *t, const plist *p, int
                 d++;
             }
             for (i = 0; i < p->n; i++) {
-                ncoef x;
+                sd__ncoef x;
                 if (!p->c) break;
-                split(p->c[i], &x);
+                sd__ncoef_split(p->c[i], &x);
                 if (!x.neg) continue;
                 if (d++) sd_buf_putn(T->b, "*", 1);
-                pr_factor(T, pbase(p, t, i), &x, nden > 1 ? P_MUL : P_POW);
+                pr_factor(T, sd__pbase(p, t, i), &x, nden > 1 ? P_MUL : P_POW);
             }
             close_if(T, nden > 1);
         }
@@ -270,10 +222,10 @@ static int expr_prec(const sd_expr *e)
     case SD_FUNC: return P_ATOM;
     case SD_POW: return P_POW;
     case SD_MUL: {
-        ncoef k;
-        plist p;
-        split(e->u.v.coef, &k);
-        term_pairs(e, &p);
+        sd__ncoef k;
+        sd__plist p;
+        sd__ncoef_split(e->u.v.coef, &k);
+        sd__term_pairs(e, &p);
         return prod_prec(&k, e, &p);
     }
     case SD_ADD: return P_ADD;
@@ -293,11 +245,11 @@ static void pr_add(tp *T, const sd_expr *e, int need)
         first = 0;
     }
     for (i = 0; i < e->n; i++) {
-        ncoef k;
-        plist p;
+        sd__ncoef k;
+        sd__plist p;
         const sd_expr *t = e->u.v.a[i];
-        split(e->u.v.c[i], &k);
-        term_pairs(t, &p);
+        sd__ncoef_split(e->u.v.c[i], &k);
+        sd__term_pairs(t, &p);
         if (t->kind == SD_MUL && !sd_expr_is_one(t->u.v.coef)) {
             /* not canonical: keep the term's own coefficient visible */
             p.n = 1;
@@ -348,10 +300,10 @@ static void pr(tp *T, const sd_expr *e, int need)
         break;
     }
     case SD_MUL: {
-        ncoef k;
-        plist p;
-        split(e->u.v.coef, &k);
-        term_pairs(e, &p);
+        sd__ncoef k;
+        sd__plist p;
+        sd__ncoef_split(e->u.v.coef, &k);
+        sd__term_pairs(e, &p);
         pr_prod(T, &k, e, &p, need);
         break;
     }
