@@ -109,6 +109,8 @@ static void print_command_help(FILE *f, const command *c)
         fputs("\nPrints a line starting with OK and exits 0 when the check passes; prints\n"
               "the failure to stderr and exits 1 otherwise.\n",
               f);
+    if (c->id == CMD_TEXT)
+        fputs("\nLarge models print shared subexpressions once, first, as w1 = ... lines.\n", f);
 }
 
 static void usage_error(const command *c, const char *fmt, ...)
