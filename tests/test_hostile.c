@@ -36,10 +36,12 @@ typedef struct hcase {
                            * unless SYMDYN_HOSTILE_STRICT=1 */
 } hcase;
 
-/* Deviations from the documented contract, reported to the module owners.
- * They are printed as KNOWN ISSUE on every run so they stay visible; set
- * SYMDYN_HOSTILE_STRICT=1 to make them failures (once fixed, drop the tag). */
-#define KNOWN_1E999 "1e999 is SD_EPARSE, expr.h documents SD_EOVERFLOW"
+/* Deviations from the documented contract, reported to the module owners,
+ * are tagged with a `known` string: printed as KNOWN ISSUE on every run so
+ * they stay visible; SYMDYN_HOSTILE_STRICT=1 makes them failures (once fixed,
+ * drop the tag).  None at present: 1e999 was one (SD_EPARSE where expr.h
+ * named it as the example of SD_EOVERFLOW); it is a syntax-level error with a
+ * position, and expr.h now gives a real overflow as the example. */
 
 static int strict_mode(void)
 {
@@ -76,9 +78,11 @@ static const hcase cases[] = {
     {"decimal_comma.sdm", SD_EPARSE, "',' is not a decimal point", 4, 12, 0, NULL},
     {"nan_literal.sdm", SD_EPARSE, "'nan'/'inf' are not numbers", 4, 11, 0, NULL},
     {"inf_literal.sdm", SD_EPARSE, "'nan'/'inf' are not numbers", 4, 11, 0, NULL},
-    {"huge_literal.sdm", SD_EOVERFLOW, "out of range", 4, 11, 0, KNOWN_1E999},
+    {"huge_literal.sdm", SD_EPARSE, "number out of range '1e999'", 4, 11, 0, NULL},
     {"number_suffix.sdm", SD_EPARSE, "invalid number '1.5abc'", 4, 14, 0, NULL},
     {"division_by_zero.sdm", SD_EDOMAIN, "division by zero", 4, 18, 0, NULL},
+    {"log_of_zero.sdm", SD_EDOMAIN, "log(0)", 4, 19, 0, NULL},
+    {"zero_negative_power.sdm", SD_EDOMAIN, "division by zero", 4, 26, 0, NULL},
     /* statements */
     {"wrong_vector_length.sdm", SD_EPARSE, "expected 3 components, got 2", 4, 9, 0, NULL},
     {"zero_mass.sdm", SD_EINVAL, "mass must be positive", 4, 14, 0, NULL},
@@ -90,7 +94,8 @@ static const hcase cases[] = {
     {"non_pd_inertia.sdm", SD_EINVAL, "negative principal moment", 4, 0, 0, NULL},
     {"dh_unknown_param.sdm", SD_EPARSE, "unknown DH parameter 'b'", 3, 0, 0, NULL},
     {"dh_duplicate_param.sdm", SD_EPARSE, "duplicate DH parameter 'a'", 3, 0, 0, NULL},
-    {"dh_missing_value.sdm", SD_EPARSE, "", 3, 0, 0, NULL},
+    {"dh_missing_value.sdm", SD_EPARSE, "expected a value for DH parameter 'alpha'", 3, 37, 0,
+     NULL},
     {"dh_bad_convention.sdm", SD_EPARSE, "expected 'standard' or 'modified'", 3, 4, 0, NULL},
     /* derivation */
     {"../../examples/lecture/planar2.sdm", SD_EBUDGET, "node budget", 0, 0, 50, NULL},
@@ -439,12 +444,18 @@ TEST(parser_cases)
         {"1,5", SD_EPARSE, "',' is not a decimal point", 2, NULL},
         {"nan", SD_EPARSE, "'nan'/'inf' are not numbers", 1, NULL},
         {"inf", SD_EPARSE, "'nan'/'inf' are not numbers", 1, NULL},
-        {"1e999", SD_EOVERFLOW, "out of range", 1, KNOWN_1E999},
+        {"1e999", SD_EPARSE, "number out of range '1e999'", 1, NULL},
+        {"1e300*1e300", SD_EOVERFLOW, "numeric overflow", 0, NULL},
+        {"1e300^2", SD_EOVERFLOW, "numeric overflow", 6, NULL},
         {"1.5abc", SD_EPARSE, "invalid number '1.5abc'", 4, NULL},
-        {"x/0", SD_EDOMAIN, "division by zero", 0, NULL},
-        {"x/(y - y)", SD_EDOMAIN, "division by zero", 0, NULL},
-        {"0^-1", SD_EDOMAIN, "", 0, NULL},
-        {"log(0)", SD_EDOMAIN, "", 0, NULL},
+        {"x/0", SD_EDOMAIN, "division by zero", 2, NULL},
+        {"x/(y - y)", SD_EDOMAIN, "division by zero", 2, NULL},
+        /* builder errors get the operator's or the function's position too */
+        {"0^-1", SD_EDOMAIN, "division by zero", 2, NULL},
+        {"x + 2*(0)^(-1)", SD_EDOMAIN, "division by zero", 10, NULL},
+        {"log(0)", SD_EDOMAIN, "log(0)", 1, NULL},
+        {"x*log(0)", SD_EDOMAIN, "log(0)", 3, NULL},
+        {"sqrt(-4)", SD_EDOMAIN, "negative number", 1, NULL},
         {"x @ y", SD_EPARSE, "invalid character '@'", 3, NULL},
         {"x\x01", SD_EPARSE, "invalid character", 2, NULL},
     };
@@ -481,8 +492,62 @@ TEST(parser_cases)
     }
 }
 
-int main(void)
+/* ------------------------------------------------------------------------ */
+/* Deep expressions built through the C API (tests/hostile/api_deep_cmp.c)   */
+
+/* The child half: two similar chains sin(...sin(x + x)...) and
+ * sin(...sin(x + y)...) n deep, and two power towers ((x^a)^a...)^a and
+ * ((y^a)^a...)^a, then the operations that compare or inspect them from the
+ * root down: sd_expr_add (sorts its terms with sd_expr_cmp) and abs() (asks
+ * whether the tower is known to be nonnegative).  Exit 0 when everything
+ * gives the right answer; a stack overflow kills the process. */
+static int deep_api_child(int n)
 {
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    if (!ctx) return 2;
+    sd_expr *x = sd_expr_sym(ctx, "x"), *y = sd_expr_sym(ctx, "y"), *a = sd_expr_sym(ctx, "a");
+    sd_expr *e = x, *f = x, *te = x, *tf = y;
+    for (int i = 0; i < n; i++) {
+        e = sd_expr_sin(ctx, sd_expr_add(ctx, e, x));
+        f = sd_expr_sin(ctx, sd_expr_add(ctx, f, y));
+        te = sd_expr_pow(ctx, te, a);
+        tf = sd_expr_pow(ctx, tf, a);
+    }
+    sd_expr *s = sd_expr_add(ctx, e, f), *t = sd_expr_add(ctx, te, tf);
+    sd_expr *abs_t = sd_expr_func(ctx, SD_FN_ABS, te);
+    int ok = s && t && abs_t && sd_ctx_status(ctx) == SD_OK;
+    /* at the bottom 2*x (MUL) < x + y (ADD), and x < y */
+    ok = ok && sd_expr_cmp(e, f) < 0 && sd_expr_cmp(f, e) > 0 && sd_expr_cmp(e, e) == 0;
+    ok = ok && sd_expr_cmp(te, tf) < 0 && sd_expr_cmp(tf, te) > 0;
+    ok = ok && sd_expr_kind(s) == SD_ADD && sd_expr_npairs(s) == 2 &&
+         sd_expr_pair_expr(s, 0) == e && sd_expr_pair_expr(s, 1) == f;
+    ok = ok && sd_expr_kind(abs_t) == SD_FUNC && sd_expr_fn_arg(abs_t) == te;
+    if (!ok) fprintf(stderr, "deep API expressions: wrong result (%s)\n", sd_ctx_errmsg(ctx));
+    sd_ctx_free(ctx);
+    return ok ? 0 : 1;
+}
+
+static char self_exe[1024];
+
+/* sd_expr_cmp used to recurse once per nesting level and overflowed the
+ * stack (10^6 levels with the default 8 MiB stack); the comparison and the
+ * other builders must work at any depth, here 20000 levels under a 256 KiB
+ * stack (which the old recursion exceeded about 20 times over). */
+TEST(api_deep_nesting)
+{
+    char cmd[1200];
+    snprintf(cmd, sizeof cmd, "sh -c \"ulimit -s 256 && exec '%s' --deep-api 20000\"", self_exe);
+    int rc = sh(cmd);
+    CHECK_MSG(rc == 0, "deep expressions through the API under a 256 KiB stack: exit %d", rc);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc == 3 && strcmp(argv[1], "--deep-api") == 0) return deep_api_child(atoi(argv[2]));
+    /* the path of this executable, for the child runs */
+    ssize_t nexe = readlink("/proc/self/exe", self_exe, sizeof self_exe - 1);
+    if (nexe > 0) self_exe[nexe] = 0;
+    else snprintf(self_exe, sizeof self_exe, "%s", argv[0]);
     char tmpl[] = "/tmp/symdyn_hostile_XXXXXX";
     if (!mkdtemp(tmpl)) {
         perror("mkdtemp");
@@ -493,6 +558,7 @@ int main(void)
     RUN(parser_cases);
     RUN(catalogue);
     RUN(generated_inputs);
+    RUN(api_deep_nesting);
     char d[600];
     snprintf(d, sizeof d, "%s/out", tmpdir);
     rmdir(d);

@@ -52,7 +52,8 @@ typedef enum sd_status {
     SD_OK = 0,
     SD_ENOMEM,    /* an allocation failed */
     SD_EBUDGET,   /* the node budget (sd_ctx_set_node_budget) was exceeded */
-    SD_EOVERFLOW, /* a number cannot be represented (e.g. 1e999) */
+    SD_EOVERFLOW, /* a computed number cannot be represented (e.g. the real 1e300*1e300, or
+                   * exp of a large real); a literal out of range (1e999) is SD_EPARSE */
     SD_EDOMAIN,   /* division by zero, log(0), 0^-1, ... */
     SD_EPARSE,    /* syntax error; sd_ctx_error_pos() gives the position */
     SD_EINVAL,    /* an invalid argument (unknown symbol, bad model, ...) */

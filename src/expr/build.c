@@ -21,6 +21,7 @@
  *    2*2^(1/2), (1/2)^(1/2) = (1/2)*2^(1/2)).
  */
 #include "expr/expr_internal.h"
+#include "expr/numfmt.h"
 
 #include <math.h>
 #include <string.h>
@@ -287,8 +288,11 @@ static sd_expr *scale_num(sd_ctx *ctx, sd_expr *k, sd_expr *e)
 /* ------------------------------------------------------------------------ */
 /* Products                                                                  */
 
+/* A loop along POW bases, not recursion: towers built through the API can
+ * be nested arbitrarily deep. */
 static int nonneg_known(const sd_expr *e)
 {
+    while (e->kind == SD_POW) e = e->u.v.a[0];
     switch ((sd_kind)e->kind) {
     case SD_NUM:
     case SD_REAL:
@@ -297,8 +301,6 @@ static int nonneg_known(const sd_expr *e)
         return 1;
     case SD_FUNC:
         return e->fn == SD_FN_EXP || e->fn == SD_FN_ABS;
-    case SD_POW:
-        return nonneg_known(e->u.v.a[0]);
     default:
         return 0;
     }
@@ -617,6 +619,7 @@ static sd_expr *trig_special(sd_ctx *ctx, sd_fn fn, int64_t n, int64_t d, int *b
 static sd_expr *eval_real_fn(sd_ctx *ctx, sd_fn fn, double x)
 {
     double v;
+    char num[SD__FMT_DOUBLE_MAX];
     switch (fn) {
     case SD_FN_SIN: v = sin(x); break;
     case SD_FN_COS: v = cos(x); break;
@@ -631,8 +634,12 @@ static sd_expr *eval_real_fn(sd_ctx *ctx, sd_fn fn, double x)
     case SD_FN_SIGN: v = (x > 0) - (x < 0); break;
     default: return sd__fail(ctx, SD_EINVAL, "invalid function");
     }
-    if (v != v) return sd__fail(ctx, SD_EDOMAIN, "%s(%g) is not a number", sd_fn_name(fn), x);
-    if (!isfinite(v)) return sd__fail(ctx, SD_EOVERFLOW, "%s(%g) overflows", sd_fn_name(fn), x);
+    if (v != v)
+        return sd__fail(ctx, SD_EDOMAIN, "%s(%s) is not a number", sd_fn_name(fn),
+                        sd__fmt_double(num, x, 6));
+    if (!isfinite(v))
+        return sd__fail(ctx, SD_EOVERFLOW, "%s(%s) overflows", sd_fn_name(fn),
+                        sd__fmt_double(num, x, 6));
     return sd__mk_real(ctx, v);
 }
 

@@ -5,6 +5,7 @@
  * allocator it was created with; nothing here uses global state.
  */
 #include "expr/expr_internal.h"
+#include "expr/numfmt.h"
 
 #include <stdarg.h>
 #include <stdio.h>
@@ -255,12 +256,35 @@ void sd_buf_printf(sd_buf *b, const char *fmt, ...)
 }
 
 /* printf's decimal point follows LC_NUMERIC (and may be several bytes), so
- * every byte that is not part of the C number syntax is rewritten to one '.'. */
+ * every run of bytes that is not part of the C number syntax is rewritten to
+ * one '.'.  Returns the length written to out (NUL-terminated, cap >= 2);
+ * *has_point tells whether there is a '.' or an exponent. */
+static size_t c_locale_number(const char *tmp, char *out, size_t cap, int *has_point)
+{
+    size_t i, o = 0;
+    int in_junk = 0;
+    *has_point = 0;
+    for (i = 0; tmp[i] && o < cap - 1; i++) {
+        char ch = tmp[i];
+        if ((ch >= '0' && ch <= '9') || ch == '-' || ch == '+' || ch == 'e' || ch == 'E') {
+            if (ch == 'e' || ch == 'E') *has_point = 1;
+            out[o++] = ch;
+            in_junk = 0;
+        } else if (!in_junk) {
+            out[o++] = '.';
+            *has_point = 1;
+            in_junk = 1;
+        }
+    }
+    out[o] = '\0';
+    return o;
+}
+
 void sd_buf_put_double(sd_buf *b, double v)
 {
     char tmp[64], out[64];
-    size_t i, o = 0;
-    int has_point = 0, in_junk = 0;
+    size_t o;
+    int has_point;
     if (v != v) {
         sd_buf_puts(b, "nan");
         return;
@@ -270,21 +294,29 @@ void sd_buf_put_double(sd_buf *b, double v)
         return;
     }
     snprintf(tmp, sizeof tmp, "%.17g", v);
-    for (i = 0; tmp[i] && o < sizeof out - 3; i++) {
-        char ch = tmp[i];
-        if ((ch >= '0' && ch <= '9') || ch == '-' || ch == '+' || ch == 'e' || ch == 'E') {
-            if (ch == 'e' || ch == 'E') has_point = 1;
-            out[o++] = ch;
-            in_junk = 0;
-        } else if (!in_junk) {
-            out[o++] = '.';
-            has_point = 1;
-            in_junk = 1;
-        }
-    }
+    o = c_locale_number(tmp, out, sizeof out - 2, &has_point);
     if (!has_point) {
         out[o++] = '.';
         out[o++] = '0';
     }
     sd_buf_putn(b, out, o);
+}
+
+char *sd__fmt_double(char out[SD__FMT_DOUBLE_MAX], double v, int digits)
+{
+    char tmp[SD__FMT_DOUBLE_MAX];
+    int has_point;
+    if (v != v) {
+        memcpy(out, "nan", 4);
+        return out;
+    }
+    if (v > 1.7976931348623157e308 || v < -1.7976931348623157e308) {
+        memcpy(out, v > 0 ? "inf" : "-inf", v > 0 ? 4 : 5);
+        return out;
+    }
+    if (digits < 1) digits = 1;
+    if (digits > 17) digits = 17;
+    snprintf(tmp, sizeof tmp, "%.*g", digits, v);
+    c_locale_number(tmp, out, SD__FMT_DOUBLE_MAX, &has_point);
+    return out;
 }

@@ -482,9 +482,30 @@ static int cmp_number(const sd_expr *a, const sd_expr *b)
     return a->u.r > b->u.r;
 }
 
-/* Recursion depth is bounded by the nesting depth of the expression; FUNC
- * arguments and POW exponents are followed in a loop, not recursively. */
-int sd_expr_cmp(const sd_expr *a, const sd_expr *b)
+/* Structurally equal nodes of one context are the same node (hash-consing;
+ * cmp_number is 0 only for equal kind and value).  So when two children
+ * differ as pointers, their order decides the whole comparison and the walk
+ * can continue with them instead of recursing: the loop below needs no
+ * stack at all, however deep the expressions are nested.  The one case where
+ * distinct pointers can still be structurally equal is nodes of two
+ * different contexts; the structural hash tells those apart cheaply, and for
+ * them (equal hash) the comparison recurses, at most CMP_MAX_RECURSION levels
+ * deep, past which the children are taken as distinct (exact within one
+ * context, still deterministic across contexts). */
+#define CMP_MAX_RECURSION 64
+
+static int cmp_from(const sd_expr *a, const sd_expr *b, int depth);
+
+/* The order of two children that are already known to differ as pointers:
+ * 1 (continue with them) or 0 (*r holds the recursive result). */
+static int cmp_child(const sd_expr *a, const sd_expr *b, int depth, int *r)
+{
+    if (a->hash != b->hash || depth >= CMP_MAX_RECURSION) return 1;
+    *r = cmp_from(a, b, depth + 1);
+    return 0;
+}
+
+static int cmp_from(const sd_expr *a, const sd_expr *b, int depth)
 {
     for (;;) {
         int r;
@@ -503,20 +524,41 @@ int sd_expr_cmp(const sd_expr *a, const sd_expr *b)
             a = a->u.v.a[0];
             b = b->u.v.a[0];
             continue;
-        case SD_POW:
-            r = sd_expr_cmp(a->u.v.a[0], b->u.v.a[0]);
-            if (r) return r;
+        case SD_POW: {
+            const sd_expr *ba = a->u.v.a[0], *bb = b->u.v.a[0];
+            if (ba != bb) {
+                if (cmp_child(ba, bb, depth, &r)) {
+                    a = ba;
+                    b = bb;
+                    continue;
+                }
+                if (r) return r;
+            }
             a = a->u.v.a[1];
             b = b->u.v.a[1];
             continue;
+        }
         case SD_MUL:
         case SD_ADD: {
             size_t na = a->n, nb = b->n, i, m = na < nb ? na : nb;
+            const sd_expr *next_a = NULL, *next_b = NULL;
             for (i = 1; i <= m; i++) {
-                r = sd_expr_cmp(a->u.v.a[na - i], b->u.v.a[nb - i]);
-                if (r) return r;
+                const sd_expr *ta = a->u.v.a[na - i], *tb = b->u.v.a[nb - i];
+                if (ta != tb) {
+                    if (cmp_child(ta, tb, depth, &r)) {
+                        next_a = ta;
+                        next_b = tb;
+                        break;
+                    }
+                    if (r) return r;
+                }
                 r = cmp_number(a->u.v.c[na - i], b->u.v.c[nb - i]);
                 if (r) return r;
+            }
+            if (next_a) {
+                a = next_a;
+                b = next_b;
+                continue;
             }
             if (na != nb) return na < nb ? -1 : 1;
             return cmp_number(a->u.v.coef, b->u.v.coef);
@@ -524,6 +566,12 @@ int sd_expr_cmp(const sd_expr *a, const sd_expr *b)
         }
         return 0;
     }
+}
+
+int sd_expr_cmp(const sd_expr *a, const sd_expr *b)
+{
+    if (a == b) return 0;
+    return cmp_from(a, b, 0);
 }
 
 /* ------------------------------------------------------------------------ */

@@ -8,6 +8,7 @@
  * is SD_EOVERFLOW (SD_EDOMAIN for NaN).
  */
 #include "expr/expr_internal.h"
+#include "expr/numfmt.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -51,8 +52,10 @@ double sd__num_to_double(const sd_expr *e)
 
 static sd_expr *mk_real_checked(sd_ctx *ctx, double v)
 {
+    char num[SD__FMT_DOUBLE_MAX];
     if (v != v) return sd__fail(ctx, SD_EDOMAIN, "numeric result is not a number");
-    if (!isfinite(v)) return sd__fail(ctx, SD_EOVERFLOW, "numeric overflow (%g)", v);
+    if (!isfinite(v))
+        return sd__fail(ctx, SD_EOVERFLOW, "numeric overflow (%s)", sd__fmt_double(num, v, 6));
     return sd__mk_real(ctx, v);
 }
 
@@ -201,7 +204,7 @@ static int ipow_u(int64_t base, int64_t k, int64_t *out)
 /* (n/d)^k for an integer k, exact or REAL. */
 static sd_expr *rat_pow_int(sd_ctx *ctx, int64_t n, int64_t d, int64_t k)
 {
-    int64_t an, ad, rn, rd;
+    int64_t an, ad, rn, rd, k0 = k;
     int neg;
     if (k == 0) return ctx->one;
     if (n == 0) {
@@ -221,7 +224,8 @@ static sd_expr *rat_pow_int(sd_ctx *ctx, int64_t n, int64_t d, int64_t k)
     if (ipow_u(an, k, &rn) != 0 || ipow_u(ad, k, &rd) != 0) goto real;
     return sd__mk_num(ctx, neg ? -rn : rn, rd);
 real:
-    return mk_real_checked(ctx, pow((double)n / (double)d, (double)k));
+    /* k0: k itself is negated above for a negative exponent */
+    return mk_real_checked(ctx, pow((double)n / (double)d, (double)k0));
 }
 
 /* Integer q-th root of m > 0 if m is a perfect q-th power, else 0. */
@@ -290,8 +294,14 @@ sd_expr *sd__num_pow(sd_ctx *ctx, const sd_expr *a, const sd_expr *k)
     if (a->u.q.num < 0) return sd__fail(ctx, SD_EDOMAIN, "negative number to a non-integer power");
     p = k->u.q.num;
     q = k->u.q.den;
-    fl = p >= 0 ? p / q : -((-p + q - 1) / q); /* floor(p/q) */
-    r = p - fl * q;                           /* 0 < r < q */
+    /* floor(p/q) and the remainder without -p or fl * q, which overflow for
+     * p near INT64_MIN (q > 1, so p / q and p % q cannot). */
+    fl = p / q;
+    r = p % q;
+    if (r < 0) {
+        fl--;
+        r += q;
+    } /* 0 < r < q */
     /* a^(p/q) = a^fl * n^(r/q) * d^(-r/q) = a^fl * d^-1 * n^(r/q) * d^((q-r)/q) */
     coef = rat_pow_int(ctx, a->u.q.num, a->u.q.den, fl);
     if (!coef) return NULL;

@@ -118,6 +118,23 @@ static sd_expr *chk(parser *P, sd_expr *e)
     return e;
 }
 
+/* chk for a builder that works on values of the input: when it fails on
+ * one (0^-1, log(0), a number overflow) the error gets the position of the
+ * operator or function, as division by zero does.  Out of memory and the
+ * node budget are not about a place in the text and keep none. */
+static sd_expr *chk_at(parser *P, sd_expr *e, int line, int col)
+{
+    sd_ctx *ctx = P->ctx;
+    if (e) return e;
+    P->failed = 1;
+    if ((ctx->status == SD_EDOMAIN || ctx->status == SD_EOVERFLOW) && ctx->err_line == 0 &&
+        ctx->err_col == 0) {
+        ctx->err_line = line;
+        ctx->err_col = col;
+    }
+    return NULL;
+}
+
 static int is_alpha(int c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_'; }
 static int is_digit(int c) { return c >= '0' && c <= '9'; }
 static int is_alnum(int c) { return is_alpha(c) || is_digit(c); }
@@ -515,8 +532,8 @@ static sd_expr *call(parser *P, size_t s, size_t n, int line, int col)
         perr(P, line, col, "%s takes 1 argument, got %zu", fn_table[found].name, nargs);
         return NULL;
     }
-    if (fn_table[found].fn == SD_FN_SQRT) return chk(P, sd_expr_sqrt(P->ctx, arg));
-    return chk(P, sd_expr_func(P->ctx, fn_table[found].fn, arg));
+    if (fn_table[found].fn == SD_FN_SQRT) return chk_at(P, sd_expr_sqrt(P->ctx, arg), line, col);
+    return chk_at(P, sd_expr_func(P->ctx, fn_table[found].fn, arg), line, col);
 }
 
 static sd_expr *parse_primary(parser *P)
@@ -567,13 +584,16 @@ static sd_expr *parse_unary(parser *P);
 static sd_expr *parse_power(parser *P)
 {
     sd_expr *base = parse_primary(P), *ex;
+    int line, col;
     if (P->failed || P->tk != T_CARET) return base;
+    line = P->tline;
+    col = P->tcol;
     if (enter(P)) return NULL;
     next(P);
     ex = parse_unary(P);
     if (P->failed) return NULL;
     P->depth--;
-    return chk(P, sd_expr_pow(P->ctx, base, ex));
+    return chk_at(P, sd_expr_pow(P->ctx, base, ex), line, col);
 }
 
 /* The signs in front of an operand are returned as a parity, so that a
@@ -624,11 +644,15 @@ static sd_expr *parse_term(parser *P)
                 sd_ctx_error_at(P->ctx, SD_EDOMAIN, line, col, "division by zero");
                 return NULL;
             }
-            e = chk(P, sd_expr_powi(P->ctx, e, -1));
+            e = chk_at(P, sd_expr_powi(P->ctx, e, -1), line, col);
         }
         if (push(P, e)) return NULL;
     }
     if (parity && push(P, P->ctx->minus_one)) return NULL;
+    /* An overflow of the product as a whole has no single operator and no
+     * position (the model reader then uses the expression's).  Keeping one
+     * would cost two ints per nesting level in this recursion, which the
+     * 256-level limit under a 256 KiB stack in an ASan build cannot spare. */
     e = chk(P, sd_expr_mul_n(P->ctx, P->sp - base, P->stack + base));
     P->sp = base;
     return e;
@@ -649,7 +673,7 @@ static sd_expr *parse_expr(parser *P)
         if (sub) e = chk(P, sd_expr_neg(P->ctx, e));
         if (push(P, e)) return NULL;
     }
-    e = chk(P, sd_expr_add_n(P->ctx, P->sp - base, P->stack + base));
+    e = chk(P, sd_expr_add_n(P->ctx, P->sp - base, P->stack + base)); /* as for products */
     P->sp = base;
     return e;
 }

@@ -370,7 +370,10 @@ static int poly_insert(st *s, poly *p, cf c, const fac *f, size_t n)
         j = (j + 1) & (p->icap - 1);
     }
     GROW(s, p->t, p->ct, p->nt + 1);
-    GROW(s, p->f, p->cfac, p->nf + n);
+    /* At least one slot even for a constant term: a poly with terms then
+     * always has f != NULL, so p->f + t->off is never arithmetic on NULL
+     * (UB, reported by clang -fsanitize=pointer-overflow). */
+    GROW(s, p->f, p->cfac, p->nf + n ? p->nf + n : 1);
     if (n) memcpy(p->f + p->nf, f, n * sizeof(fac));
     t = &p->t[p->nt];
     t->c = c;

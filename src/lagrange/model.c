@@ -7,6 +7,7 @@
  * reader can give its line and column).
  */
 #include "lagrange/model_internal.h"
+#include "expr/numfmt.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -675,11 +676,13 @@ sd_status sd_model_add_body(sd_model *m, const char *name, int frame, sd_expr *m
         }
         sym_eigen3(a, ev);
         for (k = 0; k < 3; k++)
-            if (ev[k] < -1e-12 * (scale > 1 ? scale : 1))
+            if (ev[k] < -1e-12 * (scale > 1 ? scale : 1)) {
+                char num[SD__FMT_DOUBLE_MAX];
                 return sd_ctx_error(m->ctx, SD_EINVAL,
                                     "inertia tensor of '%.255s' has a negative principal "
-                                    "moment (%g)",
-                                    name, ev[k]);
+                                    "moment (%s)",
+                                    name, sd__fmt_double(num, ev[k], 6));
+            }
         for (k = 0; k < 3; k++)
             if (ev[k] > ev[(k + 1) % 3] + ev[(k + 2) % 3] + 1e-12 * (scale > 1 ? scale : 1)) {
                 add_warning(m,

@@ -590,6 +590,41 @@ done:
     return r;
 }
 
+/* A DH key written without "= value" ends up inside the neighbouring
+ * span: after the previous key's expression ("a = 1 alpha") or after a
+ * clause's name ("coord q1 alpha a = 1").  It is recognised as a key name
+ * at depth 0 right after the end of an operand (a name, a number or ')'),
+ * where an expression cannot continue with a name anyway; "a = 2*alpha"
+ * (a parameter called alpha) is left alone.  Returns -1 (error set) when
+ * one is found in sp. */
+static int dh_bare_key(reader *rd, span sp, const char *const *keys, size_t nkeys)
+{
+    scan sc;
+    span w;
+    sc.pos = sp.b, sc.end = sp.e, sc.depth = 0;
+    while (next_ident0(rd, &sc, &w)) {
+        size_t k, j = w.b;
+        unsigned char prev;
+        for (k = 0; k < nkeys; k++)
+            if (span_is(rd, w, keys[k])) break;
+        if (k == nkeys) continue;
+        while (j > sp.b && is_ws((unsigned char)rd->s[j - 1])) j--;
+        if (j == sp.b || j == w.b) continue;
+        prev = (unsigned char)rd->s[j - 1];
+        if (is_alnum(prev) || prev == ')' || prev == '.') {
+            /* "frame alpha", "parent d", "coord a": a name, not a key */
+            span pw = {j, j};
+            while (pw.b > sp.b && is_alnum((unsigned char)rd->s[pw.b - 1])) pw.b--;
+            if (span_is(rd, pw, "frame") || span_is(rd, pw, "parent") || span_is(rd, pw, "coord"))
+                continue;
+            return rd_err(rd, SD_EPARSE, w.b,
+                          "expected a value for DH parameter '%s' (write %s = EXPR)", keys[k],
+                          keys[k]);
+        }
+    }
+    return 0;
+}
+
 static int st_dh(reader *rd, span rest)
 {
     static const char *const words[] = {"frame", "parent", "coord"};
@@ -618,6 +653,10 @@ static int st_dh(reader *rd, span rest)
             keyend[nk++] = j + 1;
         }
     }
+    if (dh_bare_key(rd, (span){conv.e, nk ? keyoff[0] : rest.e}, keys, 5) != 0) return -1;
+    for (i = 0; i < nk; i++)
+        if (dh_bare_key(rd, (span){keyend[i], i + 1 < nk ? keyoff[i + 1] : rest.e}, keys, 5) != 0)
+            return -1;
     cl.words = words, cl.nwords = 3;
     if (split_clauses(rd, (span){conv.e, nk ? keyoff[0] : rest.e}, &cl) != 0) return -1;
     {
@@ -643,6 +682,13 @@ static int st_dh(reader *rd, span rest)
                           "unknown DH parameter '%.*s' (a, alpha, d, theta, offset)",
                           (int)(key.e - key.b), rd->s + key.b);
         if (vals[k]) return rd_err(rd, SD_EPARSE, key.b, "duplicate DH parameter '%s'", keys[k]);
+        {
+            span v = trim(rd, (span){keyend[i], i + 1 < nk ? keyoff[i + 1] : rest.e});
+            if (v.b == v.e)
+                return rd_err(rd, SD_EPARSE, key.b,
+                              "expected a value for DH parameter '%s' (write %s = EXPR)",
+                              keys[k], keys[k]);
+        }
         if (!(vals[k] = rd_static_expr(rd, (span){keyend[i], i + 1 < nk ? keyoff[i + 1] : rest.e},
                                        "DH parameter")))
             return -1;
@@ -837,44 +883,55 @@ static void default_name(const char *path, char *out, size_t cap)
         snprintf(out, cap, "model");
 }
 
-static char *read_all(sd_ctx *ctx, const char *path, size_t *len)
+/* Reads the whole file into an exact-size, NUL-terminated block of context
+ * memory (the caller frees it knowing only the length).  NULL on failure,
+ * with *why: SD_EIO (cannot open or read), SD_ENOMEM (the context's status
+ * is set) or SD_EINVAL (larger than MAX_FILE). */
+static char *read_all(sd_ctx *ctx, const char *path, size_t *len, sd_status *why)
 {
     FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
-    char *buf = NULL;
+    char *buf = NULL, *exact;
     size_t cap = 0, n = 0;
+    *why = SD_EIO;
     if (!f) return NULL;
     for (;;) {
         size_t got;
         if (n == cap) {
             size_t ncap = cap ? cap * 2 : 4096;
             char *nb;
-            if (cap >= MAX_FILE) break;
+            if (cap >= MAX_FILE) {
+                /* full: exactly MAX_FILE bytes is fine, one more is not */
+                char extra;
+                if (fread(&extra, 1, 1, f) == 1) *why = SD_EINVAL;
+                break;
+            }
             nb = sd_ctx_realloc(ctx, buf, cap, ncap);
-            if (!nb) break;
+            if (!nb) {
+                *why = SD_ENOMEM;
+                break;
+            }
             buf = nb, cap = ncap;
         }
         got = fread(buf + n, 1, cap - n, f);
         n += got;
         if (got == 0) break;
     }
-    if (ferror(f) || n >= MAX_FILE || sd_ctx_status(ctx) != SD_OK) {
-        if (f != stdin) fclose(f);
-        sd_ctx_dealloc(ctx, buf, cap);
-        return NULL;
-    }
+    if (*why == SD_EIO && !ferror(f)) *why = SD_OK;
     if (f != stdin) fclose(f);
-    /* hand back an exact-size, NUL-terminated copy so that the caller can
-     * free it knowing only the length */
-    {
-        char *exact = sd_ctx_alloc(ctx, n + 1);
+    if (*why == SD_OK) {
+        exact = sd_ctx_alloc(ctx, n + 1);
         if (exact) {
             if (n) memcpy(exact, buf, n);
             exact[n] = '\0';
+            *len = n;
+        } else {
+            *why = SD_ENOMEM;
         }
-        sd_ctx_dealloc(ctx, buf, cap);
-        *len = n;
-        return exact;
+    } else {
+        exact = NULL;
     }
+    sd_ctx_dealloc(ctx, buf, cap);
+    return exact;
 }
 
 static sd_model *read_text(sd_ctx *ctx, const char *path, const char *text, size_t len)
@@ -943,10 +1000,19 @@ sd_model *sd_model_read(sd_ctx *ctx, const char *path, const char *text, size_t 
     if (!path) path = "-";
     if (sd_ctx_status(ctx) != SD_OK) return NULL;
     if (!text) {
-        buf = read_all(ctx, path, &len);
+        sd_status why;
+        buf = read_all(ctx, path, &len, &why);
         if (!buf) {
-            sd_ctx_clear_error(ctx);
-            sd_ctx_error_at(ctx, SD_EIO, 1, 1, "%s:1:1: error: cannot read the file", path);
+            /* out of memory is the context's error already (its message is
+             * fixed: formatting might need memory) */
+            if (why == SD_ENOMEM) {
+                if (sd_ctx_status(ctx) == SD_OK) sd_ctx_error(ctx, SD_ENOMEM, NULL);
+            } else if (why == SD_EINVAL) {
+                sd_ctx_error_at(ctx, SD_EINVAL, 1, 1, "%s:1:1: error: file larger than %zu bytes",
+                                path, (size_t)MAX_FILE);
+            } else {
+                sd_ctx_error_at(ctx, SD_EIO, 1, 1, "%s:1:1: error: cannot read the file", path);
+            }
             return NULL;
         }
         text = buf;

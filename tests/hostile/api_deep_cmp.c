@@ -3,7 +3,8 @@
  * and sin(...sin(x + y)...) nested 10^6 deep are built through the C API;
  * adding them sorts the terms with sd_expr_cmp, which overflows the stack.
  *   cc -Iinclude tests/hostile/api_deep_cmp.c build/libsymdyn.a -lm && ./a.out
- * Expected: an error (like the printers' "nested too deeply"), not SIGSEGV. */
+ * Was: SIGSEGV (stack overflow).  Fixed: sd_expr_cmp is a loop; prints "ok".
+ * test_hostile (api_deep_nesting) runs the same under a 256 KiB stack. */
 #include <stdio.h>
 
 #include "symdyn/symdyn.h"

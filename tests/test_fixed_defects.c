@@ -1,0 +1,226 @@
+/* tests/test_fixed_defects.c -- regression tests of defects found by the
+ * fuzzers and the hostile-input catalogue (docs/fuzzing.md), one TEST per
+ * defect, each failing before its fix.  (The reproducers themselves are
+ * replayed by test_fuzz_regressions; the deep-nesting one runs in
+ * test_hostile under a small stack.)
+ * Run from the repository root (ctest does). */
+#define _POSIX_C_SOURCE 200809L
+#include <locale.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include "symdyn/symdyn.h"
+#include "test.h"
+
+/* number.c: floor(p/q) of a rational exponent computed -p + q - 1, which
+ * overflows (UB) for p near INT64_MIN or large q; with wrapping arithmetic
+ * the floor, and so the value, came out wrong.  a^(p/q) must have the value
+ * of pow(a, p/q).  (Found while writing this test: rat_pow_int's double
+ * fallback for a negative integer exponent used -k.) */
+TEST(rational_exponent_floor)
+{
+    static const struct {
+        int64_t a, p, q;
+    } c[] = {
+        {2, -4882810707839605963LL, 4882812500000000000LL}, /* the fuzzer's numbers */
+        {3, -9223372036854775807LL, 9223372036854775806LL},
+        {2, -9223372036854775807LL, 3}, /* floor * q is below INT64_MIN */
+        {5, -7, 2},
+        {7, 7, 3},
+        /* a negative integer power past int64 is done in doubles: it used
+         * the negated exponent there, so 2^-100 was 2^100 */
+        {2, -100, 1},
+        {2, -201, 2},
+        {3, -9223372036854775807LL, 1},
+    };
+    for (size_t i = 0; i < sizeof c / sizeof c[0]; i++) {
+        sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+        CHECK(ctx != NULL);
+        if (!ctx) return;
+        sd_expr *k = sd_expr_rational(ctx, c[i].p, c[i].q);
+        sd_expr *e = sd_expr_pow(ctx, sd_expr_int(ctx, c[i].a), k);
+        double v = 0, want = pow((double)c[i].a, (double)c[i].p / (double)c[i].q);
+        CHECK_MSG(e != NULL, "%lld^(%lld/%lld): %s", (long long)c[i].a, (long long)c[i].p,
+                  (long long)c[i].q, sd_ctx_errmsg(ctx));
+        if (e) {
+            CHECK_EQ_INT(sd_expr_eval(ctx, e, 0, NULL, NULL, &v), SD_OK);
+            /* a result that underflows to 0 is fine when the true value is
+             * below the double range */
+            CHECK_MSG(fabs(v - want) <= 1e-9 * fabs(want) || (want < 1e-300 && v < 1e-300),
+                      "%lld^(%lld/%lld) = %.17g, expected %.17g", (long long)c[i].a,
+                      (long long)c[i].p, (long long)c[i].q, v, want);
+        }
+        sd_ctx_free(ctx);
+    }
+}
+
+/* An allocator that fails every allocation (not frees) from the armed-th
+ * one on. */
+typedef struct failing {
+    long armed; /* 0: never fail; n: calls n, n+1, ... fail */
+    long calls;
+} failing;
+
+static void *failing_alloc(void *ud, void *ptr, size_t osize, size_t nsize)
+{
+    failing *f = ud;
+    (void)osize;
+    if (nsize == 0) {
+        free(ptr);
+        return NULL;
+    }
+    if (f->armed && ++f->calls >= f->armed) return NULL;
+    return realloc(ptr, nsize);
+}
+
+/* model_file.c: running out of memory while reading the FILE was reported
+ * as SD_EIO "cannot read the file"; it must be SD_ENOMEM. */
+TEST(model_file_out_of_memory)
+{
+    int saw_enomem = 0, succeeded = 0;
+    for (long n = 1; n <= 400 && !succeeded; n++) {
+        failing f = {0, 0};
+        sd_ctx *ctx = sd_ctx_new(failing_alloc, &f);
+        CHECK(ctx != NULL);
+        if (!ctx) return;
+        f.armed = n;
+        sd_model *m = sd_model_load(ctx, "examples/lecture/planar2.sdm");
+        sd_status st = sd_ctx_status(ctx);
+        if (m) {
+            succeeded = 1;
+        } else {
+            CHECK_MSG(st == SD_ENOMEM, "allocation %ld failing: status %d (%s), expected SD_ENOMEM",
+                      n, (int)st, sd_ctx_errmsg(ctx));
+            if (st == SD_ENOMEM) saw_enomem++;
+        }
+        sd_model_free(m);
+        sd_ctx_free(ctx);
+    }
+    CHECK_MSG(saw_enomem > 0 && succeeded, "enomem runs %d, succeeded %d", saw_enomem, succeeded);
+    /* the file that does not exist is still an I/O error */
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    CHECK(ctx != NULL);
+    if (ctx) {
+        CHECK(sd_model_load(ctx, "tests/hostile/no_such_file.sdm") == NULL);
+        CHECK_EQ_INT(sd_ctx_status(ctx), SD_EIO);
+        sd_ctx_free(ctx);
+    }
+}
+
+/* Sets a locale whose decimal point is ',' (compiling one with localedef
+ * into dir if none is installed); 1 when done. */
+static int comma_locale(const char *dir)
+{
+    static const char *const names[] = {"de_DE.UTF-8", "de_DE.utf8", "fr_FR.UTF-8", "nl_NL.UTF-8",
+                                        "ru_RU.UTF-8", "de_DE"};
+    for (int pass = 0; pass < 2; pass++) {
+        for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+            if (setlocale(LC_NUMERIC, names[i])) {
+                char buf[16];
+                snprintf(buf, sizeof buf, "%.1f", 1.5);
+                if (strcmp(buf, "1,5") == 0) return 1;
+                setlocale(LC_NUMERIC, "C");
+            }
+        }
+        if (pass == 0) {
+            char cmd[600];
+            snprintf(cmd, sizeof cmd,
+                     "localedef -i de_DE -f UTF-8 '%s/de_DE.UTF-8' >/dev/null 2>&1", dir);
+            if (system(cmd) != 0) return 0;
+            setenv("LOCPATH", dir, 1);
+        }
+    }
+    return 0;
+}
+
+/* The library's messages used printf's %g, which follows LC_NUMERIC: a
+ * program that sets a German locale got "(-2,5)".  Numbers in messages must
+ * always have a '.'. */
+TEST(messages_locale_independent)
+{
+    char dir[] = "/tmp/symdyn_locale_XXXXXX";
+    if (!mkdtemp(dir)) {
+        CHECK_MSG(0, "mkdtemp failed");
+        return;
+    }
+    if (!comma_locale(dir)) {
+        printf("no decimal-comma locale available: locale part skipped\n");
+    } else {
+        static const char text[] = "model npd\ncoord q\nframe f : rotz(q)\n"
+                                   "body b frame f mass 1 inertia 1, 1, -2.5, 0, 0, 0\n";
+        sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+        CHECK(ctx != NULL);
+        if (ctx) {
+            sd_model *m = sd_model_read(ctx, "npd.sdm", text, sizeof text - 1);
+            CHECK(m == NULL);
+            CHECK_MSG(strstr(sd_ctx_errmsg(ctx), "negative principal moment (-2.5)") != NULL,
+                      "%s", sd_ctx_errmsg(ctx));
+            sd_model_free(m);
+            sd_ctx_clear_error(ctx);
+            /* a real argument that makes exp overflow */
+            sd_expr *e = sd_expr_func(ctx, SD_FN_EXP, sd_expr_real(ctx, 1000.5));
+            CHECK(e == NULL);
+            CHECK_EQ_INT(sd_ctx_status(ctx), SD_EOVERFLOW);
+            CHECK_MSG(strstr(sd_ctx_errmsg(ctx), "exp(1000.5) overflows") != NULL, "%s",
+                      sd_ctx_errmsg(ctx));
+            sd_ctx_free(ctx);
+        }
+        setlocale(LC_NUMERIC, "C");
+    }
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    CHECK(system(cmd) == 0);
+}
+
+/* model_file.c: a DH key without a value ("a = 1 alpha") was reported as
+ * "unexpected 'alpha', expected an operator". */
+TEST(dh_key_without_value)
+{
+    static const struct {
+        const char *stmt;
+        const char *msg;
+        int col;
+    } c[] = {
+        {"dh standard frame f1 coord q1 a = 1 alpha", "value for DH parameter 'alpha'", 37},
+        {"dh standard frame f1 coord q1 alpha a = 1", "value for DH parameter 'alpha'", 31},
+        {"dh standard frame f1 coord q1 a = alpha = 1", "value for DH parameter 'a'", 31},
+        {"dh standard frame f1 coord q1 a =", "value for DH parameter 'a'", 31},
+        {"dh modified frame f1 coord q1 d = 0.5 offset = 1 theta", "parameter 'theta'", 50},
+        /* a parameter called alpha is an ordinary name in an expression */
+        {"dh standard frame f1 coord q1 a = 2*alpha", NULL, 0},
+    };
+    for (size_t i = 0; i < sizeof c / sizeof c[0]; i++) {
+        char text[512];
+        snprintf(text, sizeof text, "model dh\ncoord q1\n%s\nparam alpha = 1\n", c[i].stmt);
+        if (!c[i].msg)
+            snprintf(text, sizeof text, "model dh\ncoord q1\nparam alpha = 1\n%s\n", c[i].stmt);
+        sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+        CHECK(ctx != NULL);
+        if (!ctx) return;
+        sd_model *m = sd_model_read(ctx, "dh.sdm", text, strlen(text));
+        int line = 0, col = 0;
+        sd_ctx_error_pos(ctx, &line, &col);
+        if (c[i].msg) {
+            CHECK_MSG(m == NULL, "accepted: %s", c[i].stmt);
+            CHECK_EQ_INT(sd_ctx_status(ctx), SD_EPARSE);
+            CHECK_MSG(strstr(sd_ctx_errmsg(ctx), c[i].msg) != NULL, "%s: \"%s\" lacks \"%s\"",
+                      c[i].stmt, sd_ctx_errmsg(ctx), c[i].msg);
+            CHECK_MSG(line == 3 && col == c[i].col, "%s: position %d:%d, expected 3:%d",
+                      c[i].stmt, line, col, c[i].col);
+        } else {
+            CHECK_MSG(m != NULL, "%s: %s", c[i].stmt, sd_ctx_errmsg(ctx));
+        }
+        sd_model_free(m);
+        sd_ctx_free(ctx);
+    }
+}
+
+int main(void)
+{
+    RUN(rational_exponent_floor);
+    RUN(model_file_out_of_memory);
+    RUN(messages_locale_independent);
+    RUN(dh_key_without_value);
+    return TEST_REPORT();
+}
