@@ -13,11 +13,13 @@
  * follow the structural order of the traversal, so output is byte-identical
  * from run to run.
  */
+#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "codegen/codegen_internal.h"
 #include "symdyn/codegen.h"
 #include "symdyn/version.h"
 
@@ -133,7 +135,8 @@ typedef struct ir {
     size_t lrn, lrcap;
     int *lt;
     sd_expr **lc;
-    size_t lpn, lpcap;
+    double *ld;  /* the coefficients lc as doubles (NAN: no filter), see lin_subset */
+    size_t lpn, lpcap, ldcap;
     int *lhead;
     size_t lheadcap;
     int *lnext, *lrec;
@@ -185,6 +188,7 @@ static void lin_free(ir *r)
     sd_ctx_dealloc(r->ctx, r->lstamp, r->lstampcap * sizeof *r->lstamp);
     sd_ctx_dealloc(r->ctx, r->lt, r->lpcap * sizeof *r->lt);
     sd_ctx_dealloc(r->ctx, r->lc, r->lccap * sizeof *r->lc);
+    sd_ctx_dealloc(r->ctx, r->ld, r->ldcap * sizeof *r->ld);
     sd_ctx_dealloc(r->ctx, r->lhead, r->lheadcap * sizeof *r->lhead);
     sd_ctx_dealloc(r->ctx, r->lnext, r->lentcap * sizeof *r->lnext);
     sd_ctx_dealloc(r->ctx, r->lrec, r->lreccap * sizeof *r->lrec);
@@ -192,8 +196,9 @@ static void lin_free(ir *r)
     r->lstamp = NULL;
     r->lt = NULL;
     r->lc = NULL;
+    r->ld = NULL;
     r->lhead = r->lnext = r->lrec = NULL;
-    r->lrn = r->lrcap = r->lpn = r->lpcap = r->lheadcap = r->lentn = r->lentcap = 0;
+    r->lrn = r->lrcap = r->lpn = r->lpcap = r->ldcap = r->lheadcap = r->lentn = r->lentcap = 0;
     r->lstampcap = r->lccap = r->lreccap = 0;
 }
 
@@ -471,6 +476,19 @@ static int grow_to(ir *r, void **p, size_t *cap, size_t elsz, size_t ncap)
     return 0;
 }
 
+/* A coefficient as a double for the filter of lin_subset, or NAN where the
+ * double could be far from the exact value's (tiny or huge magnitudes,
+ * anything but a number): then only the exact test decides. */
+static double coef_double(sd_expr *c)
+{
+    double x, a;
+    sd_kind k = sd_expr_kind(c);
+    if (k != SD_NUM && k != SD_REAL) return NAN;
+    x = sd_expr_number_to_double(c);
+    a = fabs(x);
+    return a >= 1e-150 && a <= 1e150 ? x : NAN;
+}
+
 static void lin_record(ir *r, const int *T, sd_expr *const *C, size_t n, sv val)
 {
     size_t i, old;
@@ -484,11 +502,12 @@ static void lin_record(ir *r, const int *T, sd_expr *const *C, size_t n, sv val)
             return;
         memset(r->lstamp + old, 0, (nc - old) * sizeof *r->lstamp);
     }
-    if (r->lpn + n > r->lpcap || r->lpn + n > r->lccap) {
+    if (r->lpn + n > r->lpcap || r->lpn + n > r->lccap || r->lpn + n > r->ldcap) {
         size_t nc = r->lpcap ? r->lpcap * 2 : 1024;
         while (nc < r->lpn + n) nc *= 2;
         if (grow_to(r, (void **)&r->lt, &r->lpcap, sizeof *r->lt, nc) ||
-            grow_to(r, (void **)&r->lc, &r->lccap, sizeof *r->lc, nc))
+            grow_to(r, (void **)&r->lc, &r->lccap, sizeof *r->lc, nc) ||
+            grow_to(r, (void **)&r->ld, &r->ldcap, sizeof *r->ld, nc))
             return;
     }
     if (r->lentn + n > r->lentcap || r->lentn + n > r->lreccap) {
@@ -511,6 +530,7 @@ static void lin_record(ir *r, const int *T, sd_expr *const *C, size_t n, sv val)
     for (i = 0; i < n; i++) {
         r->lt[r->lpn + i] = T[i];
         r->lc[r->lpn + i] = C[i];
+        r->ld[r->lpn + i] = coef_double(C[i]);
         r->lnext[r->lentn] = r->lhead[T[i]];
         r->lrec[r->lentn] = (int)r->lrn;
         r->lhead[T[i]] = (int)r->lentn++;
@@ -532,18 +552,86 @@ static sd_expr *coef_ratio(ir *r, sd_expr *cp, sd_expr *cs)
     return NULL;
 }
 
+/* An exact rational as num/den with |num| < 2^63 (so it negates), or 0. */
+static int rat_of(sd_expr *e, int64_t *p, int64_t *q)
+{
+    if (sd_expr_kind(e) != SD_NUM) return 0;
+    sd_expr_num_value(e, p, q);
+    return *p != INT64_MIN && *q > 0;
+}
+
+static uint64_t gcd_u64(uint64_t a, uint64_t b)
+{
+    while (b) {
+        uint64_t t = a % b;
+        a = b;
+        b = t;
+    }
+    return a;
+}
+
+/* 1 if (p/q) * s is the number c, for p/q in lowest terms: what
+ * sd_expr_mul(k, s) == c decides (hash-consed numbers, a product that does
+ * not fit 64 bits is a real and never equals a rational), without building
+ * the product.  Reals are left to the builder. */
+static int rat_mul_is(ir *r, sd_expr *k, int64_t p, int64_t q, sd_expr *s, sd_expr *c)
+{
+    int64_t sp, sq, cp, cq;
+    uint64_t g1, g2;
+    __int128 num, den;
+    if (!rat_of(s, &sp, &sq) || !rat_of(c, &cp, &cq)) return sd_expr_mul(r->ctx, k, s) == c;
+    /* both factors are in lowest terms, so cross-cancelling leaves the
+     * product in lowest terms */
+    g1 = gcd_u64(p < 0 ? (uint64_t)-p : (uint64_t)p, (uint64_t)sq);
+    g2 = gcd_u64(sp < 0 ? (uint64_t)-sp : (uint64_t)sp, (uint64_t)q);
+    num = (__int128)(p / (int64_t)g1) * (sp / (int64_t)g2);
+    den = (__int128)(q / (int64_t)g2) * (sq / (int64_t)g1);
+    return num == cp && den == cq;
+}
+
 /* Record rec as a subset of the pairs (T, C)[0..n) not yet owned: returns the
  * scale k (S * k matches those pairs) or NULL; marks them in own[] with
- * piece when mark. */
-static sd_expr *lin_subset(ir *r, int rec, const int *T, sd_expr *const *C, int *own, size_t n,
-                           int mark, int piece)
+ * piece when mark.  Cd: C as doubles (coef_double).  Most records searched
+ * fail on a coefficient, and the exact test builds a number per pair (a
+ * 128-bit gcd each): a first walk rejects, on the doubles, a record whose
+ * ratios differ by far more than rounding could explain, so the exact test
+ * runs only where it can succeed and decides exactly as before. */
+static sd_expr *lin_subset(ir *r, int rec, const int *T, sd_expr *const *C, const double *Cd,
+                           int *own, size_t n, int mark, int piece)
 {
     const linrec *L = &r->lr[rec];
     const int *ST = r->lt + L->off;
     sd_expr *const *SC = r->lc + L->off;
+    const double *SD = r->ld + L->off;
     sd_expr *k = NULL;
     size_t i = 0, j;
-    int unit = 0;
+    int unit = 0, rat = 0;
+    int64_t kp = 0, kq = 1;
+    if (mark) {
+        /* lin_find has just tested this record against the same own[] */
+        for (j = 0; j < L->len; j++) {
+            while (i < n && (T[i] < ST[j] || own[i] >= 0)) i++;
+            if (i == n || T[i] != ST[j]) return NULL;
+            own[i++] = piece;
+        }
+        return sd_expr_int(r->ctx, 1);
+    }
+    {
+        double kd = NAN;
+        for (j = 0; j < L->len; j++) {
+            while (i < n && (T[i] < ST[j] || own[i] >= 0)) i++;
+            if (i == n || T[i] != ST[j]) return NULL;
+            if (j == 0) {
+                kd = Cd[i] / SD[0];
+            } else {
+                double want = kd * SD[j];
+                /* NAN anywhere: no verdict here */
+                if (fabs(Cd[i] - want) > 1e-9 * fabs(want)) return NULL;
+            }
+            i++;
+        }
+        i = 0;
+    }
     for (j = 0; j < L->len; j++) {
         while (i < n && (T[i] < ST[j] || own[i] >= 0)) i++;
         if (i == n || T[i] != ST[j]) return NULL;
@@ -551,18 +639,21 @@ static sd_expr *lin_subset(ir *r, int rec, const int *T, sd_expr *const *C, int 
             k = coef_ratio(r, C[i], SC[j]);
             if (!k) return NULL;
             unit = num_is(k, 1);
-        } else if (unit ? C[i] != SC[j] : sd_expr_mul(r->ctx, k, SC[j]) != C[i]) {
+            rat = !unit && rat_of(k, &kp, &kq);
+        } else if (unit) {
+            if (C[i] != SC[j]) return NULL;
+        } else if (rat ? !rat_mul_is(r, k, kp, kq, SC[j], C[i])
+                       : sd_expr_mul(r->ctx, k, SC[j]) != C[i]) {
             return NULL;
         }
-        if (mark) own[i] = piece;
         i++;
     }
     return k;
 }
 
 /* the largest recorded subset of the unowned pairs, or -1 */
-static int lin_find(ir *r, const int *T, sd_expr *const *C, int *own, size_t n, size_t nfree,
-                    sd_expr **kout)
+static int lin_find(ir *r, const int *T, sd_expr *const *C, const double *Cd, int *own, size_t n,
+                    size_t nfree, sd_expr **kout)
 {
     size_t i, budget = LIN_SEARCH_BUDGET;
     int best = -1;
@@ -582,7 +673,7 @@ static int lin_find(ir *r, const int *T, sd_expr *const *C, int *own, size_t n, 
             if (r->lstamp[rec] == r->stamp) continue;
             r->lstamp[rec] = r->stamp;
             if (len > nfree || 2 * len <= bestscore) continue;
-            k = lin_subset(r, rec, T, C, own, n, 0, 0);
+            k = lin_subset(r, rec, T, C, Cd, own, n, 0, 0);
             if (!k) continue;
             score = 2 * len - (num_is(k, 1) || num_is(k, -1) ? 0 : 1);
             if (score > bestscore) {
@@ -641,6 +732,7 @@ static sv lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
     size_t i, npc = 0, nfree = n, sz;
     int *own, *rank, *order, *tt;
     sd_expr **cc;
+    double *Cd;
     lpiece *pc;
     sv acc = sv_make(-1, 0);
     void *mem;
@@ -648,7 +740,7 @@ static sv lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
     if (r->failed) return acc;
     if (n == 0) return sv_make(ir_int(r, 0), 0);
     if (n == 1) return sv_scaled(r, sv_make(T[0], 0), C[0]);
-    sz = n * (4 * sizeof(int) + sizeof(sd_expr *) + sizeof(lpiece)) + 16;
+    sz = n * (4 * sizeof(int) + sizeof(sd_expr *) + sizeof(double) + sizeof(lpiece)) + 16;
     mem = sd_ctx_alloc(r->ctx, sz);
     if (!mem) {
         ir_fail(r, SD_ENOMEM, "out of memory", NULL);
@@ -656,21 +748,22 @@ static sv lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
     }
     pc = mem;
     cc = (sd_expr **)(pc + n);
-    own = (int *)(cc + n);
+    Cd = (double *)(cc + n);
+    own = (int *)(Cd + n);
     rank = own + n;
     order = rank + n;
     tt = order + n;
-    for (i = 0; i < n; i++) own[i] = -1;
+    for (i = 0; i < n; i++) own[i] = -1, Cd[i] = coef_double(C[i]);
     /* recorded subsets, largest first */
     while (nfree >= 2 && npc < LIN_MAX_PIECES && !r->failed) {
         sd_expr *k = NULL;
-        int rec = lin_find(r, T, C, own, n, nfree, &k);
+        int rec = lin_find(r, T, C, Cd, own, n, nfree, &k);
         if (rec < 0) break;
         if (r->lr[rec].len == n) {
             sd_ctx_dealloc(r->ctx, mem, sz);
             return sv_scaled(r, sv_make(r->lr[rec].v, r->lr[rec].neg), k);
         }
-        lin_subset(r, rec, T, C, own, n, 1, (int)npc);
+        lin_subset(r, rec, T, C, Cd, own, n, 1, (int)npc);
         pc[npc].val = sv_make(r->lr[rec].v, r->lr[rec].neg);
         pc[npc].k = k;
         pc[npc].group = -1;
@@ -1507,41 +1600,54 @@ static void emit_function(const gen *g, int fn, ir *r, const outs *os, prog *p, 
 }
 
 /* Builds every applicable variant of fn, keeps the cheapest (first on a
- * tie), counts it and prints it when b != NULL. */
+ * tie), counts it and prints it when b != NULL.  The best IR so far is kept
+ * rather than built again at the end. */
 static sd_status do_function(const gen *g, int fn, sd_buf *b, sd_op_counts *ops)
 {
     int variant, best = -1;
     double best_cost = 0.0;
-    ir r;
-    outs os;
+    ir r, br;
+    outs os, bos;
     prog p;
     sd_op_counts cnt;
+    sd_status st = SD_OK;
     memset(&os, 0, sizeof os);
+    memset(&bos, 0, sizeof bos);
     for (variant = 0; variant < NVARIANTS; variant++) {
-        int rc = build(g, fn, variant, &r, &os);
+        int rc = build(g, fn, variant, &r, &os), keep = 0;
         if (rc == 0 && prog_analyse(&r, &os, &p, &cnt) == 0) {
             if (best < 0 || op_cost(&cnt) < best_cost) {
-                best = variant;
+                keep = 1;
                 best_cost = op_cost(&cnt);
             }
             prog_free(g->ctx, &p);
         }
-        ir_free(&r);
         if (rc < 0 || r.failed) {
-            sd_ctx_dealloc(g->ctx, os.o, os.cap * sizeof *os.o);
-            return sd_ctx_status(g->ctx) ? sd_ctx_status(g->ctx) : SD_EINVAL;
+            ir_free(&r);
+            st = sd_ctx_status(g->ctx) ? sd_ctx_status(g->ctx) : SD_EINVAL;
+            break;
+        }
+        if (keep) {
+            outs t = bos;
+            if (best >= 0) ir_free(&br);
+            best = variant;
+            br = r;
+            bos = os;
+            os = t;
+        } else {
+            ir_free(&r);
         }
     }
-    if (best < 0 || build(g, fn, best, &r, &os) != 0 || prog_analyse(&r, &os, &p, ops) != 0) {
-        ir_free(&r);
-        sd_ctx_dealloc(g->ctx, os.o, os.cap * sizeof *os.o);
-        return sd_ctx_status(g->ctx) ? sd_ctx_status(g->ctx) : SD_EINVAL;
+    if (st == SD_OK && (best < 0 || prog_analyse(&br, &bos, &p, ops) != 0))
+        st = sd_ctx_status(g->ctx) ? sd_ctx_status(g->ctx) : SD_EINVAL;
+    if (st == SD_OK) {
+        if (b) emit_function(g, fn, &br, &bos, &p, b);
+        prog_free(g->ctx, &p);
     }
-    if (b) emit_function(g, fn, &r, &os, &p, b);
-    prog_free(g->ctx, &p);
-    ir_free(&r);
+    if (best >= 0) ir_free(&br);
     sd_ctx_dealloc(g->ctx, os.o, os.cap * sizeof *os.o);
-    return SD_OK;
+    sd_ctx_dealloc(g->ctx, bos.o, bos.cap * sizeof *bos.o);
+    return st;
 }
 
 /* ------------------------------------------------------------------------ */
@@ -1872,47 +1978,140 @@ sd_status sd_codegen_stats(const sd_dynamics *d, const sd_codegen_opts *opts,
     return st;
 }
 
-/* one lowering of the roots for sd_codegen_count_ops */
-static int count_once(gen *g, size_t n, sd_expr *const *roots, int pre, sd_op_counts *out)
+/* Operations of the live nodes reachable from id not yet marked (the
+ * liveness of prog_analyse, built up root by root: a lower bound of the
+ * final counts that only grows).  Explicit stack, no recursion. */
+static int mark_live(ir *r, unsigned char *live, int **stack, size_t *scap, int id, sd_op_counts *c)
+{
+    size_t sp = 0;
+    if (id < 0 || live[id]) return 0;
+    live[id] = 1;
+    if (*scap == 0 && grow_to(r, (void **)stack, scap, sizeof **stack, 256)) return -1;
+    (*stack)[sp++] = id;
+    while (sp) {
+        const irn *k = &r->nd[(*stack)[--sp]];
+        int kids[2], nk = 0, j;
+        switch (k->op) {
+        case OP_ADD:
+        case OP_SUB: c->add++; break;
+        case OP_MUL: c->mul++; break;
+        case OP_DIV: c->div++; break;
+        case OP_CALL:
+        case OP_POW: c->call++; break;
+        default: break;
+        }
+        if (k->op >= OP_ADD) {
+            if (k->a >= 0) kids[nk++] = k->a;
+            if (k->b >= 0 && k->op != OP_NEG && k->op != OP_CALL && k->op != OP_CHECK) kids[nk++] = k->b;
+        }
+        for (j = 0; j < nk; j++) {
+            if (live[kids[j]]) continue;
+            live[kids[j]] = 1;
+            if (sp == *scap && grow_to(r, (void **)stack, scap, sizeof **stack, *scap * 2)) return -1;
+            (*stack)[sp++] = kids[j];
+        }
+    }
+    return 0;
+}
+
+/* One lowering of the roots for sd_codegen_count_ops, in the plain order or
+ * with prelower.  Stops (returns 1, *out a lower bound) once the live
+ * operations of the roots lowered so far reach climit (adds + muls + divs)
+ * or wlimit (op_cost); 0 when done (*out exact), -1 on error. */
+static int count_once(gen *g, size_t n, sd_expr *const *roots, int pre, size_t climit,
+                      double wlimit, sd_op_counts *out)
 {
     ir r;
     outs os;
     prog p;
     rootlist rs;
-    size_t i;
+    size_t i, lcap = 0, scap = 0;
+    unsigned char *live = NULL;
+    int *stack = NULL;
     int rc = 0;
+    sd_op_counts part;
     memset(&os, 0, sizeof os);
+    memset(&part, 0, sizeof part);
     ir_init(&r, g, (1 << V_NCLASS) - 1);
     r.anysym = 1;
     rs.e = (sd_expr **)roots;
     rs.n = rs.cap = n;
     if (pre) prelower(&r, &rs);
-    for (i = 0; i < n && !r.failed; i++) outs_add(&r, &os, "r", i, mat(&r, lower_or_zero(&r, roots[i])), 0);
-    if (!r.failed) optimise(&r, &os);
-    if (r.failed || prog_analyse(&r, &os, &p, out) != 0) rc = -1;
-    else prog_free(g->ctx, &p);
+    for (i = 0; i < n && !r.failed; i++) {
+        int v = mat(&r, lower_or_zero(&r, roots[i]));
+        outs_add(&r, &os, "r", i, v, 0);
+        if (v < 0 || r.failed || (climit == SIZE_MAX && wlimit == HUGE_VAL)) continue;
+        if (lcap < r.n) {
+            size_t old = lcap;
+            if (grow_to(&r, (void **)&live, &lcap, 1, r.cap)) break;
+            memset(live + old, 0, lcap - old);
+        }
+        if (mark_live(&r, live, &stack, &scap, v, &part)) break;
+        if (part.add + part.mul + part.div >= climit || op_cost(&part) >= wlimit) {
+            rc = 1;
+            *out = part;
+            break;
+        }
+    }
+    if (rc == 0) {
+        if (!r.failed) optimise(&r, &os);
+        if (r.failed || prog_analyse(&r, &os, &p, out) != 0) rc = -1;
+        else prog_free(g->ctx, &p);
+    }
+    if (r.failed) rc = -1;
+    sd_ctx_dealloc(g->ctx, live, lcap);
+    sd_ctx_dealloc(g->ctx, stack, scap * sizeof *stack);
     ir_free(&r);
     sd_ctx_dealloc(g->ctx, os.o, os.cap * sizeof *os.o);
     return rc;
 }
 
-sd_status sd_codegen_count_ops(sd_ctx *ctx, size_t n, sd_expr *const *roots, int use_float,
-                               sd_op_counts *out)
+/* Both orders of lowering sd_codegen_c tries, the cheaper (by op_cost, the
+ * plain order on a tie) kept.  The prelower order stops as soon as it cannot
+ * be cheaper than the plain one; with a limit both stop once they reach it
+ * (the result is then >= limit whichever would have been kept). */
+sd_status sd__codegen_count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, int use_float,
+                                      size_t limit, sd_op_counts *out, int *over)
 {
     gen g;
     sd_op_counts a, b;
+    int ra, rb = 0;
     if (!ctx) return SD_EINVAL;
-    if (!out || (n && !roots)) return sd_ctx_error(ctx, SD_EINVAL, "codegen: NULL argument");
+    if (!out || !over || (n && !roots)) return sd_ctx_error(ctx, SD_EINVAL, "codegen: NULL argument");
     memset(out, 0, sizeof *out);
+    memset(&a, 0, sizeof a);
+    memset(&b, 0, sizeof b);
+    *over = 0;
     memset(&g, 0, sizeof g);
     g.ctx = ctx;
     g.fl = use_float;
-    /* the two orders of lowering sd_codegen_c tries, the cheaper kept */
-    if (count_once(&g, n, roots, 0, &a) || count_once(&g, n, roots, 1, &b)) {
-        pmap_free(ctx, &g.syms);
-        return sd_ctx_status(ctx) ? sd_ctx_status(ctx) : SD_EINVAL;
+    ra = count_once(&g, n, roots, 0, limit, HUGE_VAL, &a);
+    if (ra == 0) {
+        /* b is kept only if op_cost(b) < op_cost(a) */
+        rb = count_once(&g, n, roots, 1, SIZE_MAX, op_cost(&a), &b);
+        if (rb == 1) b = a, rb = 2; /* b cannot win */
+    } else if (ra == 1) {
+        rb = count_once(&g, n, roots, 1, limit, HUGE_VAL, &b);
+        /* a >= limit; b too, or b exact: then a (>= its partial) decides */
+        if (rb == 0 && !(op_cost(&b) < op_cost(&a)))
+            ra = count_once(&g, n, roots, 0, SIZE_MAX, HUGE_VAL, &a);
     }
-    *out = op_cost(&b) < op_cost(&a) ? b : a;
     pmap_free(ctx, &g.syms);
+    if (ra < 0 || rb < 0) return sd_ctx_status(ctx) ? sd_ctx_status(ctx) : SD_EINVAL;
+    if (ra == 1 && rb == 1) {
+        *out = b;
+        *over = 1;
+    } else {
+        *out = op_cost(&b) < op_cost(&a) ? b : a;
+    }
     return SD_OK;
+}
+
+sd_status sd_codegen_count_ops(sd_ctx *ctx, size_t n, sd_expr *const *roots, int use_float,
+                               sd_op_counts *out)
+{
+    int over;
+    if (!ctx) return SD_EINVAL;
+    if (!out || (n && !roots)) return sd_ctx_error(ctx, SD_EINVAL, "codegen: NULL argument");
+    return sd__codegen_count_ops_below(ctx, n, roots, use_float, SIZE_MAX, out, &over);
 }

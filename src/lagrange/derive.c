@@ -18,14 +18,14 @@
  * Christoffel formula of the chosen M (and of the runner-up); G as dU/dq or
  * the Newton-Euler tau of gravity alone; with "simplify" each also in its
  * normal form where the entries are small enough for that to pay.  Measured
- * (ops of the generated M / C / G / tau): PUMA 560 388 / 1327 / 57 / 862,
- * Panda 1868 / 8820 / 281 / 1924, iiwa 1198 / 5522 / 161 / 1321, against
- * 388 / 2480 / 57 / 862, 5079 / 9023 / 499 / 1924, 1540 / 5522 / 161 / 1582
- * with the fixed choices before, in 40-70% of the time.
+ * (ops of the generated M / C / G / tau): PUMA 560 294 / 978 / 41 / 523,
+ * Panda 1318 / 4582 / 201 / 964, iiwa 907 / 3315 / 132 / 753.
  */
+#include "codegen/codegen_internal.h"
 #include "lagrange/rnea.h"
 #include "symdyn/codegen.h"
 
+#include <stdint.h>
 #include <string.h>
 
 /* Per-entry bound of the normal form while composing frames. */
@@ -87,7 +87,18 @@ static sd_expr *simp(sd_ctx *ctx, sd_expr *e)
  * keeps, per quantity, the one with the smallest operation count of the
  * generated code (sd_codegen_count_ops: adds + muls + divs of the shared
  * CSE'd program, exactly what sd_codegen_c emits).  Ties keep the earlier
- * candidate, so the choice is deterministic. */
+ * candidate, so the choice is deterministic.
+ *
+ * Counting is most of the derivation time, so it is cut short where the
+ * answer cannot matter: a candidate is counted only until it reaches the
+ * best so far (then it loses whatever its exact figure), or, where its
+ * normal form may still be tried, NORMAL_MAX_OPS per entry, whichever is
+ * larger; a candidate equal entry by entry to an earlier one (the normal
+ * forms of equal quantities are often the same) takes its figure without
+ * counting.  Both give exactly the choices of counting everything. */
+
+/* See cands_add_normal. */
+#define NORMAL_MAX_OPS 50
 
 /* The candidates of one quantity, count entries each. */
 #define MAX_CAND 6
@@ -96,6 +107,8 @@ typedef struct cands {
     size_t count, nc, best;
     sd_expr **v[MAX_CAND];
     size_t cost[MAX_CAND];
+    size_t exact_below; /* costs below this must be exact (normal form test) */
+    size_t ratio;       /* and below ratio * (best + 1) (choose_mass: alt test) */
     int dag; /* the generator cannot lower these: compare DAG sizes instead */
 } cands;
 
@@ -103,12 +116,13 @@ typedef struct cands {
  * generator refuses an expression (its error is not the derivation's:
  * sd_codegen_c reports it if asked), every candidate of the set is compared
  * by its DAG size instead.  Out of memory stays an error. */
-static size_t ops_cost(cands *cs, sd_expr *const *v)
+static size_t ops_cost(cands *cs, sd_expr *const *v, size_t limit)
 {
     sd_op_counts oc;
     size_t k;
     if (!cs->dag) {
-        sd_status st = sd_codegen_count_ops(cs->ctx, cs->count, v, 0, &oc);
+        int over;
+        sd_status st = sd__codegen_count_ops_below(cs->ctx, cs->count, v, 0, limit, &oc, &over);
         if (st == SD_OK) return oc.add + oc.mul + oc.div;
         if (st == SD_ENOMEM) return (size_t)-1;
         sd_ctx_clear_error(cs->ctx);
@@ -120,11 +134,13 @@ static size_t ops_cost(cands *cs, sd_expr *const *v)
     return sd_expr_dag_size_n(cs->ctx, cs->count, v);
 }
 
-static void cands_init(cands *cs, sd_ctx *ctx, size_t count)
+/* simplify: normal forms of the candidates will be tried (cands_add_normal) */
+static void cands_init(cands *cs, sd_ctx *ctx, size_t count, int simplify)
 {
     memset(cs, 0, sizeof *cs);
     cs->ctx = ctx;
     cs->count = count;
+    cs->exact_below = simplify ? NORMAL_MAX_OPS * count + 1 : 0;
 }
 
 /* A new candidate's storage (NULL on error or when full). */
@@ -137,14 +153,28 @@ static sd_expr **cands_new(cands *cs)
     return v;
 }
 
-/* Costs the last candidate; drops it if it failed to build. */
+/* Costs the last candidate (see "Choosing among equivalent forms" for
+ * where counting stops early); drops it if it failed to build. */
 static void cands_done(cands *cs)
 {
-    size_t i, k = cs->nc - 1;
+    size_t i, j, k = cs->nc - 1;
     for (i = 0; i < cs->count; i++)
         if (!cs->v[k][i]) break;
-    cs->cost[k] = i < cs->count || sd_ctx_status(cs->ctx) != SD_OK
-                      ? (size_t)-1 : ops_cost(cs, cs->v[k]);
+    if (i < cs->count || sd_ctx_status(cs->ctx) != SD_OK) {
+        cs->cost[k] = (size_t)-1;
+    } else {
+        size_t limit = k == 0 ? SIZE_MAX : cs->cost[cs->best];
+        for (j = 0; j < k; j++) {
+            for (i = 0; i < cs->count && cs->v[j][i] == cs->v[k][i]; i++) {
+            }
+            if (i == cs->count) break;
+        }
+        if (limit != SIZE_MAX && limit < cs->exact_below) limit = cs->exact_below;
+        if (limit != SIZE_MAX && cs->ratio && cs->cost[cs->best] < SIZE_MAX / 4 &&
+            limit < cs->ratio * (cs->cost[cs->best] + 1))
+            limit = cs->ratio * (cs->cost[cs->best] + 1);
+        cs->cost[k] = j < k ? cs->cost[j] : ops_cost(cs, cs->v[k], limit);
+    }
     for (i = 0; i <= k; i++)
         if (cs->cost[i] < cs->cost[cs->best] || i == 0) cs->best = i;
 }
@@ -157,7 +187,6 @@ static void cands_done(cands *cs)
  * costs 50% and 30% more; tau: 128 to 276, costs 20% to 270% more), and
  * expanding them is most of the derivation time (the normal forms of C
  * took 70% of it on the Panda). */
-#define NORMAL_MAX_OPS 50
 static void cands_add_normal(cands *cs, size_t k)
 {
     sd_expr **v;
@@ -374,13 +403,17 @@ static void tri_put(size_t n, sd_expr *const *tri, sd_expr **M)
  * the Newton-Euler tau with accelerations only (linear in qdd, so its
  * derivative is M: the shared forward recursion makes it a DAG of O(n^2)
  * rather than a sum over the masses per entry), and their normal forms. */
+/* See choose_mass. */
+#define ALT_MAX_RATIO 2
+
 static sd_status choose_mass(sd_model *m, sd_dynamics *d, int simplify, sd_expr **alt)
 {
     sd_ctx *ctx = m->ctx;
     size_t n = d->n, nt = n * (n + 1) / 2, i, j, e;
     sd_expr **v, **tacc = new_vec(ctx, n);
     cands cs;
-    cands_init(&cs, ctx, nt);
+    cands_init(&cs, ctx, nt, simplify);
+    cs.ratio = ALT_MAX_RATIO;
     if (!tacc) return sd_ctx_status(ctx);
     if ((v = cands_new(&cs)) != NULL) {
         tri_get(n, d->M, v);
@@ -394,11 +427,16 @@ static sd_status choose_mass(sd_model *m, sd_dynamics *d, int simplify, sd_expr 
     if (simplify) cands_add_normal(&cs, 0);
     if (simplify) cands_add_normal(&cs, 1);
     if (sd_ctx_status(ctx) == SD_OK && cs.nc > 0) tri_put(n, cands_best(&cs), d->M);
-    /* The Christoffel formula of the other form of M can be the smaller C
-     * (PUMA 560: of the normal form of M). */
+    /* The Christoffel formula of the other form of M can be the smaller C,
+     * unless that M is much the larger: its C has then never won (Panda,
+     * iiwa, PUMA 560 symbolic, Panda URDF: M 2.6 to 5.1 times the chosen
+     * one, its C 4.5 to 7 times the chosen C), and it was half the
+     * derivation time of the Panda. */
     alt[0] = NULL;
-    if (sd_ctx_status(ctx) == SD_OK && cs.nc > 1)
-        tri_put(n, cs.v[cs.best == 1 ? (cs.nc > 2 ? 2 : 0) : 1], alt);
+    if (sd_ctx_status(ctx) == SD_OK && cs.nc > 1) {
+        size_t a = cs.best == 1 ? (cs.nc > 2 ? 2 : 0) : 1;
+        if (cs.cost[a] / ALT_MAX_RATIO <= cs.cost[cs.best]) tri_put(n, cs.v[a], alt);
+    }
     cands_free(&cs);
     free_vec(ctx, tacc, n);
     return sd_ctx_status(ctx);
@@ -419,7 +457,7 @@ static sd_status choose_coriolis(sd_model *m, sd_dynamics *d, int simplify, sd_e
     sd_expr **v;
     cands cs;
     if (sd__rnea(m, SD__RNEA_VEL, d->V) != SD_OK) return sd_ctx_status(ctx);
-    cands_init(&cs, ctx, nn);
+    cands_init(&cs, ctx, nn, simplify);
     if ((v = cands_new(&cs)) != NULL) {
         for (i = 0; i < n; i++)
             for (j = 0; j < n; j++)
@@ -449,7 +487,7 @@ static sd_status choose_normal(sd_ctx *ctx, sd_expr **v, size_t count)
 {
     cands cs;
     sd_expr **c;
-    cands_init(&cs, ctx, count);
+    cands_init(&cs, ctx, count, 1);
     if ((c = cands_new(&cs)) != NULL) {
         memcpy(c, v, count * sizeof *v);
         cands_done(&cs);
@@ -468,7 +506,7 @@ static sd_status choose_gravity(sd_model *m, sd_dynamics *d, int simplify)
     size_t n = d->n;
     sd_expr **v;
     cands cs;
-    cands_init(&cs, ctx, n);
+    cands_init(&cs, ctx, n, simplify);
     if ((v = cands_new(&cs)) != NULL) {
         memcpy(v, d->G, n * sizeof *v);
         cands_done(&cs);
