@@ -1334,11 +1334,43 @@ typedef struct fset {
     size_t na; /* angles */
     int32_t *pool;
     size_t npool, cpool;
+    size_t *slot;  /* hash index of t: entry i + 1, 0 = empty; nslot a power of 2 */
+    size_t nslot;
 } fset;
+
+/* Hash of (issin, sign * k): the key of a Fourier term. */
+static size_t fkey_hash(int issin, int32_t sign, const int32_t *k, size_t na)
+{
+    uint64_t h = 1469598103934665603u ^ (uint64_t)issin;
+    size_t j;
+    for (j = 0; j < na; j++) h = (h ^ (uint32_t)(sign * k[j])) * 1099511628211u;
+    return (size_t)(h ^ (h >> 29));
+}
+
+/* Rebuilds the hash index for at least `need` terms. */
+static int fset_reindex(st *s, fset *fs, size_t need)
+{
+    size_t ns = 16, i;
+    while (ns < 2 * need) ns *= 2;
+    if (ns > fs->nslot) {
+        size_t *ns_slot = sd_ctx_alloc(s->ctx, ns * sizeof(size_t));
+        if (!ns_slot) return 0;
+        sd_ctx_dealloc(s->ctx, fs->slot, fs->nslot * sizeof(size_t));
+        fs->slot = ns_slot;
+        fs->nslot = ns;
+    }
+    memset(fs->slot, 0, fs->nslot * sizeof(size_t));
+    for (i = 0; i < fs->n; i++) {
+        size_t h = fkey_hash(fs->t[i].issin, 1, fs->t[i].k, fs->na) & (fs->nslot - 1);
+        while (fs->slot[h]) h = (h + 1) & (fs->nslot - 1);
+        fs->slot[h] = i + 1;
+    }
+    return 1;
+}
 
 static int fset_add(st *s, fset *fs, cf c, int issin, const int32_t *k)
 {
-    size_t i, j, first = fs->na;
+    size_t i, j, h, first = fs->na;
     int32_t sign = 1;
     if (cf_is_zero(c)) return 1;
     for (j = 0; j < fs->na; j++)
@@ -1351,24 +1383,33 @@ static int fset_add(st *s, fset *fs, cf c, int issin, const int32_t *k)
         sign = -1;
         if (issin) c = cf_neg(c); /* sin(-u) = -sin(u); cos(-u) = cos(u) */
     }
-    for (i = 0; i < fs->n; i++) {
-        fterm *t = &fs->t[i];
-        if (t->issin != issin) continue;
-        for (j = 0; j < fs->na; j++)
-            if (t->k[j] != sign * k[j]) break;
-        if (j == fs->na) {
-            t->c = cf_add(t->c, c);
-            return 1;
+    /* terms are merged through the hash index: a linear scan made the
+     * recombination of a 7-joint arm's entries quadratic */
+    if (fs->nslot < 2 * (fs->n + 1) && !fset_reindex(s, fs, fs->n + 1)) return 0;
+    h = fkey_hash(issin, sign, k, fs->na) & (fs->nslot - 1);
+    while (fs->slot[h]) {
+        fterm *t = &fs->t[fs->slot[h] - 1];
+        if (t->issin == issin) {
+            for (j = 0; j < fs->na; j++)
+                if (t->k[j] != sign * k[j]) break;
+            if (j == fs->na) {
+                t->c = cf_add(t->c, c);
+                return 1;
+            }
         }
+        h = (h + 1) & (fs->nslot - 1);
     }
     GROW(s, fs->t, fs->cap, fs->n + 1);
-    GROW(s, fs->pool, fs->cpool, fs->npool + fs->na + 1);
-    {
-        /* pool may have moved: re-point the existing vectors */
-        size_t off = 0;
-        for (i = 0; i < fs->n; i++) {
-            fs->t[i].k = fs->pool + off;
-            off += fs->na;
+    if (fs->npool + fs->na + 1 > fs->cpool) {
+        int32_t *old = fs->pool;
+        GROW(s, fs->pool, fs->cpool, fs->npool + fs->na + 1);
+        if (fs->pool != old) {
+            /* pool moved: re-point the existing vectors */
+            size_t off = 0;
+            for (i = 0; i < fs->n; i++) {
+                fs->t[i].k = fs->pool + off;
+                off += fs->na;
+            }
         }
     }
     fs->t[fs->n].c = c;
@@ -1376,14 +1417,24 @@ static int fset_add(st *s, fset *fs, cf c, int issin, const int32_t *k)
     fs->t[fs->n].k = fs->pool + fs->npool;
     for (j = 0; j < fs->na; j++) fs->t[fs->n].k[j] = sign * k[j];
     fs->npool += fs->na;
+    fs->slot[h] = fs->n + 1;
     fs->n++;
     return 1;
+}
+
+/* Empties fs (keeping its memory) for terms over na angles. */
+static void fset_reset(fset *fs, size_t na)
+{
+    fs->n = fs->npool = 0;
+    fs->na = na;
+    if (fs->nslot) memset(fs->slot, 0, fs->nslot * sizeof(size_t));
 }
 
 static void fset_free(st *s, fset *fs)
 {
     sd_ctx_dealloc(s->ctx, fs->t, fs->cap * sizeof(fterm));
     sd_ctx_dealloc(s->ctx, fs->pool, fs->cpool * sizeof(int32_t));
+    sd_ctx_dealloc(s->ctx, fs->slot, fs->nslot * sizeof(size_t));
     memset(fs, 0, sizeof(*fs));
 }
 
@@ -1392,9 +1443,7 @@ static int fset_mul_trig(st *s, const fset *in, fset *out, size_t j, int bysin, 
 {
     size_t i, a;
     cf half = cf_make(1, 2);
-    out->n = 0;
-    out->npool = 0;
-    out->na = in->na;
+    fset_reset(out, in->na);
     for (i = 0; i < in->n; i++) {
         const fterm *t = &in->t[i];
         int32_t *kp = tmpk, *km = tmpk + in->na;
@@ -1485,8 +1534,7 @@ static sd_expr *group_node(st *s, const poly *P, const size_t *ix, size_t n)
         for (i = 0; i < n && ok; i++) {
             const term *t = &P->t[ix[i]];
             fset *cur = &A, *oth = &B, *sw;
-            A.n = A.npool = 0;
-            A.na = na;
+            fset_reset(&A, na);
             if (!fset_add(s, &A, t->c, 0, zk)) {
                 ok = 0;
                 break;

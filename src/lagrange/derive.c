@@ -569,6 +569,25 @@ static sd_status check_model(sd_model *m)
     return SD_OK;
 }
 
+/* Terms past which an entry is not brought to its compact printing form:
+ * compacting needs the full normal form, which for a 7-joint arm's entries
+ * has tens of thousands of terms and takes seconds per entry, and a
+ * textbook form of such an entry would not be readable anyway.  Those
+ * entries print in their plain (shared-DAG) form instead. */
+#define COMPACT_BOUND 400
+
+static sd_expr *compact_bounded(sd_ctx *ctx, sd_expr *e, size_t nstate, sd_expr *const *state)
+{
+    sd_expr *nf = sd_expr_normal_bounded(ctx, e, COMPACT_BOUND);
+    if (!nf) return NULL;
+    if (nf == e && !(sd_expr_kind(e) != SD_ADD && sd_expr_kind(e) != SD_MUL)) {
+        /* normal_bounded gives e back both when e is already normal and when
+         * it gave up: only a small e is worth the unbounded call */
+        if (sd_expr_dag_size(ctx, e) > COMPACT_BOUND) return e;
+    }
+    return sd_expr_compact(ctx, nf, nstate, state);
+}
+
 sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
 {
     sd_ctx *ctx;
@@ -817,19 +836,19 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
         d->G_compact = new_vec(ctx, n), d->D_compact = new_vec(ctx, n);
         d->tau_compact = new_vec(ctx, n);
         if (d->M_compact && d->C_compact && d->G_compact && d->D_compact && d->tau_compact) {
-            d->T_compact = sd_expr_compact(ctx, d->T, 2 * n, state);
-            d->U_compact = sd_expr_compact(ctx, d->U, 2 * n, state);
-            d->L_compact = sd_expr_compact(ctx, d->L, 2 * n, state);
+            d->T_compact = compact_bounded(ctx, d->T, 2 * n, state);
+            d->U_compact = compact_bounded(ctx, d->U, 2 * n, state);
+            d->L_compact = compact_bounded(ctx, d->L, 2 * n, state);
             for (i = 0; i < nn; i++) {
                 size_t r = i / n, c = i % n;
                 d->M_compact[i] = c < r ? d->M_compact[c * n + r]
-                                        : sd_expr_compact(ctx, d->M[i], 2 * n, state);
-                d->C_compact[i] = sd_expr_compact(ctx, d->C[i], 2 * n, state);
+                                        : compact_bounded(ctx, d->M[i], 2 * n, state);
+                d->C_compact[i] = compact_bounded(ctx, d->C[i], 2 * n, state);
             }
             for (i = 0; i < n; i++) {
-                d->G_compact[i] = sd_expr_compact(ctx, d->G[i], 2 * n, state);
-                d->D_compact[i] = sd_expr_compact(ctx, d->D[i], 2 * n, state);
-                d->tau_compact[i] = sd_expr_compact(ctx, d->tau[i], 2 * n, state);
+                d->G_compact[i] = compact_bounded(ctx, d->G[i], 2 * n, state);
+                d->D_compact[i] = compact_bounded(ctx, d->D[i], 2 * n, state);
+                d->tau_compact[i] = compact_bounded(ctx, d->tau[i], 2 * n, state);
             }
         }
         free_vec(ctx, state, 2 * n);
