@@ -33,6 +33,18 @@
 #define FUZZ_SKIP_KNOWN 1
 #endif
 
+/* 1 if text has a number literal with a '.' or an exponent (2e-14): how
+ * the text printer writes a real. */
+static inline int fuzz_has_real_literal(const char *t)
+{
+    for (; *t; t++)
+        if (*t >= '0' && *t <= '9' &&
+            (t[1] == '.' || ((t[1] == 'e' || t[1] == 'E') &&
+                             ((t[2] >= '0' && t[2] <= '9') || t[2] == '-' || t[2] == '+'))))
+            return 1;
+    return 0;
+}
+
 static inline void fuzz_report(const char *what, const char *detail)
 {
     fprintf(stderr, "fuzz: %s%s%s\n", what, detail ? ": " : "", detail ? detail : "");
@@ -123,7 +135,7 @@ static inline int fuzz_roundtrip_one(const uint8_t *data, size_t size)
              * back as an exact rational ("125 + 1e-25" is the real 125.0,
              * printed "125.0", reparsed as the integer 125).  A printed real
              * always has a '.' or an exponent, and only numbers have dots. */
-            if (e2 && e2 != e && memchr(txt, '.', b.len)) e2 = e;
+            if (e2 && e2 != e && fuzz_has_real_literal(txt)) e2 = e;
             /* Known issue (reported): "x^-x^-x..." is accepted with 200 levels,
              * but its printed form "x^(-x^(-x...))" counts more levels than
              * SD_PARSE_MAX_DEPTH allows. */

@@ -662,10 +662,11 @@ sd_expr *sd_expr_func(sd_ctx *ctx, sd_fn fn, sd_expr *arg)
         }
         q = pi_multiple(ctx, arg);
         if (q) {
-            int64_t n = q->u.q.num, d = q->u.q.den, period = fn == SD_FN_TAN ? d : 2 * d;
+            int64_t n = q->u.q.num, d = q->u.q.den, period;
             int bad;
             sd_expr *v;
-            if (d > INT64_MAX / 2) break;
+            if (d > INT64_MAX / 2) break; /* before 2*d, which would overflow */
+            period = fn == SD_FN_TAN ? d : 2 * d;
             n %= period;
             v = trig_special(ctx, fn, n, d, &bad);
             if (bad) return sd__fail(ctx, SD_EDOMAIN, "tan of an odd multiple of pi/2");
