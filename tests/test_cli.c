@@ -24,30 +24,6 @@ static char good_model[512];
 static char bad_model[600];
 static int bad_line;
 
-static char *read_file(const char *path, size_t *len_out)
-{
-    FILE *f = fopen(path, "rb");
-    char *buf;
-    long n;
-    size_t got;
-    if (!f)
-        return NULL;
-    if (fseek(f, 0, SEEK_END) != 0 || (n = ftell(f)) < 0 || fseek(f, 0, SEEK_SET) != 0) {
-        fclose(f);
-        return NULL;
-    }
-    buf = malloc((size_t)n + 1);
-    if (!buf) {
-        fclose(f);
-        return NULL;
-    }
-    got = fread(buf, 1, (size_t)n, f);
-    buf[got] = '\0';
-    fclose(f);
-    if (len_out)
-        *len_out = got;
-    return buf;
-}
 
 static int write_text(const char *path, const char *text)
 {
@@ -71,8 +47,8 @@ static int run_to(const char *args, const char *to)
     unlink(out_path); /* no stale capture when stdout goes elsewhere */
     snprintf(cmd, sizeof cmd, "'%s' %s >'%s' 2>'%s'", cli, args, to ? to : out_path, err_path);
     st = system(cmd);
-    out_text = read_file(out_path, NULL);
-    err_text = read_file(err_path, NULL);
+    out_text = test_read_file(out_path, NULL);
+    err_text = test_read_file(err_path, NULL);
     if (!out_text)
         out_text = calloc(1, 1);
     if (!err_text)
@@ -163,7 +139,7 @@ static int find_good_model(void)
 static int make_bad_model(void)
 {
     size_t len, i;
-    char *text = read_file(good_model, &len), *bad;
+    char *text = test_read_file(good_model, &len), *bad;
     int lines = 0;
     if (!text)
         return 0;
@@ -349,13 +325,13 @@ TEST(atomic_output)
     /* a failing run leaves the old file and no temporary */
     snprintf(args, sizeof args, "c '%s' -o '%s'", bad_model, target);
     CHECK_EQ_INT(run(args), 1);
-    content = read_file(target, NULL);
+    content = test_read_file(target, NULL);
     CHECK(content && strcmp(content, "OLD CONTENT\n") == 0);
     free(content);
     CHECK_EQ_INT(count_temporaries(), 0);
     snprintf(args, sizeof args, "c --max-nodes 20 %s -o '%s'", good_model, target);
     CHECK_EQ_INT(run(args), 1);
-    content = read_file(target, NULL);
+    content = test_read_file(target, NULL);
     CHECK(content && strcmp(content, "OLD CONTENT\n") == 0);
     free(content);
     CHECK_EQ_INT(count_temporaries(), 0);
@@ -369,7 +345,7 @@ TEST(atomic_output)
     snprintf(args, sizeof args, "c %s --prefix arm -o '%s'", good_model, target);
     CHECK_EQ_INT(run(args), 0);
     CHECK(out_text[0] == '\0');
-    content = read_file(target, NULL);
+    content = test_read_file(target, NULL);
     CHECK(content && strstr(content, "arm_mass_matrix") != NULL);
     free(content);
     CHECK_EQ_INT(count_temporaries(), 0);
@@ -378,7 +354,7 @@ TEST(atomic_output)
     /* same bytes as the header on stdout */
     snprintf(args, sizeof args, "c %s --prefix arm", good_model);
     CHECK_EQ_INT(run(args), 0);
-    content = read_file(target, NULL);
+    content = test_read_file(target, NULL);
     CHECK(content && strcmp(content, out_text) == 0);
     free(content);
 }

@@ -288,29 +288,6 @@ TEST(in_process_runs)
 /* ------------------------------------------------------------------------ */
 /* The CLI                                                                   */
 
-static char *slurp(const char *path, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    size_t cap = 1 << 16, n = 0;
-    char *buf = malloc(cap + 1);
-    while (buf) {
-        n += fread(buf + n, 1, cap - n, f);
-        if (n < cap) break;
-        char *nb = realloc(buf, cap * 2 + 1);
-        if (!nb) {
-            free(buf);
-            buf = NULL;
-            break;
-        }
-        buf = nb;
-        cap *= 2;
-    }
-    fclose(f);
-    if (buf) buf[n] = 0;
-    *len = n;
-    return buf;
-}
 
 TEST(cli_runs)
 {
@@ -341,7 +318,7 @@ TEST(cli_runs)
                 int st = system(cmd);
                 CHECK_MSG(st != -1 && WIFEXITED(st) && WEXITSTATUS(st) == 0, "%s failed", cmd);
                 size_t n = 0;
-                char *o = slurp(out, &n);
+                char *o = test_read_file(out, &n);
                 CHECK(o != NULL && n > 0);
                 if (!o) continue;
                 if (!ref) {

@@ -79,29 +79,6 @@ static void *fa_fn(void *ud, void *ptr, size_t osize, size_t nsize)
 static char *example_text;
 static size_t example_len;
 
-static char *slurp(const char *path, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    size_t cap = 1 << 16, n = 0;
-    char *buf = malloc(cap + 1);
-    while (buf) {
-        n += fread(buf + n, 1, cap - n, f);
-        if (n < cap) break;
-        char *nb = realloc(buf, cap * 2 + 1);
-        if (!nb) {
-            free(buf);
-            buf = NULL;
-            break;
-        }
-        buf = nb;
-        cap *= 2;
-    }
-    fclose(f);
-    if (buf) buf[n] = 0;
-    *len = n;
-    return buf;
-}
 
 typedef struct run_result {
     int ok;            /* the whole pipeline succeeded */
@@ -186,7 +163,7 @@ static size_t next_n(size_t n, size_t total, int all)
 
 TEST(fail_nth_allocation)
 {
-    example_text = slurp(EXAMPLE, &example_len);
+    example_text = test_read_file(EXAMPLE, &example_len);
     CHECK_MSG(example_text != NULL, "cannot read %s (run from the repository root)", EXAMPLE);
     if (!example_text) return;
 

@@ -32,29 +32,6 @@ static int cmp_str(const void *a, const void *b)
     return strcmp(*(char *const *)a, *(char *const *)b);
 }
 
-static unsigned char *slurp(const char *path, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    size_t cap = 4096, n = 0;
-    unsigned char *buf = malloc(cap);
-    while (buf) {
-        size_t k = fread(buf + n, 1, cap - n, f);
-        n += k;
-        if (n < cap) break;
-        unsigned char *nb = realloc(buf, cap * 2);
-        if (!nb) {
-            free(buf);
-            buf = NULL;
-            break;
-        }
-        buf = nb;
-        cap *= 2;
-    }
-    fclose(f);
-    *len = n;
-    return buf;
-}
 
 /* Replays the regular files of dir in name order; a missing directory is
  * fine (no crash found yet for that harness). */
@@ -91,7 +68,7 @@ static void replay_dir(const char *dir, fuzz_fn fn)
         struct stat st;
         if (stat(names[i], &st) == 0 && S_ISREG(st.st_mode)) {
             size_t len = 0;
-            unsigned char *data = slurp(names[i], &len);
+            unsigned char *data = (unsigned char *)test_read_file(names[i], &len);
             CHECK_MSG(data != NULL, "cannot read %s", names[i]);
             if (data) {
                 int bad = fn(data, len);

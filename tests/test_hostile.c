@@ -138,29 +138,6 @@ static int sh(const char *cmd)
     return WEXITSTATUS(st);
 }
 
-static char *slurp(const char *path, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    size_t cap = 1 << 12, n = 0;
-    char *buf = malloc(cap + 1);
-    while (buf) {
-        n += fread(buf + n, 1, cap - n, f);
-        if (n < cap) break;
-        char *nb = realloc(buf, cap * 2 + 1);
-        if (!nb) {
-            free(buf);
-            buf = NULL;
-            break;
-        }
-        buf = nb;
-        cap *= 2;
-    }
-    fclose(f);
-    if (buf) buf[n] = 0;
-    if (len) *len = n;
-    return buf;
-}
 
 /* Number of entries in dir other than . and .. and `except`. */
 static int dir_entries(const char *dir, const char *except)
@@ -298,7 +275,7 @@ static void run_cli(const hcase *c, int ulimit_stack)
         snprintf(cmd, sizeof cmd, "'%s' c %s'%s' -o '%s' >/dev/null 2>'%s'", exe, extra, path,
                  out, err);
     int rc = sh(cmd);
-    char *e = slurp(err, NULL);
+    char *e = test_read_file(err, NULL);
     if (c->status == SD_OK) {
         CHECK_MSG(rc == 0, "CLI %s: exit %d: %s", c->file, rc, e ? e : "");
         CHECK_MSG(access(out, R_OK) == 0, "CLI %s: no output written", c->file);

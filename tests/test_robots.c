@@ -190,22 +190,6 @@ static void compare(const char *what, sd_model *m, sd_dynamics *d, const or_robo
     free(es.roots);
 }
 
-static char *read_all(const char *path, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    char *buf;
-    long n;
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    buf = malloc((size_t)n + 1);
-    if (fread(buf, 1, (size_t)n, f) != (size_t)n) n = 0;
-    fclose(f);
-    buf[n] = 0;
-    *len = (size_t)n;
-    return buf;
-}
 
 static double now(void) { return (double)clock() / CLOCKS_PER_SEC; }
 
@@ -236,7 +220,7 @@ static void check_urdf(const char *path, size_t expect_coords)
 {
     or_robot *r = malloc(sizeof *r);
     size_t len;
-    char *text = read_all(path, &len), err[256];
+    char *text = test_read_file(path, &len), err[256];
     CHECK_MSG(text != NULL, "cannot read %s", path);
     if (!text) { free(r); return; }
     CHECK_MSG(or_robot_from_urdf(r, text, len, err, sizeof err) == 0, "%s: %s", path, err);
