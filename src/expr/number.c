@@ -332,6 +332,15 @@ sd_expr *sd__num_pow(sd_ctx *ctx, const sd_expr *a, const sd_expr *k)
     }
     if (ctx->status != SD_OK) return NULL;
     if (nb == 0) return coef;
+    if (coef->kind == SD_REAL) {
+        /* the exact part overflowed into a real (or underflowed to 0.0): a
+         * real times a surd is a real, and a MUL may not carry a 0.0 or a
+         * real coefficient on exact surd bases */
+        double v = coef->u.r;
+        size_t i;
+        for (i = 0; i < nb; i++) v *= pow((double)bases[i]->u.q.num, sd__num_to_double(exps[i]));
+        return mk_real_checked(ctx, v);
+    }
     if (nb == 2 && sd__num_cmp(bases[0], bases[1]) > 0) {
         sd_expr *t = bases[0];
         bases[0] = bases[1];
