@@ -708,14 +708,16 @@ static sd_status put_latex_equation(sd_buf *out, const sd_dynamics *d, size_t i)
     return st;
 }
 
-/* `NAME = expr` as an align* row, broken into lines when long. */
-static sd_status put_latex_row(sd_buf *out, sd_ctx *ctx, const char *lhs, const sd_expr *e)
+/* `NAME = expr` as an align* row, broken into lines when long; `between`
+ * goes after the "=" (the Lagrangian row says "L = T - U = ..."). */
+static sd_status put_latex_row(sd_buf *out, sd_ctx *ctx, const char *lhs, const char *between,
+                               const sd_expr *e)
 {
     term_writer w;
     sd_status st;
     sd_buf_puts(out, lhs);
     sd_buf_puts(out, " &= ");
-    if (strcmp(lhs, "L") == 0) sd_buf_puts(out, "T - U = ");
+    sd_buf_puts(out, between);
     tw_init(&w, out, ctx);
     st = tw_expr(&w, ctx, e);
     if (st == SD_OK) return tw_done(&w);
@@ -782,7 +784,7 @@ static sd_status put_matrix(sd_buf *out, sd_ctx *ctx, const char *lhs, const cha
             if (any) sd_buf_puts(out, " \\\\\n");
             if (cols == 1) snprintf(lbl, sizeof lbl, "%s_{%zu}", name, i + 1);
             else snprintf(lbl, sizeof lbl, "%s_{%zu%zu}", name, i + 1, j + 1);
-            if ((st = put_latex_row(out, ctx, lbl, e)) != SD_OK) return st;
+            if ((st = put_latex_row(out, ctx, lbl, "", e)) != SD_OK) return st;
             any = 1;
         }
     sd_buf_puts(out, "\n\\end{align*}\n");
@@ -851,7 +853,7 @@ static sd_status latex_definitions(sd_buf *out, cse *c)
         lhs.len = 0;
         if ((st = sd_print_latex(&lhs, c->wsym[k])) != SD_OK) break;
         if (k) sd_buf_puts(out, " \\\\\n");
-        st = put_latex_row(out, c->ctx, lhs.data, def);
+        st = put_latex_row(out, c->ctx, lhs.data, "", def);
     }
     sd_buf_free(&lhs);
     if (st != SD_OK) return st;
@@ -880,11 +882,11 @@ static sd_status latex_body(const sd_dynamics *d, int standalone, sd_buf *out, c
     if (c->active && (st = latex_definitions(out, c)) != SD_OK) return st;
     /* the Lagrangian */
     sd_buf_puts(out, "\\begin{align*}\n");
-    if ((st = put_latex_row(out, d->ctx, "T", f->T)) != SD_OK) return st;
+    if ((st = put_latex_row(out, d->ctx, "T", "", f->T)) != SD_OK) return st;
     sd_buf_puts(out, " \\\\\n");
-    if ((st = put_latex_row(out, d->ctx, "U", f->U)) != SD_OK) return st;
+    if ((st = put_latex_row(out, d->ctx, "U", "", f->U)) != SD_OK) return st;
     sd_buf_puts(out, " \\\\\n");
-    if ((st = put_latex_row(out, d->ctx, "L", f->L)) != SD_OK) return st;
+    if ((st = put_latex_row(out, d->ctx, "L", "T - U = ", f->L)) != SD_OK) return st;
     sd_buf_puts(out, "\n\\end{align*}\n");
     /* M, C, G (and D) */
     if ((st = put_matrix(out, d->ctx, "M(q)", "M", f->M, f->Mc, n, n, 1, c->active)) != SD_OK)
