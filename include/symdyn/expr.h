@@ -301,7 +301,9 @@ SD_API sd_expr *sd_expr_normal(sd_ctx *ctx, sd_expr *e);
  * entries explode. */
 SD_API sd_expr *sd_expr_normal_bounded(sd_ctx *ctx, sd_expr *e, size_t max_terms);
 
-/* 1 if a and b are equal (normal(a - b) is 0), 0 if not, -1 on error. */
+/* 1 if a and b are equal (normal(a - b) is 0), 0 if not, -1 on error.  A
+ * NULL a or b gives -1 and leaves the status as it is (NULL means an earlier
+ * builder failed, and that failure set the status). */
 SD_API int sd_expr_equal(sd_ctx *ctx, sd_expr *a, sd_expr *b);
 
 /* A compact, readable form equal to e, for printing: the normal form,
@@ -384,8 +386,11 @@ SD_API sd_expr *sd_parse(sd_ctx *ctx, const char *text, size_t len, const sd_par
 /* Printers (src/expr/print_*.c).  Each appends to buf; return SD_OK or the
  * error status (NULL e is SD_EINVAL).                                       */
 
-/* Plain infix text that sd_parse reads back to the same node: `^` for
- * powers, exact rationals as a/b, reals with 17 significant digits. */
+/* Plain infix text that sd_parse reads back to the same node for every exact
+ * expression: `^` for powers, exact rationals as a/b.  Reals print with 17
+ * significant digits, which sd_parse reads as the exact decimal they show
+ * (within 1 ulp of the real, but an exact number, not a real node): the
+ * text syntax has no literal for "floating-point". */
 SD_API sd_status sd_print_text(sd_buf *buf, const sd_expr *e);
 
 /* LaTeX (amsmath): theta1 -> \theta_{1}, I_m -> I_{m}, theta1_dot ->

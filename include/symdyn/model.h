@@ -135,8 +135,9 @@ SD_API int sd_model_is_actuated(const sd_model *m, size_t i);
 /* Reading models                                                            */
 
 /* Reads a model file (format: docs/model-format.md).  `path` is used in
- * messages ("path:line:col: error: ...") and may be "-" for standard input
- * when text is given.  text/len: the file contents (NULL: read the file).
+ * messages ("path:line:col: error: ...") and for the default model name.
+ * text/len: the file contents; text NULL: read the file `path` ("-" or
+ * NULL: standard input).
  * On error returns NULL; the message in the context starts with
  * "path:line:col: error: ". */
 SD_API sd_model *sd_model_read(sd_ctx *ctx, const char *path, const char *text, size_t len);
