@@ -424,7 +424,7 @@ static sd_status check_names(urdf *u)
             k[i].s = links ? (mangled ? u->links[i].ident : u->links[i].name)
                            : (mangled ? u->joints[i].ident : u->joints[i].name);
         }
-        qsort(k, cnt, sizeof *k, skey_cmp);
+        if (cnt) qsort(k, cnt, sizeof *k, skey_cmp);
         for (i = 1; i < cnt; i++) {
             if (strcmp(k[i].s, k[i - 1].s) == 0) {
                 size_t a = k[i - 1].idx, b = k[i].idx; /* a < b */
@@ -565,7 +565,7 @@ static sd_status mimics(urdf *u)
     sd_status st = SD_OK;
     if (u->njoints && (!k || !path)) goto out;
     for (i = 0; i < u->njoints; i++) k[i].s = u->joints[i].name, k[i].idx = i;
-    qsort(k, u->njoints, sizeof *k, skey_cmp);
+    if (u->njoints) qsort(k, u->njoints, sizeof *k, skey_cmp); /* k is NULL when there are none */
     for (i = 0; i < u->njoints && st == SD_OK; i++) {
         ujoint *j = &u->joints[i];
         size_t me;
