@@ -13,6 +13,8 @@
 #   codegen_same_<p>      a second generation is byte-identical
 # and test_codegen_lecture (tests/test_codegen_lecture.c) checks the values
 # against the lecture's reference results; examples/firmware is built and run.
+# The real robots of examples/robots get the same checks plus
+# codegen_robot_<p> (identities and the numeric oracle), see below.
 
 set(SYMDYN_CODEGEN_TOOL "cli" CACHE STRING
   "generator of the test headers: cli (symdyn c) or gen_header (tests/codegen/gen_header.c)")
@@ -102,6 +104,82 @@ foreach(model ${_cg_models})
   endforeach()
 endforeach()
 
+# The real robots of examples/robots (the users' main case), same contract:
+# double and float headers from the CLI, prefix <name>_<ext> (panda.sdm and
+# panda.urdf would otherwise collide).  Per header:
+#   codegen_strict_<p>, codegen_clang_<p>, codegen_nm_<p>, codegen_same_<p>
+#                         as above; the strict object at -O1 -g0, not the
+#                         build type's flags: gcc's flow warnings need some
+#                         optimisation, and a 7-DOF header takes 2-6 s at -O1
+#   codegen_robot_<p>     tests/codegen/robot.c at 200 random states: the
+#                         identities (forward(inverse) within a bound scaled
+#                         by 1/lambda_min(M)) and M, tau, G, C qd against the
+#                         numeric oracle of tests/oracle.c (1e-9 double,
+#                         1e-4 float), compiled at -O0: it checks numbers,
+#                         not warnings, and -O2 of a 700 kB header is slow
+set(_cg_robots puma560.sdm puma560_symbolic.sdm panda.sdm kuka_iiwa.urdf panda.urdf
+  cartpole.urdf pendulum5.urdf)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/oracle.c)
+  add_library(codegen_robot_oracle STATIC ${CMAKE_CURRENT_SOURCE_DIR}/tests/oracle.c)
+  target_include_directories(codegen_robot_oracle PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(codegen_robot_oracle PUBLIC symdyn PRIVATE symdyn_flags)
+endif()
+foreach(_robot ${_cg_robots})
+  set(model ${CMAKE_CURRENT_SOURCE_DIR}/examples/robots/${_robot})
+  if(NOT EXISTS ${model} OR NOT TARGET codegen_robot_oracle)
+    continue()
+  endif()
+  string(REPLACE "." "_" _name "${_robot}")
+  string(MAKE_C_IDENTIFIER "${_name}" _name)
+  string(TOLOWER "${_name}" _name)
+  foreach(prec double float)
+    if(prec STREQUAL "float")
+      set(_p ${_name}_f)
+      set(_fl --float)
+    else()
+      set(_p ${_name})
+      set(_fl "")
+    endif()
+    set(_h ${_cg_dir}/${_p}.h)
+    _cg_generate(${model} ${_p} ${_h} ${_fl})
+    _cg_generate(${model} ${_p} ${_cg_dir}/again/${_p}.h ${_fl})
+    list(APPEND _cg_headers ${_h} ${_cg_dir}/again/${_p}.h)
+
+    set(_ut ${_cg_dir}/ut_${_p})
+    file(MAKE_DIRECTORY ${_ut})
+    file(WRITE ${_ut}/under_test.h.tmp "#include \"${_h}\"\n#define PFX ${_p}\n")
+    configure_file(${_ut}/under_test.h.tmp ${_ut}/under_test.h COPYONLY)
+
+    add_library(codegen_strict_${_p} OBJECT
+      ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/strict.c ${_h})
+    target_include_directories(codegen_strict_${_p} PRIVATE ${_ut})
+    target_compile_options(codegen_strict_${_p} PRIVATE ${_cg_strict_flags} -O1 -g0)
+    set_target_properties(codegen_strict_${_p} PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+
+    add_executable(codegen_robot_${_p} ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/robot.c ${_h})
+    target_include_directories(codegen_robot_${_p} PRIVATE ${_ut}
+      ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+    target_compile_definitions(codegen_robot_${_p} PRIVATE ROBOT_MODEL="examples/robots/${_robot}")
+    target_compile_options(codegen_robot_${_p} PRIVATE -O0 -g0)
+    target_link_libraries(codegen_robot_${_p} PRIVATE codegen_robot_oracle symdyn_flags m)
+    add_dependencies(codegen_robot_${_p} codegen_strict_${_p})
+    add_test(NAME codegen_robot_${_p} COMMAND codegen_robot_${_p}
+      WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+
+    if(SYMDYN_CLANG AND NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+      add_test(NAME codegen_clang_${_p}
+        COMMAND ${SYMDYN_CLANG} -std=c99 ${_cg_strict_flags} -I${_ut}
+          -c ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/strict.c -o ${_cg_dir}/clang_${_p}.o)
+    endif()
+    if(SYMDYN_NM AND SYMDYN_SH)
+      add_test(NAME codegen_nm_${_p}
+        COMMAND ${SYMDYN_SH} ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/check_nm.sh ${SYMDYN_NM}
+          $<TARGET_OBJECTS:codegen_strict_${_p}>)
+    endif()
+    add_test(NAME codegen_same_${_p}
+      COMMAND ${CMAKE_COMMAND} -E compare_files ${_h} ${_cg_dir}/again/${_p}.h)
+  endforeach()
+endforeach()
 add_custom_target(codegen_headers ALL DEPENDS ${_cg_headers})
 
 # the lecture reference values (tests/test_codegen_lecture.c, globbed as a test)
