@@ -85,4 +85,13 @@ void or_crba(const or_robot *r, const double *q, double *M);
 /* Friction forces D[ncoords] at velocity qd. */
 void or_friction(const or_robot *r, const double *qd, double *D);
 
+#define OR_PI 3.14159265358979323846
+
+/* The two DH robots of shared/robots/README.md, typed in from the table
+ * (not read from the examples' .sdm files, so the comparison stays
+ * independent of the model reader), coordinates named q1, q2, ...:
+ * the PUMA 560 (standard DH) and the Panda (modified DH). */
+void or_robot_puma560(or_robot *r);
+void or_robot_panda(or_robot *r);
+
 #endif

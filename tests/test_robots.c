@@ -19,7 +19,7 @@
 #include "test.h"
 
 #define TOL 1e-10
-#define OR_PI 3.14159265358979323846
+
 
 static uint64_t rng_state = 0x9E3779B97F4A7C15ull;
 static double urand(void) /* [0, 1) */
@@ -283,27 +283,12 @@ TEST(test_urdf_tricky)
     free(r);
 }
 
-/* The DH tables of /work/shared/robots/README.md, typed in again. */
+/* The DH tables of /work/shared/robots/README.md (tests/oracle.c). */
 TEST(test_dh_puma560)
 {
-    static const double dh[6][3] = {/* d, a, alpha */
-                                    {0, 0, OR_PI / 2},     {0, 0.4318, 0},
-                                    {0.15005, 0.0203, -OR_PI / 2}, {0.4318, 0, OR_PI / 2},
-                                    {0, 0, -OR_PI / 2},    {0, 0, 0}};
-    static const double mass[6] = {0, 17.4, 4.8, 0.82, 0.34, 0.09};
-    static const double com[6][3] = {{0, 0, 0},           {-0.3638, 0.006, 0.2275},
-                                     {-0.0203, -0.0141, 0.070}, {0, 0.019, 0},
-                                     {0, 0, 0},           {0, 0, 0.032}};
-    static const double Id[6][3] = {{0, 0.35, 0},        {0.13, 0.524, 0.539},
-                                    {0.066, 0.086, 0.0125}, {0.0018, 0.0013, 0.0018},
-                                    {0.0003, 0.0004, 0.0003}, {0.00015, 0.00015, 0.00004}};
     or_robot *r = malloc(sizeof *r);
-    or_robot_init(r);
-    for (int i = 0; i < 6; i++) {
-        double I[9] = {Id[i][0], 0, 0, 0, Id[i][1], 0, 0, 0, Id[i][2]};
-        or_robot_add_dh(r, i - 1, 0, 0, i, dh[i][1], dh[i][2], dh[i][0], 0, 0, mass[i], com[i], I);
-        snprintf(r->coord_name[i], sizeof r->coord_name[i], "q%d", i + 1);
-    }
+    if (!r) return;
+    or_robot_puma560(r);
     check_file("examples/robots/puma560.sdm", r, 6);
     /* all 60 inertial parameters, the lengths and g symbolic; the oracle
      * comparison evaluates them at their defaults */
@@ -313,28 +298,9 @@ TEST(test_dh_puma560)
 
 TEST(test_dh_panda)
 {
-    static const double dh[7][3] = {/* a_{i-1}, d_i, alpha_{i-1} */
-                                    {0, 0.333, 0},         {0, 0, -OR_PI / 2},
-                                    {0, 0.316, OR_PI / 2},   {0.0825, 0, OR_PI / 2},
-                                    {-0.0825, 0.384, -OR_PI / 2}, {0, 0, OR_PI / 2},
-                                    {0.088, 0, OR_PI / 2}};
-    static const double p[7][10] = {
-        /* m, com, Ixx, Iyy, Izz, Ixy, Ixz, Iyz */
-        {4.970684, 0.003875, 0.002081, -0.04762, 0.70337, 0.70661, 0.009117, -0.000139, 0.006772, 0.019169},
-        {0.646926, -0.003141, -0.02872, 0.003495, 0.007962, 0.02811, 0.025995, -0.003925, 0.010254, 0.000704},
-        {3.228604, 0.027518, 0.039252, -0.066502, 0.037242, 0.036155, 0.01083, -0.004761, -0.011396, -0.012805},
-        {3.587895, -0.05317, 0.104419, 0.027454, 0.025853, 0.019552, 0.028323, 0.007796, -0.001332, 0.008641},
-        {1.225946, -0.011953, 0.041065, -0.038437, 0.035549, 0.029474, 0.008627, -0.002117, -0.004037, 0.000229},
-        {1.666555, 0.060149, -0.014117, -0.010517, 0.001964, 0.004354, 0.005433, 0.000109, -0.001158, 0.000341},
-        {0.735522, 0.010517, -0.004252, 0.061597, 0.012516, 0.010027, 0.004815, -0.000428, -0.001196, -0.000741}};
     or_robot *r = malloc(sizeof *r);
-    or_robot_init(r);
-    for (int i = 0; i < 7; i++) {
-        const double *b = p[i];
-        double I[9] = {b[4], b[7], b[8], b[7], b[5], b[9], b[8], b[9], b[6]};
-        or_robot_add_dh(r, i - 1, 1, 0, i, dh[i][0], dh[i][2], dh[i][1], 0, 0, b[0], b + 1, I);
-        snprintf(r->coord_name[i], sizeof r->coord_name[i], "q%d", i + 1);
-    }
+    if (!r) return;
+    or_robot_panda(r);
     check_file("examples/robots/panda.sdm", r, 7);
     free(r);
 }

@@ -34,7 +34,7 @@
 #error "ROBOT_MODEL (the model file) must be defined"
 #endif
 
-#define OR_PI 3.14159265358979323846
+
 #define NSTATES 200
 
 typedef F(real) R;
@@ -59,59 +59,6 @@ static int ends_with(const char *s, const char *suffix)
     return n >= k && strcmp(s + n - k, suffix) == 0;
 }
 
-/* The DH tables of /work/shared/robots/README.md (as tests/test_robots.c). */
-static void oracle_puma560(or_robot *r)
-{
-    static const double dh[6][3] = {/* d, a, alpha */
-                                    {0, 0, OR_PI / 2},     {0, 0.4318, 0},
-                                    {0.15005, 0.0203, -OR_PI / 2}, {0.4318, 0, OR_PI / 2},
-                                    {0, 0, -OR_PI / 2},    {0, 0, 0}};
-    static const double mass[6] = {0, 17.4, 4.8, 0.82, 0.34, 0.09};
-    static const double com[6][3] = {{0, 0, 0},           {-0.3638, 0.006, 0.2275},
-                                     {-0.0203, -0.0141, 0.070}, {0, 0.019, 0},
-                                     {0, 0, 0},           {0, 0, 0.032}};
-    static const double Id[6][3] = {{0, 0.35, 0},        {0.13, 0.524, 0.539},
-                                    {0.066, 0.086, 0.0125}, {0.0018, 0.0013, 0.0018},
-                                    {0.0003, 0.0004, 0.0003}, {0.00015, 0.00015, 0.00004}};
-    int i;
-    or_robot_init(r);
-    for (i = 0; i < 6; i++) {
-        double I[9] = {0};
-        I[0] = Id[i][0];
-        I[4] = Id[i][1];
-        I[8] = Id[i][2];
-        or_robot_add_dh(r, i - 1, 0, 0, i, dh[i][1], dh[i][2], dh[i][0], 0, 0, mass[i], com[i], I);
-    }
-}
-
-static void oracle_panda(or_robot *r)
-{
-    static const double dh[7][3] = {/* a_{i-1}, d_i, alpha_{i-1} */
-                                    {0, 0.333, 0},         {0, 0, -OR_PI / 2},
-                                    {0, 0.316, OR_PI / 2},   {0.0825, 0, OR_PI / 2},
-                                    {-0.0825, 0.384, -OR_PI / 2}, {0, 0, OR_PI / 2},
-                                    {0.088, 0, OR_PI / 2}};
-    static const double p[7][10] = {
-        /* m, com, Ixx, Iyy, Izz, Ixy, Ixz, Iyz */
-        {4.970684, 0.003875, 0.002081, -0.04762, 0.70337, 0.70661, 0.009117, -0.000139, 0.006772, 0.019169},
-        {0.646926, -0.003141, -0.02872, 0.003495, 0.007962, 0.02811, 0.025995, -0.003925, 0.010254, 0.000704},
-        {3.228604, 0.027518, 0.039252, -0.066502, 0.037242, 0.036155, 0.01083, -0.004761, -0.011396, -0.012805},
-        {3.587895, -0.05317, 0.104419, 0.027454, 0.025853, 0.019552, 0.028323, 0.007796, -0.001332, 0.008641},
-        {1.225946, -0.011953, 0.041065, -0.038437, 0.035549, 0.029474, 0.008627, -0.002117, -0.004037, 0.000229},
-        {1.666555, 0.060149, -0.014117, -0.010517, 0.001964, 0.004354, 0.005433, 0.000109, -0.001158, 0.000341},
-        {0.735522, 0.010517, -0.004252, 0.061597, 0.012516, 0.010027, 0.004815, -0.000428, -0.001196, -0.000741}};
-    int i;
-    or_robot_init(r);
-    for (i = 0; i < 7; i++) {
-        const double *b = p[i];
-        double I[9];
-        I[0] = b[4], I[1] = b[7], I[2] = b[8];
-        I[3] = b[7], I[4] = b[5], I[5] = b[9];
-        I[6] = b[8], I[7] = b[9], I[8] = b[6];
-        or_robot_add_dh(r, i - 1, 1, 0, i, dh[i][0], dh[i][2], dh[i][1], 0, 0, b[0], b + 1, I);
-    }
-}
-
 /* 0 when the oracle for ROBOT_MODEL is ready */
 static int oracle_load(or_robot *r)
 {
@@ -130,11 +77,11 @@ static int oracle_load(or_robot *r)
         return rc;
     }
     if (ends_with(path, "/puma560.sdm") || ends_with(path, "/puma560_symbolic.sdm")) {
-        oracle_puma560(r);
+        or_robot_puma560(r);
         return 0;
     }
     if (ends_with(path, "/panda.sdm")) {
-        oracle_panda(r);
+        or_robot_panda(r);
         return 0;
     }
     printf("no oracle for %s\n", path);
