@@ -17,6 +17,7 @@
  * batch takes about 0.2 ms; the figure printed is the median over 31
  * batches.  The whole program takes well under a second per model. */
 #define _POSIX_C_SOURCE 200809L
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -51,41 +52,6 @@ static int gb_cmp(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-#if defined(GB_MAIN)
-
-#define X(p) void GB_CAT(p, _bench)(void);
-GB_MODELS
-#undef X
-
-int main(int argc, char **argv)
-{
-    (void)argc;
-    (void)argv;
-    printf("generated code, ns per call (median of %d batches, -O2)\n\n", GB_BATCHES);
-    printf("%-34s %3s %12s %12s %12s %12s %12s\n", "model", "n", "mass_matrix", "coriolis",
-           "gravity", "inverse_dyn", "forward_dyn");
-#define X(p) GB_CAT(p, _bench)();
-    GB_MODELS
-#undef X
-    return 0;
-}
-
-#elif defined(GB_PREFIX)
-
-#include GB_HEADER
-
-#define P(name) GB_CAT(GB_PREFIX, name)
-#define N P(_DOF)
-typedef P(_real) gb_real;
-
-void P(_bench)(void);
-
-static volatile double P(_sink);
-
-typedef struct P(_states) {
-    gb_real q[GB_NSTATES][N], qd[GB_NSTATES][N], qdd[GB_NSTATES][N], tau[GB_NSTATES][N];
-} P(_states);
-
 /* Runs the statements (which use state s) `count` times; returns ns per call. */
 #define GB_TIME(count, ...)                                                  \
     do {                                                                      \
@@ -114,6 +80,63 @@ typedef struct P(_states) {
         qsort(v_, GB_BATCHES, sizeof v_[0], gb_cmp);                          \
         (result) = v_[GB_BATCHES / 2];                                        \
     } while (0)
+
+#if defined(GB_MAIN)
+
+#define X(p) void GB_CAT(p, _bench)(void);
+GB_MODELS
+#undef X
+
+/* What libm's trigonometry alone costs: sin and cos of 4 angles, the
+ * least a gravity vector that depends on 4 joint angles (the PUMA's
+ * q2..q5) can compute with math.h.  gcc fuses each pair into one sincos. */
+static void gb_trig_floor(void)
+{
+    static double q[GB_NSTATES][4];
+    static volatile double sink;
+    double acc = 0, t;
+    unsigned long x = 88172645463325252UL;
+    for (int s = 0; s < GB_NSTATES; s++)
+        for (int i = 0; i < 4; i++) {
+            x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+            q[s][i] = (double)(x >> 11) / 9007199254740992.0 * 2.0 - 1.0;
+        }
+    GB_MEASURE(t, for (int i = 0; i < 4; i++) acc += sin(q[s][i]) * cos(q[s][i]));
+    sink = acc;
+    (void)sink;
+    printf("\nlibm floor: sin and cos of 4 angles take %.1f ns\n", t);
+}
+
+int main(int argc, char **argv)
+{
+    (void)argc;
+    (void)argv;
+    printf("generated code, ns per call (median of %d batches, -O2)\n\n", GB_BATCHES);
+    printf("%-34s %3s %12s %12s %12s %12s %12s\n", "model", "n", "mass_matrix", "coriolis",
+           "gravity", "inverse_dyn", "forward_dyn");
+#define X(p) GB_CAT(p, _bench)();
+    GB_MODELS
+#undef X
+    gb_trig_floor();
+    return 0;
+}
+
+#elif defined(GB_PREFIX)
+
+#include GB_HEADER
+
+#define P(name) GB_CAT(GB_PREFIX, name)
+#define N P(_DOF)
+typedef P(_real) gb_real;
+
+void P(_bench)(void);
+
+static volatile double P(_sink);
+
+typedef struct P(_states) {
+    gb_real q[GB_NSTATES][N], qd[GB_NSTATES][N], qdd[GB_NSTATES][N], tau[GB_NSTATES][N];
+} P(_states);
+
 
 void P(_bench)(void)
 {
