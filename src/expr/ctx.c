@@ -103,6 +103,12 @@ void sd_ctx_clear_error(sd_ctx *ctx)
  * itself need memory in some libcs. */
 static sd_status set_error(sd_ctx *ctx, sd_status st, int line, int col, const char *fmt,
                            va_list ap)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 5, 0)))
+#endif
+    ;
+static sd_status set_error(sd_ctx *ctx, sd_status st, int line, int col, const char *fmt,
+                           va_list ap)
 {
     if (ctx->status != SD_OK) return ctx->status;
     if (st == SD_OK) return SD_OK;

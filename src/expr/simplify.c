@@ -188,12 +188,6 @@ static cf cf_powi(cf a, int64_t k)
     return k < 0 ? cf_inv(r) : r;
 }
 
-static inline int cf_eq(cf a, cf b)
-{
-    if (a.real != b.real) return 0;
-    return a.real ? a.r == b.r : (a.n == b.n && a.d == b.d);
-}
-
 /* ------------------------------------------------------------------------ */
 /* Polynomials                                                               */
 
