@@ -53,6 +53,46 @@ function(_cg_generate model prefix output)
     COMMENT "symdyn c ${_rel} (${prefix})" VERBATIM)
 endfunction()
 
+# The checks every generated header gets, for header prefix p of `model`
+# (extra arguments: options of `symdyn c`, e.g. --float): generated twice
+# (codegen_same_<p>: byte-identical), the strict compile as an object
+# (codegen_strict_<p>, extra compile options in _cg_strict_extra), the
+# same with clang (codegen_clang_<p>) and the nm check (codegen_nm_<p>).
+# Sets _h (the header) and _ut (its under_test.h folder) for the caller.
+function(_cg_header_checks model p)
+  set(_h ${_cg_dir}/${p}.h)
+  _cg_generate(${model} ${p} ${_h} ${ARGN})
+  _cg_generate(${model} ${p} ${_cg_dir}/again/${p}.h ${ARGN})
+  set(_cg_headers ${_cg_headers} ${_h} ${_cg_dir}/again/${p}.h PARENT_SCOPE)
+
+  set(_ut ${_cg_dir}/ut_${p})
+  file(MAKE_DIRECTORY ${_ut})
+  file(WRITE ${_ut}/under_test.h.tmp "#include \"${_h}\"\n#define PFX ${p}\n")
+  configure_file(${_ut}/under_test.h.tmp ${_ut}/under_test.h COPYONLY)
+
+  add_library(codegen_strict_${p} OBJECT
+    ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/strict.c ${_h})
+  target_include_directories(codegen_strict_${p} PRIVATE ${_ut})
+  target_compile_options(codegen_strict_${p} PRIVATE ${_cg_strict_flags} ${_cg_strict_extra})
+  set_target_properties(codegen_strict_${p} PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+
+  if(SYMDYN_CLANG AND NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    add_test(NAME codegen_clang_${p}
+      COMMAND ${SYMDYN_CLANG} -std=c99 ${_cg_strict_flags} -I${_ut}
+        -c ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/strict.c -o ${_cg_dir}/clang_${p}.o)
+  endif()
+  if(SYMDYN_NM AND SYMDYN_SH)
+    add_test(NAME codegen_nm_${p}
+      COMMAND ${SYMDYN_SH} ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/check_nm.sh ${SYMDYN_NM}
+        $<TARGET_OBJECTS:codegen_strict_${p}>)
+  endif()
+  add_test(NAME codegen_same_${p}
+    COMMAND ${CMAKE_COMMAND} -E compare_files ${_h} ${_cg_dir}/again/${p}.h)
+  set(_h ${_h} PARENT_SCOPE)
+  set(_ut ${_ut} PARENT_SCOPE)
+endfunction()
+
+set(_cg_strict_extra "")
 foreach(model ${_cg_models})
   get_filename_component(_name ${model} NAME_WE)
   string(MAKE_C_IDENTIFIER "${_name}" _name)
@@ -65,22 +105,7 @@ foreach(model ${_cg_models})
       set(_p ${_name})
       set(_fl "")
     endif()
-    set(_h ${_cg_dir}/${_p}.h)
-    _cg_generate(${model} ${_p} ${_h} ${_fl})
-    _cg_generate(${model} ${_p} ${_cg_dir}/again/${_p}.h ${_fl})
-    list(APPEND _cg_headers ${_h} ${_cg_dir}/again/${_p}.h)
-
-    set(_ut ${_cg_dir}/ut_${_p})
-    file(MAKE_DIRECTORY ${_ut})
-    file(WRITE ${_ut}/under_test.h.tmp "#include \"${_h}\"\n#define PFX ${_p}\n")
-    configure_file(${_ut}/under_test.h.tmp ${_ut}/under_test.h COPYONLY)
-
-    add_library(codegen_strict_${_p} OBJECT
-      ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/strict.c ${_h})
-    target_include_directories(codegen_strict_${_p} PRIVATE ${_ut})
-    target_compile_options(codegen_strict_${_p} PRIVATE ${_cg_strict_flags})
-    set_target_properties(codegen_strict_${_p} PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
-
+    _cg_header_checks(${model} ${_p} ${_fl})
     add_executable(codegen_identities_${_p}
       ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/identities.c ${_h})
     target_include_directories(codegen_identities_${_p} PRIVATE ${_ut}
@@ -88,19 +113,6 @@ foreach(model ${_cg_models})
     target_link_libraries(codegen_identities_${_p} PRIVATE symdyn_flags m)
     add_dependencies(codegen_identities_${_p} codegen_strict_${_p})
     add_test(NAME codegen_identities_${_p} COMMAND codegen_identities_${_p})
-
-    if(SYMDYN_CLANG AND NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
-      add_test(NAME codegen_clang_${_p}
-        COMMAND ${SYMDYN_CLANG} -std=c99 ${_cg_strict_flags} -I${_ut}
-          -c ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/strict.c -o ${_cg_dir}/clang_${_p}.o)
-    endif()
-    if(SYMDYN_NM AND SYMDYN_SH)
-      add_test(NAME codegen_nm_${_p}
-        COMMAND ${SYMDYN_SH} ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/check_nm.sh ${SYMDYN_NM}
-          $<TARGET_OBJECTS:codegen_strict_${_p}>)
-    endif()
-    add_test(NAME codegen_same_${_p}
-      COMMAND ${CMAKE_COMMAND} -E compare_files ${_h} ${_cg_dir}/again/${_p}.h)
   endforeach()
 endforeach()
 
@@ -124,6 +136,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/oracle.c)
   target_include_directories(codegen_robot_oracle PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(codegen_robot_oracle PUBLIC symdyn PRIVATE symdyn_flags)
 endif()
+set(_cg_strict_extra -O1 -g0)
 foreach(_robot ${_cg_robots})
   set(model ${CMAKE_CURRENT_SOURCE_DIR}/examples/robots/${_robot})
   if(NOT EXISTS ${model} OR NOT TARGET codegen_robot_oracle)
@@ -140,22 +153,7 @@ foreach(_robot ${_cg_robots})
       set(_p ${_name})
       set(_fl "")
     endif()
-    set(_h ${_cg_dir}/${_p}.h)
-    _cg_generate(${model} ${_p} ${_h} ${_fl})
-    _cg_generate(${model} ${_p} ${_cg_dir}/again/${_p}.h ${_fl})
-    list(APPEND _cg_headers ${_h} ${_cg_dir}/again/${_p}.h)
-
-    set(_ut ${_cg_dir}/ut_${_p})
-    file(MAKE_DIRECTORY ${_ut})
-    file(WRITE ${_ut}/under_test.h.tmp "#include \"${_h}\"\n#define PFX ${_p}\n")
-    configure_file(${_ut}/under_test.h.tmp ${_ut}/under_test.h COPYONLY)
-
-    add_library(codegen_strict_${_p} OBJECT
-      ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/strict.c ${_h})
-    target_include_directories(codegen_strict_${_p} PRIVATE ${_ut})
-    target_compile_options(codegen_strict_${_p} PRIVATE ${_cg_strict_flags} -O1 -g0)
-    set_target_properties(codegen_strict_${_p} PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
-
+    _cg_header_checks(${model} ${_p} ${_fl})
     add_executable(codegen_robot_${_p} ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/robot.c ${_h})
     target_include_directories(codegen_robot_${_p} PRIVATE ${_ut}
       ${CMAKE_CURRENT_SOURCE_DIR}/tests)
@@ -165,19 +163,6 @@ foreach(_robot ${_cg_robots})
     add_dependencies(codegen_robot_${_p} codegen_strict_${_p})
     add_test(NAME codegen_robot_${_p} COMMAND codegen_robot_${_p}
       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-
-    if(SYMDYN_CLANG AND NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
-      add_test(NAME codegen_clang_${_p}
-        COMMAND ${SYMDYN_CLANG} -std=c99 ${_cg_strict_flags} -I${_ut}
-          -c ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/strict.c -o ${_cg_dir}/clang_${_p}.o)
-    endif()
-    if(SYMDYN_NM AND SYMDYN_SH)
-      add_test(NAME codegen_nm_${_p}
-        COMMAND ${SYMDYN_SH} ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/check_nm.sh ${SYMDYN_NM}
-          $<TARGET_OBJECTS:codegen_strict_${_p}>)
-    endif()
-    add_test(NAME codegen_same_${_p}
-      COMMAND ${CMAKE_COMMAND} -E compare_files ${_h} ${_cg_dir}/again/${_p}.h)
   endforeach()
 endforeach()
 add_custom_target(codegen_headers ALL DEPENDS ${_cg_headers})
