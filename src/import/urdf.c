@@ -57,7 +57,7 @@
 #include <string.h>
 
 #include "import/xml.h"
-#include "symdyn/model.h"
+#include "lagrange/model_internal.h"
 
 #define UNONE ((size_t)-1)
 
@@ -295,12 +295,6 @@ static sd_status single_child(urdf *u, size_t e, const char *name, size_t *out)
 /* ------------------------------------------------------------------------ */
 /* names                                                                     */
 
-static const char *const reserved[] = {
-    "sin", "cos", "tan", "exp", "log", "sqrt", "abs", "sign", "pi",
-    "mass", "at", "com", "inertia", "frame", "parent", "coord", "viscous", "coulomb",
-    "ratio", "world", "revolute", "prismatic", "standard", "modified",
-};
-
 /* name as an identifier [A-Za-z_][A-Za-z0-9_]* (see the top).  NULL on
  * out of memory. */
 static char *mangle(sd_ctx *ctx, const char *name)
@@ -318,8 +312,12 @@ static char *mangle(sd_ctx *ctx, const char *name)
                        : '_';
     }
     tmp[o] = 0;
-    for (i = 0; i < sizeof reserved / sizeof reserved[0]; i++)
-        if (strcmp(tmp, reserved[i]) == 0) { tmp[o++] = '_'; tmp[o] = 0; break; }
+    /* tmp has the shape of an identifier, so it is refused only for being a
+     * reserved word of the model layer (one list, in src/lagrange/model.c) */
+    if (!sd__model_valid_name(tmp, o)) {
+        tmp[o++] = '_';
+        tmp[o] = 0;
+    }
     s = sd_ctx_alloc(ctx, o + 1);
     if (s) memcpy(s, tmp, o + 1);
     return s;
