@@ -197,15 +197,47 @@ static inline int fuzz_derive_emit(sd_ctx *ctx, sd_model *m)
     return bad;
 }
 
+/* What a reader must give: a model, or NULL with a status and a message;
+ * a model whose accessors answer and whose warnings all have a text. */
+static inline int fuzz_check_read(sd_ctx *ctx, const sd_model *m, const char *where)
+{
+    if (!m) return fuzz_check_error(ctx, where);
+    for (size_t i = 0; i < sd_model_ncoords(m); i++)
+        if (!sd_model_q(m, i) || !sd_model_qd(m, i) || !sd_model_qdd(m, i)) {
+            fuzz_report(where, "a coordinate without its symbols");
+            return 1;
+        }
+    for (size_t i = 0; i < sd_model_nparams(m); i++) {
+        double v;
+        if (!sd_model_param(m, i)) {
+            fuzz_report(where, "a parameter without its symbol");
+            return 1;
+        }
+        (void)sd_model_param_default(m, i, &v);
+    }
+    for (size_t i = 0; i < sd_model_nwarnings(m); i++) {
+        const char *w = sd_model_warning(m, i);
+        if (!w || !w[0]) {
+            fuzz_report(where, "a warning without a text");
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* The readers alone (fuzz_model, fuzz_dh, fuzz_urdf): everything a file can
+ * do to the parser, the model builder and its validation (names, masses,
+ * inertia checks, DH keys, the URDF tree), thousands of inputs a second.
+ * What a model then does to the derivation and the emitters is the
+ * pipeline harness's job. */
 static inline int fuzz_model_one(const uint8_t *data, size_t size)
 {
     sd_ctx *ctx = sd_ctx_new(NULL, NULL);
-    int bad = 0;
+    int bad;
     if (!ctx) return 0;
     sd_ctx_set_node_budget(ctx, FUZZ_NODE_BUDGET);
     sd_model *m = sd_model_read(ctx, "fuzz.sdm", (const char *)data, size);
-    if (!m) bad = fuzz_check_error(ctx, "sd_model_read");
-    else bad = fuzz_derive_emit(ctx, m);
+    bad = fuzz_check_read(ctx, m, "sd_model_read");
     sd_model_free(m);
     sd_ctx_free(ctx);
     return bad;
@@ -214,12 +246,11 @@ static inline int fuzz_model_one(const uint8_t *data, size_t size)
 static inline int fuzz_urdf_one(const uint8_t *data, size_t size)
 {
     sd_ctx *ctx = sd_ctx_new(NULL, NULL);
-    int bad = 0;
+    int bad;
     if (!ctx) return 0;
     sd_ctx_set_node_budget(ctx, FUZZ_NODE_BUDGET);
     sd_model *m = sd_model_read_urdf(ctx, "fuzz.urdf", (const char *)data, size);
-    if (!m) bad = fuzz_check_error(ctx, "sd_model_read_urdf");
-    else bad = fuzz_derive_emit(ctx, m);
+    bad = fuzz_check_read(ctx, m, "sd_model_read_urdf");
     sd_model_free(m);
     sd_ctx_free(ctx);
     return bad;
@@ -230,6 +261,28 @@ static inline int fuzz_urdf_one(const uint8_t *data, size_t size)
 static inline int fuzz_dh_one(const uint8_t *data, size_t size)
 {
     return fuzz_model_one(data, size);
+}
+
+/* The whole job on one file: read (URDF when the first non-blank byte is
+ * '<', else the model format), derive, generate C, emit text and LaTeX.
+ * Hundreds of inputs a second; seeded with the model, DH and URDF corpora. */
+static inline int fuzz_pipeline_one(const uint8_t *data, size_t size)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    size_t i = 0;
+    int bad;
+    if (!ctx) return 0;
+    sd_ctx_set_node_budget(ctx, FUZZ_NODE_BUDGET);
+    while (i < size && (data[i] == ' ' || data[i] == '\t' || data[i] == '\n' || data[i] == '\r'))
+        i++;
+    sd_model *m = i < size && data[i] == '<'
+                      ? sd_model_read_urdf(ctx, "fuzz.urdf", (const char *)data, size)
+                      : sd_model_read(ctx, "fuzz.sdm", (const char *)data, size);
+    bad = fuzz_check_read(ctx, m, "read");
+    if (m && !bad) bad = fuzz_derive_emit(ctx, m);
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+    return bad;
 }
 
 #endif

@@ -17,12 +17,19 @@
 
 typedef int (*fuzz_fn)(const uint8_t *, size_t);
 
+/* seeds: the corpora the harness is run with (fuzz_pipeline is seeded with
+ * the model, DH and URDF corpora; its own folder holds only reproducers). */
 static const struct harness {
     const char *name;
     fuzz_fn fn;
+    const char *seeds[3];
 } harnesses[] = {
-    {"parse", fuzz_parse_one},         {"model", fuzz_model_one}, {"urdf", fuzz_urdf_one},
-    {"roundtrip", fuzz_roundtrip_one}, {"dh", fuzz_dh_one},
+    {"parse", fuzz_parse_one, {"parse"}},
+    {"roundtrip", fuzz_roundtrip_one, {"roundtrip"}},
+    {"model", fuzz_model_one, {"model"}},
+    {"dh", fuzz_dh_one, {"dh"}},
+    {"urdf", fuzz_urdf_one, {"urdf"}},
+    {"pipeline", fuzz_pipeline_one, {"model", "dh", "urdf"}},
 };
 
 static int files_replayed, files_open, run_open;
@@ -86,8 +93,10 @@ TEST(replay_all)
 {
     char dir[256];
     for (size_t h = 0; h < sizeof harnesses / sizeof harnesses[0]; h++) {
-        snprintf(dir, sizeof dir, "fuzz/corpus/%s", harnesses[h].name);
-        replay_dir(dir, harnesses[h].fn);
+        for (size_t k = 0; k < 3 && harnesses[h].seeds[k]; k++) {
+            snprintf(dir, sizeof dir, "fuzz/corpus/%s", harnesses[h].seeds[k]);
+            replay_dir(dir, harnesses[h].fn);
+        }
         snprintf(dir, sizeof dir, "fuzz/regressions/%s", harnesses[h].name);
         replay_dir(dir, harnesses[h].fn);
     }
