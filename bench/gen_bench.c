@@ -87,24 +87,38 @@ static int gb_cmp(const void *a, const void *b)
 GB_MODELS
 #undef X
 
-/* What libm's trigonometry alone costs: sin and cos of 4 angles, the
- * least a gravity vector that depends on 4 joint angles (the PUMA's
- * q2..q5) can compute with math.h.  gcc fuses each pair into one sincos. */
+#ifdef GB_KERNEL_HEADER
+#include GB_KERNEL_HEADER /* for its sin/cos kernel, the same in every header */
+#endif
+
+/* What the trigonometry alone costs: sin and cos of 4 angles, the least a
+ * gravity vector that depends on 4 joint angles (the PUMA's q2..q5) must
+ * compute; by libm (gcc fuses each pair into one sincos) and by the
+ * generated headers' own kernel. */
 static void gb_trig_floor(void)
 {
     static double q[GB_NSTATES][4];
     static volatile double sink;
-    double acc = 0, t;
+    double acc = 0, t_libm, t_kernel = 0;
     unsigned long x = 88172645463325252UL;
     for (int s = 0; s < GB_NSTATES; s++)
         for (int i = 0; i < 4; i++) {
             x ^= x << 13, x ^= x >> 7, x ^= x << 17;
             q[s][i] = (double)(x >> 11) / 9007199254740992.0 * 2.0 - 1.0;
         }
-    GB_MEASURE(t, for (int i = 0; i < 4; i++) acc += sin(q[s][i]) * cos(q[s][i]));
+    GB_MEASURE(t_libm, for (int i = 0; i < 4; i++) acc += sin(q[s][i]) * cos(q[s][i]));
+#ifdef GB_KERNEL
+    GB_MEASURE(t_kernel, for (int i = 0; i < 4; i++) {
+        double sv, cv;
+        GB_KERNEL(q[s][i], &sv, &cv);
+        acc += sv * cv;
+    });
+#endif
     sink = acc;
     (void)sink;
-    printf("\nlibm floor: sin and cos of 4 angles take %.1f ns\n", t);
+    printf("\nsin and cos of 4 angles: libm %.1f ns", t_libm);
+    if (t_kernel > 0) printf(", the generated headers' kernel %.1f ns", t_kernel);
+    printf("\n");
 }
 
 int main(int argc, char **argv)
@@ -112,7 +126,7 @@ int main(int argc, char **argv)
     (void)argc;
     (void)argv;
     printf("generated code, ns per call (median of %d batches, -O2)\n\n", GB_BATCHES);
-    printf("%-34s %3s %12s %12s %12s %12s %12s\n", "model", "n", "mass_matrix", "coriolis",
+    printf("%-42s %3s %12s %12s %12s %12s %12s\n", "model", "n", "mass_matrix", "coriolis",
            "gravity", "inverse_dyn", "forward_dyn");
 #define X(p) GB_CAT(p, _bench)();
     GB_MODELS
@@ -162,7 +176,7 @@ void P(_bench)(void)
     GB_MEASURE(t_fd, acc += P(_forward_dynamics)(&prm, st.q[s], st.qd[s], st.tau[s], out);
                GB_USE(out); acc += out[0]);
     P(_sink) = acc;
-    printf("%-34s %3d %12.1f %12.1f %12.1f %12.1f %12.1f\n", GB_LABEL, (int)N, t_m, t_c, t_g,
+    printf("%-42s %3d %12.1f %12.1f %12.1f %12.1f %12.1f\n", GB_LABEL, (int)N, t_m, t_c, t_g,
            t_id, t_fd);
     fflush(stdout);
 }

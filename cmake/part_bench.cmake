@@ -39,6 +39,10 @@ if(TARGET symdyn_cli AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/gen_bench.c)
     endif()
     file(RELATIVE_PATH _rel ${CMAKE_CURRENT_SOURCE_DIR} ${r})
     list(APPEND _gb_candidates ${_id} ${_rel})
+    # the PUMA once more with <math.h>'s sin/cos instead of the headers' kernel
+    if(_id STREQUAL "puma560")
+      list(APPEND _gb_candidates puma560_libm ${_rel})
+    endif()
   endforeach()
 
   set(_gb_dir ${CMAKE_CURRENT_BINARY_DIR}/gen_bench)
@@ -56,15 +60,21 @@ if(TARGET symdyn_cli AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/gen_bench.c)
       continue()
     endif()
     set(_hdr ${_gb_dir}/gb_${_id}.h)
+    set(_gb_opts "")
+    set(_label ${_rel})
+    if(_id MATCHES "_libm$")
+      set(_gb_opts --libm-trig)
+      set(_label "${_rel} --libm-trig")
+    endif()
     add_custom_command(OUTPUT ${_hdr}
-      COMMAND $<TARGET_FILE:symdyn_cli> c ${_src} --prefix gb_${_id} -o ${_hdr}
+      COMMAND $<TARGET_FILE:symdyn_cli> c ${_src} --prefix gb_${_id} -o ${_hdr} ${_gb_opts}
       DEPENDS symdyn_cli ${_src}
       COMMENT "symdyn c ${_rel} (benchmark header)"
       VERBATIM)
     add_library(gen_bench_${_id} OBJECT EXCLUDE_FROM_ALL ${CMAKE_CURRENT_SOURCE_DIR}/bench/gen_bench.c ${_hdr})
     target_include_directories(gen_bench_${_id} PRIVATE ${_gb_dir})
     target_compile_definitions(gen_bench_${_id} PRIVATE
-      GB_PREFIX=gb_${_id} GB_HEADER="gb_${_id}.h" GB_LABEL="${_rel}")
+      GB_PREFIX=gb_${_id} GB_HEADER="gb_${_id}.h" GB_LABEL="${_label}")
     # Generated code is compiled as users compile it: optimised, no sanitizers.
     target_compile_options(gen_bench_${_id} PRIVATE -O2)
     list(APPEND _gb_objects $<TARGET_OBJECTS:gen_bench_${_id}>)
@@ -72,7 +82,9 @@ if(TARGET symdyn_cli AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/gen_bench.c)
   endforeach()
   if(_gb_objects)
     add_executable(symdyn_gen_bench EXCLUDE_FROM_ALL ${CMAKE_CURRENT_SOURCE_DIR}/bench/gen_bench.c ${_gb_objects})
-    target_compile_definitions(symdyn_gen_bench PRIVATE GB_MAIN "GB_MODELS=${_gb_list}")
+    target_compile_definitions(symdyn_gen_bench PRIVATE GB_MAIN "GB_MODELS=${_gb_list}"
+      GB_KERNEL_HEADER="gb_planar2.h" GB_KERNEL=gb_planar2_sincos)
+    target_include_directories(symdyn_gen_bench PRIVATE ${_gb_dir})
     target_compile_options(symdyn_gen_bench PRIVATE -O2)
     target_link_libraries(symdyn_gen_bench PRIVATE m)
   endif()

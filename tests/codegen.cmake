@@ -11,6 +11,8 @@
 #   codegen_nm_<p>        the object references no malloc/free/printf/...
 #   codegen_identities_<p> identities at 1000 random states, RK4 energy drift
 #   codegen_same_<p>      a second generation is byte-identical
+#   codegen_trig_<p>      (planar2, planar2_f) the header's sincos kernel
+#                         within 3 ulp, libm's results beyond its range
 # and test_codegen_lecture (tests/test_codegen_lecture.c) checks the values
 # against the lecture's reference results; examples/firmware is built and run.
 # The real robots of examples/robots get the same checks plus
@@ -113,6 +115,15 @@ foreach(model ${_cg_models})
     target_link_libraries(codegen_identities_${_p} PRIVATE symdyn_flags m)
     add_dependencies(codegen_identities_${_p} codegen_strict_${_p})
     add_test(NAME codegen_identities_${_p} COMMAND codegen_identities_${_p})
+    # the sin/cos kernel every header with angles carries: one model suffices
+    if(_name STREQUAL "planar2")
+      add_executable(codegen_trig_${_p} ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/trig.c ${_h})
+      target_include_directories(codegen_trig_${_p} PRIVATE ${_ut})
+      target_compile_options(codegen_trig_${_p} PRIVATE -O2)
+      target_link_libraries(codegen_trig_${_p} PRIVATE symdyn_flags m)
+      add_dependencies(codegen_trig_${_p} codegen_strict_${_p})
+      add_test(NAME codegen_trig_${_p} COMMAND codegen_trig_${_p})
+    endif()
   endforeach()
 endforeach()
 

@@ -271,6 +271,12 @@ TEST(good_model_commands)
     CHECK_EQ_INT(run(args), 0);
     CHECK(strstr(out_text, "zzrobot_mass_matrix") != NULL);
     CHECK(strstr(err_text, "mass_matrix") != NULL && strstr(err_text, "total") != NULL);
+    /* the header's sincos kernel by default, <math.h> with --libm-trig */
+    CHECK(strstr(out_text, "zzrobot_sincos(q[") != NULL);
+    snprintf(args, sizeof args, "c %s --prefix zzrobot --libm-trig", good_model);
+    CHECK_EQ_INT(run(args), 0);
+    CHECK(strstr(out_text, "zzrobot_mass_matrix") != NULL);
+    CHECK(strstr(out_text, "sincos") == NULL && strstr(out_text, "= cos(q[") != NULL);
 
     snprintf(args, sizeof args, "info %s", good_model);
     CHECK_EQ_INT(run(args), 0);

@@ -68,7 +68,7 @@ static size_t count_in(const char *s, size_t len, const char *pat)
 TEST(header_layout)
 {
     fixture f;
-    sd_codegen_opts o = {NULL, 0, "examples/lecture/planar2.sdm"};
+    sd_codegen_opts o = {NULL, 0, "examples/lecture/planar2.sdm", 0};
     const char *t;
     CHECK(fx_open(&f, planar2_src, 0));
     if (!f.d) return;
@@ -85,7 +85,11 @@ TEST(header_layout)
                     "const planar2_params *p, const planar2_real q[], planar2_real M[])") != NULL);
     CHECK(strstr(t, "static inline int planar2_forward_dynamics(") != NULL);
     CHECK(strstr(t, "static inline planar2_real planar2_kinetic_energy(") != NULL);
-    CHECK(strstr(t, "const planar2_real c2 = cos(q[1]);") != NULL);
+    /* sin/cos of a coordinate: both from one call of the header's kernel */
+    CHECK(strstr(t, "    planar2_real s2, c2;\n    planar2_sincos(q[1], &s2, &c2);\n") != NULL);
+    CHECK(strstr(t, "static inline void planar2_sincos(planar2_real x, planar2_real *s, "
+                    "planar2_real *c)") != NULL);
+    CHECK(strstr(t, "= cos(q[") == NULL && strstr(t, "= sin(q[") == NULL);
     CHECK(strstr(t, "M[1] = M[2];") != NULL);           /* mirrored half */
     CHECK(strstr(t, "C[3] = 0.0;") != NULL);            /* structural zero */
     CHECK(strstr(t, "    (void)p;\n    (void)q;\n    (void)qd;\n    D[0] = 0.0;") != NULL);
@@ -101,7 +105,7 @@ TEST(header_layout)
 TEST(float_literals)
 {
     fixture f;
-    sd_codegen_opts o = {"arm", 1, NULL};
+    sd_codegen_opts o = {"arm", 1, NULL, 0};
     const char *t, *s;
     int bad = 0, lits = 0;
     CHECK(fx_open(&f, planar2_src, 0));
@@ -109,8 +113,9 @@ TEST(float_literals)
     CHECK_EQ_INT(sd_codegen_c(f.d, &o, &f.b), SD_OK);
     t = f.b.data;
     CHECK(strstr(t, "#define arm_REAL float") != NULL);
-    CHECK(strstr(t, "cosf(q[1])") != NULL);
-    CHECK(strstr(t, " cos(") == NULL && strstr(t, " sin(") == NULL);
+    CHECK(strstr(t, "arm_sincos(q[1], &s2, &c2);") != NULL);
+    CHECK(strstr(t, "*c = cosf(x);") != NULL); /* the kernel's fallback */
+    CHECK(strstr(t, "= cos(") == NULL && strstr(t, "= sin(") == NULL);
     s = strstr(t, "#define arm_DOF");
     for (; s && *s; s++) {
         if (s[0] >= '0' && s[0] <= '9' && s[1] == '.' && !(s[-1] >= 'a' && s[-1] <= 'z') &&
@@ -123,6 +128,40 @@ TEST(float_literals)
     }
     CHECK(lits > 3);
     CHECK_EQ_INT(bad, 0);
+    fx_close(&f);
+}
+
+/* libm_trig: sin and cos of <math.h>, no kernel, in double and float */
+TEST(libm_trig)
+{
+    fixture f;
+    sd_codegen_opts o = {NULL, 0, NULL, 1};
+    const char *t;
+    CHECK(fx_open(&f, planar2_src, 0));
+    if (!f.d) return;
+    CHECK_EQ_INT(sd_codegen_c(f.d, &o, &f.b), SD_OK);
+    t = f.b.data;
+    CHECK(t && strstr(t, "const planar2_real c2 = cos(q[1]);") != NULL);
+    CHECK(t && strstr(t, "sincos") == NULL);
+    f.b.len = 0;
+    o.use_float = 1;
+    CHECK_EQ_INT(sd_codegen_c(f.d, &o, &f.b), SD_OK);
+    t = f.b.data;
+    CHECK(t && strstr(t, "const planar2_real c2 = cosf(q[1]);") != NULL);
+    CHECK(t && strstr(t, "sincos") == NULL);
+    fx_close(&f);
+}
+
+/* a model without trigonometry gets no kernel */
+TEST(no_kernel_without_trig)
+{
+    fixture f;
+    sd_codegen_opts o = {NULL, 0, NULL, 0};
+    CHECK(fx_open(&f, "model slider\ncoord x prismatic\nparam m = 1, k = 2\n"
+                      "kinetic 1/2*m*x_dot^2\npotential 1/2*k*x^2\n", 0));
+    if (!f.d) return;
+    CHECK_EQ_INT(sd_codegen_c(f.d, &o, &f.b), SD_OK);
+    CHECK(f.b.data && strstr(f.b.data, "sincos") == NULL && strstr(f.b.data, "sin_pi_32") == NULL);
     fx_close(&f);
 }
 
@@ -193,7 +232,7 @@ TEST(defaults)
 TEST(deterministic)
 {
     fixture f, g;
-    sd_codegen_opts o = {NULL, 0, NULL};
+    sd_codegen_opts o = {NULL, 0, NULL, 0};
     CHECK(fx_open(&f, planar2_src, 1));
     CHECK(fx_open(&g, planar2_src, 1));
     if (!f.d || !g.d) return;
@@ -232,6 +271,7 @@ TEST(stats_match_code)
         CHECK_EQ_INT(st[i].ops.add, count_in(body, len, " + ") + count_in(body, len, " - "));
         CHECK_EQ_INT(st[i].ops.mul, count_in(body, len, " * "));
         CHECK_EQ_INT(st[i].ops.div, count_in(body, len, " / "));
+        /* sin( and cos( of math.h, and one _sincos( per angle */
         CHECK_EQ_INT(st[i].ops.call, count_in(body, len, "sin(") + count_in(body, len, "cos("));
     }
     CHECK_STR(st[0].name, "mass_matrix");
@@ -252,7 +292,7 @@ TEST(errors)
     CHECK(fx_open(&f, planar2_src, 0));
     if (!f.d) return;
     {
-        sd_codegen_opts o = {"9bad", 0, NULL};
+        sd_codegen_opts o = {"9bad", 0, NULL, 0};
         CHECK_EQ_INT(sd_codegen_c(f.d, &o, &f.b), SD_EINVAL);
         sd_ctx_clear_error(f.ctx);
     }
@@ -346,6 +386,8 @@ int main(void)
 {
     RUN(header_layout);
     RUN(float_literals);
+    RUN(libm_trig);
+    RUN(no_kernel_without_trig);
     RUN(mangling);
     RUN(no_params_and_exact_constants);
     RUN(defaults);

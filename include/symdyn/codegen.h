@@ -21,6 +21,10 @@ typedef struct sd_codegen_opts {
     const char *prefix;     /* identifier prefix; NULL: the model name, lower case */
     int use_float;          /* 1: NAME_REAL defaults to float, literals get 'f' */
     const char *source;     /* model file name for the banner; NULL: none */
+    int libm_trig;          /* 1: sin/cos of the coordinates by <math.h>'s sin and cos;
+                             * 0 (default): by the header's own NAME_sincos kernel,
+                             * faster than libm's and independent of it, within
+                             * 3 ulp (docs/generated-code.md) */
 } sd_codegen_opts;
 
 /* One self-contained C99 header with NAME_mass_matrix, NAME_coriolis_matrix,

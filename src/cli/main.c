@@ -55,6 +55,8 @@ static const command commands[] = {
      "  --float          use float instead of double (literals with f suffix)\n"
      "  --prefix NAME    prefix of the generated identifiers (default: the model\n"
      "                   name in lower case)\n"
+     "  --libm-trig      sin/cos of the coordinates by <math.h> instead of the\n"
+     "                   header's own sincos kernel (e.g. for -ffast-math builds)\n"
      "  --stats          also print the operation-count table (as `info`) to stderr\n"},
     {"info", CMD_INFO, "coordinates, parameters, warnings, sizes and operation counts",
      ""},
@@ -68,7 +70,7 @@ typedef struct options {
     const char *model;
     const char *output;
     const char *prefix;
-    int standalone, use_float, stats;
+    int standalone, use_float, libm_trig, stats;
     int has_max_nodes;
     size_t max_nodes;
 } options;
@@ -305,6 +307,10 @@ static int parse_args(int argc, char **argv, options *o)
             }
             if (strcmp(a, "--stats") == 0) {
                 o->stats = 1;
+                continue;
+            }
+            if (strcmp(a, "--libm-trig") == 0) {
+                o->libm_trig = 1;
                 continue;
             }
             if ((r = option_value(a, "--prefix", argc, argv, &i, &val)) != 0) {
@@ -566,7 +572,7 @@ static sd_status cmd_info(sd_dynamics *d, const sd_model *m, sd_buf *b)
     sd_ctx *ctx = d->ctx;
     size_t n = d->n, i, np = sd_model_nparams(m), nwarn = 0, nn = n * n;
     sd_function_stats st[SD_CODEGEN_NFUNCS];
-    sd_codegen_opts copts = {NULL, 0, NULL};
+    sd_codegen_opts copts = {NULL, 0, NULL, 0};
     sd_status s;
 
     sd_buf_printf(b, "model: %s\n", sd_model_name(m));
@@ -720,8 +726,10 @@ static int run(const options *o)
         break;
     case CMD_C: {
         sd_codegen_opts copts;
+        memset(&copts, 0, sizeof copts);
         copts.prefix = o->prefix;
         copts.use_float = o->use_float;
+        copts.libm_trig = o->libm_trig;
         copts.source = strcmp(o->model, "-") == 0 ? "<stdin>" : base_name(o->model);
         s = sd_codegen_c(d, &copts, &out);
         if (s == SD_OK && o->stats) {

@@ -159,6 +159,7 @@ struct gen {
     sd_ctx *ctx;
     size_t n, np;
     int fl;
+    int libm_trig;  /* 1: sin/cos of <math.h>; 0: the header's P_sincos */
     char prefix[128];
     char **pname;   /* mangled parameter names */
     size_t *pnamesz;
@@ -1335,6 +1336,8 @@ static void prog_free(sd_ctx *ctx, prog *p)
     memset(p, 0, sizeof *p);
 }
 
+static int is_trig_of_q(const ir *r, int id);
+
 static int prog_analyse(ir *r, const outs *os, prog *p, sd_op_counts *ops)
 {
     size_t i, n = r->n ? r->n : 1;
@@ -1390,6 +1393,21 @@ static int prog_analyse(ir *r, const outs *os, prog *p, sd_op_counts *ops)
         case OP_POW: ops->call++; break;
         default: break;
         }
+    }
+    /* through the kernel, sin and cos of one coordinate are one call */
+    if (!r->g->libm_trig) {
+        unsigned char has_sin[4096 / 8]; /* gen_init caps n at 4096 */
+        memset(has_sin, 0, sizeof has_sin);
+        for (i = 0; i < r->n; i++)
+            if (p->live[i] && is_trig_of_q(r, (int)i) && r->nd[i].fn == SD_FN_SIN) {
+                int j = r->nd[r->nd[i].a].vi;
+                if (j >= 0 && j < 4096) has_sin[j / 8] |= (unsigned char)(1u << (j % 8));
+            }
+        for (i = 0; i < r->n; i++)
+            if (p->live[i] && is_trig_of_q(r, (int)i) && r->nd[i].fn == SD_FN_COS) {
+                int j = r->nd[r->nd[i].a].vi;
+                if (j >= 0 && j < 4096 && (has_sin[j / 8] & (1u << (j % 8)))) ops->call--;
+            }
     }
     return 0;
 }
@@ -1528,15 +1546,18 @@ static void put_operand(sd_buf *b, const ir *r, const prog *p, int id)
 
 static const char *const arg_type[V_NCLASS] = {"params *", "real ", "real ", "real ", "real "};
 
-static void emit_function(const gen *g, int fn, ir *r, const outs *os, prog *p, sd_buf *b)
+/* Emits one function; returns 1 if it calls P_sincos. */
+static int emit_function(const gen *g, int fn, ir *r, const outs *os, prog *p, sd_buf *b)
 {
     size_t n = g->n, i;
-    int used = 0, pass, c, tcount = 0, first = 1;
+    int used = 0, pass, c, tcount = 0, first = 1, uses_sincos = 0;
+    unsigned char sincos_done[4096 / 8]; /* gen_init caps n at 4096 */
     const char *P = g->prefix;
     const char *outarr = fn == F_MASS ? "M" : fn == F_CORIOLIS ? "C" : fn == F_GRAVITY ? "G"
                        : fn == F_DISSIPATION ? "D" : fn == F_INVERSE ? "tau" : fn == F_FORWARD ? "qdd"
                        : NULL;
     size_t outlen = fn == F_MASS || fn == F_CORIOLIS ? n * n : n;
+    memset(sincos_done, 0, sizeof sincos_done);
     for (i = 0; i < r->n; i++)
         if (p->live[i] && r->nd[i].op == OP_VAR) used |= 1 << r->nd[i].vc;
     /* signature comment, CasADi style */
@@ -1575,6 +1596,16 @@ static void emit_function(const gen *g, int fn, ir *r, const outs *os, prog *p, 
                 continue;
             }
             if (is_inlined(r, p, id)) continue;
+            if (pass == 0 && !g->libm_trig) {
+                /* one kernel call gives both; the first of the pair declares them */
+                int j = r->nd[k->a].vi;
+                if (sincos_done[j / 8] & (1u << (j % 8))) continue;
+                sincos_done[j / 8] |= (unsigned char)(1u << (j % 8));
+                sd_buf_printf(b, "    %s_real s%d, c%d;\n    %s_sincos(q[%d], &s%d, &c%d);\n", P,
+                              j + 1, j + 1, P, j, j + 1, j + 1);
+                uses_sincos = 1;
+                continue;
+            }
             if (pass == 0) {
                 sd_buf_printf(b, "    const %s_real ", P);
                 put_operand(b, r, p, id);
@@ -1597,12 +1628,15 @@ static void emit_function(const gen *g, int fn, ir *r, const outs *os, prog *p, 
     }
     if (fn == F_FORWARD) sd_buf_puts(b, "    return 0;\n");
     sd_buf_puts(b, "}\n");
+    return uses_sincos;
 }
 
 /* Builds every applicable variant of fn, keeps the cheapest (first on a
  * tie), counts it and prints it when b != NULL.  The best IR so far is kept
  * rather than built again at the end. */
-static sd_status do_function(const gen *g, int fn, sd_buf *b, sd_op_counts *ops)
+/* Lowers function fn, keeps the cheapest variant and, if b is given, emits
+ * it (*uses_sincos |= 1 when it calls P_sincos). */
+static sd_status do_function(const gen *g, int fn, sd_buf *b, sd_op_counts *ops, int *uses_sincos)
 {
     int variant, best = -1;
     double best_cost = 0.0;
@@ -1641,7 +1675,7 @@ static sd_status do_function(const gen *g, int fn, sd_buf *b, sd_op_counts *ops)
     if (st == SD_OK && (best < 0 || prog_analyse(&br, &bos, &p, ops) != 0))
         st = sd_ctx_status(g->ctx) ? sd_ctx_status(g->ctx) : SD_EINVAL;
     if (st == SD_OK) {
-        if (b) emit_function(g, fn, &br, &bos, &p, b);
+        if (b && emit_function(g, fn, &br, &bos, &p, b)) *uses_sincos = 1;
         prog_free(g->ctx, &p);
     }
     if (best >= 0) ir_free(&br);
@@ -1723,6 +1757,7 @@ static sd_status gen_init(gen *g, const sd_dynamics *d, const sd_codegen_opts *o
     g->ctx = d->ctx;
     g->n = d->n;
     g->fl = opts ? opts->use_float : 0;
+    g->libm_trig = opts ? opts->libm_trig : 0;
     if (!d->model || !d->q || !d->qd || !d->qdd || !d->M || d->n == 0)
         return sd_ctx_error(g->ctx, SD_EINVAL, "codegen: incomplete dynamics");
     if (d->n > 4096) return sd_ctx_error(g->ctx, SD_EINVAL, "codegen: too many coordinates");
@@ -1937,26 +1972,138 @@ static void emit_preamble(const gen *g, const sd_codegen_opts *opts, sd_buf *b)
     sd_buf_puts(b, "}\n");
 }
 
+/* The sin/cos kernel of the generated headers.  libm's sincos is the floor
+ * of a small function like the PUMA's gravity vector (4 angles: 40 ns of its
+ * 44), and a microcontroller's libm is slower still.  The kernel reduces
+ * x = a + r, a = k pi/32, |r| <= pi/64 (Cody-Waite: pi/32 in three parts, the
+ * first two short enough that k times them is exact for |x| <= limit), takes
+ * sin a and cos a from a 64-entry table of correctly rounded values, and
+ * sin r, 1 - cos r from their Taylor polynomials (remainders below 1e-19
+ * relative at |r| = pi/64).  Then sin x = sin a + (cos a sin r - sin a (1 -
+ * cos r)): a small correction added to a table value.  Within 3 ulp of the
+ * exact result (tests/codegen/trig.c; the worst cases, about 2.2 ulp in
+ * double and 2.5 in float, are results near sin(pi/64), where r's own
+ * rounding is as large as the result's ulp), no branch but the range check,
+ * and no dependence on the platform's libm.  The table and the split of
+ * pi/32 were computed with 90-digit arithmetic; the polynomial coefficients
+ * are 1/n!, written as quotients the compiler rounds correctly (every such
+ * n! is exact in the type). */
+typedef struct trig_kernel {
+    const char *limit, *bias, *inv_step, *step[3];
+    const char *table[15]; /* sin(j pi/32), j = 1..15, correctly rounded */
+    int sin_last, cos_last; /* highest power of r in the polynomials */
+} trig_kernel;
+
+static const trig_kernel trig_double = {
+    "1e5", "1048576.5", "10.185916357881302",
+    {"0.09817477042088285", "3.798187816439979e-12", "1.2639164054974691e-22"},
+    {"0.0980171403295606", "0.19509032201612828", "0.2902846772544624", "0.3826834323650898",
+     "0.47139673682599764", "0.5555702330196022", "0.6343932841636455", "0.7071067811865476",
+     "0.773010453362737", "0.8314696123025452", "0.881921264348355", "0.9238795325112867",
+     "0.9569403357322088", "0.9807852804032304", "0.9951847266721969"},
+    9, 8};
+/* float: |k| < 4096, pi/32 in 12 + 12 + 24 bits */
+static const trig_kernel trig_float = {
+    "400.0f", "4096.5f", "10.1859159f",
+    {"0.0981750488f", "-2.78349034e-07f", "-5.44094735e-11f"},
+    {"0.0980171412f", "0.195090324f", "0.290284663f", "0.382683426f", "0.471396744f",
+     "0.555570245f", "0.634393275f", "0.707106769f", "0.773010433f", "0.831469595f",
+     "0.881921291f", "0.923879504f", "0.956940353f", "0.980785251f", "0.99518472f"},
+    5, 4};
+
+/* sum of (-1)^.. r^i / i! for i = first, first + 2, ..., last, as Horner in
+ * z = r^2 ("1.0 / 6.0 + z * (...)"), sign of the first term positive */
+static void put_taylor(sd_buf *b, int first, int last, int fl)
+{
+    double fact = 1.0;
+    int i, depth = 0;
+    const char *f = fl ? "f" : "";
+    for (i = 2; i <= first; i++) fact *= i;
+    for (i = first; i <= last; i += 2) {
+        if (i > first) {
+            sd_buf_puts(b, " + z * (");
+            depth++;
+        }
+        sd_buf_printf(b, "%s1.0%s / %.0f.0%s", (i - first) % 4 ? "-" : "", f, fact, f);
+        fact *= (double)(i + 1) * (double)(i + 2);
+    }
+    while (depth-- > 0) sd_buf_puts(b, ")");
+}
+
+static void emit_sincos_kernel(const gen *g, sd_buf *b)
+{
+    const trig_kernel *t = g->fl ? &trig_float : &trig_double;
+    const char *P = g->prefix, *f = g->fl ? "f" : "";
+    int j;
+    sd_buf_printf(b,
+                  "\n/* sin(x) and cos(x) together, for the functions below: for |x| <= %s\n"
+                  " * from a table of sin(j pi/32) and short polynomials, within 3 ulp of the\n"
+                  " * exact values whatever the platform's libm; larger |x|, inf and NaN go\n"
+                  " * to <math.h>.  It needs IEEE arithmetic as C99 defines it: not for\n"
+                  " * -ffast-math or -fassociative-math (symdyn c --libm-trig calls <math.h>). */\n",
+                  t->limit);
+    /* gcc keeps one out-of-line copy once a header has a few dozen call
+     * sites, which costs more than the kernel (a call, s and c through memory) */
+    sd_buf_printf(b, "#if defined(__GNUC__)\n__attribute__((always_inline))\n#endif\n"
+                     "static inline void %s_sincos(%s_real x, %s_real *s, %s_real *c)\n{\n", P, P, P, P);
+    sd_buf_printf(b, "    /* sin(j pi/32) for j = 0 to 63 */\n    static const %s_real sin_pi_32[64] = {", P);
+    for (j = 0; j < 64; j++) {
+        int m = j % 32, neg = j >= 32;
+        if (j % 4 == 0) sd_buf_puts(b, "\n       ");
+        if (m == 0) sd_buf_printf(b, " 0.0%s", f);
+        else if (m == 16) sd_buf_printf(b, " %s1.0%s", neg ? "-" : "", f);
+        else sd_buf_printf(b, " %s%s", neg ? "-" : "", t->table[(m < 16 ? m : 32 - m) - 1]);
+        if (j < 63) sd_buf_puts(b, ",");
+    }
+    sd_buf_puts(b, "};\n");
+    sd_buf_printf(b, "    if (!(x >= -%s && x <= %s)) {\n        *s = sin%s(x);\n        *c = cos%s(x);\n"
+                     "    } else {\n", t->limit, t->limit, f, f);
+    sd_buf_printf(b, "        /* k: the integer nearest to x / (pi/32) */\n"
+                     "        const int k = (int)(x * %s + %s) - %.*s;\n", t->inv_step, t->bias,
+                  (int)(strchr(t->bias, '.') - t->bias), t->bias);
+    sd_buf_printf(b, "        const unsigned j = (unsigned)k & 63u;\n"
+                     "        const %s_real kd = (%s_real)k;\n", P, P);
+    sd_buf_printf(b, "        const %s_real r = ((x - kd * %s) - kd * %s) - kd * %s;\n", P, t->step[0],
+                  t->step[1], t->step[2]);
+    sd_buf_printf(b, "        const %s_real z = r * r;\n", P);
+    sd_buf_printf(b, "        const %s_real sin_r = r - r * z * (", P);
+    put_taylor(b, 3, t->sin_last, g->fl);
+    sd_buf_printf(b, ");\n        const %s_real one_minus_cos_r = 0.5%s * z - z * z * (", P, f);
+    put_taylor(b, 4, t->cos_last, g->fl);
+    sd_buf_puts(b, ");\n");
+    sd_buf_printf(b, "        const %s_real sin_a = sin_pi_32[j], cos_a = sin_pi_32[(j + 16u) & 63u];\n", P);
+    sd_buf_puts(b, "        *s = sin_a + (cos_a * sin_r - sin_a * one_minus_cos_r);\n"
+                   "        *c = cos_a - (sin_a * sin_r + cos_a * one_minus_cos_r);\n"
+                   "    }\n}\n");
+}
+
 sd_status sd_codegen_c(const sd_dynamics *d, const sd_codegen_opts *opts, sd_buf *out)
 {
     gen g;
     sd_status st;
-    int fn;
+    int fn, uses_sincos = 0;
+    sd_buf body;
     if (!d || !out) return d && d->ctx ? sd_ctx_error(d->ctx, SD_EINVAL, "codegen: NULL argument") : SD_EINVAL;
     st = gen_init(&g, d, opts);
     if (st != SD_OK) return st;
     emit_preamble(&g, opts, out);
+    /* the functions first, so that the kernel is emitted only if one calls it */
+    sd_buf_init(&body, g.ctx);
     for (fn = 0; fn < SD_CODEGEN_NFUNCS && st == SD_OK; fn++) {
         sd_op_counts ops;
-        sd_buf_puts(out, "\n");
-        st = do_function(&g, fn, out, &ops);
+        sd_buf_puts(&body, "\n");
+        st = do_function(&g, fn, &body, &ops, &uses_sincos);
     }
     if (st == SD_OK) {
+        if (uses_sincos) emit_sincos_kernel(&g, out);
+        sd_buf_putn(out, body.data ? body.data : "", body.len);
+        if (body.failed) out->failed = 1;
         sd_buf_puts(out, "\n#endif /* SYMDYN_GENERATED_");
         put_upper(out, g.prefix);
         sd_buf_puts(out, "_H */\n");
         if (out->failed) st = SD_ENOMEM;
     }
+    sd_buf_free(&body);
     gen_free(&g);
     return st;
 }
@@ -1972,7 +2119,7 @@ sd_status sd_codegen_stats(const sd_dynamics *d, const sd_codegen_opts *opts,
     if (st != SD_OK) return st;
     for (fn = 0; fn < SD_CODEGEN_NFUNCS && st == SD_OK; fn++) {
         stats[fn].name = fn_names[fn];
-        st = do_function(&g, fn, NULL, &stats[fn].ops);
+        st = do_function(&g, fn, NULL, &stats[fn].ops, NULL);
     }
     gen_free(&g);
     return st;
