@@ -2039,13 +2039,19 @@ static void emit_sincos_kernel(const gen *g, sd_buf *b)
                   "\n/* sin(x) and cos(x) together, for the functions below: for |x| <= %s\n"
                   " * from a table of sin(j pi/32) and short polynomials, within 3 ulp of the\n"
                   " * exact values whatever the platform's libm; larger |x|, inf and NaN go\n"
-                  " * to <math.h>.  It needs IEEE arithmetic as C99 defines it: not for\n"
-                  " * -ffast-math or -fassociative-math (symdyn c --libm-trig calls <math.h>). */\n",
+                  " * to <math.h>.  It needs IEEE arithmetic as C99 defines it: under\n"
+                  " * -ffast-math (__FAST_MATH__) it calls <math.h>; -fassociative-math alone\n"
+                  " * is not detected (symdyn c --libm-trig for such builds). */\n",
                   t->limit);
     /* gcc keeps one out-of-line copy once a header has a few dozen call
      * sites, which costs more than the kernel (a call, s and c through memory) */
     sd_buf_printf(b, "#if defined(__GNUC__)\n__attribute__((always_inline))\n#endif\n"
                      "static inline void %s_sincos(%s_real x, %s_real *s, %s_real *c)\n{\n", P, P, P, P);
+    /* __FAST_MATH__: gcc and clang under -ffast-math/-Ofast, which may
+     * reassociate the reduction into x - k (pi/32) and lose it entirely */
+    sd_buf_printf(b, "#if defined(__FAST_MATH__)\n"
+                     "    /* -ffast-math may regroup the reduction below and ruin it */\n"
+                     "    *s = sin%s(x);\n    *c = cos%s(x);\n#else\n", f, f);
     sd_buf_printf(b, "    /* sin(j pi/32) for j = 0 to 63 */\n    static const %s_real sin_pi_32[64] = {", P);
     for (j = 0; j < 64; j++) {
         int m = j % 32, neg = j >= 32;
@@ -2074,7 +2080,7 @@ static void emit_sincos_kernel(const gen *g, sd_buf *b)
     sd_buf_printf(b, "        const %s_real sin_a = sin_pi_32[j], cos_a = sin_pi_32[(j + 16u) & 63u];\n", P);
     sd_buf_puts(b, "        *s = sin_a + (cos_a * sin_r - sin_a * one_minus_cos_r);\n"
                    "        *c = cos_a - (sin_a * sin_r + cos_a * one_minus_cos_r);\n"
-                   "    }\n}\n");
+                   "    }\n#endif\n}\n");
 }
 
 sd_status sd_codegen_c(const sd_dynamics *d, const sd_codegen_opts *opts, sd_buf *out)
