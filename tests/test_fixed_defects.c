@@ -216,11 +216,51 @@ TEST(dh_key_without_value)
     }
 }
 
+/* Found by fuzz_model (fuzz/regressions/model/slow_power_expansion.sdm, 28 s
+ * in the inertia symmetry check): the normal form expanded (sum)^k by k
+ * multiplications, five million for (0.003 + ...)^5000050, and m*(q + 1)^20000
+ * took minutes unbounded.  Now powers above 2 are expanded only while the
+ * number of terms they can have stays small, by squaring beyond k = 64;
+ * otherwise the sum stays an atom to the power k.  Checked on the results,
+ * not on time: small DAGs, and identities still decided. */
+TEST(power_expansion_bounded)
+{
+    static const char *const zero[] = {
+        "m*(q + 1)^30000 - m*(1 + q)^29999*(q + 1)",
+        "m*(q + 1)^3 - m*(q^3 + 3*q^2 + 3*q + 1)",
+        "m*(q + 1)^70 - m*(q + 1)^69*(1 + q)",
+        "m*(cos(q)^2 + sin(q)^2 + x)^5000000 - m*(1 + x)^5000000",
+    };
+    static const char *const small[] = {
+        "m*(q + 1)^20000", "m*(0.5 + 1e-300*cos(q))^5000050", "m*(a + b + c + d)^400",
+    };
+    size_t i;
+    for (i = 0; i < sizeof zero / sizeof zero[0]; i++) {
+        sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+        sd_expr *e = ctx ? sd_parse(ctx, zero[i], strlen(zero[i]), NULL) : NULL;
+        sd_expr *n = e ? sd_expr_normal(ctx, e) : NULL;
+        CHECK_MSG(n != NULL && sd_expr_is_zero(n), "%s is not 0", zero[i]);
+        sd_ctx_free(ctx);
+    }
+    for (i = 0; i < sizeof small / sizeof small[0]; i++) {
+        sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+        sd_expr *e = ctx ? sd_parse(ctx, small[i], strlen(small[i]), NULL) : NULL;
+        sd_expr *n = e ? sd_expr_normal(ctx, e) : NULL;
+        sd_expr *b = e ? sd_expr_normal_bounded(ctx, e, 4000) : NULL;
+        CHECK_MSG(n != NULL && sd_expr_dag_size(ctx, n) < 100, "%s: normal form of %zu nodes",
+                  small[i], n ? sd_expr_dag_size(ctx, n) : 0);
+        CHECK_MSG(b != NULL && sd_expr_dag_size(ctx, b) < 100, "%s: bounded form of %zu nodes",
+                  small[i], b ? sd_expr_dag_size(ctx, b) : 0);
+        sd_ctx_free(ctx);
+    }
+}
+
 int main(void)
 {
     RUN(rational_exponent_floor);
     RUN(model_file_out_of_memory);
     RUN(messages_locale_independent);
     RUN(dh_key_without_value);
+    RUN(power_expansion_bounded);
     return TEST_REPORT();
 }

@@ -1073,6 +1073,43 @@ static poly *pow_poly(st *s, sd_expr *base, int64_t n, int64_t d)
     }
 }
 
+/* Expanding (a sum of nt terms)^k: the result can have C(k + nt - 1, nt - 1)
+ * terms (all monomials of degree k in nt unknowns), and the time grows with
+ * their square.  A fuzzed model file had (0.003 + ...)^5000050: five million
+ * multiplications (28 s), and m*(q + 1)^20000 took minutes.  Squares are
+ * always expanded (|v|^2 of the kinetic energy, whose sums are big on a
+ * 7-joint arm); higher powers only while the bound stays below max_terms
+ * (bounded normal form) or POW_EXPAND_MAX_TERMS, else the sum stays an atom
+ * to the power k: still a canonical form, only less expanded. */
+#define POW_EXPAND_MAX_TERMS 20000.0
+/* up to this exponent, multiply k times (the order of the roundings of real
+ * coefficients stays what it always was); beyond, square and multiply */
+#define POW_SEQUENTIAL_MAX 64
+
+static int expansion_fits(const st *s, size_t nt, int64_t k)
+{
+    double limit = s->max_terms ? (double)s->max_terms : POW_EXPAND_MAX_TERMS, terms = 1.0;
+    size_t i;
+    if (k <= 2) return 1;
+    for (i = 1; i < nt; i++) {
+        terms *= (double)(k + (int64_t)i) / (double)i;
+        if (terms > limit) return 0;
+    }
+    return 1;
+}
+
+static poly *poly_powi(st *s, const poly *f, int64_t k)
+{
+    poly *r = poly_const(s, cf_int(1));
+    const poly *sq = f;
+    while (k > 0 && r && sq && st_ok(s)) {
+        if (k & 1) r = poly_mul(s, r, sq);
+        k >>= 1;
+        if (k) sq = poly_mul(s, sq, sq);
+    }
+    return st_ok(s) ? r : NULL;
+}
+
 static poly *to_poly_raw(st *s, sd_expr *e)
 {
     size_t i;
@@ -1124,9 +1161,12 @@ static poly *to_poly_raw(st *s, sd_expr *e)
                 int64_t k;
                 f = to_poly(s, b);
                 if (!f) return NULL;
-                if (f->nt == 1) {
+                if (f->nt == 1 || !expansion_fits(s, f->nt, x->u.q.num)) {
+                    /* a monomial's power, or a sum kept as atom^k */
                     f = pow_poly(s, b, x->u.q.num, 1);
                     p = poly_mul(s, p, f);
+                } else if (x->u.q.num > POW_SEQUENTIAL_MAX) {
+                    p = poly_mul(s, p, poly_powi(s, f, x->u.q.num));
                 } else {
                     for (k = 0; k < x->u.q.num && p; k++) p = poly_mul(s, p, f);
                 }
