@@ -219,7 +219,8 @@ TEST(dh_key_without_value)
 /* Found by fuzz_model (fuzz/regressions/model/slow_power_expansion.sdm, 28 s
  * in the inertia symmetry check): the normal form expanded (sum)^k by k
  * multiplications, five million for (0.003 + ...)^5000050, and m*(q + 1)^20000
- * took minutes unbounded.  Now powers above 2 are expanded only while the
+ * took minutes unbounded; then (0.3 + cos q)^2805 took 1.8 s by squaring.
+ * Now powers above 2 are expanded only while the
  * number of terms they can have stays small, by squaring beyond k = 64;
  * otherwise the sum stays an atom to the power k.  Checked on the results,
  * not on time: small DAGs, and identities still decided. */
@@ -233,6 +234,7 @@ TEST(power_expansion_bounded)
     };
     static const char *const small[] = {
         "m*(q + 1)^20000", "m*(0.5 + 1e-300*cos(q))^5000050", "m*(a + b + c + d)^400",
+        "m*(0.3 + cos(q))^2805",
     };
     size_t i;
     for (i = 0; i < sizeof zero / sizeof zero[0]; i++) {

@@ -1076,19 +1076,24 @@ static poly *pow_poly(st *s, sd_expr *base, int64_t n, int64_t d)
 /* Expanding (a sum of nt terms)^k: the result can have C(k + nt - 1, nt - 1)
  * terms (all monomials of degree k in nt unknowns), and the time grows with
  * their square.  A fuzzed model file had (0.003 + ...)^5000050: five million
- * multiplications (28 s), and m*(q + 1)^20000 took minutes.  Squares are
+ * multiplications (28 s), m*(q + 1)^20000 took minutes, and (a + b)^2805
+ * 1.8 s by squaring (its last products have 10^6 term pairs).  Squares are
  * always expanded (|v|^2 of the kinetic energy, whose sums are big on a
- * 7-joint arm); higher powers only while the bound stays below max_terms
- * (bounded normal form) or POW_EXPAND_MAX_TERMS, else the sum stays an atom
- * to the power k: still a canonical form, only less expanded. */
-#define POW_EXPAND_MAX_TERMS 20000.0
+ * 7-joint arm); higher powers only while the bound stays below
+ * POW_EXPAND_MAX_TERMS (and max_terms of a bounded normal form), else the
+ * sum stays an atom to the power k: still a canonical form, only less
+ * expanded. */
+#define POW_EXPAND_MAX_TERMS 1000.0
 /* up to this exponent, multiply k times (the order of the roundings of real
  * coefficients stays what it always was); beyond, square and multiply */
 #define POW_SEQUENTIAL_MAX 64
 
 static int expansion_fits(const st *s, size_t nt, int64_t k)
 {
-    double limit = s->max_terms ? (double)s->max_terms : POW_EXPAND_MAX_TERMS, terms = 1.0;
+    double limit = s->max_terms && (double)s->max_terms < POW_EXPAND_MAX_TERMS
+                       ? (double)s->max_terms
+                       : POW_EXPAND_MAX_TERMS,
+           terms = 1.0;
     size_t i;
     if (k <= 2) return 1;
     for (i = 1; i < nt; i++) {
