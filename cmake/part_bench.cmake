@@ -82,9 +82,13 @@ if(TARGET symdyn_cli AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/gen_bench.c)
   endforeach()
   if(_gb_objects)
     add_executable(symdyn_gen_bench EXCLUDE_FROM_ALL ${CMAKE_CURRENT_SOURCE_DIR}/bench/gen_bench.c ${_gb_objects})
-    target_compile_definitions(symdyn_gen_bench PRIVATE GB_MAIN "GB_MODELS=${_gb_list}"
-      GB_KERNEL_HEADER="gb_planar2.h" GB_KERNEL=gb_planar2_sincos)
-    target_include_directories(symdyn_gen_bench PRIVATE ${_gb_dir})
+    target_compile_definitions(symdyn_gen_bench PRIVATE GB_MAIN "GB_MODELS=${_gb_list}")
+    # the sincos kernel is the same in every header: time planar2's
+    if(TARGET gen_bench_planar2)
+      target_compile_definitions(symdyn_gen_bench PRIVATE
+        GB_KERNEL_HEADER="gb_planar2.h" GB_KERNEL=gb_planar2_sincos)
+      target_include_directories(symdyn_gen_bench PRIVATE ${_gb_dir})
+    endif()
     target_compile_options(symdyn_gen_bench PRIVATE -O2)
     target_link_libraries(symdyn_gen_bench PRIVATE m)
   endif()

@@ -1338,6 +1338,17 @@ static void prog_free(sd_ctx *ctx, prog *p)
 
 static int is_trig_of_q(const ir *r, int id);
 
+/* One NAME_sincos call per coordinate: 1 the first time coordinate j is met
+ * (and marks it in seen), 0 after.  gen_init caps n at 4096. */
+#define SINCOS_SEEN_BYTES (4096 / 8)
+static int sincos_first(unsigned char seen[SINCOS_SEEN_BYTES], int j)
+{
+    if (j < 0 || j >= 4096) return 1;
+    if (seen[j / 8] & (1u << (j % 8))) return 0;
+    seen[j / 8] |= (unsigned char)(1u << (j % 8));
+    return 1;
+}
+
 static int prog_analyse(ir *r, const outs *os, prog *p, sd_op_counts *ops)
 {
     size_t i, n = r->n ? r->n : 1;
@@ -1396,18 +1407,12 @@ static int prog_analyse(ir *r, const outs *os, prog *p, sd_op_counts *ops)
     }
     /* through the kernel, sin and cos of one coordinate are one call */
     if (!r->g->libm_trig) {
-        unsigned char has_sin[4096 / 8]; /* gen_init caps n at 4096 */
-        memset(has_sin, 0, sizeof has_sin);
+        unsigned char seen[SINCOS_SEEN_BYTES];
+        memset(seen, 0, sizeof seen);
         for (i = 0; i < r->n; i++)
-            if (p->live[i] && is_trig_of_q(r, (int)i) && r->nd[i].fn == SD_FN_SIN) {
-                int j = r->nd[r->nd[i].a].vi;
-                if (j >= 0 && j < 4096) has_sin[j / 8] |= (unsigned char)(1u << (j % 8));
-            }
-        for (i = 0; i < r->n; i++)
-            if (p->live[i] && is_trig_of_q(r, (int)i) && r->nd[i].fn == SD_FN_COS) {
-                int j = r->nd[r->nd[i].a].vi;
-                if (j >= 0 && j < 4096 && (has_sin[j / 8] & (1u << (j % 8)))) ops->call--;
-            }
+            if (p->live[i] && is_trig_of_q(r, (int)i) &&
+                !sincos_first(seen, r->nd[r->nd[i].a].vi))
+                ops->call--;
     }
     return 0;
 }
@@ -1551,7 +1556,7 @@ static int emit_function(const gen *g, int fn, ir *r, const outs *os, prog *p, s
 {
     size_t n = g->n, i;
     int used = 0, pass, c, tcount = 0, first = 1, uses_sincos = 0;
-    unsigned char sincos_done[4096 / 8]; /* gen_init caps n at 4096 */
+    unsigned char sincos_done[SINCOS_SEEN_BYTES];
     const char *P = g->prefix;
     const char *outarr = fn == F_MASS ? "M" : fn == F_CORIOLIS ? "C" : fn == F_GRAVITY ? "G"
                        : fn == F_DISSIPATION ? "D" : fn == F_INVERSE ? "tau" : fn == F_FORWARD ? "qdd"
@@ -1599,8 +1604,7 @@ static int emit_function(const gen *g, int fn, ir *r, const outs *os, prog *p, s
             if (pass == 0 && !g->libm_trig) {
                 /* one kernel call gives both; the first of the pair declares them */
                 int j = r->nd[k->a].vi;
-                if (sincos_done[j / 8] & (1u << (j % 8))) continue;
-                sincos_done[j / 8] |= (unsigned char)(1u << (j % 8));
+                if (!sincos_first(sincos_done, j)) continue;
                 sd_buf_printf(b, "    %s_real s%d, c%d;\n    %s_sincos(q[%d], &s%d, &c%d);\n", P,
                               j + 1, j + 1, P, j, j + 1, j + 1);
                 uses_sincos = 1;

@@ -1,7 +1,7 @@
 /* tests/codegen/trig.c -- the sin/cos kernel of a generated header
  * (PFX_sincos, src/codegen/codegen_c.c) against a more precise reference:
- * long double sinl/cosl where long double is wider than double, else double
- * libm for a float header.  Claimed and checked: within 3 ulp of the exact
+ * long double sinl/cosl (for a double header only where long double is
+ * wider than double; otherwise libm's double functions).  Claimed and checked: within 3 ulp of the exact
  * value for |x| <= the kernel's limit (dense near 0, random over the whole
  * range, next to every multiple of pi/32 it reduces by, tiny and subnormal
  * arguments); beyond the limit, for inf and NaN, exactly what <math.h> gives.
