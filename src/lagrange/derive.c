@@ -20,6 +20,12 @@
  * normal form where the entries are small enough for that to pay.  Measured
  * (ops of the generated M / C / G / tau): PUMA 560 294 / 978 / 41 / 523,
  * Panda 1318 / 4582 / 201 / 964, iiwa 907 / 3315 / 132 / 753.
+ *
+ * The Newton-Euler forms hold only where masses, centres of mass, inertias,
+ * motor data, rotation axes and gravity are constants (ne_applies); where
+ * one depends on a coordinate, every quantity comes from the Lagrangian
+ * alone: M from the Jacobians, C by Christoffel, V = C qd, G = dU/dq and
+ * tau = M qdd + V + G + D (issue 11, item 1).
  */
 #include "codegen/codegen_internal.h"
 #include "lagrange/rnea.h"
@@ -300,6 +306,46 @@ void sd__local_rot(sd_ctx *ctx, const sd_xform *x, sd_expr *L[9], sd_expr *axis[
     }
 }
 
+/* 1 if e depends on a coordinate of m (velocities and accelerations are
+ * refused where the model is built). */
+static int has_coord(const sd_model *m, const sd_expr *e)
+{
+    size_t i;
+    for (i = 0; i < m->coords.n; i++)
+        if (e && sd_expr_has(m->ctx, e, m->coords.v[i].q)) return 1;
+    return 0;
+}
+
+static int any_coord(const sd_model *m, size_t count, sd_expr *const *v)
+{
+    size_t k;
+    for (k = 0; k < count; k++)
+        if (has_coord(m, v[k])) return 1;
+    return 0;
+}
+
+/* The body-frame angular velocity that a rotation L(q) about an axis that
+ * itself moves contributes per unit rate of coordinate j: vee of the
+ * antisymmetric part of L^T dL/dq_j (exactly skew where L is a rotation).
+ * For a fixed axis u this is u d(angle)/dq_j, the shortcut compose_frame
+ * takes otherwise. */
+static void moving_axis_rate(sd_ctx *ctx, sd_expr *const L[9], sd_expr *qj, sd_expr *w[3])
+{
+    static const int rk[3][2] = {{2, 1}, {0, 2}, {1, 0}};
+    sd_expr *dL[9], *half = sd_expr_rational(ctx, 1, 2);
+    int k, r;
+    for (k = 0; k < 9; k++) dL[k] = sd_expr_diff(ctx, L[k], qj);
+    for (r = 0; r < 3; r++) {
+        int a = rk[r][0], b = rk[r][1], mm;
+        sd_expr *t[6];
+        for (mm = 0; mm < 3; mm++) {
+            t[mm] = sd_expr_mul(ctx, L[mm * 3 + a], dL[mm * 3 + b]);
+            t[mm + 3] = sd_expr_neg(ctx, sd_expr_mul(ctx, L[mm * 3 + b], dL[mm * 3 + a]));
+        }
+        w[r] = sd_expr_mul(ctx, half, sd_expr_add_n(ctx, 6, t));
+    }
+}
+
 static sd_status compose_frame(sd_model *m, size_t fi, fstate *fs, const fstate *parent)
 {
     sd_ctx *ctx = m->ctx;
@@ -326,6 +372,7 @@ static sd_status compose_frame(sd_model *m, size_t fi, fstate *fs, const fstate 
                               FRAME_BOUND);
         } else {
             sd_expr *L[9], *axis[3], *R2[9];
+            int moving = x->kind == SD_ROT_AXIS && any_coord(m, 3, x->axis);
             sd__local_rot(ctx, x, L, axis);
             for (r = 0; r < 3; r++)
                 for (k = 0; k < 3; k++) {
@@ -337,12 +384,13 @@ static sd_status compose_frame(sd_model *m, size_t fi, fstate *fs, const fstate 
             memcpy(fs->R, R2, sizeof R2);
             /* Body-frame angular velocity: w' = L^T w + axis * d(angle)/dt. */
             for (j = 0; j < n; j++) {
-                sd_expr *w[3], *da = sd_expr_diff(ctx, x->amount, m->coords.v[j].q);
+                sd_expr *w[3], *rate[3], *da = sd_expr_diff(ctx, x->amount, m->coords.v[j].q);
+                if (moving) moving_axis_rate(ctx, L, m->coords.v[j].q, rate);
                 for (r = 0; r < 3; r++) {
                     sd_expr *t[4];
                     int mm;
                     for (mm = 0; mm < 3; mm++) t[mm] = sd_expr_mul(ctx, L[mm * 3 + r], fs->Jw[3 * j + mm]);
-                    t[3] = sd_expr_mul(ctx, axis[r], da);
+                    t[3] = moving ? rate[r] : sd_expr_mul(ctx, axis[r], da);
                     w[r] = nb(ctx, sd_expr_add_n(ctx, 4, t), FRAME_BOUND);
                 }
                 for (r = 0; r < 3; r++) fs->Jw[3 * j + r] = w[r];
@@ -406,7 +454,7 @@ static void tri_put(size_t n, sd_expr *const *tri, sd_expr **M)
 /* See choose_mass. */
 #define ALT_MAX_RATIO 2
 
-static sd_status choose_mass(sd_model *m, sd_dynamics *d, int simplify, sd_expr **alt)
+static sd_status choose_mass(sd_model *m, sd_dynamics *d, int simplify, int ne, sd_expr **alt)
 {
     sd_ctx *ctx = m->ctx;
     size_t n = d->n, nt = n * (n + 1) / 2, i, j, e;
@@ -419,7 +467,7 @@ static sd_status choose_mass(sd_model *m, sd_dynamics *d, int simplify, sd_expr 
         tri_get(n, d->M, v);
         cands_done(&cs);
     }
-    if ((v = cands_new(&cs)) != NULL && sd__rnea(m, SD__RNEA_ACC, tacc) == SD_OK) {
+    if (ne && (v = cands_new(&cs)) != NULL && sd__rnea(m, SD__RNEA_ACC, tacc) == SD_OK) {
         for (i = 0, e = 0; i < n; i++)
             for (j = 0; j <= i; j++) v[e++] = sd_expr_diff(ctx, tacc[i], d->qdd[j]);
         cands_done(&cs);
@@ -449,23 +497,25 @@ static sd_status choose_mass(sd_model *m, sd_dynamics *d, int simplify, sd_expr 
  * most (DAG size of M) * n node visits: built only below CHR_BUDGET of them
  * (the Panda's M needs ~15000). */
 #define CHR_BUDGET 1000000
-static sd_status choose_coriolis(sd_model *m, sd_dynamics *d, int simplify, sd_expr *half,
+static sd_status choose_coriolis(sd_model *m, sd_dynamics *d, int simplify, int ne, sd_expr *half,
                                  sd_expr *const *altM)
 {
     sd_ctx *ctx = m->ctx;
     size_t n = d->n, nn = n * n, i, j, msize;
     sd_expr **v;
     cands cs;
-    if (sd__rnea(m, SD__RNEA_VEL, d->V) != SD_OK) return sd_ctx_status(ctx);
+    if (ne && sd__rnea(m, SD__RNEA_VEL, d->V) != SD_OK) return sd_ctx_status(ctx);
     cands_init(&cs, ctx, nn, simplify);
-    if ((v = cands_new(&cs)) != NULL) {
+    if (ne && (v = cands_new(&cs)) != NULL) {
         for (i = 0; i < n; i++)
             for (j = 0; j < n; j++)
                 v[i * n + j] = sd_expr_mul(ctx, half, sd_expr_diff(ctx, d->V[i], d->qd[j]));
         cands_done(&cs);
     }
     msize = sd_expr_dag_size_n(ctx, nn, d->M);
-    if (msize * n <= CHR_BUDGET && (v = cands_new(&cs)) != NULL) {
+    /* Without Newton-Euler the Christoffel form is the only one, whatever
+     * its size. */
+    if ((!ne || msize * n <= CHR_BUDGET) && (v = cands_new(&cs)) != NULL) {
         christoffel(ctx, n, d->M, d->q, d->qd, half, v);
         cands_done(&cs);
     }
@@ -479,6 +529,16 @@ static sd_status choose_coriolis(sd_model *m, sd_dynamics *d, int simplify, sd_e
     }
     if (sd_ctx_status(ctx) == SD_OK && cs.nc > 0) memcpy(d->C, cands_best(&cs), nn * sizeof *d->C);
     cands_free(&cs);
+    if (!ne && sd_ctx_status(ctx) == SD_OK) {
+        /* V = C qd, row by row */
+        sd_expr **t = new_vec(ctx, n);
+        if (!t) return sd_ctx_status(ctx);
+        for (i = 0; i < n; i++) {
+            for (j = 0; j < n; j++) t[j] = sd_expr_mul(ctx, d->C[i * n + j], d->qd[j]);
+            d->V[i] = sd_expr_add_n(ctx, n, t);
+        }
+        free_vec(ctx, t, n);
+    }
     return sd_ctx_status(ctx);
 }
 
@@ -500,7 +560,7 @@ static sd_status choose_normal(sd_ctx *ctx, sd_expr **v, size_t count)
 
 /* G: dU/dq (in d->G on entry) and the Newton-Euler tau of gravity and
  * potential terms alone, and their normal forms. */
-static sd_status choose_gravity(sd_model *m, sd_dynamics *d, int simplify)
+static sd_status choose_gravity(sd_model *m, sd_dynamics *d, int simplify, int ne)
 {
     sd_ctx *ctx = m->ctx;
     size_t n = d->n;
@@ -511,7 +571,7 @@ static sd_status choose_gravity(sd_model *m, sd_dynamics *d, int simplify)
         memcpy(v, d->G, n * sizeof *v);
         cands_done(&cs);
     }
-    if ((v = cands_new(&cs)) != NULL && sd__rnea(m, SD__RNEA_STATIC, v) == SD_OK) cands_done(&cs);
+    if (ne && (v = cands_new(&cs)) != NULL && sd__rnea(m, SD__RNEA_STATIC, v) == SD_OK) cands_done(&cs);
     if (simplify) cands_add_normal(&cs, 0);
     if (simplify) cands_add_normal(&cs, 1);
     if (sd_ctx_status(ctx) == SD_OK && cs.nc > 0) memcpy(d->G, cands_best(&cs), n * sizeof *d->G);
@@ -569,6 +629,51 @@ static sd_status check_model(sd_model *m)
     return SD_OK;
 }
 
+/* 1 if the Newton-Euler recursion (rnea.c) gives this model's equations.
+ * It treats masses, centres of mass, inertias, point masses, rotor
+ * inertias, gear ratios, rotation axes and gravity as constants of the
+ * motion: where one depends on a coordinate its time derivative (dm/dt,
+ * dc/dt, ...) is missing from the recursion, and the equations would be
+ * wrong.  Those models get the Euler-Lagrange forms only. */
+static int ne_applies(const sd_model *m)
+{
+    size_t i, k;
+    if (any_coord(m, 3, m->gravity)) return 0;
+    for (i = 0; i < m->points.n; i++)
+        if (has_coord(m, m->points.v[i].mass)) return 0;
+    for (i = 0; i < m->bodies.n; i++) {
+        const sd__body *b = &m->bodies.v[i];
+        if (has_coord(m, b->mass) || any_coord(m, 3, b->com) || any_coord(m, 9, b->inertia))
+            return 0;
+    }
+    for (i = 0; i < m->motors.n; i++)
+        if (has_coord(m, m->motors.v[i].im) || has_coord(m, m->motors.v[i].kr)) return 0;
+    for (i = 0; i < m->frames.n; i++)
+        for (k = 0; k < m->frames.v[i].n; k++)
+            if (m->frames.v[i].x[k].kind == SD_ROT_AXIS &&
+                any_coord(m, 3, m->frames.v[i].x[k].axis))
+                return 0;
+    return 1;
+}
+
+/* tau = M qdd + V + G from the chosen M, V and G (D is added by the
+ * caller): the Euler-Lagrange equation where Newton-Euler does not apply. */
+static sd_status assemble_tau(sd_dynamics *d)
+{
+    sd_ctx *ctx = d->ctx;
+    size_t n = d->n, i, j;
+    sd_expr **t = new_vec(ctx, n + 2);
+    if (!t) return sd_ctx_status(ctx);
+    for (i = 0; i < n; i++) {
+        for (j = 0; j < n; j++) t[j] = sd_expr_mul(ctx, d->M[i * n + j], d->qdd[j]);
+        t[n] = d->V[i];
+        t[n + 1] = d->G[i];
+        d->tau[i] = sd_expr_add_n(ctx, n + 2, t);
+    }
+    free_vec(ctx, t, n + 2);
+    return sd_ctx_status(ctx);
+}
+
 /* Terms past which an entry is not brought to its compact printing form:
  * compacting needs the full normal form, which for a 7-joint arm's entries
  * has tens of thousands of terms and takes seconds per entry, and a
@@ -596,13 +701,14 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
     sd_expr **jwbuf = NULL, **jvbuf = NULL, **terms = NULL, **dK = NULL, **altM = NULL;
     mass_item *items = NULL;
     size_t n, nn, nf, ni = 0, nitems, i, j, k, nterms_cap;
-    int simplify = opts ? opts->simplify : 1, compact = opts ? opts->compact : 0;
+    int simplify = opts ? opts->simplify : 1, compact = opts ? opts->compact : 0, ne;
     sd_expr *z, *half, *K, *T, *U, *Rt;
 
     if (!m) return NULL;
     ctx = m->ctx;
     if (sd_ctx_status(ctx) != SD_OK) return NULL;
     if (check_model(m) != SD_OK) return NULL;
+    ne = ne_applies(m);
     n = m->coords.n;
     nn = n * n;
     nf = m->frames.n;
@@ -705,7 +811,7 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
             d->M[i * n + j] = sd_expr_add_n(ctx, nt, terms);
             d->M[j * n + i] = d->M[i * n + j];
         }
-    if (sd_ctx_status(ctx) != SD_OK || choose_mass(m, d, simplify, altM) != SD_OK) goto fail;
+    if (sd_ctx_status(ctx) != SD_OK || choose_mass(m, d, simplify, ne, altM) != SD_OK) goto fail;
 
     /* The extra kinetic terms must be quadratic forms in the velocities, or
      * M qdd + C qd would not be their Euler-Lagrange part. */
@@ -778,7 +884,7 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
     for (i = 0; i < n; i++) {
         d->G[i] = sd_expr_diff(ctx, U, d->q[i]);
     }
-    if (choose_gravity(m, d, simplify) != SD_OK) goto fail;
+    if (choose_gravity(m, d, simplify, ne) != SD_OK) goto fail;
 
     /* C qd from the Newton-Euler recursion: O(n) nodes where sum_jk
      * Gamma_ijk qd_j qd_k has O(n^3).  Then the Coriolis matrix of the
@@ -792,7 +898,7 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
      * C a DAG of O(n^2) nodes.  Both are exactly the same C; choose_coriolis
      * keeps the smaller.  The tests compare it with the formula applied to
      * M. */
-    if (choose_coriolis(m, d, simplify, half, altM) != SD_OK) goto fail;
+    if (choose_coriolis(m, d, simplify, ne, half, altM) != SD_OK) goto fail;
     if (simplify && choose_normal(ctx, d->V, n) != SD_OK) goto fail;
 
     /* Rayleigh dissipation: general terms, viscous and Coulomb friction. */
@@ -813,7 +919,11 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
 
     /* tau by symbolic Newton-Euler: for an n-joint arm a DAG of O(n) nodes
      * instead of M qdd + C qd + G assembled from O(n^2) entries. */
-    if (sd__rnea(m, SD__RNEA_STATIC | SD__RNEA_VEL | SD__RNEA_ACC, d->tau) != SD_OK) goto fail;
+    if (ne) {
+        if (sd__rnea(m, SD__RNEA_STATIC | SD__RNEA_VEL | SD__RNEA_ACC, d->tau) != SD_OK) goto fail;
+    } else if (assemble_tau(d) != SD_OK) {
+        goto fail;
+    }
     for (i = 0; i < n; i++) {
         d->tau[i] = sd_expr_add(ctx, d->tau[i], d->D[i]);
     }
