@@ -184,6 +184,18 @@ int sd__is_negated(const sd_expr *e);
  * compiled, so that tests can use it; sd__check_canonical asserts it. */
 int sd__canonical_ok(const sd_expr *e);
 
+/* Work-bounded forms of sd_expr_normal_bounded and sd_expr_compact
+ * (simplify.c).  *work is a budget shared by any number of calls: the
+ * polynomials made and the term insertions of their arithmetic, which
+ * their time and memory are proportional to (about a microsecond each);
+ * each call subtracts what it used.  work NULL: no bound.  When the budget
+ * is spent they give e back unchanged, with no error, so that the callers
+ * print or compare the unsimplified form instead.  max_terms as in
+ * sd_expr_normal_bounded (0: none). */
+sd_expr *sd__normal_work(sd_ctx *ctx, sd_expr *e, size_t max_terms, size_t *work);
+sd_expr *sd__compact_work(sd_ctx *ctx, sd_expr *e, size_t nstate, sd_expr *const *state,
+                          size_t max_terms, size_t *work);
+
 #ifndef NDEBUG
 void sd__check_canonical(const sd_expr *e);
 #define SD_ASSERT_CANONICAL(e) sd__check_canonical(e)

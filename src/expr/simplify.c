@@ -226,6 +226,8 @@ typedef struct st {
     sd_ctx *ctx;
     int mode;
     size_t max_terms; /* 0: no bound */
+    size_t max_work;  /* 0: no bound; else the work allowed (sd__normal_work) */
+    size_t work;      /* work so far: term insertions and polynomials made */
     int abandoned;    /* bound exceeded: give up quietly */
     int failed;       /* an error is set in ctx */
     int depth;
@@ -293,6 +295,10 @@ static poly *poly_new(st *s)
 {
     poly *p;
     if (!st_ok(s)) return NULL;
+    if (s->max_work && ++s->work > s->max_work) { /* as in poly_insert */
+        s->abandoned = 1;
+        return NULL;
+    }
     GROWN(s, s->all, s->call, s->nall + 1);
     p = sd_ctx_alloc(s->ctx, sizeof(poly));
     if (!p) {
@@ -344,6 +350,13 @@ static int poly_insert(st *s, poly *p, cf c, const fac *f, size_t n)
     term *t;
     if (cf_is_zero(c)) return 1;
     if (!st_ok(s)) return 0;
+    /* Every polynomial operation goes through here, so counting insertions
+     * bounds the time of a normal form whatever the number of terms its
+     * intermediate results keep (cancelling products stay small). */
+    if (s->max_work && ++s->work > s->max_work) {
+        s->abandoned = 1;
+        return 0;
+    }
     if (p->icap < 2 * (p->nt + 1) + 8) {
         if (!poly_rehash(s, p, p->icap ? p->icap * 2 : 16)) return 0;
     }
@@ -1289,7 +1302,14 @@ static void st_prime_pi(st *s)
     }
 }
 
-static sd_expr *normal_impl(sd_ctx *ctx, sd_expr *e, size_t max_terms)
+/* The work of s charged to *work (NULL: unbounded). */
+static void charge(const st *s, size_t *work)
+{
+    if (work) *work = s->work < *work ? *work - s->work : 0;
+}
+
+/* work: NULL for no bound, else the work left, reduced by what is used. */
+static sd_expr *normal_impl(sd_ctx *ctx, sd_expr *e, size_t max_terms, size_t *work)
 {
     st s;
     poly *p;
@@ -1298,10 +1318,13 @@ static sd_expr *normal_impl(sd_ctx *ctx, sd_expr *e, size_t max_terms)
     if (e->flags & SD_F_NORMAL) return e;
     m = sd__memo_get(&ctx->normal_memo, e, NULL);
     if (m) return m;
+    if (work && *work == 0) return e;
     st_init(&s, ctx, MODE_NORMAL, max_terms);
+    s.max_work = work ? *work : 0;
     st_prime_pi(&s);
     p = to_poly(&s, e);
     if (p && st_ok(&s)) r = poly_node(&s, p);
+    charge(&s, work);
     if (s.abandoned && !s.failed && sd_ctx_status(ctx) == SD_OK) {
         st_free(&s);
         return e;
@@ -1318,13 +1341,19 @@ static sd_expr *normal_impl(sd_ctx *ctx, sd_expr *e, size_t max_terms)
 
 sd_expr *sd_expr_normal(sd_ctx *ctx, sd_expr *e)
 {
-    return normal_impl(ctx, e, 0);
+    return normal_impl(ctx, e, 0, NULL);
 }
 
 sd_expr *sd_expr_normal_bounded(sd_ctx *ctx, sd_expr *e, size_t max_terms)
 {
-    return normal_impl(ctx, e, max_terms);
+    return normal_impl(ctx, e, max_terms, NULL);
 }
+
+sd_expr *sd__normal_work(sd_ctx *ctx, sd_expr *e, size_t max_terms, size_t *work)
+{
+    return normal_impl(ctx, e, max_terms, work);
+}
+
 
 int sd_expr_equal(sd_ctx *ctx, sd_expr *a, sd_expr *b)
 {
@@ -1412,6 +1441,10 @@ static int fset_add(st *s, fset *fs, cf c, int issin, const int32_t *k)
     size_t i, j, h, first = fs->na;
     int32_t sign = 1;
     if (cf_is_zero(c)) return 1;
+    if (s->max_work && ++s->work > s->max_work) { /* as in poly_insert */
+        s->abandoned = 1;
+        return 0;
+    }
     for (j = 0; j < fs->na; j++)
         if (k[j]) {
             first = j;
@@ -1733,7 +1766,7 @@ static sd_expr *trig_recombine(st *s, const poly *P)
             if (grp[i] == g) ix[k++] = i;
         parts[g] = group_node(s, P, ix, k);
         if (!parts[g]) {
-            s->failed = 1;
+            if (!s->abandoned) s->failed = 1;
             goto done;
         }
     }
@@ -1907,6 +1940,12 @@ static sd_expr *factor_poly(st *s, const poly *Q, int depth)
 
 sd_expr *sd_expr_compact(sd_ctx *ctx, sd_expr *e, size_t nstate, sd_expr *const *state)
 {
+    return sd__compact_work(ctx, e, nstate, state, 0, NULL);
+}
+
+sd_expr *sd__compact_work(sd_ctx *ctx, sd_expr *e, size_t nstate, sd_expr *const *state,
+                          size_t max_terms, size_t *work)
+{
     st s1, s2;
     poly *P, *P2;
     sd_expr *n, *rec = NULL, *r = NULL;
@@ -1916,18 +1955,28 @@ sd_expr *sd_expr_compact(sd_ctx *ctx, sd_expr *e, size_t nstate, sd_expr *const 
     if (!e || sd_ctx_status(ctx) != SD_OK) return NULL;
     for (i = 0; i < nstate; i++)
         if (!state || !state[i]) return sd__fail(ctx, SD_EINVAL, "sd_expr_compact: NULL state symbol");
-    n = sd_expr_normal(ctx, e);
+    n = normal_impl(ctx, e, max_terms, work);
     if (!n) return NULL;
+    if (n == e && !(e->flags & SD_F_NORMAL)) return e; /* gave up (a bound) */
+    if (work && *work == 0) return e;
     /* (1) trig recombination on the normal form */
     st_init(&s1, ctx, MODE_NORMAL, 0);
+    s1.max_work = work ? *work : 0;
     st_prime_pi(&s1);
     P = to_poly(&s1, n);
     if (P && st_ok(&s1)) rec = trig_recombine(&s1, P);
+    charge(&s1, work);
+    if (s1.abandoned && !s1.failed && sd_ctx_status(ctx) == SD_OK) {
+        st_free(&s1);
+        return e;
+    }
     st_free(&s1);
+    if (work && *work == 0) return e;
     if (!rec) goto fail;
     /* (2) collect by the state-dependent part, (3) factor the coefficients;
      * in expand mode, so that recombined cos(q1 + q2) stays one atom */
     st_init(&s2, ctx, MODE_EXPAND, 0);
+    s2.max_work = work ? *work : 0;
     P2 = to_poly(&s2, rec);
     if (!P2 || !st_ok(&s2)) goto fail2;
     if (nstate > 0) {
@@ -1967,12 +2016,14 @@ sd_expr *sd_expr_compact(sd_ctx *ctx, sd_expr *e, size_t nstate, sd_expr *const 
             }
             poly_finish(&s2, Q);
             parts[g] = sd_expr_mul(ctx, factor_poly(&s2, Q, 0), sn);
-            if (!parts[g]) s2.failed = 1;
+            if (!parts[g] && !s2.abandoned) s2.failed = 1;
         }
         if (st_ok(&s2)) r = sd_expr_add_n(ctx, (size_t)ng, parts);
         sd_ctx_dealloc(ctx, parts, ((size_t)ng + 1) * sizeof(*parts));
     }
 fail2:
+    charge(&s2, work);
+    if (s2.abandoned && !s2.failed && sd_ctx_status(ctx) == SD_OK) r = e;
     if (isst) sd_ctx_dealloc(ctx, isst, s2.natoms + 1);
     if (grp) sd_ctx_dealloc(ctx, grp, (P2 ? P2->nt + 1 : 1) * sizeof(size_t));
     st_free(&s2);

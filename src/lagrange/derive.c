@@ -28,6 +28,7 @@
  * tau = M qdd + V + G + D (issue 11, item 1).
  */
 #include "codegen/codegen_internal.h"
+#include "expr/expr_internal.h"
 #include "lagrange/rnea.h"
 #include "symdyn/codegen.h"
 
@@ -681,16 +682,27 @@ static sd_status assemble_tau(sd_dynamics *d)
  * entries print in their plain (shared-DAG) form instead. */
 #define COMPACT_BOUND 400
 
-static sd_expr *compact_bounded(sd_ctx *ctx, sd_expr *e, size_t nstate, sd_expr *const *state)
+/* Work (see sd__normal_work) allowed for the compact forms: per entry and
+ * for all of them together.  The number of terms alone does not bound it:
+ * products that cancel stay small while costing the product of their
+ * sizes (a planar chain of 10 rigid links took 28 s and 0.8 GB).  An entry
+ * whose budget is spent prints in its plain form.  The lecture examples
+ * need at most ~2000 per entry. */
+#define COMPACT_WORK_ENTRY 200000
+#define COMPACT_WORK_TOTAL 2500000
+
+static sd_expr *compact_bounded(sd_ctx *ctx, sd_expr *e, size_t nstate, sd_expr *const *state,
+                                size_t *budget)
 {
-    sd_expr *nf = sd_expr_normal_bounded(ctx, e, COMPACT_BOUND);
-    if (!nf) return NULL;
-    if (nf == e && !(sd_expr_kind(e) != SD_ADD && sd_expr_kind(e) != SD_MUL)) {
-        /* normal_bounded gives e back both when e is already normal and when
-         * it gave up: only a small e is worth the unbounded call */
-        if (sd_expr_dag_size(ctx, e) > COMPACT_BOUND) return e;
-    }
-    return sd_expr_compact(ctx, nf, nstate, state);
+    size_t work = *budget < COMPACT_WORK_ENTRY ? *budget : COMPACT_WORK_ENTRY, before = work;
+    sd_expr *nf = sd__normal_work(ctx, e, COMPACT_BOUND, &work), *r = nf;
+    /* the bounded normal form gives e back both when e is already normal
+     * and when it gave up: only a small e is worth compacting then */
+    if (nf && !(nf == e && (sd_expr_kind(e) == SD_ADD || sd_expr_kind(e) == SD_MUL) &&
+                sd_expr_dag_size(ctx, e) > COMPACT_BOUND))
+        r = sd__compact_work(ctx, nf, nstate, state, 0, &work);
+    *budget -= before - work;
+    return r;
 }
 
 sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
@@ -940,25 +952,26 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
 
     if (compact) {
         sd_expr **state = new_vec(ctx, 2 * n);
+        size_t budget = COMPACT_WORK_TOTAL;
         if (!state) goto fail;
         for (i = 0; i < n; i++) state[i] = d->q[i], state[n + i] = d->qd[i];
         d->M_compact = new_vec(ctx, nn), d->C_compact = new_vec(ctx, nn);
         d->G_compact = new_vec(ctx, n), d->D_compact = new_vec(ctx, n);
         d->tau_compact = new_vec(ctx, n);
         if (d->M_compact && d->C_compact && d->G_compact && d->D_compact && d->tau_compact) {
-            d->T_compact = compact_bounded(ctx, d->T, 2 * n, state);
-            d->U_compact = compact_bounded(ctx, d->U, 2 * n, state);
-            d->L_compact = compact_bounded(ctx, d->L, 2 * n, state);
+            d->T_compact = compact_bounded(ctx, d->T, 2 * n, state, &budget);
+            d->U_compact = compact_bounded(ctx, d->U, 2 * n, state, &budget);
+            d->L_compact = compact_bounded(ctx, d->L, 2 * n, state, &budget);
             for (i = 0; i < nn; i++) {
                 size_t r = i / n, c = i % n;
                 d->M_compact[i] = c < r ? d->M_compact[c * n + r]
-                                        : compact_bounded(ctx, d->M[i], 2 * n, state);
-                d->C_compact[i] = compact_bounded(ctx, d->C[i], 2 * n, state);
+                                        : compact_bounded(ctx, d->M[i], 2 * n, state, &budget);
+                d->C_compact[i] = compact_bounded(ctx, d->C[i], 2 * n, state, &budget);
             }
             for (i = 0; i < n; i++) {
-                d->G_compact[i] = compact_bounded(ctx, d->G[i], 2 * n, state);
-                d->D_compact[i] = compact_bounded(ctx, d->D[i], 2 * n, state);
-                d->tau_compact[i] = compact_bounded(ctx, d->tau[i], 2 * n, state);
+                d->G_compact[i] = compact_bounded(ctx, d->G[i], 2 * n, state, &budget);
+                d->D_compact[i] = compact_bounded(ctx, d->D[i], 2 * n, state, &budget);
+                d->tau_compact[i] = compact_bounded(ctx, d->tau[i], 2 * n, state, &budget);
             }
         }
         free_vec(ctx, state, 2 * n);
