@@ -185,6 +185,27 @@ SD_API void sd_dynamics_free(sd_dynamics *d);
  * that must equal tau[i]. */
 SD_API sd_expr *sd_dynamics_el_residual(sd_dynamics *d, size_t i);
 
+/* The self-check of `symdyn check` (method: src/lagrange/check.c):
+ *   - tau_i equals sd_dynamics_el_residual(d, i) for every i: exactly where
+ *     the model's numbers are exact; where it holds floating-point numbers,
+ *     every coefficient of the difference within relative 1e-9 of the
+ *     largest coefficient of tau_i; numerically at 8 sampled states (same
+ *     tolerance) once the symbolic comparison has spent its work budget, so
+ *     the check ends in bounded time;
+ *   - M is symmetric (the same comparison);
+ *   - M is positive definite: no diagonal entry identically 0, and a
+ *     Cholesky factorisation with relative pivot tolerance 1e-9 succeeds at
+ *     8 sampled configurations (parameters at their defaults, others in
+ *     [0.5, 1.5]).
+ * d is not modified (its context gets new expressions).  On SD_OK
+ * *passed is 1 and one line "OK: ..." is appended to report, or *passed
+ * is 0 and one line "check failed: MODEL: WHAT" per finding (the first
+ * failing one) is appended.  Another status (out of memory, node budget,
+ * d NULL: SD_EINVAL) means the check could not be made: *passed is 0 and
+ * the message is in the context (except for d NULL).  passed and report
+ * must not be NULL (SD_EINVAL). */
+SD_API sd_status sd_dynamics_check(sd_dynamics *d, int *passed, sd_buf *report);
+
 /* ------------------------------------------------------------------------ */
 /* Warnings (appended by the lagrange module)                               */
 

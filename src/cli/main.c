@@ -635,48 +635,19 @@ static sd_status cmd_info(sd_dynamics *d, const sd_model *m, sd_buf *b)
 
 /* Returns 0 (OK printed into b), EXIT_INPUT (failure printed), or -1 for a
  * context error still to be reported. */
-static int cmd_check(sd_dynamics *d, const sd_model *m, sd_buf *b)
+static int cmd_check(sd_dynamics *d, sd_buf *b)
 {
-    sd_ctx *ctx = d->ctx;
-    size_t n = d->n, i, j;
-    for (i = 0; i < n; i++) {
-        sd_expr *r = sd_dynamics_el_residual(d, i);
-        sd_expr *diff = sd_expr_normal(ctx, sd_expr_sub(ctx, r, d->tau[i]));
-        if (!diff)
-            return -1;
-        if (!sd_expr_is_zero(diff)) {
-            sd_buf txt;
-            sd_buf_init(&txt, ctx);
-            sd_print_text(&txt, diff);
-            fprintf(stderr,
-                    "symdyn: error: check failed: %s: el_residual - tau of coordinate %s "
-                    "is not 0 but %.400s%s\n",
-                    sd_model_name(m), sd_expr_name(d->q[i]),
-                    txt.data && !txt.failed ? txt.data : "(unprintable)",
-                    txt.len > 400 ? "..." : "");
-            sd_buf_free(&txt);
-            return EXIT_INPUT;
-        }
-    }
-    for (i = 0; i < n; i++)
-        for (j = i + 1; j < n; j++) {
-            sd_expr *a = d->M[i * n + j], *c = d->M[j * n + i];
-            int eq = a == c ? 1 : sd_expr_equal(ctx, a, c);
-            if (eq < 0)
-                return -1;
-            if (!eq) {
-                fprintf(stderr,
-                        "symdyn: error: check failed: %s: M is not symmetric: "
-                        "M[%zu,%zu] != M[%zu,%zu]\n",
-                        sd_model_name(m), i + 1, j + 1, j + 1, i + 1);
-                return EXIT_INPUT;
-            }
-        }
-    sd_buf_printf(b,
-                  "OK: %s: %zu coordinate%s, Euler-Lagrange residual - tau = 0 for each, "
-                  "M symmetric\n",
-                  sd_model_name(m), n, n == 1 ? "" : "s");
-    return sd_ctx_status(ctx) == SD_OK ? 0 : -1;
+    int passed = 0;
+    sd_buf rep;
+    sd_status st;
+    sd_buf_init(&rep, d->ctx);
+    st = sd_dynamics_check(d, &passed, &rep);
+    if (st == SD_OK && !passed)
+        fprintf(stderr, "symdyn: error: %s", rep.data ? rep.data : "check failed\n");
+    else if (st == SD_OK)
+        sd_buf_putn(b, rep.data ? rep.data : "", rep.len);
+    sd_buf_free(&rep);
+    return st != SD_OK ? -1 : passed ? 0 : EXIT_INPUT;
 }
 
 static int run(const options *o)
@@ -747,7 +718,7 @@ static int run(const options *o)
         s = cmd_info(d, m, &out);
         break;
     case CMD_CHECK: {
-        int r = cmd_check(d, m, &out);
+        int r = cmd_check(d, &out);
         if (r > 0) {
             rc = r;
             goto done;
