@@ -239,9 +239,9 @@ sd_status sd_dynamics_check(sd_dynamics *d, int *passed, sd_buf *report)
     const sd_model *m;
     size_t i, j, k, np;
     int ok = 1, r = 1;
+    if (passed) *passed = 0;
     if (!d) return SD_EINVAL;
     if (!passed || !report) return sd_ctx_error(d->ctx, SD_EINVAL, "sd_dynamics_check: NULL output");
-    *passed = 0;
     if (sd_ctx_status(d->ctx) != SD_OK) return sd_ctx_status(d->ctx);
     memset(&c, 0, sizeof c);
     m = d->model;
