@@ -16,7 +16,12 @@
  * alarm() without losing the rows before it.  Each timed run uses a fresh
  * context; the time printed is the median of --runs runs (a run longer than
  * one second is not repeated, to keep the whole table under a minute).
- * Only the public API is used. */
+ * Only the public API is used.
+ *
+ * Then a second table (alone with --commands): what `symdyn text`, `latex`
+ * and `check` do (derive with compact forms and emit, or derive and
+ * sd_dynamics_check) on the rigid-link chains 2..max-n, wall time and peak
+ * RSS of each in a process of its own. */
 #define _DEFAULT_SOURCE /* wait4, struct rusage */
 #include <dirent.h>
 #include <errno.h>
@@ -64,6 +69,7 @@ typedef struct row_result {
 typedef struct options {
     int runs, max_n, timeout, budget, ops, csv;
     const char *root;
+    int commands; /* 1: the command table only, 0: both tables */
 } options;
 
 /* Wall time for the budget; the measured intervals use CPU time of the
@@ -516,12 +522,89 @@ static const char *base_name(const char *p)
 }
 
 /* ------------------------------------------------------------------------ */
+/* The commands: text, latex, check                                          */
+
+/* What `symdyn text`, `latex` and `check` do, through the API: derive (with
+ * the compact forms for text and latex), then emit or check.  1 on success. */
+static int run_command(int n, int cmd)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    sd_model *m = ctx ? build_chain(ctx, n, 1) : NULL;
+    sd_derive_opts o = {1, cmd != 2};
+    sd_dynamics *d = m ? sd_model_derive(m, &o) : NULL;
+    sd_buf b;
+    int ok = 0, passed = 0;
+    if (d) {
+        sd_buf_init(&b, ctx);
+        if (cmd == 0) ok = sd_emit_text(d, &b) == SD_OK;
+        else if (cmd == 1) ok = sd_emit_latex(d, 0, &b) == SD_OK;
+        else ok = sd_dynamics_check(d, &passed, &b) == SD_OK && passed;
+        sd_buf_free(&b);
+    }
+    sd_dynamics_free(d);
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+    return ok;
+}
+
+/* Wall time and peak RSS of one command in a child of its own; the time is
+ * negative when it failed or ran out of its --timeout. */
+static double measure_command(int n, int cmd, const options *opt, long *rss_kb)
+{
+    double t0 = now_s();
+    int status = 0;
+    struct rusage ru;
+    *rss_kb = 0;
+    fflush(stdout);
+    pid_t pid = fork();
+    if (pid < 0) return -1;
+    if (pid == 0) {
+        alarm((unsigned)opt->timeout);
+        _exit(run_command(n, cmd) ? 0 : 1);
+    }
+    memset(&ru, 0, sizeof ru);
+    while (wait4(pid, &status, 0, &ru) < 0 && errno == EINTR) {
+    }
+    *rss_kb = ru.ru_maxrss;
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return -1;
+    return now_s() - t0;
+}
+
+/* text, latex and check on the planar chains of rigid links, 2..max-n links
+ * (issue 11, item 10: each must stay under 10 s and 1 GB at 20 links). */
+static int command_table(const options *opt)
+{
+    int failures = 0;
+    if (opt->csv) printf("model,text_s,text_rss_kb,latex_s,latex_rss_kb,check_s,check_rss_kb\n");
+    else printf("\n%-14s %10s %10s %10s %10s %10s %10s\n", "commands", "text s", "text MB",
+                "latex s", "latex MB", "check s", "check MB");
+    for (int n = 2; n <= opt->max_n; n++) {
+        char label[32];
+        snprintf(label, sizeof label, "chain%d-rl", n);
+        printf(opt->csv ? "%s" : "%-14s", label);
+        for (int c = 0; c < 3; c++) {
+            long rss;
+            double t = measure_command(n, c, opt, &rss);
+            if (t < 0) failures++;
+            if (opt->csv) printf(",%.3f,%ld", t, rss);
+            else if (t < 0) printf(" %10s %10.1f", "failed", (double)rss / 1024);
+            else printf(" %10.2f %10.1f", t, (double)rss / 1024);
+        }
+        printf("\n");
+    }
+    if (!opt->csv)
+        printf("commands: wall time and peak RSS of each command in a process of its own "
+               "(derive + emit or check, as the CLI)\n");
+    return failures;
+}
+
+/* ------------------------------------------------------------------------ */
 
 static void usage(void)
 {
     fprintf(stderr,
             "usage: symdyn_bench [--runs N] [--max-n N] [--timeout S] [--budget S] [--ops]\n"
-            "                    [--csv] [--wall] [--root DIR] [model files ...]\n"
+            "                    [--csv] [--wall] [--commands] [--root DIR] [model files ...]\n"
             "  --runs N     timed runs per measurement, median printed (default 3)\n"
             "  --max-n N    largest planar chain (default 20)\n"
             "  --timeout S  seconds allowed per row (default 6)\n"
@@ -529,6 +612,8 @@ static void usage(void)
             "  --ops        op counts of every generated function\n"
             "  --csv        comma-separated output\n"
             "  --wall       wall-clock times (default: CPU time of the row process)\n"
+            "  --commands   only the table of text, latex and check on rigid-link chains\n"
+            "               (printed after the main table otherwise; --timeout per command)\n"
             "  --root DIR   source tree with examples/ (default: . or the build's source dir)\n");
 }
 
@@ -582,7 +667,7 @@ static void do_row(bench_state *bs, row_spec *spec)
 
 int main(int argc, char **argv)
 {
-    options opt = {3, 20, 6, 50, 0, 0, NULL};
+    options opt = {3, 20, 6, 50, 0, 0, NULL, 0};
     int first_file = argc;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -594,6 +679,7 @@ int main(int argc, char **argv)
         else if (strcmp(a, "--ops") == 0) opt.ops = 1;
         else if (strcmp(a, "--csv") == 0) opt.csv = 1;
         else if (strcmp(a, "--wall") == 0) use_wall_clock = 1;
+        else if (strcmp(a, "--commands") == 0) opt.commands = 1;
         else if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
             usage();
             return 0;
@@ -617,6 +703,7 @@ int main(int argc, char **argv)
     }
 
     bench_state bs = {&opt, now_s(), 0, 0, 0, 0, 0};
+    if (opt.commands) return command_table(&opt) ? 1 : 0;
     if (!opt.csv)
         printf("symdyn %s benchmark: median of %d run(s), fresh context each, %s time; "
                "per-row timeout %d s\n\n", sd_version_string(), opt.runs,
@@ -694,5 +781,6 @@ int main(int argc, char **argv)
                "+simplify = with it,\ncodegen = sd_codegen_c of the simplified dynamics; ops "
                "from sd_codegen_stats; rss = peak of the row's process\n",
                now_s() - bs.t_start);
+    bs.failures += command_table(&opt);
     return bs.failures ? 1 : 0;
 }

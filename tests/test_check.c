@@ -12,39 +12,46 @@
 #include "symdyn/symdyn.h"
 #include "test.h"
 
-/* Derives text (model format or, starting with '<', URDF) and checks it:
- * 1 passed, 0 failed, -1 error; the report into rep (free()). */
-static int check_text(const char *text, char **rep, int max_nodes)
-{
-    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+/* A model read (URDF when text starts with '<') and derived, with a buffer. */
+typedef struct fixture {
+    sd_ctx *ctx;
     sd_model *m;
-    sd_dynamics *d = NULL;
+    sd_dynamics *d;
     sd_buf b;
-    int passed = -1;
-    *rep = NULL;
-    if (!ctx) return -1;
-    if (max_nodes) sd_ctx_set_node_budget(ctx, (size_t)max_nodes);
-    m = text[0] == '<' ? sd_model_read_urdf(ctx, "t.urdf", text, strlen(text))
-                       : sd_model_read(ctx, "t.sdm", text, strlen(text));
-    if (m) d = sd_model_derive(m, NULL);
-    sd_buf_init(&b, ctx);
-    if (d && sd_dynamics_check(d, &passed, &b) != SD_OK) passed = -1;
-    if (passed < 0) fprintf(stderr, "check_text: %s\n", sd_ctx_errmsg(ctx));
-    *rep = strdup(b.data ? b.data : "");
-    sd_buf_free(&b);
-    sd_dynamics_free(d);
-    sd_model_free(m);
-    sd_ctx_free(ctx);
-    return passed;
+} fixture;
+
+static void fx_open(fixture *fx, const char *text, int compact, int max_nodes)
+{
+    sd_derive_opts o = {1, compact};
+    fx->ctx = sd_ctx_new(NULL, NULL);
+    if (max_nodes) sd_ctx_set_node_budget(fx->ctx, (size_t)max_nodes);
+    fx->m = text[0] == '<' ? sd_model_read_urdf(fx->ctx, "t.urdf", text, strlen(text))
+                           : sd_model_read(fx->ctx, "t.sdm", text, strlen(text));
+    fx->d = fx->m ? sd_model_derive(fx->m, &o) : NULL;
+    sd_buf_init(&fx->b, fx->ctx);
+    CHECK_MSG(fx->d != NULL, "%s", sd_ctx_errmsg(fx->ctx));
 }
 
+static void fx_close(fixture *fx)
+{
+    sd_buf_free(&fx->b);
+    sd_dynamics_free(fx->d);
+    sd_model_free(fx->m);
+    sd_ctx_free(fx->ctx);
+}
+
+/* sd_dynamics_check of text must give passed == want and a report
+ * containing msg (unless NULL). */
 static void expect(const char *text, int want, const char *msg, int max_nodes)
 {
-    char *rep;
-    int got = check_text(text, &rep, max_nodes);
-    CHECK_MSG(got == want, "got %d, want %d: %s\n%s", got, want, rep ? rep : "", text);
-    if (rep && msg) CHECK_MSG(strstr(rep, msg) != NULL, "no '%s' in: %s", msg, rep);
-    free(rep);
+    fixture fx;
+    int got = -1;
+    fx_open(&fx, text, 0, max_nodes);
+    if (fx.d && sd_dynamics_check(fx.d, &got, &fx.b) != SD_OK) got = -1;
+    const char *rep = fx.b.data ? fx.b.data : "";
+    CHECK_MSG(got == want, "got %d, want %d: %s %s\n%s", got, want, rep, sd_ctx_errmsg(fx.ctx), text);
+    if (msg) CHECK_MSG(strstr(rep, msg) != NULL, "no '%s' in: %s", msg, rep);
+    fx_close(&fx);
 }
 
 TEST(singular_mass_matrix)
@@ -63,20 +70,13 @@ TEST(singular_mass_matrix)
 /* The header said "M(q), symmetric positive definite" of every model. */
 TEST(header_does_not_claim_definite)
 {
-    static const char text[] = "coord q r\npoint b mass 1 at q + r, 0, 0\n";
-    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
-    sd_model *m = sd_model_read(ctx, "s.sdm", text, sizeof text - 1);
-    sd_dynamics *d = m ? sd_model_derive(m, NULL) : NULL;
+    fixture fx;
     sd_codegen_opts o = {"s", 0, NULL, 0};
-    sd_buf b;
-    sd_buf_init(&b, ctx);
-    CHECK(d && sd_codegen_c(d, &o, &b) == SD_OK);
-    CHECK(b.data && strstr(b.data, "symmetric positive definite") == NULL);
-    CHECK(b.data && strstr(b.data, "tests that it is positive definite") != NULL);
-    sd_buf_free(&b);
-    sd_dynamics_free(d);
-    sd_model_free(m);
-    sd_ctx_free(ctx);
+    fx_open(&fx, "coord q r\npoint b mass 1 at q + r, 0, 0\n", 0, 0);
+    CHECK(fx.d && sd_codegen_c(fx.d, &o, &fx.b) == SD_OK);
+    CHECK(fx.b.data && strstr(fx.b.data, "symmetric positive definite") == NULL);
+    CHECK(fx.b.data && strstr(fx.b.data, "tests that it is positive definite") != NULL);
+    fx_close(&fx);
 }
 
 #define URDF(ax)                                                                                   \
@@ -112,25 +112,18 @@ TEST(float_models_pass)
  * wrong on purpose (tau[0] + 1e-3*sin(q)) in a float model. */
 TEST(float_model_real_error_fails)
 {
-    static const char text[] = URDF("0 0.6 0.8");
-    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
-    sd_model *m = sd_model_read_urdf(ctx, "u.urdf", text, sizeof text - 1);
-    sd_dynamics *d = m ? sd_model_derive(m, NULL) : NULL;
-    sd_buf b;
+    fixture fx;
     int passed = 1;
-    sd_buf_init(&b, ctx);
-    CHECK(d != NULL);
-    if (d) {
-        d->tau[0] = sd_expr_add(ctx, d->tau[0],
-                                sd_expr_mul(ctx, sd_expr_real(ctx, 1e-3), sd_expr_sin(ctx, d->q[0])));
-        CHECK(sd_dynamics_check(d, &passed, &b) == SD_OK);
+    fx_open(&fx, URDF("0 0.6 0.8"), 0, 0);
+    if (fx.d) {
+        sd_ctx *ctx = fx.ctx;
+        fx.d->tau[0] = sd_expr_add(ctx, fx.d->tau[0], sd_expr_mul(ctx, sd_expr_real(ctx, 1e-3),
+                                                                  sd_expr_sin(ctx, fx.d->q[0])));
+        CHECK(sd_dynamics_check(fx.d, &passed, &fx.b) == SD_OK);
         CHECK(passed == 0);
-        CHECK(b.data && strstr(b.data, "el_residual - tau of coordinate j1 is not 0") != NULL);
+        CHECK(fx.b.data && strstr(fx.b.data, "el_residual - tau of coordinate j1 is not 0") != NULL);
     }
-    sd_buf_free(&b);
-    sd_dynamics_free(d);
-    sd_model_free(m);
-    sd_ctx_free(ctx);
+    fx_close(&fx);
 }
 
 /* They ran forever (cos^500, at --max-nodes 1000 too) or failed in text
@@ -145,44 +138,30 @@ TEST(unbounded_cases_finish)
     for (k = 0; k < 2; k++) {
         expect(models[k], 1, "Euler-Lagrange residual - tau = 0", 0);
         expect(models[k], 1, "Euler-Lagrange residual - tau = 0", 1000);
-        sd_ctx *ctx = sd_ctx_new(NULL, NULL);
-        sd_model *m = sd_model_read(ctx, "h.sdm", models[k], strlen(models[k]));
-        sd_derive_opts o = {1, 1};
-        sd_dynamics *d = m ? sd_model_derive(m, &o) : NULL;
-        sd_buf b;
-        sd_buf_init(&b, ctx);
-        CHECK_MSG(d && sd_emit_text(d, &b) == SD_OK, "%s", sd_ctx_errmsg(ctx));
-        CHECK(b.data && strstr(b.data, "tau[2] = r_ddot") != NULL);
+        fixture fx;
+        fx_open(&fx, models[k], 1, 0);
+        CHECK_MSG(fx.d && sd_emit_text(fx.d, &fx.b) == SD_OK, "%s", sd_ctx_errmsg(fx.ctx));
+        CHECK(fx.b.data && strstr(fx.b.data, "tau[2] = r_ddot") != NULL);
         if (k == 1)
-            CHECK(b.data && strstr(b.data, "G[1] = 999*(1 + q)^998*(1 + r)^999\n") != NULL);
-        sd_buf_free(&b);
-        sd_dynamics_free(d);
-        sd_model_free(m);
-        sd_ctx_free(ctx);
+            CHECK(fx.b.data && strstr(fx.b.data, "G[1] = 999*(1 + q)^998*(1 + r)^999\n") != NULL);
+        fx_close(&fx);
     }
 }
 
 TEST(null_rules)
 {
-    static const char text[] = "coord q\npoint b mass 1 at q, 0, 0\n";
-    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
-    sd_model *m = sd_model_read(ctx, "n.sdm", text, sizeof text - 1);
-    sd_dynamics *d = m ? sd_model_derive(m, NULL) : NULL;
-    sd_buf b;
+    fixture fx;
     int passed = 7;
-    sd_buf_init(&b, ctx);
-    CHECK(sd_dynamics_check(NULL, &passed, &b) == SD_EINVAL);
-    CHECK(d && sd_dynamics_check(d, NULL, &b) == SD_EINVAL);
-    sd_ctx_clear_error(ctx);
-    CHECK(d && sd_dynamics_check(d, &passed, NULL) == SD_EINVAL);
+    fx_open(&fx, "coord q\npoint b mass 1 at q, 0, 0\n", 0, 0);
+    CHECK(sd_dynamics_check(NULL, &passed, &fx.b) == SD_EINVAL);
+    CHECK(fx.d && sd_dynamics_check(fx.d, NULL, &fx.b) == SD_EINVAL);
+    sd_ctx_clear_error(fx.ctx);
+    CHECK(fx.d && sd_dynamics_check(fx.d, &passed, NULL) == SD_EINVAL);
     CHECK(passed == 0);
-    sd_ctx_clear_error(ctx);
-    CHECK(d && sd_dynamics_check(d, &passed, &b) == SD_OK && passed == 1);
-    CHECK(b.data && strncmp(b.data, "OK: n: 1 coordinate,", 20) == 0);
-    sd_buf_free(&b);
-    sd_dynamics_free(d);
-    sd_model_free(m);
-    sd_ctx_free(ctx);
+    sd_ctx_clear_error(fx.ctx);
+    CHECK(fx.d && sd_dynamics_check(fx.d, &passed, &fx.b) == SD_OK && passed == 1);
+    CHECK(fx.b.data && strncmp(fx.b.data, "OK: t: 1 coordinate,", 20) == 0);
+    fx_close(&fx);
 }
 
 int main(void)
