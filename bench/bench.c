@@ -20,8 +20,8 @@
  *
  * Then a second table (alone with --commands): what `symdyn text`, `latex`
  * and `check` do (derive with compact forms and emit, or derive and
- * sd_dynamics_check) on the rigid-link chains 2..max-n, wall time and peak
- * RSS of each in a process of its own. */
+ * sd_dynamics_check) on the rigid-link chains 2..max-n, CPU time (or wall
+ * time with --wall) and peak RSS of each in a process of its own. */
 #define _DEFAULT_SOURCE /* wait4, struct rusage */
 #include <dirent.h>
 #include <errno.h>
@@ -547,8 +547,9 @@ static int run_command(int n, int cmd)
     return ok;
 }
 
-/* Wall time and peak RSS of one command in a child of its own; the time is
- * negative when it failed or ran out of its --timeout. */
+/* CPU time (user + system; wall time with --wall) and peak RSS of one
+ * command in a child of its own; the time is negative when it failed or ran
+ * out of its --timeout. */
 static double measure_command(int n, int cmd, const options *opt, long *rss_kb)
 {
     double t0 = now_s();
@@ -567,7 +568,9 @@ static double measure_command(int n, int cmd, const options *opt, long *rss_kb)
     }
     *rss_kb = ru.ru_maxrss;
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return -1;
-    return now_s() - t0;
+    if (use_wall_clock) return now_s() - t0;
+    return (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec +
+           (double)ru.ru_stime.tv_sec + 1e-6 * (double)ru.ru_stime.tv_usec;
 }
 
 /* text, latex and check on the planar chains of rigid links, 2..max-n links
@@ -593,8 +596,8 @@ static int command_table(const options *opt)
         printf("\n");
     }
     if (!opt->csv)
-        printf("commands: wall time and peak RSS of each command in a process of its own "
-               "(derive + emit or check, as the CLI)\n");
+        printf("commands: %s time and peak RSS of each command in a process of its own "
+               "(derive + emit or check, as the CLI)\n", use_wall_clock ? "wall-clock" : "CPU");
     return failures;
 }
 

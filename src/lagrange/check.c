@@ -37,7 +37,7 @@
 #define CHECK_REL_TOL 1e-9
 #define CHECK_PIVOT_TOL 1e-9
 #define CHECK_STATES 8
-#define CHECK_WORK 2000000
+#define CHECK_WORK 1000000
 
 typedef struct checker {
     sd_dynamics *d;

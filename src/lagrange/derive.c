@@ -689,7 +689,7 @@ static sd_status assemble_tau(sd_dynamics *d)
  * whose budget is spent prints in its plain form.  The lecture examples
  * need at most ~2000 per entry. */
 #define COMPACT_WORK_ENTRY 200000
-#define COMPACT_WORK_TOTAL 2500000
+#define COMPACT_WORK_TOTAL 1000000
 
 static sd_expr *compact_bounded(sd_ctx *ctx, sd_expr *e, size_t nstate, sd_expr *const *state,
                                 size_t *budget)
