@@ -532,6 +532,33 @@ TEST(reader_errors)
     }
 }
 
+/* LF, CR and CRLF each end a line (issue 11, item 4): a file with CR-only
+ * line ends was read as one line, `coord q\rparam m` declaring the
+ * coordinates q, param and m with exit 0.  Positions count every line end. */
+TEST(reader_line_ends)
+{
+    static const char *const ok[] = {"coord q\rparam m\r", "coord q\r\nparam m\r\n",
+                                     "coord q\rparam m", "\r\r\ncoord q\n\rparam m\r"};
+    for (size_t i = 0; i < sizeof ok / sizeof ok[0]; i++) {
+        sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+        sd_model *m = sd_model_read(ctx, "t.sdm", ok[i], strlen(ok[i]));
+        CHECK_MSG(m != NULL, "case %zu: %s", i, sd_ctx_errmsg(ctx));
+        if (m) {
+            CHECK_EQ_INT(sd_model_ncoords(m), 1);
+            CHECK_EQ_INT(sd_model_nparams(m), 1);
+        }
+        sd_model_free(m);
+        sd_ctx_free(ctx);
+    }
+    EXPECT_ERROR("coord q\rparam m\rfoo bar\r", "t.sdm:3:1: error: ", "unknown statement 'foo'");
+    EXPECT_ERROR("coord q\r\nparam q\r\n", "t.sdm:2:7: error: ", "duplicate name 'q'");
+    /* CR LF is one line end, LF CR two */
+    EXPECT_ERROR("coord q\r\n\n\rparam m\rpoint p mass m at q, 0, zz\r", "t.sdm:5:25: error: ",
+                 "unknown symbol 'zz'");
+    /* a CR ends a comment too */
+    EXPECT_ERROR("coord q # c\rparam q\n", "t.sdm:2:7: error: ", "duplicate name 'q'");
+}
+
 TEST(reader_syntax_error_position)
 {
     /* positions inside expressions come from sd_parse, mapped to the file */
@@ -693,6 +720,7 @@ int main(void)
     RUN(api_kinetic_not_quadratic);
     RUN(api_coulomb_actuated_compact);
     RUN(reader_errors);
+    RUN(reader_line_ends);
     RUN(reader_syntax_error_position);
     RUN(reader_warnings_puma);
     RUN(reader_doc_examples);

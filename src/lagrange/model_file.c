@@ -934,6 +934,28 @@ static char *read_all(sd_ctx *ctx, const char *path, size_t *len, sd_status *why
     return exact;
 }
 
+/* The length of the line at ls (n bytes left) and, in *adv, the bytes up to
+ * the next line: LF, CR and CRLF each end a line.  A file saved with
+ * CR-only line ends (classic Mac OS, some editors) must not be read as one
+ * line: `coord q\rparam m` would otherwise declare the coordinates q, param
+ * and m and exit 0. */
+static size_t line_length(const char *ls, size_t n, size_t *adv)
+{
+    size_t i;
+    for (i = 0; i < n; i++) {
+        if (ls[i] == '\n') {
+            *adv = i + 1;
+            return i;
+        }
+        if (ls[i] == '\r') {
+            *adv = i + 1 < n && ls[i + 1] == '\n' ? i + 2 : i + 1;
+            return i;
+        }
+    }
+    *adv = n;
+    return n;
+}
+
 static sd_model *read_text(sd_ctx *ctx, const char *path, const char *text, size_t len)
 {
     reader rd;
@@ -947,8 +969,7 @@ static sd_model *read_text(sd_ctx *ctx, const char *path, const char *text, size
     if (!rd.m) return NULL;
     while (off < len) {
         const char *ls = text + off;
-        const char *nl = memchr(ls, '\n', len - off);
-        size_t ll = nl ? (size_t)(nl - ls) : len - off, i;
+        size_t adv, ll = line_length(ls, len - off, &adv), i;
         const char *hash, *nul;
         rd.line++;
         rd.s = ls;
@@ -976,7 +997,7 @@ static sd_model *read_text(sd_ctx *ctx, const char *path, const char *text, size
             rd_api_err(&rd, 0);
             goto fail;
         }
-        off += ll + (nl ? 1 : 0);
+        off += adv;
         if (rd.line == 0x7fffffff) break;
     }
     if (rd.m->coords.n == 0) {
