@@ -365,6 +365,59 @@ TEST(atomic_output)
     free(content);
 }
 
+/* -o naming the input itself (issue 11, item 5): `symdyn c m.sdm -o m.sdm`
+ * replaced the model by the header and exited 0.  Refused with a usage
+ * error, also through a symbolic link, a hard link and "-" redirected from
+ * the file; the model stays byte for byte. */
+TEST(output_onto_input)
+{
+    char model[700], sym[700], hard[700], args[2048], *orig, *content;
+    const char *outs[4];
+    size_t i;
+    orig = test_read_file(good_model, NULL);
+    CHECK(orig != NULL);
+    if (!orig)
+        return;
+    snprintf(model, sizeof model, "%s/self.sdm", tmpdir);
+    snprintf(sym, sizeof sym, "%s/self_symlink.h", tmpdir);
+    snprintf(hard, sizeof hard, "%s/self_hardlink.h", tmpdir);
+    CHECK(write_text(model, orig) == 0);
+    CHECK(symlink("self.sdm", sym) == 0);
+    CHECK(link(model, hard) == 0);
+    outs[0] = model;
+    outs[1] = sym;
+    outs[2] = hard;
+    outs[3] = model;
+    for (i = 0; i < 4; i++) {
+        if (i < 3)
+            snprintf(args, sizeof args, "c '%s' -o '%s'", model, outs[i]);
+        else
+            snprintf(args, sizeof args, "c - -o '%s' < '%s'", outs[i], model);
+        CHECK_MSG(run(args) == 2, "%s: exit status not 2", args);
+        CHECK_MSG(starts_with(err_text, "symdyn: error: ") && strstr(err_text, "is the input"),
+                  "%s: %s", args, err_text);
+        CHECK(out_text[0] == '\0');
+        content = test_read_file(model, NULL);
+        CHECK_MSG(content && strcmp(content, orig) == 0, "%s: the model changed", args);
+        free(content);
+        CHECK_EQ_INT(count_temporaries(), 0);
+    }
+    /* the input through a different path to the same file, and a copy with
+     * the same contents, which is another file and so is written */
+    snprintf(args, sizeof args, "text '%s/../%s/self.sdm' -o '%s'", tmpdir,
+             strrchr(tmpdir, '/') + 1, model);
+    CHECK_EQ_INT(run(args), 2);
+    CHECK(write_text(hard, orig) == 0); /* still the same inode */
+    unlink(hard);
+    CHECK(write_text(hard, orig) == 0);
+    snprintf(args, sizeof args, "c '%s' -o '%s'", model, hard);
+    CHECK_MSG(run(args) == 0, "%s", err_text);
+    content = test_read_file(hard, NULL);
+    CHECK(content && strstr(content, "_mass_matrix") != NULL);
+    free(content);
+    free(orig);
+}
+
 TEST(dev_full)
 {
     char args[1024];
@@ -442,6 +495,7 @@ int main(void)
         RUN(bad_model_messages);
         RUN(node_budget);
         RUN(atomic_output);
+        RUN(output_onto_input);
         RUN(dev_full);
     } else {
         fprintf(stderr, "test_cli: no model in examples/lecture/\n");

@@ -679,6 +679,27 @@ static int cmd_check(sd_dynamics *d, const sd_model *m, sd_buf *b)
     return sd_ctx_status(ctx) == SD_OK ? 0 : -1;
 }
 
+/* 1 (after the error message) when -o names the input itself: the same
+ * file, also through a symbolic or hard link (same st_dev and st_ino; for
+ * "-" the file standard input is redirected from).  `symdyn c m.sdm -o
+ * m.sdm` would otherwise replace the model by the header and exit 0. */
+static int output_is_input(const options *o)
+{
+    struct stat in, out;
+    int have_in;
+    if (!o->output || strcmp(o->output, "-") == 0 || stat(o->output, &out) != 0)
+        return 0; /* a new file cannot be the input */
+    if (strcmp(o->model, "-") == 0)
+        have_in = fstat(STDIN_FILENO, &in) == 0 && S_ISREG(in.st_mode);
+    else
+        have_in = stat(o->model, &in) == 0;
+    if (!have_in || in.st_dev != out.st_dev || in.st_ino != out.st_ino)
+        return 0;
+    error_msg("output file '%s' is the input model '%s': refusing to overwrite it", o->output,
+              strcmp(o->model, "-") == 0 ? "<stdin>" : o->model);
+    return 1;
+}
+
 static int run(const options *o)
 {
     sd_ctx *ctx = sd_ctx_new(NULL, NULL);
@@ -689,6 +710,10 @@ static int run(const options *o)
     int rc = 0, have_err = 0;
     sd_status s = SD_OK;
 
+    if (output_is_input(o)) {
+        sd_ctx_free(ctx);
+        return EXIT_USAGE;
+    }
     if (!ctx) {
         error_msg("out of memory");
         return EXIT_INPUT;
