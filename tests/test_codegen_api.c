@@ -356,6 +356,29 @@ TEST(latex_listing)
     fx_close(&f);
 }
 
+/* An integer exponent without an exact literal (issue 11, item 3): G of
+ * q^9007199254740994 is 9007199254740994*q^9007199254740993, and
+ * pow(q, 9007199254740993.0) is pow(q, 2^53), even, so G(-1) was +9e15.
+ * The power is a product of exact parts, the odd one last. */
+TEST(huge_integer_exponent)
+{
+    fixture f;
+    int fl;
+    for (fl = 0; fl < 2; fl++) {
+        sd_codegen_opts o = {NULL, fl, NULL, 0};
+        CHECK(fx_open(&f, "coord q\npotential q^9007199254740994\n", 0));
+        if (f.d && sd_codegen_c(f.d, &o, &f.b) == SD_OK && f.b.data) {
+            const char *t = f.b.data;
+            CHECK(strstr(t, fl ? "powf(q[0], 9007199254740992.0f);" : "pow(q[0], 9007199254740992.0);"));
+            CHECK(strstr(t, " = q[0] * t0;"));
+            CHECK(strstr(t, "9007199254740993.0") == NULL);
+        } else {
+            CHECK(0);
+        }
+        fx_close(&f);
+    }
+}
+
 /* operation counts of the example models, for the record */
 TEST(example_counts)
 {
@@ -397,5 +420,6 @@ int main(void)
     RUN(text_listing);
     RUN(latex_listing);
     RUN(example_counts);
+    RUN(huge_integer_exponent);
     return TEST_REPORT();
 }

@@ -542,6 +542,20 @@ TEST(c_golden)
         if (e) CHECK_STR(cexpr(e, 0), cases[i][1]);
     }
     CHECK_STR(cexpr(P("sin(q)^2/(2*m) - 3"), 1), "-3.0f + 0.5f*sinf(q)*sinf(q)/m");
+    /* An integer exponent without an exact literal (issue 11, item 3):
+     * pow(q, 9007199254740993.0) is pow(q, 2^53), even, so q^k lost its sign
+     * for q < 0.  Exact parts instead, the parity in the last one. */
+    CHECK_STR(cexpr(P("q^9007199254740993"), 0), "pow(q, 9007199254740992.0)*q");
+    CHECK_STR(cexpr(P("q^9007199254740994"), 0), "pow(q, 9007199254740994.0)");
+    CHECK_STR(cexpr(P("q^9007199254741001"), 0), "pow(q, 9007199254741000.0)*q");
+    CHECK_STR(cexpr(P("q^9223372036854775807"), 0),
+              "pow(q, 9223372036854774784.0)*pow(q, 1023.0)");
+    CHECK_STR(cexpr(P("2/q^9007199254740995"), 0),
+              "2.0/(pow(q, 9007199254740994.0)*q)");
+    CHECK_STR(cexpr(P("q^16777217"), 1), "powf(q, 16777216.0f)*q");
+    CHECK_STR(cexpr(P("q^16777217"), 0), "pow(q, 16777217.0)");
+    CHECK_STR(cexpr(P("q^9223372036854775807"), 1),
+              "powf(q, 9223371487098961920.0f)*powf(q, 549755781120.0f)*powf(q, 32767.0f)");
     CHECK_STR(cexpr(P("sign(x)"), 1), "((x) > 0.0f ? 1.0f : ((x) < 0.0f ? -1.0f : 0.0f))");
 }
 

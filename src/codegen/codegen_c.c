@@ -20,6 +20,7 @@
 #include <string.h>
 
 #include "codegen/codegen_internal.h"
+#include "expr/intpow.h"
 #include "symdyn/codegen.h"
 #include "symdyn/version.h"
 
@@ -835,6 +836,28 @@ static sv lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
 
 static sv lower(ir *r, sd_expr *e);
 
+/* base^k for an integer k whose magnitude has no exact literal in the
+ * target precision (beyond 2^53, 2^24 in float): a product of exact
+ * parts, the last one small (intpow.h).  -1 when k has an exact literal. */
+static int lower_big_powi(ir *r, sd_expr *base, int64_t k)
+{
+    uint64_t part[SD__POW_PARTS_MAX], mag = k < 0 ? (uint64_t)0 - (uint64_t)k : (uint64_t)k;
+    int i, n = sd__pow_parts(mag, r->g->fl, part), b, acc = -1;
+    if (n < 2) return -1;
+    b = mat(r, lower(r, base));
+    for (i = 0; i < n && !r->failed; i++) {
+        int f;
+        if (part[i] <= 64) {
+            f = ir_powi(r, b, (int64_t)part[i]);
+        } else {
+            irn x = irn_make(OP_POW, b, mat(r, sv_number(r, sd_expr_int(r->ctx, (int64_t)part[i]))));
+            f = x.a >= 0 && x.b >= 0 ? ir_intern(r, &x) : -1;
+        }
+        acc = i == 0 ? f : (f < 0 || acc < 0 ? -1 : ir_bin(r, OP_MUL, acc, f));
+    }
+    return acc;
+}
+
 static sv lower_mul(ir *r, sd_expr *e)
 {
     size_t i, np = sd_expr_npairs(e);
@@ -854,6 +877,9 @@ static sv lower_mul(ir *r, sd_expr *e)
             int64_t k = xn < 0 ? -xn : xn;
             int s = ir_call(r, SD_FN_SQRT, mat(r, lower(r, base)));
             f = sv_make(ir_powi(r, s, k), 0);
+            inv = xn < 0;
+        } else if (xd == 1 && (f.v = lower_big_powi(r, base, xn)) >= 0) {
+            f.neg = 0;
             inv = xn < 0;
         } else {
             irn k = irn_make(OP_POW, mat(r, lower(r, base)), mat(r, sv_number(r, x)));

@@ -6,7 +6,9 @@
  * literal carries the f suffix, so nothing is promoted to double under
  * -Wdouble-promotion).  sign(x) prints as
  * ((x) > 0.0 ? 1.0 : ((x) < 0.0 ? -1.0 : 0.0)).  Integer powers with |k| <= 4
- * are repeated multiplication (x*x, 1.0/(x*x*x)), others pow(x, 5.0);
+ * are repeated multiplication (x*x, 1.0/(x*x*x)), others pow(x, 5.0), and
+ * one whose literal would round (beyond 2^53, 2^24 in float) a product of
+ * exact parts, pow(x, 9007199254740992.0)*x (intpow.h);
  * x^(1/2) is sqrt(x), x^(-1/2) is 1.0/sqrt(x).
  *
  * Numbers: integers as 3.0; rationals whose denominator is 2^a 5^b as their
@@ -19,6 +21,7 @@
  * return a primary expression such as `q[0]` or `m1`); without a callback
  * they print as their names.
  */
+#include "intpow.h"
 #include "print_common.h"
 
 #include <math.h>
@@ -134,19 +137,55 @@ static const char *fname(sd_fn fn, int fl)
     return (unsigned)fn < SD_FN_COUNT ? (fl ? f[fn] : d[fn]) : "?";
 }
 
-/* Number of '*'-joined items base^|x| prints as. */
-static size_t nitems(const sd__ncoef *x)
+/* The parts of an integer exponent too big for an exact literal (see
+ * intpow.h), or 0 when x is not one. */
+static int big_int_parts(const sd__ncoef *x, int fl, uint64_t part[SD__POW_PARTS_MAX])
 {
+    int n;
+    if (x->real || x->den != 1 || x->mag <= 4) return 0;
+    n = sd__pow_parts(x->mag, fl, part);
+    return n > 1 ? n : 0;
+}
+
+/* Number of '*'-joined items base^|x| prints as. */
+static size_t nitems(const sd__ncoef *x, int fl)
+{
+    uint64_t part[SD__POW_PARTS_MAX];
+    int i, n = big_int_parts(x, fl, part);
+    size_t m = 0;
     if (!x->real && x->den == 1 && x->mag <= 4) return (size_t)x->mag;
-    return 1;
+    for (i = 0; i < n; i++) m += part[i] <= 4 ? (size_t)part[i] : 1;
+    return n ? m : 1;
 }
 
 static void lit(cp *C, const char *s) { sd_buf_puts(C->b, s); }
 
+static void c_factor(cp *C, const sd_expr *base, const sd__ncoef *x, int first, int alone);
+
+/* base^|x| for an exponent of several exact parts, one factor each. */
+static void c_factor_parts(cp *C, const sd_expr *base, const uint64_t *part, int n, int first,
+                           int alone)
+{
+    int i;
+    for (i = 0; i < n; i++) {
+        sd__ncoef p;
+        memset(&p, 0, sizeof p);
+        p.mag = part[i];
+        p.den = 1;
+        c_factor(C, base, &p, first && i == 0, alone);
+    }
+}
+
 /* base^|x| as items; alone: it is the only item after a '/'. */
 static void c_factor(cp *C, const sd_expr *base, const sd__ncoef *x, int first, int alone)
 {
-    size_t i, m = nitems(x);
+    uint64_t part[SD__POW_PARTS_MAX];
+    int np = big_int_parts(x, C->fl, part);
+    size_t i, m = nitems(x, C->fl);
+    if (np) {
+        c_factor_parts(C, base, part, np, first, alone);
+        return;
+    }
     if (!x->real && x->den == 1 && x->mag <= 4) {
         for (i = 0; i < m; i++) {
             if (!first || i) lit(C, "*");
@@ -175,8 +214,8 @@ static void c_prod(cp *C, const sd__ncoef *k, const sd_expr *t, const sd__plist 
     for (i = 0; i < p->n; i++) {
         sd__ncoef x;
         sd__pair_exp(p, i, &x);
-        if (x.neg) nden += nitems(&x);
-        else nnum += nitems(&x);
+        if (x.neg) nden += nitems(&x, C->fl);
+        else nnum += nitems(&x, C->fl);
     }
     show = k->real || !sd__ncoef_is_one(k) || nnum == 0;
     prec = (nden || nnum + (size_t)show > 1) ? P_MUL : P_ATOM;
