@@ -11,8 +11,15 @@
 #   codegen_nm_<p>        the object references no malloc/free/printf/...
 #   codegen_identities_<p> identities at 1000 random states, RK4 energy drift
 #   codegen_same_<p>      a second generation is byte-identical
+#   codegen_user_O2_<p>, codegen_user_O3_<p>
+#                         ordinary user code calling every function
+#                         (tests/codegen/user.c) compiles at -O2 and -O3
+#                         with -Wall -Wextra -Werror
 #   codegen_trig_<p>      (planar2, planar2_f) the header's sincos kernel
 #                         within 3 ulp, libm's results beyond its range
+#   codegen_fd_status_{plain,fastmath}_<p>  (planar2, planar2_f) forward
+#                         dynamics' failure semantics (tests/codegen/fd_status.c),
+#                         also under -ffast-math
 # and test_codegen_lecture (tests/test_codegen_lecture.c) checks the values
 # against the lecture's reference results; examples/firmware is built and run.
 # The real robots of examples/robots get the same checks plus
@@ -90,6 +97,16 @@ function(_cg_header_checks model p)
   endif()
   add_test(NAME codegen_same_${p}
     COMMAND ${CMAKE_COMMAND} -E compare_files ${_h} ${_cg_dir}/again/${p}.h)
+  # ordinary user code (tests/codegen/user.c) at -O2 and -O3 with -Werror:
+  # gcc's flow warnings need the optimiser.  Compile only, so not repeated
+  # in the sanitizer build.
+  if(NOT SYMDYN_SANITIZE)
+    foreach(_lvl 2 3)
+      add_test(NAME codegen_user_O${_lvl}_${p}
+        COMMAND ${CMAKE_C_COMPILER} -std=c99 -O${_lvl} -Wall -Wextra -Werror -I${_ut}
+          -c ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/user.c -o ${_cg_dir}/user_O${_lvl}_${p}.o)
+    endforeach()
+  endif()
   set(_h ${_h} PARENT_SCOPE)
   set(_ut ${_ut} PARENT_SCOPE)
 endfunction()
@@ -123,6 +140,20 @@ foreach(model ${_cg_models})
       target_link_libraries(codegen_trig_${_p} PRIVATE symdyn_flags m)
       add_dependencies(codegen_trig_${_p} codegen_strict_${_p})
       add_test(NAME codegen_trig_${_p} COMMAND codegen_trig_${_p})
+      # forward_dynamics' failure semantics, also under -ffast-math
+      foreach(_fm plain fastmath)
+        add_executable(codegen_fd_status_${_fm}_${_p}
+          ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/fd_status.c ${_h})
+        target_include_directories(codegen_fd_status_${_fm}_${_p} PRIVATE ${_ut}
+          ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+        target_compile_options(codegen_fd_status_${_fm}_${_p} PRIVATE -O2)
+        if(_fm STREQUAL "fastmath")
+          target_compile_options(codegen_fd_status_${_fm}_${_p} PRIVATE -ffast-math)
+        endif()
+        target_link_libraries(codegen_fd_status_${_fm}_${_p} PRIVATE symdyn_flags m)
+        add_dependencies(codegen_fd_status_${_fm}_${_p} codegen_strict_${_p})
+        add_test(NAME codegen_fd_status_${_fm}_${_p} COMMAND codegen_fd_status_${_fm}_${_p})
+      endforeach()
     endif()
   endforeach()
 endforeach()

@@ -393,11 +393,13 @@ static int ir_call(ir *r, int fn, int a)
     return ir_intern(r, &k);
 }
 
-static int ir_check(ir *r, int a)
+/* forward_dynamics' test of pivot a against tolerance tol (see
+ * fd_tolerance) */
+static int ir_check(ir *r, int a, int tol)
 {
     irn k;
-    if (a < 0) return -1;
-    k = irn_make(OP_CHECK, a, -1);
+    if (a < 0 || tol < 0) return -1;
+    k = irn_make(OP_CHECK, a, tol);
     return ir_intern(r, &k);
 }
 
@@ -835,6 +837,23 @@ static sv lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
 }
 
 static sv lower(ir *r, sd_expr *e);
+
+/* The pivot tolerance of forward_dynamics: n eps tr(M) (eps of the target
+ * precision).  A pivot of the LDL^T factorisation at or below it is within
+ * the rounding error of the factorisation (backward error about
+ * n eps |M|, and |M| <= tr(M) for M positive definite), so M is singular
+ * to working precision and q'' would be noise (a2 = 1e-30 gave
+ * q'' = 3e60).  A sum rather than a max: no comparison for -ffast-math to
+ * drop, and a NaN or Inf on the diagonal makes the tolerance fail every
+ * pivot test. */
+static int fd_tolerance(ir *r, const int *A, size_t n)
+{
+    size_t i;
+    int tr = A[0];
+    double eps = r->g->fl ? 1.1920928955078125e-07 : 2.220446049250313e-16;
+    for (i = 1; i < n; i++) tr = ir_bin(r, OP_ADD, tr, A[i * n + i]);
+    return ir_bin(r, OP_MUL, tr, ir_num(r, sd_expr_real(r->ctx, (double)n * eps)));
+}
 
 /* base^k for an integer k whose magnitude has no exact literal in the
  * target precision (beyond 2^53, 2^24 in float): a product of exact
@@ -1280,7 +1299,7 @@ static int build_pass(const gen *g, int fn, int variant, ir *r, outs *os)
          * LDL^T unrolled: x_ij = A_ij - sum_k L_ik x_jk, d_j = x_jj,
          * L_ij = x_ij / d_j; then L y = b, z = y / d, L^T qdd = z. */
         size_t nn = n * n;
-        int *A, *X, *L, *inv, *y;
+        int *A, *X, *L, *inv, *y, tol;
         size_t sz = (3 * nn + 2 * n) * sizeof(int);
         int *mem = sd_ctx_alloc(g->ctx, sz);
         if (!mem) return ir_fail(r, SD_ENOMEM, "out of memory", NULL);
@@ -1300,6 +1319,7 @@ static int build_pass(const gen *g, int fn, int variant, ir *r, outs *os)
             t.neg ^= 1;
             y[i] = mat(r, sv_add(r, sv_make(ir_var(r, V_TAU, (int)i), 0), t));
         }
+        tol = fd_tolerance(r, A, n);
         for (j = 0; j < n && !r->failed; j++) {
             size_t nz = 0;
             sd_expr *c;
@@ -1313,7 +1333,7 @@ static int build_pass(const gen *g, int fn, int variant, ir *r, outs *os)
             }
             if (r->failed) break;
             c = lit(r, X[j * n + j]);
-            if (!c || !(sd_expr_number_to_double(c) > 0.0)) ir_check(r, X[j * n + j]);
+            if (!c || !(sd_expr_number_to_double(c) > 0.0)) ir_check(r, X[j * n + j], tol);
             /* a reciprocal only where it saves divisions (column not empty) */
             inv[j] = nz ? ir_bin(r, OP_DIV, ir_int(r, 1), X[j * n + j]) : -1;
             for (i = j + 1; i < n; i++)
@@ -1416,7 +1436,7 @@ static int prog_analyse(ir *r, const outs *os, prog *p, sd_op_counts *ops)
                 p->live[k->a] = 1;
                 p->uses[k->a]++;
             }
-            if (k->b >= 0 && k->op != OP_NEG && k->op != OP_CALL && k->op != OP_CHECK) {
+            if (k->b >= 0 && k->op != OP_NEG && k->op != OP_CALL) {
                 p->live[k->b] = 1;
                 p->uses[k->b]++;
             }
@@ -1577,6 +1597,41 @@ static void put_operand(sd_buf *b, const ir *r, const prog *p, int id)
 
 static const char *const arg_type[V_NCLASS] = {"params *", "real ", "real ", "real ", "real "};
 
+/* The helpers of forward_dynamics, before it: its status tests are integer
+ * comparisons of bit patterns (a union with uint32_t/uint64_t), which
+ * -ffast-math (-ffinite-math-only) cannot optimise away as it does
+ * `!(x > 0.0)` for a NaN x; on every failure q'' is written, all NaN, so
+ * that no caller reads an unset array (and gcc -O2 sees none:
+ * -Wmaybe-uninitialized).  docs/generated-code.md describes them. */
+static void emit_fd_helpers(const gen *g, sd_buf *b)
+{
+    const char *P = g->prefix, *R = g->fl ? "float" : "double", *U = g->fl ? "uint32_t" : "uint64_t";
+    const char *expo = g->fl ? "0x7f800000u" : "0x7ff0000000000000u";
+    const char *qnan = g->fl ? "0x7fc00000u" : "0x7ff8000000000000u";
+    size_t i;
+    sd_buf_printf(b,
+                  "/* forward_dynamics' status, by integer tests on the bit patterns: immune to\n"
+                  " * -ffast-math.  1 if tol < x < Inf (x not NaN; tol >= 0, not NaN). */\n"
+                  "static inline int %s_fd_pivot_ok(%s x, %s tol)\n{\n"
+                  "    union { %s f; %s u; } a, t;\n    a.f = x;\n    t.f = tol;\n"
+                  "    return t.u < a.u && a.u < %s;\n}\n\n",
+                  P, R, R, R, U, expo);
+    sd_buf_printf(b,
+                  "/* qdd[] all NaN, and rc */\n"
+                  "static inline int %s_fd_fail(%s_real qdd[], int rc)\n{\n"
+                  "    union { %s f; %s u; } v;\n    v.u = %s;\n",
+                  P, P, R, U, qnan);
+    for (i = 0; i < g->n; i++) sd_buf_printf(b, "    qdd[%zu] = (%s_real)v.f;\n", i, P);
+    sd_buf_printf(b, "    return rc;\n}\n\n"
+                     "/* 0 if every qdd[i] is finite, else 2 with qdd[] all NaN */\n"
+                     "static inline int %s_fd_result(%s_real qdd[])\n{\n"
+                     "    union { %s f; %s u; } v;\n    int bad = 0;\n",
+                  P, P, R, U);
+    for (i = 0; i < g->n; i++)
+        sd_buf_printf(b, "    v.f = (%s)qdd[%zu];\n    bad |= (v.u & %s) == %s;\n", R, i, expo, expo);
+    sd_buf_printf(b, "    if (bad) {\n        return %s_fd_fail(qdd, 2);\n    }\n    return 0;\n}\n\n", P);
+}
+
 /* Emits one function; returns 1 if it calls P_sincos. */
 static int emit_function(const gen *g, int fn, ir *r, const outs *os, prog *p, sd_buf *b)
 {
@@ -1600,6 +1655,7 @@ static int emit_function(const gen *g, int fn, ir *r, const outs *os, prog *p, s
     }
     if (outarr) sd_buf_printf(b, ")->(%s[%zu]) */\n", outarr, outlen);
     else sd_buf_printf(b, ")->(%s) */\n", fn == F_KINETIC ? "T" : "U");
+    if (fn == F_FORWARD) emit_fd_helpers(g, b);
     if (fn == F_FORWARD) sd_buf_printf(b, "static inline int %s_%s(", P, fn_names[fn]);
     else if (outarr) sd_buf_printf(b, "static inline void %s_%s(", P, fn_names[fn]);
     else sd_buf_printf(b, "static inline %s_real %s_%s(", P, P, fn_names[fn]);
@@ -1621,9 +1677,11 @@ static int emit_function(const gen *g, int fn, ir *r, const outs *os, prog *p, s
             int id = (int)i;
             if (!p->live[i] || k->op < OP_ADD || is_trig_of_q(r, id) != (pass == 0)) continue;
             if (k->op == OP_CHECK) {
-                sd_buf_puts(b, "    if (!(");
+                sd_buf_printf(b, "    if (!%s_fd_pivot_ok((%s)", P, g->fl ? "float" : "double");
                 put_operand(b, r, p, k->a);
-                sd_buf_printf(b, " > 0.0%s)) return 1;\n", g->fl ? "f" : "");
+                sd_buf_printf(b, ", (%s)", g->fl ? "float" : "double");
+                put_operand(b, r, p, k->b);
+                sd_buf_printf(b, ")) {\n        return %s_fd_fail(qdd, 1);\n    }\n", P);
                 continue;
             }
             if (is_inlined(r, p, id)) continue;
@@ -1656,7 +1714,7 @@ static int emit_function(const gen *g, int fn, ir *r, const outs *os, prog *p, s
         else sd_buf_printf(b, "%s[%zu]", os->o[o->copy_of].arr, os->o[o->copy_of].idx);
         sd_buf_puts(b, ";\n");
     }
-    if (fn == F_FORWARD) sd_buf_puts(b, "    return 0;\n");
+    if (fn == F_FORWARD) sd_buf_printf(b, "    return %s_fd_result(qdd);\n", P);
     sd_buf_puts(b, "}\n");
     return uses_sincos;
 }
@@ -1913,9 +1971,10 @@ static void emit_preamble(const gen *g, const sd_codegen_opts *opts, sd_buf *b)
                 " * USAGE\n"
                 " *   #include \"this header\" in any number of C99 (or later) files.  Every\n"
                 " *   function is `static inline`: no separate implementation file, no\n"
-                " *   link-time symbols.  It needs <math.h> and nothing else: no malloc,\n"
-                " *   no stdio, no global state, no recursion, no loops; the caller owns\n"
-                " *   every array (all arrays are row-major, matrices n*n).\n"
+                " *   link-time symbols.  It needs <math.h> and the freestanding <stdint.h>\n"
+                " *   and nothing else: no malloc, no stdio, no global state, no recursion,\n"
+                " *   no loops; the caller owns every array (all arrays are row-major,\n"
+                " *   matrices n*n).\n"
                 " *\n"
                 " * NUMBER TYPE\n");
     sd_buf_printf(b,
@@ -1967,7 +2026,9 @@ static void emit_preamble(const gen *g, const sd_codegen_opts *opts, sd_buf *b)
                   " *   %s_dissipation(p, q, qd, D)          D = dR/dqd (friction)\n"
                   " *   %s_inverse_dynamics(p, q, qd, qdd, tau)  tau = M qdd + C qd + G + D\n"
                   " *   %s_forward_dynamics(p, q, qd, tau, qdd)  solves M qdd = tau - C qd - G - D;\n"
-                  " *       returns 0, or 1 (qdd untouched) if M is not positive definite\n"
+                  " *       returns 0; 1 if M is not positive definite to working precision (a\n"
+                  " *       pivot <= n eps tr(M)), 2 if a qdd[i] is not finite (NaN/Inf in the\n"
+                  " *       input); on failure every qdd[i] is NaN (docs/generated-code.md)\n"
                   " *   %s_kinetic_energy(p, q, qd)          T = 1/2 qd^T M qd\n"
                   " *   %s_potential_energy(p, q)            U\n"
                   " */\n",
@@ -1976,7 +2037,7 @@ static void emit_preamble(const gen *g, const sd_codegen_opts *opts, sd_buf *b)
     put_upper(b, P);
     sd_buf_puts(b, "_H\n#define SYMDYN_GENERATED_");
     put_upper(b, P);
-    sd_buf_puts(b, "_H\n\n#include <math.h>\n\n");
+    sd_buf_puts(b, "_H\n\n#include <math.h>\n#include <stdint.h>\n\n");
     sd_buf_printf(b, "#define %s_DOF %zu\n\n#ifndef %s_REAL\n#define %s_REAL %s\n#endif\n", P,
                   g->n, P, P, g->fl ? "float" : "double");
     sd_buf_printf(b, "typedef %s_REAL %s_real;\n\n", P, P);
@@ -2185,7 +2246,7 @@ static int mark_live(ir *r, unsigned char *live, int **stack, size_t *scap, int 
         }
         if (k->op >= OP_ADD) {
             if (k->a >= 0) kids[nk++] = k->a;
-            if (k->b >= 0 && k->op != OP_NEG && k->op != OP_CALL && k->op != OP_CHECK) kids[nk++] = k->b;
+            if (k->b >= 0 && k->op != OP_NEG && k->op != OP_CALL) kids[nk++] = k->b;
         }
         for (j = 0; j < nk; j++) {
             if (live[kids[j]]) continue;
