@@ -509,7 +509,8 @@ int or_robot_from_urdf(or_robot *r, const char *text, size_t len, char *err, siz
             nums(&d, de, "friction", 1, &b.friction, NULL);
             ie = sd__xml_child(&d, links[cl], "inertial");
             if (ie != SD_XML_NONE) nums(&d, sd__xml_child(&d, ie, "mass"), "value", 1, &mass, NULL);
-            if (mass != 0) {
+            /* a massless link keeps its rotational inertia */
+            if (ie != SD_XML_NONE) {
                 double in[6], R[9], T[9], Rt[9];
                 or_pose io;
                 size_t te = sd__xml_child(&d, ie, "inertia");

@@ -283,6 +283,59 @@ TEST(test_urdf_tricky)
     free(r);
 }
 
+/* A massless link with an inertia (issue 11, item 2): a foot on a fixed
+ * joint with <mass value="0"/> and a nonzero, rotated inertia, and a
+ * massless sensor link with an inertia on a revolute joint.  The reader
+ * dropped every massless link, so M differed from the oracle by exactly
+ * those inertias.  The oracle keeps them (inertia about the link origin). */
+static const char *const massless_urdf =
+    "<robot name=\"massless\">\n"
+    "<link name=\"base\"/>\n"
+    "<link name=\"leg\"><inertial><origin xyz=\"0 0 -0.25\"/><mass value=\"2\"/>"
+    "<inertia ixx=\"0.05\" ixy=\"0\" ixz=\"0\" iyy=\"0.05\" iyz=\"0\" izz=\"0.01\"/></inertial></link>\n"
+    "<link name=\"foot\"><inertial><origin xyz=\"0.03 0 0\" rpy=\"0.2 0.4 -0.1\"/><mass value=\"0\"/>"
+    "<inertia ixx=\"0.02\" ixy=\"0.001\" ixz=\"0\" iyy=\"0.03\" iyz=\"-0.002\" izz=\"0.04\"/></inertial></link>\n"
+    "<link name=\"sensor\"><inertial><mass value=\"0\"/>"
+    "<inertia ixx=\"0.004\" ixy=\"0\" ixz=\"0\" iyy=\"0.005\" iyz=\"0\" izz=\"0.006\"/></inertial></link>\n"
+    "<link name=\"frame_only\"><inertial><mass value=\"0\"/>"
+    "<inertia ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"/></inertial></link>\n"
+    "<joint name=\"hip\" type=\"revolute\"><parent link=\"base\"/><child link=\"leg\"/>"
+    "<axis xyz=\"0 1 0\"/></joint>\n"
+    "<joint name=\"knee_fixed\" type=\"fixed\"><parent link=\"leg\"/><child link=\"foot\"/>"
+    "<origin xyz=\"0 0 -0.5\" rpy=\"0 0.3 0\"/></joint>\n"
+    "<joint name=\"ankle\" type=\"revolute\"><parent link=\"foot\"/><child link=\"sensor\"/>"
+    "<origin xyz=\"0.1 0 0\"/><axis xyz=\"1 0 0\"/></joint>\n"
+    "<joint name=\"tip\" type=\"fixed\"><parent link=\"sensor\"/><child link=\"frame_only\"/></joint>\n"
+    "</robot>\n";
+
+TEST(test_urdf_massless_inertia)
+{
+    or_robot *r = malloc(sizeof *r);
+    char err[256];
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    sd_model *m;
+    sd_dynamics *d = NULL;
+    double worst = 0;
+    CHECK_MSG(or_robot_from_urdf(r, massless_urdf, strlen(massless_urdf), err, sizeof err) == 0,
+              "%s", err);
+    CHECK_EQ_INT(r->ncoords, 2);
+    m = sd_model_read_urdf(ctx, "massless.urdf", massless_urdf, strlen(massless_urdf));
+    CHECK_MSG(m != NULL, "%s", sd_ctx_errmsg(ctx));
+    if (m) d = sd_model_derive(m, NULL);
+    CHECK_MSG(d != NULL, "%s", sd_ctx_errmsg(ctx));
+    if (d) {
+        /* only the sensor's inertia acts on the ankle coordinate */
+        double q[2] = {0.3, -0.7}, Mo[4];
+        compare("massless.urdf", m, d, r, 5, &worst);
+        or_crba(r, q, Mo);
+        CHECK_MSG(Mo[3] > 0.0039, "oracle M[1][1] = %g lacks the sensor's inertia", Mo[3]);
+    }
+    sd_dynamics_free(d);
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+    free(r);
+}
+
 /* The DH tables of /work/shared/robots/README.md (tests/oracle.c). */
 TEST(test_dh_puma560)
 {
@@ -467,6 +520,7 @@ int main(void)
     RUN(test_urdf_kuka_iiwa);
     RUN(test_urdf_panda);
     RUN(test_urdf_tricky);
+    RUN(test_urdf_massless_inertia);
     RUN(test_dh_puma560);
     RUN(test_dh_panda);
     RUN(test_random_chains);

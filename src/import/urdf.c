@@ -30,8 +30,8 @@
  *  - the root link is the world frame (a fixed base) and contributes
  *    nothing; every other link with a nonzero mass becomes a body on its
  *    frame (on an extra frame "<link>_inertial" when the inertial origin is
- *    rotated).  A link with mass 0 contributes nothing, whatever inertia it
- *    lists (a massless link is a pure frame in URDF practice);
+ *    rotated).  A link with mass 0 and a nonzero inertia contributes its
+ *    rotational inertia; one with neither is a pure frame;
  *  - a mimic joint is no coordinate: its value is multiplier*master + offset
  *    (defaults 1 and 0; chains of mimics are followed, cycles are errors).
  *    Its damping/friction go into the Rayleigh function
@@ -745,6 +745,14 @@ static sd_status joint_friction(urdf *u, ujoint *j)
     return SD_OK;
 }
 
+static int all_zero(const unum *x, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; i++)
+        if (x[i].v != 0) return 0;
+    return 1;
+}
+
 static sd_status link_body(urdf *u, ulink *l)
 {
     size_t ie, oe, me, te;
@@ -776,8 +784,11 @@ static sd_status link_body(urdf *u, ulink *l)
         if (!a) return sd_ctx_status(u->ctx);
         if ((st = read_numbers(u, a, 1, &in[k])) != SD_OK) return st;
     }
-    /* the root is welded to the world, a massless link is a pure frame */
-    if (l->parent_joint == UNONE || mass.v == 0) return SD_OK;
+    /* the root is welded to the world; a link without mass and inertia is a
+     * pure frame.  A massless link with an inertia (a foot or sensor link
+     * on a fixed joint, often) keeps its rotational inertia: dropping it
+     * changed M by exactly that inertia. */
+    if (l->parent_joint == UNONE || (mass.v == 0 && all_zero(in, 6))) return SD_OK;
     for (int k = 0; k < 6; k++) I[slot[k][0]] = I[slot[k][1]] = in[k].e;
     {
         unum rpy[3], xyz[3];
