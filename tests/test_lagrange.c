@@ -439,6 +439,43 @@ TEST(api_coulomb_actuated_compact)
     sd_ctx_free(ctx);
 }
 
+/* The emitted form is evaluated without cancellation (issue 11, item 6):
+ * the spherical pendulum's M22 = l^2 m sin(theta)^2 came out as
+ * l^2 m - l^2 m cos(theta)^2, 2.7e-9 relative error at theta = 1e-4 and 0
+ * below 1e-8.  M22, its compact form, T and tau2 near rest and at pi/2,
+ * against the closed forms, within 1e-14 relative. */
+TEST(no_cancellation_spherical_pendulum)
+{
+    static const char text[] = "coord theta phi\nparam m l g\ngravity 0, 0, -g\n"
+                               "point bob mass m at l*sin(theta)*cos(phi), l*sin(theta)*sin(phi), "
+                               "-l*cos(theta)\n";
+    static const double th[] = {1e-4, 1e-6, 1e-9, -3e-9, 1.5707963267948966, 3.14159265358979};
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    sd_model *m = sd_model_read(ctx, "sph.sdm", text, strlen(text));
+    sd_derive_opts o = {1, 1};
+    sd_dynamics *d = m ? sd_model_derive(m, &o) : NULL;
+    CHECK_MSG(d != NULL, "%s", sd_ctx_errmsg(ctx));
+    for (size_t k = 0; d && k < sizeof th / sizeof th[0]; k++) {
+        sd_expr *sy[8] = {sd_model_q(m, 0), sd_model_q(m, 1), sd_model_qd(m, 0), sd_model_qd(m, 1),
+                          sd_model_qdd(m, 1), sd_model_param(m, 0), sd_model_param(m, 1),
+                          sd_model_param(m, 2)};
+        double v[8] = {th[k], 0.4, 0.3, 1.7, 0.9, 1.3, 0.8, 9.81}, got = 0;
+        double s = sin(th[k]), c = cos(th[k]), ml2 = 1.3 * 0.8 * 0.8;
+        double m22 = ml2 * s * s, T = 0.5 * ml2 * (0.3 * 0.3 + 1.7 * 1.7 * s * s);
+        double tau2 = ml2 * (0.9 * s * s + 2 * 1.7 * 0.3 * s * c);
+        sd_expr *e[4] = {d->M[3], d->M_compact ? d->M_compact[3] : d->M[3], d->T, d->tau[1]};
+        double want[4] = {m22, m22, T, tau2};
+        for (int i = 0; i < 4; i++) {
+            CHECK_EQ_INT(sd_expr_eval(ctx, e[i], 8, sy, v, &got), SD_OK);
+            CHECK_MSG(fabs(got - want[i]) <= 1e-14 * fabs(want[i]), "theta %g: entry %d = %.17g, want %.17g",
+                      th[k], i, got, want[i]);
+        }
+    }
+    sd_dynamics_free(d);
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+}
+
 /* ---- reader errors with exact positions ---------------------------------- */
 
 static void expect_error(const char *text, size_t len, const char *prefix, const char *part)
@@ -721,6 +758,7 @@ int main(void)
     RUN(api_coulomb_actuated_compact);
     RUN(reader_errors);
     RUN(reader_line_ends);
+    RUN(no_cancellation_spherical_pendulum);
     RUN(reader_syntax_error_position);
     RUN(reader_warnings_puma);
     RUN(reader_doc_examples);

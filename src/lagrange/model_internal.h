@@ -90,4 +90,12 @@ void sd__model_prefix_warnings(sd_model *m, size_t from, const char *prefix);
 /* 1 if name[0..len) is a valid, non-reserved symbol name. */
 int sd__model_valid_name(const char *name, size_t len);
 
+/* trig_form.c: the sum e with every group k_0 X + k_1 X cos(A)^2 + ... that
+ * has fewer terms in sin(A)^2 rewritten that way (1 - cos^2 -> sin^2), so
+ * that printed and generated code does not cancel digits near the angles
+ * where sin(A) = 0; anything but a sum is returned as it is.  NULL on error.
+ * The _vec form rewrites v[0..n) in place. */
+sd_expr *sd__trig_sound(sd_ctx *ctx, sd_expr *e);
+sd_status sd__trig_sound_vec(sd_ctx *ctx, sd_expr **v, size_t n);
+
 #endif
