@@ -588,33 +588,24 @@ static sd_expr *compact_bounded(sd_ctx *ctx, sd_expr *e, size_t nstate, sd_expr 
     return sd_expr_compact(ctx, nf, nstate, state);
 }
 
-/* The chosen forms without 1 - cos^2 cancellations (trig_form.c). */
-static sd_status sound_forms(sd_dynamics *d)
+/* The forms M, C, G, D, tau, T, U (plain or compact) without 1 - cos^2
+ * cancellations (trig_form.c); a NULL vector is skipped. */
+static sd_status sound_forms(sd_dynamics *d, int compact)
 {
-    size_t n = d->n;
-    sd_status st = sd__trig_sound_vec(d->ctx, d->M, n * n);
-    if (st == SD_OK) st = sd__trig_sound_vec(d->ctx, d->C, n * n);
-    if (st == SD_OK) st = sd__trig_sound_vec(d->ctx, d->G, n);
-    if (st == SD_OK) st = sd__trig_sound_vec(d->ctx, d->D, n);
-    if (st == SD_OK) st = sd__trig_sound_vec(d->ctx, d->V, n);
-    if (st == SD_OK) st = sd__trig_sound_vec(d->ctx, d->tau, n);
-    if (st == SD_OK) st = sd__trig_sound_vec(d->ctx, &d->T, 1);
-    if (st == SD_OK) st = sd__trig_sound_vec(d->ctx, &d->U, 1);
-    return st;
-}
-
-/* The same for the compact forms, which come from the normal form again. */
-static sd_status sound_compact_forms(sd_dynamics *d)
-{
-    size_t n = d->n;
-    sd_status st = sd__trig_sound_vec(d->ctx, d->M_compact, n * n);
-    if (st == SD_OK) st = sd__trig_sound_vec(d->ctx, d->C_compact, n * n);
-    if (st == SD_OK) st = sd__trig_sound_vec(d->ctx, d->G_compact, n);
-    if (st == SD_OK) st = sd__trig_sound_vec(d->ctx, d->D_compact, n);
-    if (st == SD_OK) st = sd__trig_sound_vec(d->ctx, d->tau_compact, n);
-    if (st == SD_OK) st = sd__trig_sound_vec(d->ctx, &d->T_compact, 1);
-    if (st == SD_OK) st = sd__trig_sound_vec(d->ctx, &d->U_compact, 1);
-    if (st == SD_OK) st = sd__trig_sound_vec(d->ctx, &d->L_compact, 1);
+    size_t n = d->n, k;
+    sd_expr **v[7];
+    size_t len[7] = {n * n, n * n, n, n, n, 1, 1};
+    sd_status st = SD_OK;
+    v[0] = compact ? d->M_compact : d->M;
+    v[1] = compact ? d->C_compact : d->C;
+    v[2] = compact ? d->G_compact : d->G;
+    v[3] = compact ? d->D_compact : d->D;
+    v[4] = compact ? d->tau_compact : d->tau;
+    v[5] = compact ? &d->T_compact : &d->T;
+    v[6] = compact ? &d->U_compact : &d->U;
+    for (k = 0; k < 7 && st == SD_OK; k++)
+        if (v[k]) st = sd__trig_sound_vec(d->ctx, v[k], len[k]);
+    if (st == SD_OK) st = sd__trig_sound_vec(d->ctx, compact ? &d->L_compact : d->V, compact ? 1 : n);
     return st;
 }
 
@@ -856,7 +847,7 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
     d->L = sd_expr_sub(ctx, T, U);
     if (simplify) d->L = simp(ctx, d->L);
     d->R = Rt;
-    if (simplify && sound_forms(d) != SD_OK) goto fail;
+    if (simplify && sound_forms(d, 0) != SD_OK) goto fail;
     if (sd_ctx_status(ctx) != SD_OK) goto fail;
 
     if (compact) {
@@ -883,7 +874,7 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
             }
         }
         free_vec(ctx, state, 2 * n);
-        if (sd_ctx_status(ctx) != SD_OK || sound_compact_forms(d) != SD_OK) goto fail;
+        if (sd_ctx_status(ctx) != SD_OK || sound_forms(d, 1) != SD_OK) goto fail;
     }
 
     sd_ctx_dealloc(ctx, fs, (nf ? nf : 1) * sizeof(fstate));
