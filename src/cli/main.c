@@ -28,9 +28,7 @@
 #include <sys/types.h>
 #include <unistd.h>
 
-#include "symdyn/symdyn.h"
-
-enum { EXIT_INPUT = 1, EXIT_USAGE = 2 };
+#include "cli/cli.h"
 
 /* Largest model accepted on standard input (files go through the reader,
  * which has its own limits). */
@@ -89,6 +87,7 @@ static void print_usage(FILE *f)
           f);
     for (i = 0; i < NCOMMANDS; i++)
         fprintf(f, "  %-8s %s\n", commands[i].name, commands[i].summary);
+    cli_sim_usage(f);
     fputs("\n"
           "options of every command:\n"
           "  --max-nodes N    node budget of the expression context (0: no limit;\n"
@@ -133,12 +132,12 @@ static void usage_error(const command *c, const char *fmt, ...)
         fputs("\nTry 'symdyn --help'.\n", stderr);
 }
 
-static void error_msg(const char *fmt, ...)
+void error_msg(const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 1, 2)))
 #endif
     ;
-static void error_msg(const char *fmt, ...)
+void error_msg(const char *fmt, ...)
 {
     va_list ap;
     fputs("symdyn: error: ", stderr);
@@ -166,7 +165,7 @@ static const char *status_name(sd_status s)
 /* Prints the context's error.  Messages of the readers already carry
  * "path:line:col: error: " (or at least "path: "); anything else gets the
  * tool's own prefix. */
-static void report_ctx_error(sd_ctx *ctx, const char *path, const char *what)
+void report_ctx_error(sd_ctx *ctx, const char *path, const char *what)
 {
     const char *msg = sd_ctx_errmsg(ctx);
     size_t plen = path ? strlen(path) : 0;
@@ -218,7 +217,7 @@ static int parse_size(const char *s, size_t *out)
 /* The value of an option given as "--name VALUE" or "--name=VALUE".
  * Returns 1 with *val set, 0 if arg is not this option, -1 if the value is
  * missing. */
-static int option_value(const char *arg, const char *name, int argc, char **argv, int *i,
+int option_value(const char *arg, const char *name, int argc, char **argv, int *i,
                         const char **val)
 {
     size_t n = strlen(name);
@@ -400,7 +399,7 @@ static int looks_like_xml(const char *s, size_t len)
 }
 
 /* Returns the model or NULL after printing the error. */
-static sd_model *load_model(sd_ctx *ctx, const char *path)
+sd_model *load_model(sd_ctx *ctx, const char *path)
 {
     sd_model *m;
     if (strcmp(path, "-") == 0) {
@@ -439,7 +438,7 @@ static int write_all(int fd, const char *data, size_t len)
     return 0;
 }
 
-static int write_stdout(const char *data, size_t len)
+int write_stdout(const char *data, size_t len)
 {
     if ((len > 0 && fwrite(data, 1, len, stdout) != len) || fflush(stdout) != 0 ||
         ferror(stdout)) {
@@ -454,7 +453,7 @@ static int write_stdout(const char *data, size_t len)
  * truncated file and the old contents stay until the new ones are complete.
  * Anything else (/dev/stdout, /dev/full, a FIFO) is written directly, since
  * it cannot be renamed over. */
-static int write_file(const char *path, const char *data, size_t len)
+int write_file(const char *path, const char *data, size_t len)
 {
     struct stat st;
     char *tmp;
@@ -785,7 +784,9 @@ done:
 int main(int argc, char **argv)
 {
     options o;
-    int rc = parse_args(argc, argv, &o);
+    int rc = cli_sim_main(argc, argv);
+    if (rc < 0)
+        rc = parse_args(argc, argv, &o);
     if (rc < 0)
         rc = run(&o);
     /* A full disk or closed pipe on stdout must not pass for success. */

@@ -1,0 +1,33 @@
+/*
+ * src/sim/values.h -- reading the name=value pairs of symdyn/sim.h
+ * (parameters, initial states, torques, linearization points).  Shared by
+ * src/sim and src/control; internal to symdyn.
+ */
+#ifndef SD_SIM_VALUES_H
+#define SD_SIM_VALUES_H
+
+#include "symdyn/sim.h"
+
+/* Index of the coordinate called name, or -1. */
+int sd__coord_index(const sd_model *m, const char *name);
+
+/* value text parsed against the model's names: coordinates, velocities,
+ * parameters, constants and, with allow_time, the time t (the symbol
+ * returned by sd__time_symbol).  Accelerations are refused.  On error
+ * NULL with the message "WHAT 'name': ...; valid names: ...". */
+sd_expr *sd__parse_value(sd_ctx *ctx, const sd_model *m, const char *what, const char *name,
+                         const char *text, int allow_time);
+sd_expr *sd__time_symbol(sd_ctx *ctx);
+
+/* Numeric values of all parameters: vals[i] from the pairs (constant
+ * expressions), else the default.  With require != 0 a parameter without
+ * either is SD_EINVAL naming every such parameter; with require == 0 it is
+ * left NaN and has[i] = 0.  A name that is not a parameter is SD_EINVAL. */
+sd_status sd__param_values(const sd_model *m, size_t np, const sd_named_value *pv,
+                           int require, double *vals, int *has);
+
+/* e evaluated with the parameters set to vals (all must have values). */
+sd_status sd__eval_const(sd_ctx *ctx, const sd_model *m, sd_expr *e, const double *vals,
+                         const char *what, double *out);
+
+#endif
