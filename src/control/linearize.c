@@ -18,19 +18,6 @@
 
 #include "sim/values.h"
 
-static void *zalloc(sd_ctx *ctx, size_t n, size_t elem)
-{
-    void *p = sd_ctx_alloc(ctx, (n ? n : 1) * elem);
-    if (p)
-        memset(p, 0, (n ? n : 1) * elem);
-    return p;
-}
-
-static void zfree(sd_ctx *ctx, void *p, size_t n, size_t elem)
-{
-    sd_ctx_dealloc(ctx, p, (n ? n : 1) * elem);
-}
-
 void sd_linearization_free(sd_linearization *lin)
 {
     sd_ctx *ctx;
@@ -39,11 +26,11 @@ void sd_linearization_free(sd_linearization *lin)
         return;
     ctx = lin->ctx;
     n = lin->n;
-    zfree(ctx, lin->A, 4 * n * n, sizeof *lin->A);
-    zfree(ctx, lin->B, 2 * n * n, sizeof *lin->B);
-    zfree(ctx, lin->Anum, 4 * n * n, sizeof *lin->Anum);
-    zfree(ctx, lin->Bnum, 2 * n * n, sizeof *lin->Bnum);
-    zfree(ctx, lin->is_input, n, sizeof *lin->is_input);
+    sd__zfree(ctx, lin->A, 4 * n * n, sizeof *lin->A);
+    sd__zfree(ctx, lin->B, 2 * n * n, sizeof *lin->B);
+    sd__zfree(ctx, lin->Anum, 4 * n * n, sizeof *lin->Anum);
+    sd__zfree(ctx, lin->Bnum, 2 * n * n, sizeof *lin->Bnum);
+    sd__zfree(ctx, lin->is_input, n, sizeof *lin->is_input);
     sd_ctx_dealloc(ctx, lin, sizeof *lin);
 }
 
@@ -149,8 +136,16 @@ static sd_status read_vector(const sd_dynamics *d, size_t np, const sd_named_val
         int c = sd__coord_index(d->model, pv[k].name);
         sd_expr *e;
         if (c < 0)
-            return sd_ctx_error(ctx, SD_EINVAL, "%s: '%s' is not a coordinate of %s", what,
-                                pv[k].name ? pv[k].name : "", sd_model_name(d->model));
+        {
+            sd_buf b;
+            sd_buf_init(&b, ctx);
+            sd__coord_list(&b, d->model);
+            sd_ctx_error(ctx, SD_EINVAL, "%s: '%s' is not a coordinate of %s (coordinates: %s)",
+                         what, pv[k].name ? pv[k].name : "", sd_model_name(d->model),
+                         b.data && !b.failed ? b.data : "?");
+            sd_buf_free(&b);
+            return SD_EINVAL;
+        }
         e = sd__parse_value(ctx, d->model, what, pv[k].name, pv[k].value, 0);
         if (!e)
             return sd_ctx_status(ctx);
@@ -187,23 +182,23 @@ sd_linearization *sd_linearize(const sd_dynamics *d, const sd_lin_opts *opts)
     n = d->n;
     nn = n * n;
     np = sd_model_nparams(m);
-    lin = zalloc(ctx, 1, sizeof *lin);
+    lin = sd__zalloc(ctx, 1, sizeof *lin);
     if (!lin)
         return NULL;
     lin->ctx = ctx;
     lin->n = n;
-    lin->is_input = zalloc(ctx, n, sizeof *lin->is_input);
-    from = zalloc(ctx, 2 * n, sizeof *from);
-    to = zalloc(ctx, 2 * n, sizeof *to);
-    qs = zalloc(ctx, n, sizeof *qs);
-    taus = zalloc(ctx, n, sizeof *taus);
-    Ms = zalloc(ctx, nn, sizeof *Ms);
-    K = zalloc(ctx, nn, sizeof *K);
-    Kd = zalloc(ctx, nn, sizeof *Kd);
-    res = zalloc(ctx, n, sizeof *res);
-    pvals = zalloc(ctx, np, sizeof *pvals);
-    has = zalloc(ctx, np, sizeof *has);
-    num = zalloc(ctx, 4 * nn + n, sizeof *num);
+    lin->is_input = sd__zalloc(ctx, n, sizeof *lin->is_input);
+    from = sd__zalloc(ctx, 2 * n, sizeof *from);
+    to = sd__zalloc(ctx, 2 * n, sizeof *to);
+    qs = sd__zalloc(ctx, n, sizeof *qs);
+    taus = sd__zalloc(ctx, n, sizeof *taus);
+    Ms = sd__zalloc(ctx, nn, sizeof *Ms);
+    K = sd__zalloc(ctx, nn, sizeof *K);
+    Kd = sd__zalloc(ctx, nn, sizeof *Kd);
+    res = sd__zalloc(ctx, n, sizeof *res);
+    pvals = sd__zalloc(ctx, np, sizeof *pvals);
+    has = sd__zalloc(ctx, np, sizeof *has);
+    num = sd__zalloc(ctx, 4 * nn + n, sizeof *num);
     if (!lin->is_input || !from || !to || !qs || !taus || !Ms || !K || !Kd || !res ||
         !pvals || !has || !num)
         goto done;
@@ -255,7 +250,7 @@ sd_linearization *sd_linearize(const sd_dynamics *d, const sd_lin_opts *opts)
     if (numeric) {
         double *Mn = num, *Minv = num + nn, *Kn = num + 2 * nn, *Kdn = num + 3 * nn,
                *rn = num + 4 * nn, scale = 0, rmax = 0;
-        sd_expr **psyms = zalloc(ctx, np, sizeof *psyms);
+        sd_expr **psyms = sd__zalloc(ctx, np, sizeof *psyms);
         sd_status s;
         if (!psyms)
             goto done;
@@ -268,7 +263,7 @@ sd_linearization *sd_linearize(const sd_dynamics *d, const sd_lin_opts *opts)
             s = sd_expr_eval_n(ctx, nn, Kd, np, psyms, pvals, Kdn);
         if (s == SD_OK)
             s = sd_expr_eval_n(ctx, n, res, np, psyms, pvals, rn);
-        zfree(ctx, psyms, np, sizeof *psyms);
+        sd__zfree(ctx, psyms, np, sizeof *psyms);
         if (s != SD_OK) {
             sd_ctx_error(ctx, s, "linearize: %s", sd_expr_eval_errmsg(ctx));
             goto done;
@@ -284,8 +279,8 @@ sd_linearization *sd_linearize(const sd_dynamics *d, const sd_lin_opts *opts)
             for (i = 0; i < n; i++)
                 sd_buf_printf(&b, "%s%s: %.9g", i ? ", " : "", sd_expr_name(d->q[i]), rn[i]);
             sd_ctx_error(ctx, SD_EINVAL,
-                         "not an equilibrium: G(q*) + D(q*, 0) - tau* = (%s); give --tau "
-                         "values that balance it",
+                         "not an equilibrium: G(q*) + D(q*, 0) - tau* = (%s); tau* must "
+                         "balance G + D there",
                          b.data && !b.failed ? b.data : "?");
             sd_buf_free(&b);
             goto done;
@@ -294,8 +289,8 @@ sd_linearization *sd_linearize(const sd_dynamics *d, const sd_lin_opts *opts)
             sd_ctx_error(ctx, SD_EDOMAIN, "M(q*) is singular: no linearization");
             goto done;
         }
-        lin->Anum = zalloc(ctx, 4 * nn, sizeof *lin->Anum);
-        lin->Bnum = zalloc(ctx, 2 * nn, sizeof *lin->Bnum);
+        lin->Anum = sd__zalloc(ctx, 4 * nn, sizeof *lin->Anum);
+        lin->Bnum = sd__zalloc(ctx, 2 * nn, sizeof *lin->Bnum);
         if (!lin->Anum || !lin->Bnum)
             goto done;
         for (i = 0; i < n; i++) {
@@ -332,8 +327,8 @@ sd_linearization *sd_linearize(const sd_dynamics *d, const sd_lin_opts *opts)
         }
         if (bad && sd_ctx_status(ctx) == SD_OK)
             sd_ctx_error(ctx, SD_EINVAL,
-                         "not an equilibrium: G(q*) + D(q*, 0) - tau* = (%.2000s); give --tau "
-                         "values that balance it",
+                         "not an equilibrium: G(q*) + D(q*, 0) - tau* = (%.2000s); tau* must "
+                         "balance G + D there",
                          b.data && !b.failed ? b.data : "?");
         sd_buf_free(&b);
         if (bad || sd_ctx_status(ctx) != SD_OK)
@@ -367,8 +362,8 @@ sd_linearization *sd_linearize(const sd_dynamics *d, const sd_lin_opts *opts)
                 mi = n == 1 ? sd_expr_int(ctx, 1) : det_sub(ctx, Ms, n, rows, cols, n - 1);
                 adj[i * n + j] = ((i + j) & 1) ? sd_expr_neg(ctx, mi) : mi;
             }
-        lin->A = zalloc(ctx, 4 * nn, sizeof *lin->A);
-        lin->B = zalloc(ctx, 2 * nn, sizeof *lin->B);
+        lin->A = sd__zalloc(ctx, 4 * nn, sizeof *lin->A);
+        lin->B = sd__zalloc(ctx, 2 * nn, sizeof *lin->B);
         if (!lin->A || !lin->B)
             goto done;
         zero = sd_expr_int(ctx, 0);
@@ -399,17 +394,17 @@ sd_linearization *sd_linearize(const sd_dynamics *d, const sd_lin_opts *opts)
         ok = 1;
     }
 done:
-    zfree(ctx, from, 2 * n, sizeof *from);
-    zfree(ctx, to, 2 * n, sizeof *to);
-    zfree(ctx, qs, n, sizeof *qs);
-    zfree(ctx, taus, n, sizeof *taus);
-    zfree(ctx, Ms, nn, sizeof *Ms);
-    zfree(ctx, K, nn, sizeof *K);
-    zfree(ctx, Kd, nn, sizeof *Kd);
-    zfree(ctx, res, n, sizeof *res);
-    zfree(ctx, pvals, np, sizeof *pvals);
-    zfree(ctx, has, np, sizeof *has);
-    zfree(ctx, num, 4 * nn + n, sizeof *num);
+    sd__zfree(ctx, from, 2 * n, sizeof *from);
+    sd__zfree(ctx, to, 2 * n, sizeof *to);
+    sd__zfree(ctx, qs, n, sizeof *qs);
+    sd__zfree(ctx, taus, n, sizeof *taus);
+    sd__zfree(ctx, Ms, nn, sizeof *Ms);
+    sd__zfree(ctx, K, nn, sizeof *K);
+    sd__zfree(ctx, Kd, nn, sizeof *Kd);
+    sd__zfree(ctx, res, n, sizeof *res);
+    sd__zfree(ctx, pvals, np, sizeof *pvals);
+    sd__zfree(ctx, has, np, sizeof *has);
+    sd__zfree(ctx, num, 4 * nn + n, sizeof *num);
     if (!ok) {
         if (sd_ctx_status(ctx) == SD_OK)
             sd_ctx_error(ctx, SD_ENOMEM, "out of memory");

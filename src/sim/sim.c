@@ -37,19 +37,6 @@ struct sd_system {
 #define OUT_U(s) (OUT_D(s)[(s)->n + 1])
 #define OUT_TAU(s) (OUT_D(s) + (s)->n + 2)
 
-static void *zalloc(sd_ctx *ctx, size_t n, size_t elem)
-{
-    void *p = sd_ctx_alloc(ctx, (n ? n : 1) * elem);
-    if (p)
-        memset(p, 0, (n ? n : 1) * elem);
-    return p;
-}
-
-static void zfree(sd_ctx *ctx, void *p, size_t n, size_t elem)
-{
-    sd_ctx_dealloc(ctx, p, (n ? n : 1) * elem);
-}
-
 void sd_system_free(sd_system *s)
 {
     sd_ctx *ctx;
@@ -57,11 +44,11 @@ void sd_system_free(sd_system *s)
         return;
     ctx = s->ctx;
     sd__tape_free(s->tape);
-    zfree(ctx, s->params, s->np, sizeof(double));
-    zfree(ctx, s->in, s->nin, sizeof(double));
-    zfree(ctx, s->out, s->nout, sizeof(double));
-    zfree(ctx, s->L, s->n * s->n, sizeof(double));
-    zfree(ctx, s->rhs, s->n, sizeof(double));
+    sd__zfree(ctx, s->params, s->np, sizeof(double));
+    sd__zfree(ctx, s->in, s->nin, sizeof(double));
+    sd__zfree(ctx, s->out, s->nout, sizeof(double));
+    sd__zfree(ctx, s->L, s->n * s->n, sizeof(double));
+    sd__zfree(ctx, s->rhs, s->n, sizeof(double));
     sd_ctx_dealloc(ctx, s, sizeof *s);
 }
 
@@ -94,7 +81,7 @@ sd_system *sd_system_new(const sd_dynamics *d, const sd_system_opts *opts)
         opts = &none;
     }
     n = d->n;
-    s = zalloc(ctx, 1, sizeof *s);
+    s = sd__zalloc(ctx, 1, sizeof *s);
     if (!s)
         return NULL;
     s->d = d;
@@ -103,14 +90,14 @@ sd_system *sd_system_new(const sd_dynamics *d, const sd_system_opts *opts)
     s->np = sd_model_nparams(m);
     s->nin = 1 + 2 * n + s->np;
     s->nout = n * n + 4 * n + 2;
-    s->params = zalloc(ctx, s->np, sizeof(double));
-    s->in = zalloc(ctx, s->nin, sizeof(double));
-    s->out = zalloc(ctx, s->nout, sizeof(double));
-    s->L = zalloc(ctx, n * n, sizeof(double));
-    s->rhs = zalloc(ctx, n, sizeof(double));
-    has = zalloc(ctx, s->np, sizeof(int));
-    roots = zalloc(ctx, s->nout, sizeof *roots);
-    inputs = zalloc(ctx, s->nin, sizeof *inputs);
+    s->params = sd__zalloc(ctx, s->np, sizeof(double));
+    s->in = sd__zalloc(ctx, s->nin, sizeof(double));
+    s->out = sd__zalloc(ctx, s->nout, sizeof(double));
+    s->L = sd__zalloc(ctx, n * n, sizeof(double));
+    s->rhs = sd__zalloc(ctx, n, sizeof(double));
+    has = sd__zalloc(ctx, s->np, sizeof(int));
+    roots = sd__zalloc(ctx, s->nout, sizeof *roots);
+    inputs = sd__zalloc(ctx, s->nin, sizeof *inputs);
     if (!s->params || !s->in || !s->out || !s->L || !s->rhs || !has || !roots || !inputs)
         goto fail;
     if (sd__param_values(m, opts->nparams, opts->params, 1, s->params, has) != SD_OK)
@@ -132,8 +119,7 @@ sd_system *sd_system_new(const sd_dynamics *d, const sd_system_opts *opts)
         if (c < 0) {
             sd_buf b;
             sd_buf_init(&b, ctx);
-            for (i = 0; i < n; i++)
-                sd_buf_printf(&b, "%s%s", i ? ", " : "", sd_expr_name(d->q[i]));
+            sd__coord_list(&b, m);
             sd_ctx_error(ctx, SD_EINVAL,
                          "torque for '%s': not a coordinate of %s (coordinates: %s)",
                          opts->tau[k].name ? opts->tau[k].name : "", sd_model_name(m),
@@ -161,14 +147,14 @@ sd_system *sd_system_new(const sd_dynamics *d, const sd_system_opts *opts)
         goto fail;
     for (i = 0; i < s->np; i++)
         s->in[1 + 2 * n + i] = s->params[i];
-    zfree(ctx, has, s->np, sizeof(int));
-    zfree(ctx, roots, s->nout, sizeof *roots);
-    zfree(ctx, inputs, s->nin, sizeof *inputs);
+    sd__zfree(ctx, has, s->np, sizeof(int));
+    sd__zfree(ctx, roots, s->nout, sizeof *roots);
+    sd__zfree(ctx, inputs, s->nin, sizeof *inputs);
     return s;
 fail:
-    zfree(ctx, has, s->np, sizeof(int));
-    zfree(ctx, roots, s->nout, sizeof *roots);
-    zfree(ctx, inputs, s->nin, sizeof *inputs);
+    sd__zfree(ctx, has, s->np, sizeof(int));
+    sd__zfree(ctx, roots, s->nout, sizeof *roots);
+    sd__zfree(ctx, inputs, s->nin, sizeof *inputs);
     sd_system_free(s);
     return NULL;
 }
@@ -276,7 +262,7 @@ sd_status sd_system_initial_state(sd_system *s, size_t nq, const sd_named_value 
                  : SD_EINVAL;
     m = s->d->model;
     n = s->n;
-    vals = zalloc(s->ctx, 2 * n, sizeof *vals);
+    vals = sd__zalloc(s->ctx, 2 * n, sizeof *vals);
     if (!vals)
         return SD_ENOMEM;
     for (pass = 0; pass < 2; pass++) {
@@ -297,7 +283,7 @@ sd_status sd_system_initial_state(sd_system *s, size_t nq, const sd_named_value 
                 sd_ctx_error(s->ctx, SD_EINVAL, "initial %s: '%s' is not a coordinate of %s",
                              pass ? "velocity" : "coordinate", name ? name : "",
                              sd_model_name(m));
-                zfree(s->ctx, vals, 2 * n, sizeof *vals);
+                sd__zfree(s->ctx, vals, 2 * n, sizeof *vals);
                 return SD_EINVAL;
             }
             off = pass ? n : 0;
@@ -305,14 +291,14 @@ sd_status sd_system_initial_state(sd_system *s, size_t nq, const sd_named_value 
                                 name, pv[k].value, 0);
             if (!e || sd__eval_const(s->ctx, m, e, s->params, name, &vals[off + (size_t)c]) !=
                           SD_OK) {
-                zfree(s->ctx, vals, 2 * n, sizeof *vals);
+                sd__zfree(s->ctx, vals, 2 * n, sizeof *vals);
                 return sd_ctx_status(s->ctx) != SD_OK ? sd_ctx_status(s->ctx) : SD_EINVAL;
             }
         }
     }
     memcpy(q0, vals, n * sizeof *q0);
     memcpy(qd0, vals + n, n * sizeof *qd0);
-    zfree(s->ctx, vals, 2 * n, sizeof *vals);
+    sd__zfree(s->ctx, vals, 2 * n, sizeof *vals);
     return SD_OK;
 }
 
@@ -346,13 +332,13 @@ void sd_trajectory_free(sd_trajectory *tr)
         return;
     ctx = tr->ctx;
     np = tr->npoints;
-    zfree(ctx, tr->t, np, sizeof(double));
-    zfree(ctx, tr->x, np * 2 * tr->n, sizeof(double));
-    zfree(ctx, tr->T, np, sizeof(double));
-    zfree(ctx, tr->U, np, sizeof(double));
-    zfree(ctx, tr->E, np, sizeof(double));
-    zfree(ctx, tr->W_tau, np, sizeof(double));
-    zfree(ctx, tr->W_fric, np, sizeof(double));
+    sd__zfree(ctx, tr->t, np, sizeof(double));
+    sd__zfree(ctx, tr->x, np * 2 * tr->n, sizeof(double));
+    sd__zfree(ctx, tr->T, np, sizeof(double));
+    sd__zfree(ctx, tr->U, np, sizeof(double));
+    sd__zfree(ctx, tr->E, np, sizeof(double));
+    sd__zfree(ctx, tr->W_tau, np, sizeof(double));
+    sd__zfree(ctx, tr->W_fric, np, sizeof(double));
     sd_ctx_dealloc(ctx, tr, sizeof *tr);
 }
 
@@ -438,21 +424,21 @@ sd_status sd_simulate(sd_system *s, const sd_sim_opts *opts, const double *q0,
         nsteps_out = 1;
     np = nsteps_out + 1;
 
-    tr = zalloc(ctx, 1, sizeof *tr);
+    tr = sd__zalloc(ctx, 1, sizeof *tr);
     if (!tr)
         return SD_ENOMEM;
     tr->ctx = ctx;
     tr->model = s->d->model;
     tr->n = n;
     tr->npoints = np;
-    tr->t = zalloc(ctx, np, sizeof(double));
-    tr->x = zalloc(ctx, np * 2 * n, sizeof(double));
-    tr->T = zalloc(ctx, np, sizeof(double));
-    tr->U = zalloc(ctx, np, sizeof(double));
-    tr->E = zalloc(ctx, np, sizeof(double));
-    tr->W_tau = zalloc(ctx, np, sizeof(double));
-    tr->W_fric = zalloc(ctx, np, sizeof(double));
-    w = zalloc(ctx, 10 * N, sizeof(double));
+    tr->t = sd__zalloc(ctx, np, sizeof(double));
+    tr->x = sd__zalloc(ctx, np * 2 * n, sizeof(double));
+    tr->T = sd__zalloc(ctx, np, sizeof(double));
+    tr->U = sd__zalloc(ctx, np, sizeof(double));
+    tr->E = sd__zalloc(ctx, np, sizeof(double));
+    tr->W_tau = sd__zalloc(ctx, np, sizeof(double));
+    tr->W_fric = sd__zalloc(ctx, np, sizeof(double));
+    w = sd__zalloc(ctx, 10 * N, sizeof(double));
     if (!tr->t || !tr->x || !tr->T || !tr->U || !tr->E || !tr->W_tau || !tr->W_fric || !w) {
         st = SD_ENOMEM;
         goto done;
@@ -596,7 +582,7 @@ sd_status sd_simulate(sd_system *s, const sd_sim_opts *opts, const double *q0,
         }
     }
 done:
-    zfree(ctx, w, 10 * N, sizeof(double));
+    sd__zfree(ctx, w, 10 * N, sizeof(double));
     if (st != SD_OK) {
         sd_trajectory_free(tr);
         return st;

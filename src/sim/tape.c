@@ -9,6 +9,8 @@
  */
 #include "sim/tape.h"
 
+#include "expr/expr_internal.h" /* sd_memo, the core's pointer-keyed table */
+
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
@@ -36,76 +38,21 @@ struct sd__tape {
     double *slot;
 };
 
-/* Open-addressing map from node pointer to slot. */
-typedef struct ptr_map {
-    const sd_expr **key;
-    size_t *val;
-    size_t cap, len;
-} ptr_map;
-
-static size_t ptr_hash(const void *p)
+/* Node -> slot through the expression core's pointer-keyed memo table;
+ * slots are stored as slot + 1 so that slot 0 is not a NULL value. */
+static size_t *map_find_tmp(const sd_memo *m, const sd_expr *k, size_t *buf)
 {
-    uintptr_t x = (uintptr_t)p;
-    x ^= x >> 17;
-    x *= (uintptr_t)0x9E3779B97F4A7C15ull;
-    return (size_t)(x ^ (x >> 29));
-}
-
-static int map_grow(sd_ctx *ctx, ptr_map *m)
-{
-    size_t ncap = m->cap ? m->cap * 2 : 1024, i;
-    const sd_expr **nk = sd_ctx_alloc(ctx, ncap * sizeof *nk);
-    size_t *nv = sd_ctx_alloc(ctx, ncap * sizeof *nv);
-    if (!nk || !nv) {
-        sd_ctx_dealloc(ctx, (void *)nk, nk ? ncap * sizeof *nk : 0);
-        sd_ctx_dealloc(ctx, nv, nv ? ncap * sizeof *nv : 0);
-        return -1;
-    }
-    memset((void *)nk, 0, ncap * sizeof *nk);
-    for (i = 0; i < m->cap; i++) {
-        size_t h;
-        if (!m->key[i])
-            continue;
-        h = ptr_hash(m->key[i]) & (ncap - 1);
-        while (nk[h])
-            h = (h + 1) & (ncap - 1);
-        nk[h] = m->key[i];
-        nv[h] = m->val[i];
-    }
-    sd_ctx_dealloc(ctx, (void *)m->key, m->cap * sizeof *m->key);
-    sd_ctx_dealloc(ctx, m->val, m->cap * sizeof *m->val);
-    m->key = nk;
-    m->val = nv;
-    m->cap = ncap;
-    return 0;
-}
-
-static size_t *map_find(const ptr_map *m, const sd_expr *k)
-{
-    size_t h;
-    if (!m->cap)
+    void *v = sd__memo_get(m, k, NULL);
+    if (!v)
         return NULL;
-    h = ptr_hash(k) & (m->cap - 1);
-    while (m->key[h]) {
-        if (m->key[h] == k)
-            return &m->val[h];
-        h = (h + 1) & (m->cap - 1);
-    }
-    return NULL;
+    *buf = (size_t)(uintptr_t)v - 1;
+    return buf;
 }
+#define map_find(m, k) map_find_tmp((m), (k), &found_buf)
 
-static int map_put(sd_ctx *ctx, ptr_map *m, const sd_expr *k, size_t v)
+static int map_put(sd_ctx *ctx, sd_memo *m, const sd_expr *k, size_t v)
 {
-    size_t h;
-    if ((m->len + 1) * 2 > m->cap && map_grow(ctx, m) != 0)
-        return -1;
-    h = ptr_hash(k) & (m->cap - 1);
-    while (m->key[h])
-        h = (h + 1) & (m->cap - 1);
-    m->key[h] = k;
-    m->val[h] = v;
-    m->len++;
-    return 0;
+    return sd__memo_put(ctx, m, k, NULL, (void *)(uintptr_t)(v + 1));
 }
 
 /* Growable arrays in the context's allocator. */
@@ -168,7 +115,8 @@ sd__tape *sd__tape_new(sd_ctx *ctx, size_t ninputs, sd_expr *const *inputs, size
                        sd_expr *const *roots)
 {
     sd__tape *t;
-    ptr_map map = {NULL, NULL, 0, 0};
+    sd_memo map;
+    size_t found_buf = 0;
     frame *stack = NULL;
     size_t scap = 0, sp = 0, icap = 0, acap = 0, r, i;
     tape_ins *ins = NULL;
@@ -185,6 +133,7 @@ sd__tape *sd__tape_new(sd_ctx *ctx, size_t ninputs, sd_expr *const *inputs, size
     t->ninputs = ninputs;
     t->nslots = ninputs;
     t->nroots = nroots;
+    sd__memo_init(&map);
     t->root_slot = sd_ctx_alloc(ctx, (nroots ? nroots : 1) * sizeof *t->root_slot);
     if (!t->root_slot) {
         t->nroots = 0;
@@ -286,8 +235,7 @@ sd__tape *sd__tape_new(sd_ctx *ctx, size_t ninputs, sd_expr *const *inputs, size
             t->root_slot[r] = *map_find(&map, roots[r]);
     }
     sd_ctx_dealloc(ctx, stack, scap * sizeof *stack);
-    sd_ctx_dealloc(ctx, (void *)map.key, map.cap * sizeof *map.key);
-    sd_ctx_dealloc(ctx, map.val, map.cap * sizeof *map.val);
+    sd__memo_free(ctx, &map);
     /* Shrink to the exact sizes so that free knows them. */
     if (ok && t->nins)
         ins = sd_ctx_realloc(ctx, ins, icap * sizeof *ins, t->nins * sizeof *ins);

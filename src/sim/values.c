@@ -7,6 +7,26 @@
 #include <stdlib.h>
 #include <string.h>
 
+void *sd__zalloc(sd_ctx *ctx, size_t n, size_t elem)
+{
+    void *p = sd_ctx_alloc(ctx, (n ? n : 1) * elem);
+    if (p)
+        memset(p, 0, (n ? n : 1) * elem);
+    return p;
+}
+
+void sd__zfree(sd_ctx *ctx, void *p, size_t n, size_t elem)
+{
+    sd_ctx_dealloc(ctx, p, (n ? n : 1) * elem);
+}
+
+void sd__coord_list(sd_buf *b, const sd_model *m)
+{
+    size_t i;
+    for (i = 0; i < sd_model_ncoords(m); i++)
+        sd_buf_printf(b, "%s%s", i ? ", " : "", sd_expr_name(sd_model_q(m, i)));
+}
+
 int sd__coord_index(const sd_model *m, const char *name)
 {
     size_t i;

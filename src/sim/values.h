@@ -1,7 +1,7 @@
 /*
  * src/sim/values.h -- reading the name=value pairs of symdyn/sim.h
- * (parameters, initial states, torques, linearization points).  Shared by
- * src/sim and src/control; internal to symdyn.
+ * (parameters, initial states, torques, linearization points) and small
+ * allocation helpers.  Shared by src/sim and src/control; internal.
  */
 #ifndef SD_SIM_VALUES_H
 #define SD_SIM_VALUES_H
@@ -29,5 +29,13 @@ sd_status sd__param_values(const sd_model *m, size_t np, const sd_named_value *p
 /* e evaluated with the parameters set to vals (all must have values). */
 sd_status sd__eval_const(sd_ctx *ctx, const sd_model *m, sd_expr *e, const double *vals,
                          const char *what, double *out);
+
+/* Zeroed arrays from the context's allocator (n == 0 allocates one
+ * element, so that NULL always means out of memory); free with the same n. */
+void *sd__zalloc(sd_ctx *ctx, size_t n, size_t elem);
+void sd__zfree(sd_ctx *ctx, void *p, size_t n, size_t elem);
+
+/* Appends "q1, q2, ..." (the coordinate names) to b. */
+void sd__coord_list(sd_buf *b, const sd_model *m);
 
 #endif
