@@ -151,12 +151,16 @@ static char *dup_arg(sim_args *a, const char *s)
 static int parse_sim_args(int argc, char **argv, int lin, sim_args *a)
 {
     const char *cmd = argv[1];
-    int i;
+    int i, only_positional = 0;
     for (i = 2; i < argc; i++) {
         const char *s = argv[i], *val = NULL;
         int r;
         pairs *list = NULL;
-        if (s[0] != '-' || strcmp(s, "-") == 0) {
+        if (!only_positional && strcmp(s, "--") == 0) {
+            only_positional = 1;
+            continue;
+        }
+        if (only_positional || s[0] != '-' || strcmp(s, "-") == 0) {
             if (a->model) {
                 error_msg("more than one MODEL ('%s' and '%s')\nTry 'symdyn %s --help'.",
                           a->model, s, cmd);

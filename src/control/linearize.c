@@ -277,7 +277,7 @@ sd_linearization *sd_linearize(const sd_dynamics *d, const sd_lin_opts *opts)
             sd_buf b;
             sd_buf_init(&b, ctx);
             for (i = 0; i < n; i++)
-                sd_buf_printf(&b, "%s%s: %.9g", i ? ", " : "", sd_expr_name(d->q[i]), rn[i]);
+                sd_buf_printf(&b, "%s%s: %.17g", i ? ", " : "", sd_expr_name(d->q[i]), rn[i]);
             sd_ctx_error(ctx, SD_EINVAL,
                          "not an equilibrium: G(q*) + D(q*, 0) - tau* = (%s); tau* must "
                          "balance G + D there",

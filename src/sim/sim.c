@@ -164,7 +164,7 @@ static void put_state(sd_buf *b, const sd_system *s, double t, const double *q,
                       const double *qd)
 {
     size_t i, n = s->n < 8 ? s->n : 8;
-    sd_buf_printf(b, "t = %.9g", t);
+    sd_buf_printf(b, "t = %.12g", t);
     for (i = 0; i < n; i++)
         sd_buf_printf(b, ", %s = %.9g", sd_expr_name(s->d->q[i]), q[i]);
     for (i = 0; i < n; i++)
