@@ -178,6 +178,42 @@ SD_API void sd_linearization_free(sd_linearization *lin); /* NULL allowed */
  * or with latex != 0 two amsmath bmatrix equations. */
 SD_API sd_status sd_linearization_print(const sd_linearization *lin, int latex, sd_buf *out);
 
+/* ------------------------------------------------------------------------ */
+/* Derivatives of the dynamics (src/control/derivatives.c)                   */
+
+/* The partial derivatives of the inverse dynamics
+ *     tau(q, qd, qdd) = M qdd + C qd + G + D
+ * with respect to q and qd: dtau_dq[i*n + j] = d tau_i / d q_j, likewise
+ * dtau_dqd (d tau / d qdd is M itself).  Symbolic, from the core's memoised
+ * sd_expr_diff (expressions of q, qd, qdd and the parameters, not
+ * simplified: they share their subexpressions as a DAG).  Owned by the
+ * struct; the evaluator below is compiled on first use.  NULL on error. */
+typedef struct sd_dynamics_derivatives {
+    sd_ctx *ctx;
+    const sd_dynamics *d; /* borrowed */
+    size_t n;
+    sd_expr **dtau_dq, **dtau_dqd;
+    void *eval_; /* internal */
+} sd_dynamics_derivatives;
+SD_API sd_dynamics_derivatives *sd_dynamics_derivatives_new(const sd_dynamics *d);
+SD_API void sd_dynamics_derivatives_free(sd_dynamics_derivatives *dd); /* NULL allowed */
+
+/* Numeric values at (q, qd, qdd) with params[i] the value of model
+ * parameter i (sd_system_param gives a system's); n x n outputs, row-major. */
+SD_API sd_status sd_dynamics_inverse_derivatives_eval(sd_dynamics_derivatives *dd,
+                                                      const double *params, const double *q,
+                                                      const double *qd, const double *qdd,
+                                                      double *dtau_dq, double *dtau_dqd);
+
+/* Forward dynamics qdd = M^-1 (tau - C qd - G - D) at (q, qd, tau) and its
+ * derivatives dqdd/dx = -M^-1 dtau/dx (evaluated at that qdd), with M^-1.
+ * qdd and Minv may be NULL.  M not positive definite is SD_EDOMAIN. */
+SD_API sd_status sd_dynamics_forward_derivatives_eval(sd_dynamics_derivatives *dd,
+                                                      const double *params, const double *q,
+                                                      const double *qd, const double *tau,
+                                                      double *qdd, double *dqdd_dq,
+                                                      double *dqdd_dqd, double *Minv);
+
 #ifdef __cplusplus
 }
 #endif

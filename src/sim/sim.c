@@ -187,7 +187,7 @@ static sd_status state_error(sd_system *s, sd_status st, const char *what, doubl
 sd_status sd_system_forward(sd_system *s, double t, const double *q, const double *qd,
                             double *qdd, double *tau_out, double *T, double *U)
 {
-    size_t n, i, j, k;
+    size_t n, i;
     double *M, *L, *r;
     if (!s || !q || !qd || !qdd)
         return s ? sd_ctx_error(s->ctx, SD_EINVAL, "sd_system_forward: NULL argument")
@@ -203,39 +203,19 @@ sd_status sd_system_forward(sd_system *s, double t, const double *q, const doubl
     M = OUT_M(s);
     L = s->L;
     r = s->rhs;
-    /* Cholesky M = L L^T, lower triangle of L. */
-    for (j = 0; j < n; j++) {
-        double dsum = M[j * n + j];
-        for (k = 0; k < j; k++)
-            dsum -= L[j * n + k] * L[j * n + k];
-        if (!(dsum > 1e-300 * (fabs(M[j * n + j]) + 1e-300)) || !(dsum > 0)) {
+    {
+        double piv = 0;
+        size_t bad = sd__cholesky(M, L, n, &piv);
+        if (bad) {
             char what[96];
-            snprintf(what, sizeof what, "M is not positive definite (pivot %zu is %.3g)",
-                     j + 1, dsum);
+            snprintf(what, sizeof what, "M is not positive definite (pivot %zu is %.3g)", bad,
+                     piv);
             return state_error(s, SD_EDOMAIN, what, t, q, qd);
-        }
-        L[j * n + j] = sqrt(dsum);
-        for (i = j + 1; i < n; i++) {
-            double v = M[i * n + j];
-            for (k = 0; k < j; k++)
-                v -= L[i * n + k] * L[j * n + k];
-            L[i * n + j] = v / L[j * n + j];
         }
     }
     for (i = 0; i < n; i++)
         r[i] = OUT_TAU(s)[i] - OUT_V(s)[i] - OUT_G(s)[i] - OUT_D(s)[i];
-    for (i = 0; i < n; i++) { /* L y = r */
-        double v = r[i];
-        for (k = 0; k < i; k++)
-            v -= L[i * n + k] * r[k];
-        r[i] = v / L[i * n + i];
-    }
-    for (i = n; i-- > 0;) { /* L^T x = y */
-        double v = r[i];
-        for (k = i + 1; k < n; k++)
-            v -= L[k * n + i] * r[k];
-        r[i] = v / L[i * n + i];
-    }
+    sd__cholesky_solve(L, r, n);
     for (i = 0; i < n; i++) {
         if (!isfinite(r[i]))
             return state_error(s, SD_EOVERFLOW, "non-finite acceleration", t, q, qd);

@@ -20,6 +20,47 @@ void sd__zfree(sd_ctx *ctx, void *p, size_t n, size_t elem)
     sd_ctx_dealloc(ctx, p, (n ? n : 1) * elem);
 }
 
+size_t sd__cholesky(const double *M, double *L, size_t n, double *pivot)
+{
+    size_t i, j, k;
+    for (j = 0; j < n; j++) {
+        double dsum = M[j * n + j];
+        for (k = 0; k < j; k++)
+            dsum -= L[j * n + k] * L[j * n + k];
+        /* Relative test: a pivot that is rounding noise of the diagonal
+         * entry means a singular M. */
+        if (!(dsum > 1e-14 * fabs(M[j * n + j])) || !(dsum > 0)) {
+            *pivot = dsum;
+            return j + 1;
+        }
+        L[j * n + j] = sqrt(dsum);
+        for (i = j + 1; i < n; i++) {
+            double v = M[i * n + j];
+            for (k = 0; k < j; k++)
+                v -= L[i * n + k] * L[j * n + k];
+            L[i * n + j] = v / L[j * n + j];
+        }
+    }
+    return 0;
+}
+
+void sd__cholesky_solve(const double *L, double *r, size_t n)
+{
+    size_t i, k;
+    for (i = 0; i < n; i++) { /* L y = r */
+        double v = r[i];
+        for (k = 0; k < i; k++)
+            v -= L[i * n + k] * r[k];
+        r[i] = v / L[i * n + i];
+    }
+    for (i = n; i-- > 0;) { /* L^T x = y */
+        double v = r[i];
+        for (k = i + 1; k < n; k++)
+            v -= L[k * n + i] * r[k];
+        r[i] = v / L[i * n + i];
+    }
+}
+
 void sd__coord_list(sd_buf *b, const sd_model *m)
 {
     size_t i;

@@ -35,6 +35,13 @@ sd_status sd__eval_const(sd_ctx *ctx, const sd_model *m, sd_expr *e, const doubl
 void *sd__zalloc(sd_ctx *ctx, size_t n, size_t elem);
 void sd__zfree(sd_ctx *ctx, void *p, size_t n, size_t elem);
 
+/* M = L L^T for symmetric M (n x n, row-major; L lower, its upper part is
+ * not touched).  Returns 0, or the 1-based index of the first pivot that is
+ * not positive (*pivot set to it). */
+size_t sd__cholesky(const double *M, double *L, size_t n, double *pivot);
+/* Solves L L^T x = b in place. */
+void sd__cholesky_solve(const double *L, double *b, size_t n);
+
 /* Appends "q1, q2, ..." (the coordinate names) to b. */
 void sd__coord_list(sd_buf *b, const sd_model *m);
 
