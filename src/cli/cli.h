@@ -21,6 +21,8 @@ void report_ctx_error(sd_ctx *ctx, const char *path, const char *what);
 sd_model *load_model(sd_ctx *ctx, const char *path);
 int write_file(const char *path, const char *data, size_t len);
 int write_stdout(const char *data, size_t len);
+/* 1 and *out if s is a non-negative decimal integer that fits size_t. */
+int parse_size(const char *s, size_t *out);
 int option_value(const char *arg, const char *name, int argc, char **argv, int *i,
                  const char **val);
 

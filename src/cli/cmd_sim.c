@@ -174,14 +174,11 @@ static int parse_sim_args(int argc, char **argv, int lin, sim_args *a)
             return 0;
         }
         if ((r = option_value(s, "--max-nodes", argc, argv, &i, &val)) != 0) {
-            char *end;
-            unsigned long long v = r > 0 ? strtoull(val, &end, 10) : 0;
-            if (r < 0 || !*val || *end || val[0] == '-') {
+            if (r < 0 || !parse_size(val, &a->max_nodes)) {
                 error_msg("--max-nodes needs a non-negative integer\nTry 'symdyn %s --help'.",
                           cmd);
                 return EXIT_USAGE;
             }
-            a->max_nodes = (size_t)v;
             a->has_max_nodes = 1;
             continue;
         }

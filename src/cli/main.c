@@ -196,7 +196,7 @@ static int is_identifier(const char *s)
     return 1;
 }
 
-static int parse_size(const char *s, size_t *out)
+int parse_size(const char *s, size_t *out)
 {
     size_t v = 0;
     if (!s || !*s)
@@ -218,7 +218,7 @@ static int parse_size(const char *s, size_t *out)
  * Returns 1 with *val set, 0 if arg is not this option, -1 if the value is
  * missing. */
 int option_value(const char *arg, const char *name, int argc, char **argv, int *i,
-                        const char **val)
+                 const char **val)
 {
     size_t n = strlen(name);
     if (strncmp(arg, name, n) != 0)
