@@ -165,6 +165,9 @@ TEST(energy_conservation_lecture)
             if (tr) {
                 double dr = max_drift(tr) / energy_scale(tr);
                 CHECK_MSG(dr < 100 * o.rtol, "%s: DOPRI5 drift %.3g", path, dr);
+                printf("%-22s RK4 drift %.3g (h = 0.05), %.3g (h = 0.025), ratio %.1f; "
+                       "DOPRI5 %.3g in %zu steps\n",
+                       de->d_name, drift[0], drift[1], drift[0] / drift[1], dr, tr->nsteps);
                 CHECK(tr->nsteps > 0 && tr->nsteps < tr->npoints);
                 CHECK_EQ_INT(tr->npoints, 201);
             }
