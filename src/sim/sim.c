@@ -24,7 +24,7 @@ struct sd_system {
     sd_ctx *ctx;
     size_t n, np, nin, nout;
     double *params;
-    sd__tape *tape;
+    sd__tape *tape, *etape; /* etape: T and U only, evaluated when asked for */
     double *in, *out; /* in: t, q, qd, params; out: M, V, G, D, T, U, tau */
     double *L, *rhs;  /* Cholesky factor and right-hand side */
 };
@@ -44,6 +44,7 @@ void sd_system_free(sd_system *s)
         return;
     ctx = s->ctx;
     sd__tape_free(s->tape);
+    sd__tape_free(s->etape);
     sd__zfree(ctx, s->params, s->np, sizeof(double));
     sd__zfree(ctx, s->in, s->nin, sizeof(double));
     sd__zfree(ctx, s->out, s->nout, sizeof(double));
@@ -142,7 +143,12 @@ sd_system *sd_system_new(const sd_dynamics *d, const sd_system_opts *opts)
         inputs[1 + 2 * n + i] = sd_model_param(m, i);
     if (!inputs[0])
         goto fail;
-    s->tape = sd__tape_new(ctx, s->nin, inputs, nroots, roots);
+    /* The energies are not needed by the integrator: a kinetic energy of a
+     * 7-joint arm costs about as much as its mass matrix, so it gets a tape
+     * of its own that runs only at output points. */
+    s->etape = sd__tape_new(ctx, s->nin, inputs, 2, roots + n * n + 3 * n);
+    roots[n * n + 3 * n] = roots[n * n + 3 * n + 1] = NULL;
+    s->tape = s->etape ? sd__tape_new(ctx, s->nin, inputs, nroots, roots) : NULL;
     if (!s->tape)
         goto fail;
     for (i = 0; i < s->np; i++)
@@ -197,6 +203,8 @@ sd_status sd_system_forward(sd_system *s, double t, const double *q, const doubl
     memcpy(s->in + 1, q, n * sizeof *q);
     memcpy(s->in + 1 + n, qd, n * sizeof *qd);
     sd__tape_eval(s->tape, s->in, s->out);
+    if (T || U)
+        sd__tape_eval(s->etape, s->in, &OUT_T(s)); /* T, U are adjacent */
     for (i = 0; i < s->nout; i++)
         if (!isfinite(s->out[i]))
             return state_error(s, SD_EOVERFLOW, "non-finite value of the dynamics", t, q, qd);
