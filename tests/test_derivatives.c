@@ -14,6 +14,7 @@
 
 #include "sim/tape.h"
 #include "symdyn/symdyn.h"
+#include "model_list.h"
 #include "test.h"
 
 #define MAXN 16
@@ -200,41 +201,14 @@ done:
 
 TEST(derivatives_every_model)
 {
-    static const char *const dirs[] = {"examples", "examples/lecture", "examples/firmware",
-                                       "examples/control", "examples/robots"};
     unsigned seed = 777;
-    size_t k;
+    char *names[MODEL_LIST_MAX];
+    size_t nn = model_list(names), i;
     int nmodels = 0;
-    for (k = 0; k < sizeof dirs / sizeof dirs[0]; k++) {
-        DIR *dp = opendir(dirs[k]);
-        struct dirent *de;
-        char *names[64];
-        size_t nn = 0, i;
-        CHECK(dp != NULL);
-        while (dp && (de = readdir(dp)) != NULL && nn < 64) {
-            size_t len = strlen(de->d_name);
-            if ((len > 4 && strcmp(de->d_name + len - 4, ".sdm") == 0) ||
-                (len > 5 && strcmp(de->d_name + len - 5, ".urdf") == 0)) {
-                names[nn] = malloc(strlen(dirs[k]) + len + 2);
-                sprintf(names[nn++], "%s/%s", dirs[k], de->d_name);
-            }
-        }
-        if (dp)
-            closedir(dp);
-        for (i = 1; i < nn; i++) { /* sorted: the same seeds on every file system */
-            size_t j = i;
-            while (j > 0 && strcmp(names[j - 1], names[j]) > 0) {
-                char *t = names[j];
-                names[j] = names[j - 1];
-                names[j - 1] = t;
-                j--;
-            }
-        }
-        for (i = 0; i < nn; i++) {
-            check_model(names[i], &seed);
-            free(names[i]);
-            nmodels++;
-        }
+    for (i = 0; i < nn; i++) {
+        check_model(names[i], &seed);
+        free(names[i]);
+        nmodels++;
     }
     CHECK(nmodels >= 18);
     printf("derivatives: %d models, worst relative deviation: inverse %.3g, forward %.3g\n",

@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "symdyn/symdyn.h"
+#include "model_list.h"
 #include "test.h"
 
 typedef struct setup {
@@ -401,41 +402,13 @@ static void fd_check_model(const char *path, unsigned *seed, fd_stats *stats)
 
 TEST(finite_differences_every_model)
 {
-    static const char *const dirs[] = {"examples", "examples/lecture", "examples/firmware",
-                                       "examples/control", "examples/robots"};
     fd_stats stats = {0, 0};
     unsigned seed = 12345;
-    size_t k;
-    for (k = 0; k < sizeof dirs / sizeof dirs[0]; k++) {
-        DIR *dp = opendir(dirs[k]);
-        struct dirent *de;
-        char *names[64];
-        size_t nn = 0, i;
-        CHECK(dp != NULL);
-        while (dp && (de = readdir(dp)) != NULL && nn < 64) {
-            size_t len = strlen(de->d_name);
-            if ((len > 4 && strcmp(de->d_name + len - 4, ".sdm") == 0) ||
-                (len > 5 && strcmp(de->d_name + len - 5, ".urdf") == 0)) {
-                names[nn] = malloc(strlen(dirs[k]) + len + 2);
-                sprintf(names[nn++], "%s/%s", dirs[k], de->d_name);
-            }
-        }
-        if (dp)
-            closedir(dp);
-        /* readdir order is the file system's: sort for reproducible seeds. */
-        for (i = 1; i < nn; i++) {
-            size_t j = i;
-            while (j > 0 && strcmp(names[j - 1], names[j]) > 0) {
-                char *t = names[j];
-                names[j] = names[j - 1];
-                names[j - 1] = t;
-                j--;
-            }
-        }
-        for (i = 0; i < nn; i++) {
-            fd_check_model(names[i], &seed, &stats);
-            free(names[i]);
-        }
+    char *names[MODEL_LIST_MAX];
+    size_t nn = model_list(names), i;
+    for (i = 0; i < nn; i++) {
+        fd_check_model(names[i], &seed, &stats);
+        free(names[i]);
     }
     CHECK(stats.models >= 18);
     printf("finite differences: %d models, worst relative deviation %.3g\n", stats.models,

@@ -150,6 +150,19 @@ static void run(deriv_eval *e, size_t n, const double *params, size_t np, const 
     sd__tape_eval(e->tape, e->in, e->out);
 }
 
+/* Argument checks shared by both evaluations, and the evaluator. */
+static sd_status prepare(sd_dynamics_derivatives *dd, const double *params, int args_ok,
+                         deriv_eval **e)
+{
+    if (!dd || !args_ok)
+        return dd ? sd_ctx_error(dd->ctx, SD_EINVAL, "derivatives: NULL argument") : SD_EINVAL;
+    if (sd_model_nparams(dd->d->model) && !params)
+        return sd_ctx_error(dd->ctx, SD_EINVAL, "derivatives: no parameter values");
+    if (!(*e = get_eval(dd)))
+        return sd_ctx_status(dd->ctx) != SD_OK ? sd_ctx_status(dd->ctx) : SD_ENOMEM;
+    return SD_OK;
+}
+
 sd_status sd_dynamics_inverse_derivatives_eval(sd_dynamics_derivatives *dd,
                                                const double *params, const double *q,
                                                const double *qd, const double *qdd,
@@ -157,15 +170,12 @@ sd_status sd_dynamics_inverse_derivatives_eval(sd_dynamics_derivatives *dd,
 {
     deriv_eval *e;
     size_t n, nn, np;
-    if (!dd || !q || !qd || !qdd || !dtau_dq || !dtau_dqd)
-        return dd ? sd_ctx_error(dd->ctx, SD_EINVAL, "derivatives: NULL argument") : SD_EINVAL;
+    sd_status st = prepare(dd, params, q && qd && qdd && dtau_dq && dtau_dqd, &e);
+    if (st != SD_OK)
+        return st;
     n = dd->n;
     nn = n * n;
     np = sd_model_nparams(dd->d->model);
-    if (np && !params)
-        return sd_ctx_error(dd->ctx, SD_EINVAL, "derivatives: no parameter values");
-    if (!(e = get_eval(dd)))
-        return sd_ctx_status(dd->ctx);
     run(e, n, params, np, q, qd, qdd);
     memcpy(dtau_dq, e->out + nn + n, nn * sizeof *dtau_dq);
     memcpy(dtau_dqd, e->out + 2 * nn + n, nn * sizeof *dtau_dqd);
@@ -181,15 +191,12 @@ sd_status sd_dynamics_forward_derivatives_eval(sd_dynamics_derivatives *dd,
     deriv_eval *e;
     size_t n, nn, np, i, j, bad;
     double piv = 0;
-    if (!dd || !q || !qd || !tau || !dqdd_dq || !dqdd_dqd)
-        return dd ? sd_ctx_error(dd->ctx, SD_EINVAL, "derivatives: NULL argument") : SD_EINVAL;
+    sd_status st = prepare(dd, params, q && qd && tau && dqdd_dq && dqdd_dqd, &e);
+    if (st != SD_OK)
+        return st;
     n = dd->n;
     nn = n * n;
     np = sd_model_nparams(dd->d->model);
-    if (np && !params)
-        return sd_ctx_error(dd->ctx, SD_EINVAL, "derivatives: no parameter values");
-    if (!(e = get_eval(dd)))
-        return sd_ctx_status(dd->ctx);
     /* Pass 1 at qdd = 0: M and b; then qdd = M^-1 (tau - b). */
     run(e, n, params, np, q, qd, NULL);
     if ((bad = sd__cholesky(e->out, e->L, n, &piv)) != 0)
