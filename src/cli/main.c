@@ -29,6 +29,7 @@
 #include <unistd.h>
 
 #include "symdyn/symdyn.h"
+#include "cli/cmd_teach.h"
 
 enum { EXIT_INPUT = 1, EXIT_USAGE = 2 };
 
@@ -36,7 +37,7 @@ enum { EXIT_INPUT = 1, EXIT_USAGE = 2 };
  * which has its own limits). */
 #define STDIN_MAX ((size_t)64 << 20)
 
-typedef enum cmd_id { CMD_TEXT, CMD_LATEX, CMD_C, CMD_INFO, CMD_CHECK } cmd_id;
+typedef enum cmd_id { CMD_TEXT, CMD_LATEX, CMD_C, CMD_INFO, CMD_CHECK, CMD_VERIFY } cmd_id;
 
 typedef struct command {
     const char *name;
@@ -62,12 +63,15 @@ static const command commands[] = {
      ""},
     {"check", CMD_CHECK,
      "self-check: Euler-Lagrange residual - tau is 0 and M is symmetric", ""},
+    {"verify", CMD_VERIFY,
+     "check a hand derivation HAND (LaTeX or text syntax) against the model's", ""},
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])
 
 typedef struct options {
     const command *cmd;
     const char *model;
+    const char *hand; /* verify: the second positional argument */
     const char *output;
     const char *prefix;
     int standalone, use_float, libm_trig, stats;
@@ -102,8 +106,8 @@ static void print_usage(FILE *f)
 
 static void print_command_help(FILE *f, const command *c)
 {
-    fprintf(f, "usage: symdyn %s [options] MODEL\n\n%s.\n\noptions:\n%s", c->name, c->summary,
-            c->help);
+    fprintf(f, "usage: symdyn %s [options] MODEL%s\n\n%s.\n\noptions:\n%s", c->name,
+            c->id == CMD_VERIFY ? " HAND" : "", c->summary, c->help);
     fputs("  --max-nodes N    node budget of the expression context (0: no limit)\n"
           "  -h, --help       this help\n",
           f);
@@ -273,6 +277,10 @@ static int parse_args(int argc, char **argv, options *o)
         const char *a = argv[i], *val = NULL;
         int r;
         if (only_positional || a[0] != '-' || strcmp(a, "-") == 0) {
+            if (o->model && c->id == CMD_VERIFY && !o->hand) {
+                o->hand = a;
+                continue;
+            }
             if (o->model) {
                 usage_error(c, "more than one MODEL ('%s' and '%s')", o->model, a);
                 return EXIT_USAGE;
@@ -340,6 +348,10 @@ static int parse_args(int argc, char **argv, options *o)
     }
     if (!o->model) {
         usage_error(c, "missing MODEL (a .sdm or .urdf file, or - for stdin)");
+        return EXIT_USAGE;
+    }
+    if (c->id == CMD_VERIFY && !o->hand) {
+        usage_error(c, "missing HAND (the file with the hand derivation)");
         return EXIT_USAGE;
     }
     return -1;
@@ -746,6 +758,16 @@ static int run(const options *o)
     case CMD_INFO:
         s = cmd_info(d, m, &out);
         break;
+    case CMD_VERIFY: {
+        int r = sd_cli_verify(d, o->hand, &out);
+        if (r > 0 && out.len == 0) {
+            rc = r;
+            goto done;
+        }
+        if (r > 0) rc = r;
+        s = r < 0 ? (sd_ctx_status(ctx) != SD_OK ? sd_ctx_status(ctx) : SD_EINVAL) : SD_OK;
+        break;
+    }
     case CMD_CHECK: {
         int r = cmd_check(d, m, &out);
         if (r > 0) {
@@ -766,10 +788,11 @@ static int run(const options *o)
         goto done;
     }
 
-    if (o->output)
-        rc = write_file(o->output, out.data ? out.data : "", out.len);
-    else
-        rc = write_stdout(out.data ? out.data : "", out.len);
+    {
+        int wrc = o->output ? write_file(o->output, out.data ? out.data : "", out.len)
+                            : write_stdout(out.data ? out.data : "", out.len);
+        rc = wrc ? wrc : rc; /* verify: 1 when the hand derivation is wrong */
+    }
     if (rc == 0 && have_err)
         fwrite(err.data ? err.data : "", 1, err.len, stderr);
 
