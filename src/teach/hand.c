@@ -29,8 +29,11 @@
 #define HAND_MAX_LEN ((size_t)1 << 20)
 #define HAND_MAX_DEPTH 100
 #define HAND_MAX_SIDES 8
-#define HAND_MAX_PH 64
+#define HAND_MAX_PH 1024
 #define NAME_LEN 64
+/* A math delimiter ($$, \[, ...) becomes END_MARK and blanks: the end of a
+ * formula ends an equation, even when the next one follows on the next line. */
+#define END_MARK '\x1e'
 
 typedef struct placeholder {
     sd_expr *sym;
@@ -38,7 +41,15 @@ typedef struct placeholder {
     size_t index;    /* input: coordinate + 1, 0 for "by order" */
     hand_kind kind;  /* designator */
     size_t i, j;
+    sd_expr *given;  /* designator: the value the text gave it (for later uses) */
 } placeholder;
+
+/* An abbreviation the text defines (w1 = ..., as `symdyn text` and `latex`
+ * print shared subexpressions of big models), usable after its definition. */
+typedef struct hdef {
+    char name[NAME_LEN];
+    sd_expr *value;
+} hdef;
 
 typedef struct hr {
     sd_ctx *ctx;
@@ -49,9 +60,13 @@ typedef struct hr {
     char *t; /* masked copy, NUL-terminated */
     size_t len, pos;
     int depth, in_matrix;
-    placeholder ph[HAND_MAX_PH];
+    int chain_has_eq; /* the equation being read has had its '=' */
+    int ended_by_newline; /* ... and has ended at a line break */
+    placeholder *ph; /* HAND_MAX_PH of them, from the context */
     size_t nph;
     hand_list *out;
+    hdef *defs;
+    size_t ndefs, capdefs;
     size_t next_order;
     /* line/column cache: offsets are mostly asked for in increasing order */
     size_t lc_off;
@@ -130,7 +145,9 @@ static void describe(const hr *R, size_t off, char *buf, size_t n)
         return;
     }
     ch = (unsigned char)t[off];
-    if (ch == '\\') {
+    if (ch == 0x1e) {
+        snprintf(buf, n, "the end of the formula");
+    } else if (ch == '\\') {
         size_t k = off + 1;
         while (k < R->len && k - off < 30 &&
                ((t[k] >= 'a' && t[k] <= 'z') || (t[k] >= 'A' && t[k] <= 'Z')))
@@ -294,6 +311,7 @@ static sd_expr *placeholder_sym(hr *R, size_t off, int input, size_t index, hand
     R->ph[R->nph].kind = kind;
     R->ph[R->nph].i = i;
     R->ph[R->nph].j = j;
+    R->ph[R->nph].given = NULL;
     return R->ph[R->nph++].sym;
 }
 
@@ -305,11 +323,44 @@ static const placeholder *find_ph(const hr *R, const sd_expr *sym)
     return NULL;
 }
 
+static sd_expr *find_def(const hr *R, const char *name, size_t len)
+{
+    size_t k;
+    for (k = R->ndefs; k-- > 0;)
+        if (strlen(R->defs[k].name) == len && memcmp(R->defs[k].name, name, len) == 0)
+            return R->defs[k].value;
+    return NULL;
+}
+
+/* A model name or an abbreviation defined before. */
+static sd_expr *lookup_any(const hr *R, const char *name, size_t len)
+{
+    sd_expr *e = sd_model_lookup(R->m, name, len);
+    return e ? e : find_def(R, name, len);
+}
+
+static int add_def(hr *R, size_t off, const char *name, size_t len, sd_expr *value)
+{
+    if (len == 0 || len >= NAME_LEN) return herr(R, off, "name too long");
+    if (R->ndefs == R->capdefs) {
+        size_t nc = R->capdefs ? 2 * R->capdefs : 64;
+        hdef *nv = sd_ctx_realloc(R->ctx, R->defs, R->capdefs * sizeof *nv, nc * sizeof *nv);
+        if (!nv) return -1;
+        R->defs = nv;
+        R->capdefs = nc;
+    }
+    memcpy(R->defs[R->ndefs].name, name, len);
+    R->defs[R->ndefs].name[len] = 0;
+    R->defs[R->ndefs].value = value;
+    R->ndefs++;
+    return 0;
+}
+
 static sd_expr *lookup2(const hr *R, const char *a, const char *b, const char *c)
 {
     char name[3 * NAME_LEN + 8];
     snprintf(name, sizeof name, "%s%s%s", a, b, c);
-    return sd_model_lookup(R->m, name, strlen(name));
+    return lookup_any(R, name, strlen(name));
 }
 
 /* The model's names, for "unknown name" messages. */
@@ -334,7 +385,8 @@ static void names_list(const hr *R, char *buf, size_t n)
         for (i = 0; i < sd_model_nparams(R->m); i++)
             PUT("%s %s", i ? "," : "", sd_expr_name(sd_model_param(R->m, i)));
     }
-    PUT("; \\tau_i, u, F for the generalized force");
+    PUT("; \\tau, \\tau_i or u (F, f, Q where the model has no such name) for the "
+        "generalized force");
 #undef PUT
 }
 
@@ -433,6 +485,38 @@ static sd_expr *resolve_name(hr *R, size_t off, const char *base, const char *su
     return NULL;
 }
 
+/* \mathit{word} / \mathrm{word} at pos (the printer's long names, with
+ * \_ for '_'): the word into w; 0, or -1 if not well formed. */
+static int read_word_cmd(hr *R, char *w, size_t n)
+{
+    size_t used = 0, start = R->pos;
+    R->pos += 1 + cmd_len(R, R->pos);
+    while (R->pos < R->len && R->t[R->pos] == ' ') R->pos++;
+    if (R->pos >= R->len || R->t[R->pos] != '{') return herr(R, start, "expected '{'");
+    R->pos++;
+    for (;;) {
+        char c = R->pos < R->len ? R->t[R->pos] : 0;
+        if (c == '}') {
+            R->pos++;
+            break;
+        }
+        if (c == '\\' && R->pos + 1 < R->len && R->t[R->pos + 1] == '_') {
+            c = '_';
+            R->pos++;
+        } else if (!is_alpha(c) && !is_digit(c)) {
+            char d[40];
+            describe(R, R->pos, d, sizeof d);
+            return herr(R, R->pos, "unexpected %s in a name", d);
+        }
+        if (used + 1 >= n) return herr(R, start, "name too long");
+        w[used++] = c;
+        R->pos++;
+    }
+    w[used] = 0;
+    if (!used) return herr(R, start, "empty name");
+    return 0;
+}
+
 /* Reads a subscript after '_' into sub (flattened: "{1}" -> "1",
  * "{\ell}" -> "l", "{1,2}" -> "1,2"). */
 static int read_sub(hr *R, char *sub, size_t n)
@@ -449,7 +533,15 @@ static int read_sub(hr *R, char *sub, size_t n)
             R->pos++;
             break;
         }
-        if (c == '\\') {
+        if (c == '\\' && (at_cmd(R, R->pos, "mathrm") || at_cmd(R, R->pos, "mathit"))) {
+            char w[NAME_LEN];
+            size_t wl;
+            if (read_word_cmd(R, w, sizeof w)) return -1;
+            wl = strlen(w);
+            if (wl >= n - used) return herr(R, start, "subscript too long");
+            memcpy(sub + used, w, wl);
+            used += wl;
+        } else if (c == '\\') {
             size_t cl = cmd_len(R, R->pos);
             const char *w = R->t + R->pos + 1;
             if (cl == 3 && memcmp(w, "ell", 3) == 0) w = "l", cl = 1;
@@ -497,6 +589,7 @@ static int starts_primary(hr *R)
     if (c != '\\') return 0;
     if (R->pos + 1 < R->len && R->t[R->pos + 1] == '{') return 1;
     return cmd_in(R, R->pos, FUNC_CMDS) || cmd_in(R, R->pos, GREEK) ||
+           at_cmd(R, R->pos, "mathit") ||
            at_cmd(R, R->pos, "frac") || at_cmd(R, R->pos, "dfrac") ||
            at_cmd(R, R->pos, "tfrac") || at_cmd(R, R->pos, "sqrt") ||
            at_cmd(R, R->pos, "dot") || at_cmd(R, R->pos, "ddot") || at_cmd(R, R->pos, "pi") ||
@@ -639,7 +732,9 @@ static sd_expr *parse_name(hr *R)
             while (R->pos < R->len && R->t[R->pos] == ' ') R->pos++;
         }
     }
-    if (R->pos < R->len && R->t[R->pos] == '\\' && cmd_in(R, R->pos, GREEK)) {
+    if (at_cmd(R, R->pos, "mathit") || at_cmd(R, R->pos, "mathrm")) {
+        if (read_word_cmd(R, base, sizeof base)) return NULL;
+    } else if (R->pos < R->len && R->t[R->pos] == '\\' && cmd_in(R, R->pos, GREEK)) {
         size_t cl = cmd_len(R, R->pos);
         if (cl >= sizeof base) cl = sizeof base - 1;
         memcpy(base, R->t + R->pos + 1, cl);
@@ -730,7 +825,8 @@ static sd_expr *parse_function(hr *R, sd_fn fn, size_t start)
             skip_ws(R);
         }
         if (R->pos < R->len && (is_alpha(R->t[R->pos]) || at_cmd(R, R->pos, "dot") ||
-                                at_cmd(R, R->pos, "ddot") || cmd_in(R, R->pos, GREEK))) {
+                                at_cmd(R, R->pos, "ddot") || cmd_in(R, R->pos, GREEK) ||
+                                at_cmd(R, R->pos, "mathit"))) {
             arg = parse_name(R);
             if (!arg) return NULL;
             if (k) arg = sd_expr_mul(R->ctx, k, arg);
@@ -813,6 +909,16 @@ static sd_expr *parse_primary(hr *R)
             a = parse_arg(R);
             if (a) a = sd_expr_sqrt(R->ctx, a);
             return a ? a : hnull(R, start);
+        }
+        if (at_cmd(R, R->pos, "mathit") || at_cmd(R, R->pos, "mathrm")) {
+            /* \mathrm{sgn} is a function, anything else a long name */
+            size_t k = R->pos + 1 + cl, e;
+            while (k < R->len && R->t[k] == ' ') k++;
+            e = k + 1;
+            while (e < R->len && is_alpha(R->t[e])) e++;
+            if (!(at_cmd(R, R->pos, "mathrm") && k < R->len && R->t[k] == '{' && e < R->len &&
+                  R->t[e] == '}' && fn_by_name(R->t + k + 1, e - k - 1, &fn)))
+                return parse_name(R);
         }
         if (at_cmd(R, R->pos, "operatorname") || at_cmd(R, R->pos, "mathrm")) {
             size_t s, e;
@@ -907,9 +1013,28 @@ static sd_expr *parse_factor(hr *R)
 
 /* Skips '*' '\cdot' '\times' (and the Unicode middle dot) between factors;
  * returns 1 for '/', 0 otherwise, -1 at the end of the product. */
+/* 1 if the line from off on has an '=' (before a row break). */
+static int line_has_eq(const hr *R, size_t off)
+{
+    for (; off < R->len && R->t[off] != '\n'; off++) {
+        if (R->t[off] == '=') return 1;
+        if (at_newrow(R, off) || R->t[off] == END_MARK) return 0;
+    }
+    return 0;
+}
+
 static int product_op(hr *R)
 {
+    size_t before = R->pos, k;
     skip_ws(R);
+    /* Equations one per line without \\: after the '=', a line break before
+     * a line with its own '=' ends the equation (no product across it). */
+    if (R->chain_has_eq && R->depth == 1 && line_has_eq(R, R->pos))
+        for (k = before; k < R->pos; k++)
+            if (R->t[k] == '\n') {
+                R->ended_by_newline = 1;
+                return -1;
+            }
     if (R->pos >= R->len) return -1;
     if (R->t[R->pos] == '*') {
         R->pos++;
@@ -1014,6 +1139,14 @@ static int add_item(hr *R, hand_kind kind, size_t i, size_t j, sd_expr *value, i
                     int latex, size_t off)
 {
     hand_list *l = R->out;
+    size_t k;
+    /* M_{12} = ... makes M_{12} usable later */
+    if (kind != HK_TAU && kind != HK_T && kind != HK_U && kind != HK_L && R->nph < HAND_MAX_PH &&
+        !placeholder_sym(R, off, 0, 0, kind, i, j))
+        return -1;
+    for (k = 0; k < R->nph; k++)
+        if (!R->ph[k].input && R->ph[k].kind == kind && R->ph[k].i == i && R->ph[k].j == j)
+            R->ph[k].given = value;
     if (l->n == l->cap) {
         size_t nc = l->cap ? 2 * l->cap : 16;
         hand_item *nv = sd_ctx_realloc(R->ctx, l->v, l->cap * sizeof *nv, nc * sizeof *nv);
@@ -1068,11 +1201,18 @@ static int equation_of_motion(hr *R, sd_expr *lhs, sd_expr *rhs, size_t off, siz
         if (in) return herr(R, off, "two generalized forces in one equation");
         in = &R->ph[k];
     }
+    /* entries given before (tau_1 = M_{11} \ddot{q}_1 + ..., as the printer
+     * writes big models) stand for their values */
+    for (k = 0; k < R->nph && E; k++) {
+        if (R->ph[k].input || !R->ph[k].given || !sd_expr_has(ctx, E, R->ph[k].sym)) continue;
+        E = sd_expr_subs(ctx, E, 1, &R->ph[k].sym, &R->ph[k].given);
+    }
+    if (!E) return hnull(R, off), -1;
     if (contains_ph(R, E, 0)) {
         const placeholder *p = contains_ph(R, E, 0);
         return herr(R, off,
                     "%s stands for an entry of the result; it must be alone on one side "
-                    "(e.g. M_{12} = ...)",
+                    "(e.g. M_{12} = ...) or given before it is used",
                     kind_letter(p->kind));
     }
     if (in) {
@@ -1093,14 +1233,9 @@ static int equation_of_motion(hr *R, sd_expr *lhs, sd_expr *rhs, size_t off, siz
         homog = 1;
     }
     if (!value) return hnull(R, off), -1;
-    if (idx == 0) {
-        idx = R->next_order + 1;
-        if (idx > R->n)
-            return herr(R, off,
-                        "equation %zu, but the model has %zu coordinate%s; name its coordinate "
-                        "with \\tau_i on the right",
-                        idx, R->n, R->n == 1 ? "" : "s");
-    }
+    if (R->n == 0) return herr(R, off, "the model has no coordinates");
+    if (idx == 0) /* by order, round again after the last (a second attempt) */
+        idx = R->next_order % R->n + 1;
     R->next_order = idx;
     (void)rhs_off;
     return add_item(R, HK_TAU, idx - 1, 0, value, homog, 1, off);
@@ -1165,7 +1300,9 @@ static int try_matrix(hr *R)
     int vec;
     if (R->pos >= R->len) return 0;
     letter = R->t[R->pos];
-    if (!strchr("MCGDV", letter) || letter == 0 || sd_model_lookup(R->m, &letter, 1)) return 0;
+    /* the pattern X(...) = \begin{bmatrix} is clear even where the model
+     * has a parameter M */
+    if (letter == 0 || !strchr("MCGDV", letter)) return 0;
     R->pos++;
     if (R->pos < R->len && is_alpha(R->t[R->pos])) goto no;
     skip_ws(R);
@@ -1202,6 +1339,11 @@ static int try_matrix(hr *R)
         cell_off = R->pos;
         v = parse_sum(R);
         if (!v) return R->in_matrix = 0, -1;
+        {
+            const placeholder *p = as_ph(R, v);
+            /* M_{12} as a cell: the entry is given by an equation of its own */
+            if (p && !p->input && p->kind == kind) goto next_cell;
+        }
         if (contains_ph(R, v, 0) || contains_ph(R, v, 1)) {
             R->in_matrix = 0;
             return herr(R, cell_off, "unexpected entry name inside a matrix");
@@ -1213,6 +1355,7 @@ static int try_matrix(hr *R)
         }
         if (add_item(R, kind, row, vec ? 0 : colx, v, 0, 1, cell_off))
             return R->in_matrix = 0, -1;
+    next_cell:
         skip_ws(R);
         if (R->pos < R->len && R->t[R->pos] == '&') {
             R->pos++;
@@ -1237,11 +1380,55 @@ no:
     return 0;
 }
 
+/* `w_{12} = ...` (one lower-case letter with a subscript that is not a
+ * model name): an abbreviation of the printer's big-model output.  1 if
+ * handled, 0 if not this form, -1 on error. */
+static int try_definition(hr *R)
+{
+    size_t save = R->pos, k = R->pos, s;
+    char name[NAME_LEN];
+    sd_expr *v;
+    if (k >= R->len || R->t[k] < 'a' || R->t[k] > 'z' || k + 1 >= R->len || R->t[k + 1] != '_')
+        return 0;
+    k += 2;
+    if (k < R->len && R->t[k] == '{') k++;
+    s = k;
+    while (k < R->len && is_digit(R->t[k])) k++;
+    if (k == s || k - s > 8) return 0;
+    snprintf(name, sizeof name, "%c%.*s", R->t[save], (int)(k - s), R->t + s);
+    if (lookup_any(R, name, strlen(name)) || in_list((char[2]){R->t[save], 0}, INPUT_BASES))
+        return 0;
+    {
+        char alt[NAME_LEN];
+        snprintf(alt, sizeof alt, "%c_%.*s", R->t[save], (int)(k - s), R->t + s);
+        if (lookup_any(R, alt, strlen(alt))) return 0;
+    }
+    if (R->t[s - 1] == '{') {
+        if (k >= R->len || R->t[k] != '}') return 0;
+        k++;
+    }
+    R->pos = k;
+    skip_ws(R);
+    if (R->pos >= R->len || R->t[R->pos] != '=') {
+        R->pos = save;
+        return 0;
+    }
+    R->pos++;
+    v = parse_sum(R);
+    if (!v) return -1;
+    if (contains_ph(R, v, 0) || contains_ph(R, v, 1))
+        return herr(R, save, "an abbreviation cannot use entries or forces");
+    return add_def(R, save, name, strlen(name), v) ? -1 : 1;
+}
+
 static int parse_statement(hr *R)
 {
     sd_expr *side[HAND_MAX_SIDES];
     size_t soff[HAND_MAX_SIDES], k = 0, off = R->pos;
     int r = try_matrix(R);
+    if (r) return r < 0 ? -1 : 0;
+    R->chain_has_eq = 0;
+    r = try_definition(R);
     if (r) return r < 0 ? -1 : 0;
     for (;;) {
         skip_ws(R);
@@ -1257,6 +1444,7 @@ static int parse_statement(hr *R)
         }
         if (R->pos < R->len && R->t[R->pos] == '=') {
             R->pos++;
+            R->chain_has_eq = 1;
             continue;
         }
         break;
@@ -1282,7 +1470,7 @@ static int skip_separators(hr *R)
             R->pos += 2;
             continue;
         }
-        if (R->t[R->pos] == ',' || R->t[R->pos] == ';' ||
+        if (R->t[R->pos] == ',' || R->t[R->pos] == ';' || R->t[R->pos] == END_MARK ||
             (R->t[R->pos] == '.' && !(R->pos + 1 < R->len && is_digit(R->t[R->pos + 1])))) {
             R->pos++;
             continue;
@@ -1306,6 +1494,12 @@ static void blank(hr *R, size_t a, size_t b)
     size_t i;
     for (i = a; i < b && i < R->len; i++)
         if (R->t[i] != '\n') R->t[i] = ' ';
+}
+
+static void blank_delim(hr *R, size_t a, size_t b)
+{
+    blank(R, a, b);
+    if (a < R->len) R->t[a] = END_MARK;
 }
 
 /* In a math region [a, b), the premises before an arrow go: in
@@ -1350,11 +1544,11 @@ static void mask_math(hr *R)
         if (mode == 0) {
             if (R->t[i] == '$') {
                 mode = i + 1 < R->len && R->t[i + 1] == '$' ? 2 : 1;
-                blank(R, i, i + (size_t)mode);
+                blank_delim(R, i, i + (size_t)mode);
                 i += (size_t)mode;
                 start = i;
             } else if (R->t[i] == '\\' && i + 1 < R->len && R->t[i + 1] == '[') {
-                blank(R, i, i + 2);
+                blank_delim(R, i, i + 2);
                 i += 2;
                 start = i;
                 mode = 3;
@@ -1378,7 +1572,7 @@ static void mask_math(hr *R)
             (mode == 3 && R->t[i] == '\\' && i + 1 < R->len && R->t[i + 1] == ']')) {
             size_t dl = mode == 1 ? 1 : 2;
             drop_premises(R, start, i);
-            blank(R, i, i + dl);
+            blank_delim(R, i, i + dl);
             i += dl;
             mode = 0;
             continue;
@@ -1403,6 +1597,7 @@ static void mask_math(hr *R)
 /* Text-syntax lines                                                         */
 
 typedef struct text_resolve {
+    const hr *R;
     const sd_model *m;
     const char *bad;
     size_t badlen;
@@ -1411,7 +1606,7 @@ typedef struct text_resolve {
 static int text_resolver(void *ud, const char *name, size_t len, sd_expr **out)
 {
     text_resolve *tr = ud;
-    *out = sd_model_lookup(tr->m, name, len);
+    *out = lookup_any(tr->R, name, len);
     if (*out) return 0;
     tr->bad = name;
     tr->badlen = len;
@@ -1420,6 +1615,8 @@ static int text_resolver(void *ud, const char *name, size_t len, sd_expr **out)
 
 /* `tau[1] = ...`, `M[1,2] = ...`, `T = ...`: 1 and the kind if line [a, b)
  * is one (no LaTeX in it), else 0. */
+#define HK_DEF ((hand_kind)100) /* an abbreviation, w1 = ... */
+
 static int text_line_kind(const hr *R, size_t a, size_t b, hand_kind *kind, size_t *after)
 {
     static const struct { const char *w; hand_kind k; int idx; } K[] = {
@@ -1443,6 +1640,23 @@ static int text_line_kind(const hr *R, size_t a, size_t b, hand_kind *kind, size
             }
         }
     }
+    /* w12 = ...: letters and digits the model does not have, then '=' (the
+     * printer's abbreviations; `F = ma` stays LaTeX) */
+    if (i < b && is_alpha(R->t[i])) {
+        size_t j = i;
+        while (j < b && is_alpha(R->t[j])) j++;
+        if (j == b || !is_digit(R->t[j])) return 0;
+        while (j < b && is_digit(R->t[j])) j++;
+        w = j;
+        while (j < b && R->t[j] == ' ') j++;
+        if (j < b && R->t[j] == '=' && w - i < NAME_LEN && !sd_model_lookup(R->m, R->t + i, w - i)) {
+            for (k = j + 1; k < b; k++)
+                if (R->t[k] == '=') return 0; /* a chain: LaTeX-like, not a definition */
+            *kind = HK_DEF;
+            *after = i;
+            return 1;
+        }
+    }
     return 0;
 }
 
@@ -1453,8 +1667,10 @@ static int parse_text_line(hr *R, size_t a, size_t b, hand_kind kind)
     text_resolve tr;
     sd_expr *e;
     int line, col;
-    want = kind == HK_M || kind == HK_C ? 2 : kind == HK_T || kind == HK_U || kind == HK_L ? 0 : 1;
-    while (i < b && is_alpha(R->t[i])) i++;
+    want = kind == HK_M || kind == HK_C ? 2
+           : kind == HK_T || kind == HK_U || kind == HK_L || kind == HK_DEF ? 0 : 1;
+    while (i < b && (is_alpha(R->t[i]) || (kind == HK_DEF && (is_digit(R->t[i]) || R->t[i] == '_'))))
+        i++;
     while (i < b && R->t[i] == ' ') i++;
     if (want) {
         i++; /* '[' */
@@ -1488,6 +1704,7 @@ static int parse_text_line(hr *R, size_t a, size_t b, hand_kind kind)
     memset(&po, 0, sizeof po);
     memset(&tr, 0, sizeof tr);
     tr.m = R->m;
+    tr.R = R;
     po.resolve = text_resolver;
     po.resolve_ud = &tr;
     linecol(R, i, &line, &col);
@@ -1512,6 +1729,11 @@ static int parse_text_line(hr *R, size_t a, size_t b, hand_kind kind)
         sd_ctx_error_at(R->ctx, SD_EPARSE, el, ec, "%s:%d:%d: error: %s", R->path, el, ec, msg);
         return -1;
     }
+    if (kind == HK_DEF) {
+        size_t w = a;
+        while (w < b && (is_alpha(R->t[w]) || is_digit(R->t[w]) || R->t[w] == '_')) w++;
+        return add_def(R, a, R->t + a, w - a, e);
+    }
     return add_item(R, kind, idx[0], idx[1], e, 0, 0, a);
 }
 
@@ -1532,7 +1754,9 @@ static int text_lines(hr *R)
         }
         k = a;
         while (k < b && (R->t[k] == ' ' || R->t[k] == '\t')) k++;
-        if (k < b && R->t[k] == '#') {
+        if (k < b && (R->t[k] == '#' || at_cmd(R, k, "noindent"))) {
+            /* comments; the prose line `symdyn latex` puts before the
+             * abbreviations of a big model */
             blank(R, a, b);
         } else if (text_line_kind(R, a, b, &kind, &after)) {
             size_t e = b;
@@ -1576,6 +1800,11 @@ sd_status sd__hand_read(sd_ctx *ctx, const sd_model *m, const char *path, const 
     }
     R.t = sd_ctx_alloc(ctx, R.len + 1);
     if (!R.t) return SD_ENOMEM;
+    R.ph = sd_ctx_alloc(ctx, HAND_MAX_PH * sizeof *R.ph);
+    if (!R.ph) {
+        sd_ctx_dealloc(ctx, R.t, R.len + 1);
+        return SD_ENOMEM;
+    }
     if (R.len) memcpy(R.t, R.orig, R.len);
     R.t[R.len] = 0;
     if (text_lines(&R)) goto fail;
@@ -1583,8 +1812,17 @@ sd_status sd__hand_read(sd_ctx *ctx, const sd_model *m, const char *path, const 
     for (;;) {
         skip_separators(&R);
         if (R.pos >= R.len) break;
+        size_t end, k;
+        int newline = 0;
+        R.ended_by_newline = 0;
         if (parse_statement(&R)) goto fail;
-        if (!skip_separators(&R) && R.pos < R.len) {
+        newline = R.ended_by_newline;
+        end = R.pos;
+        if (!skip_separators(&R))
+            for (k = end; k < R.pos; k++) newline |= R.t[k] == '\n';
+        else
+            newline = 1;
+        if (!newline && R.pos < R.len) {
             char d[40];
             describe(&R, R.pos, d, sizeof d);
             herr(&R, R.pos, "unexpected %s after the equation (expected '\\\\', ',', '.' or "
@@ -1601,10 +1839,14 @@ sd_status sd__hand_read(sd_ctx *ctx, const sd_model *m, const char *path, const 
     }
     qsort(out->v, out->n, sizeof *out->v, cmp_items);
     sd_ctx_dealloc(ctx, R.t, R.len + 1);
+    sd_ctx_dealloc(ctx, R.defs, R.capdefs * sizeof *R.defs);
+    sd_ctx_dealloc(ctx, R.ph, HAND_MAX_PH * sizeof *R.ph);
     return SD_OK;
 fail:
     st = sd_ctx_status(ctx) != SD_OK ? sd_ctx_status(ctx) : SD_EPARSE;
     sd_ctx_dealloc(ctx, R.t, R.len + 1);
+    sd_ctx_dealloc(ctx, R.defs, R.capdefs * sizeof *R.defs);
+    sd_ctx_dealloc(ctx, R.ph, HAND_MAX_PH * sizeof *R.ph);
     sd__hand_list_free(ctx, out);
     return st;
 }
