@@ -39,6 +39,7 @@ typedef struct placeholder {
     sd_expr *sym;
     int input;       /* 1: a generalized force; 0: an entry designator */
     size_t index;    /* input: coordinate + 1, 0 for "by order" */
+    char base[8];    /* input: as written (\tau and u are two forces) */
     hand_kind kind;  /* designator */
     size_t i, j;
     sd_expr *given;  /* designator: the value the text gave it (for later uses) */
@@ -284,15 +285,16 @@ static int in_list(const char *s, const char *const *list)
 }
 
 /* The placeholder symbol for an input or designator (created on first use). */
-static sd_expr *placeholder_sym(hr *R, size_t off, int input, size_t index, hand_kind kind,
-                                size_t i, size_t j)
+static sd_expr *placeholder_sym(hr *R, size_t off, int input, const char *base, size_t index,
+                                hand_kind kind, size_t i, size_t j)
 {
     char name[80];
     size_t k;
     for (k = 0; k < R->nph; k++) {
         placeholder *p = &R->ph[k];
-        if (p->input == input && (input ? p->index == index
-                                         : (p->kind == kind && p->i == i && p->j == j)))
+        if (p->input == input &&
+            (input ? p->index == index && strcmp(p->base, base) == 0
+                   : (p->kind == kind && p->i == i && p->j == j)))
             return p->sym;
     }
     if (R->nph == HAND_MAX_PH) {
@@ -301,13 +303,14 @@ static sd_expr *placeholder_sym(hr *R, size_t off, int input, size_t index, hand
         return NULL;
     }
     if (input)
-        snprintf(name, sizeof name, "__hin_%zu", index);
+        snprintf(name, sizeof name, "__hin_%s_%zu", base, index);
     else
         snprintf(name, sizeof name, "__hent_%d_%zu_%zu", (int)kind, i, j);
     R->ph[R->nph].sym = sd_expr_sym(R->ctx, name);
     if (!R->ph[R->nph].sym) return hnull(R, off);
     R->ph[R->nph].input = input;
     R->ph[R->nph].index = index;
+    snprintf(R->ph[R->nph].base, sizeof R->ph[R->nph].base, "%s", input ? base : "");
     R->ph[R->nph].kind = kind;
     R->ph[R->nph].i = i;
     R->ph[R->nph].j = j;
@@ -342,6 +345,8 @@ static sd_expr *lookup_any(const hr *R, const char *name, size_t len)
 static int add_def(hr *R, size_t off, const char *name, size_t len, sd_expr *value)
 {
     if (len == 0 || len >= NAME_LEN) return herr(R, off, "name too long");
+    /* lookups are linear: bounded so that no input makes them quadratic for long */
+    if (R->ndefs == 50000) return herr(R, off, "more than 50000 abbreviations");
     if (R->ndefs == R->capdefs) {
         size_t nc = R->capdefs ? 2 * R->capdefs : 64;
         hdef *nv = sd_ctx_realloc(R->ctx, R->defs, R->capdefs * sizeof *nv, nc * sizeof *nv);
@@ -455,25 +460,25 @@ static sd_expr *resolve_name(hr *R, size_t off, const char *base, const char *su
                  R->n == 1 ? "" : "s");
             return NULL;
         }
-        return placeholder_sym(R, off, 1, k > 0 ? (size_t)k : 0, HK_TAU, 0, 0);
+        return placeholder_sym(R, off, 1, base, k > 0 ? (size_t)k : 0, HK_TAU, 0, 0);
     }
     if (!dots && strlen(base) == 1) {
         size_t i = 0, j = 0;
         char b = base[0];
         if ((b == 'M' || b == 'C') && sub_pair(sub, R->n, &i, &j))
-            return placeholder_sym(R, off, 0, 0, b == 'M' ? HK_M : HK_C, i, j);
+            return placeholder_sym(R, off, 0, "", 0, b == 'M' ? HK_M : HK_C, i, j);
         if (b == 'G' || b == 'D' || b == 'V') {
             long k = sub_number(sub);
             if (k >= 1 && (size_t)k <= R->n) {
                 kind = b == 'G' ? HK_G : b == 'D' ? HK_D : HK_V;
-                return placeholder_sym(R, off, 0, 0, kind, (size_t)k - 1, 0);
+                return placeholder_sym(R, off, 0, "", 0, kind, (size_t)k - 1, 0);
             }
         }
         if (!sub[0] && (b == 'T' || b == 'K'))
-            return placeholder_sym(R, off, 0, 0, HK_T, 0, 0);
+            return placeholder_sym(R, off, 0, "", 0, HK_T, 0, 0);
         if (!sub[0] && (b == 'U' || b == 'P'))
-            return placeholder_sym(R, off, 0, 0, HK_U, 0, 0);
-        if (!sub[0] && b == 'L') return placeholder_sym(R, off, 0, 0, HK_L, 0, 0);
+            return placeholder_sym(R, off, 0, "", 0, HK_U, 0, 0);
+        if (!sub[0] && b == 'L') return placeholder_sym(R, off, 0, "", 0, HK_L, 0, 0);
     }
     {
         char names[700];
@@ -748,10 +753,17 @@ static sd_expr *parse_name(hr *R)
         while (R->pos + run < R->len && is_alpha(R->t[R->pos + run])) run++;
         while (R->pos + run + dig < R->len && is_digit(R->t[R->pos + run + dig])) dig++;
         L = 1;
-        if (!dots) {
+        {
             size_t k;
             for (k = run < NAME_LEN - 1 ? run : NAME_LEN - 1; k >= 2; k--) {
-                if (sd_model_lookup(R->m, R->t + R->pos, k) ||
+                char word[NAME_LEN];
+                int whole = 0;
+                if (k == run) { /* theta1, theta_1, tau_2 written without the backslash */
+                    memcpy(word, R->t + R->pos, k);
+                    word[k] = 0;
+                    whole = in_list(word, GREEK) || in_list(word, INPUT_BASES);
+                }
+                if (sd_model_lookup(R->m, R->t + R->pos, k) || whole ||
                     (k == run && dig && sd_model_lookup(R->m, R->t + R->pos, k + dig))) {
                     L = k;
                     break;
@@ -949,7 +961,7 @@ static sd_expr *parse_primary(hr *R)
             if (R->pos + 2 < R->len && R->t[R->pos] == '{' && R->t[R->pos + 1] == 'L' &&
                 R->t[R->pos + 2] == '}') {
                 R->pos += 3;
-                return placeholder_sym(R, start, 0, 0, HK_L, 0, 0);
+                return placeholder_sym(R, start, 0, "", 0, HK_L, 0, 0);
             }
             herr(R, start, "only \\mathcal{L} (the Lagrangian) is understood");
             return NULL;
@@ -1029,9 +1041,10 @@ static int product_op(hr *R)
     skip_ws(R);
     /* Equations one per line without \\: after the '=', a line break before
      * a line with its own '=' ends the equation (no product across it). */
-    if (R->chain_has_eq && R->depth == 1 && line_has_eq(R, R->pos))
+    if (R->chain_has_eq && R->depth == 1)
         for (k = before; k < R->pos; k++)
             if (R->t[k] == '\n') {
+                if (!line_has_eq(R, R->pos)) break;
                 R->ended_by_newline = 1;
                 return -1;
             }
@@ -1142,7 +1155,7 @@ static int add_item(hr *R, hand_kind kind, size_t i, size_t j, sd_expr *value, i
     size_t k;
     /* M_{12} = ... makes M_{12} usable later */
     if (kind != HK_TAU && kind != HK_T && kind != HK_U && kind != HK_L && R->nph < HAND_MAX_PH &&
-        !placeholder_sym(R, off, 0, 0, kind, i, j))
+        !placeholder_sym(R, off, 0, "", 0, kind, i, j))
         return -1;
     for (k = 0; k < R->nph; k++)
         if (!R->ph[k].input && R->ph[k].kind == kind && R->ph[k].i == i && R->ph[k].j == j)

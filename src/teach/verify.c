@@ -172,6 +172,14 @@ static void put_expr(vr *V, sd_expr *e)
         sd_print_text(V->out, e);
 }
 
+/* Number of terms of a normal form. */
+static size_t nterms(const sd_expr *e)
+{
+    if (sd_expr_is_zero(e)) return 0;
+    if (sd_expr_kind(e) != SD_ADD) return 1;
+    return sd_expr_npairs(e) + !sd_expr_is_zero(sd_expr_coef(e));
+}
+
 static sd_expr *readable(vr *V, sd_expr *e)
 {
     sd_expr *c = sd_expr_compact(V->ctx, e, V->nstate, V->state);
@@ -373,7 +381,25 @@ static int check_item(vr *V, const char *path, const hand_item *it)
         else if (sd_expr_is_zero(r->cq)) r->st = RS_EXTRA;
         else if (sd_expr_is_zero(sd_expr_normal(ctx, sd_expr_add(ctx, r->cp, r->cq))))
             r->st = RS_SIGN;
-        else r->st = RS_COEF;
+        else {
+            /* (m l^2) q_ddot written for (m l^2 + I_m k_r^2) q_ddot is a missing
+             * term I_m k_r^2 q_ddot: the written coefficient is part of the
+             * derived one (the normal forms have no monomial in common with
+             * the rest), or the other way round */
+            sd_expr *delta = sd_expr_normal(ctx, sd_expr_sub(ctx, r->cq, r->cp));
+            if (!delta) return -1;
+            if (nterms(r->cq) == nterms(r->cp) + nterms(delta)) {
+                r->cq = delta;
+                r->cp = sd_expr_int(ctx, 0);
+                r->st = RS_MISSING;
+            } else if (nterms(r->cp) == nterms(r->cq) + nterms(delta)) {
+                r->cp = sd_expr_normal(ctx, sd_expr_neg(ctx, delta));
+                r->cq = sd_expr_int(ctx, 0);
+                r->st = RS_EXTRA;
+            } else {
+                r->st = RS_COEF;
+            }
+        }
     }
     {
         size_t mark = V->out->len;
