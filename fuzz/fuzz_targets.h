@@ -285,4 +285,66 @@ static inline int fuzz_pipeline_one(const uint8_t *data, size_t size)
     return bad;
 }
 
+/* The hand-derivation reader and comparison (sd_verify): the bytes are a
+ * person's HAND file, checked against a fixed small model with friction, a
+ * parameter named M and a prismatic coordinate, so that every kind of
+ * entry, name and attribution can be reached.  A result must be SD_OK with
+ * a summary that adds up, or an error with a message that starts with the
+ * file name (an input error has "path:line:col: error: "). */
+static const char fuzz_verify_model[] =
+    "model fuzzhand\n"
+    "coord q1 prismatic\n"
+    "coord theta2 revolute\n"
+    "param m1 m2 l g M F\n"
+    "gravity 0, -g, 0\n"
+    "point slider mass m1 at q1, 0, 0\n"
+    "point bob mass m2 at q1 + l*cos(theta2), l*sin(theta2), 0\n"
+    "potential 1/2*M*q1^2\n"
+    "friction theta2 viscous F\n";
+
+static inline int fuzz_verify_one(const uint8_t *data, size_t size)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    int bad = 0;
+    if (!ctx) return 0;
+    sd_model *m = sd_model_read(ctx, "fuzzhand.sdm", fuzz_verify_model,
+                                sizeof fuzz_verify_model - 1);
+    sd_dynamics *d = m ? sd_model_derive(m, NULL) : NULL;
+    if (!d) {
+        fuzz_report("fuzz_verify", "the fixed model does not derive");
+        sd_model_free(m);
+        sd_ctx_free(ctx);
+        return 1;
+    }
+    /* the budget counts from here: the derivation itself is not fuzzed */
+    sd_ctx_set_node_budget(ctx, sd_ctx_node_count(ctx) + FUZZ_NODE_BUDGET);
+    sd_buf rep;
+    sd_verify_summary sum;
+    sd_verify_opts o;
+    memset(&o, 0, sizeof o);
+    o.path = "hand.tex";
+    sd_buf_init(&rep, ctx);
+    sd_status st = sd_verify(d, (const char *)data, size, &o, &rep, &sum);
+    if (st == SD_OK) {
+        if (sum.checked == 0 || sum.wrong > sum.checked) {
+            fuzz_report("sd_verify", "SD_OK with a summary that does not add up");
+            bad = 1;
+        } else if (!rep.data || !strstr(rep.data, " agree with the derivation of fuzzhand\n")) {
+            fuzz_report("sd_verify", "SD_OK without the closing summary line");
+            bad = 1;
+        }
+    } else {
+        bad = fuzz_check_error(ctx, "sd_verify");
+        if (!bad && st == SD_EPARSE && strncmp(sd_ctx_errmsg(ctx), "hand.tex:", 9) != 0) {
+            fuzz_report("sd_verify", "a parse error without its position");
+            bad = 1;
+        }
+    }
+    sd_buf_free(&rep);
+    sd_dynamics_free(d);
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+    return bad;
+}
+
 #endif

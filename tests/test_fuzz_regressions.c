@@ -30,6 +30,7 @@ static const struct harness {
     {"dh", fuzz_dh_one, {"dh"}},
     {"urdf", fuzz_urdf_one, {"urdf"}},
     {"pipeline", fuzz_pipeline_one, {"model", "dh", "urdf"}},
+    {"verify", fuzz_verify_one, {"verify"}},
 };
 
 static int files_replayed, files_open, run_open;
@@ -117,6 +118,11 @@ TEST(entry_points_sane)
     CHECK_EQ_INT(fuzz_parse_one((const uint8_t *)"", 0), 0);
     CHECK_EQ_INT(fuzz_roundtrip_one((const uint8_t *)"x+1", 3), 0);
     CHECK_EQ_INT(fuzz_parse_one((const uint8_t *)"sin(x)^2", 8), 0);
+    CHECK_EQ_INT(fuzz_verify_one((const uint8_t *)"", 0), 0);
+    {
+        const char *hand = "G_2 = m_2 g l \\cos\\theta_2";
+        CHECK_EQ_INT(fuzz_verify_one((const uint8_t *)hand, strlen(hand)), 0);
+    }
 }
 
 int main(void)
