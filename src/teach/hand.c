@@ -347,13 +347,8 @@ static int add_def(hr *R, size_t off, const char *name, size_t len, sd_expr *val
     if (len == 0 || len >= NAME_LEN) return herr(R, off, "name too long");
     /* lookups are linear: bounded so that no input makes them quadratic for long */
     if (R->ndefs == 50000) return herr(R, off, "more than 50000 abbreviations");
-    if (R->ndefs == R->capdefs) {
-        size_t nc = R->capdefs ? 2 * R->capdefs : 64;
-        hdef *nv = sd_ctx_realloc(R->ctx, R->defs, R->capdefs * sizeof *nv, nc * sizeof *nv);
-        if (!nv) return -1;
-        R->defs = nv;
-        R->capdefs = nc;
-    }
+    if (sd__teach_grow(R->ctx, (void **)&R->defs, &R->capdefs, R->ndefs + 1, sizeof *R->defs))
+        return -1;
     memcpy(R->defs[R->ndefs].name, name, len);
     R->defs[R->ndefs].name[len] = 0;
     R->defs[R->ndefs].value = value;
@@ -1160,13 +1155,7 @@ static int add_item(hr *R, hand_kind kind, size_t i, size_t j, sd_expr *value, i
     for (k = 0; k < R->nph; k++)
         if (!R->ph[k].input && R->ph[k].kind == kind && R->ph[k].i == i && R->ph[k].j == j)
             R->ph[k].given = value;
-    if (l->n == l->cap) {
-        size_t nc = l->cap ? 2 * l->cap : 16;
-        hand_item *nv = sd_ctx_realloc(R->ctx, l->v, l->cap * sizeof *nv, nc * sizeof *nv);
-        if (!nv) return -1;
-        l->v = nv;
-        l->cap = nc;
-    }
+    if (sd__teach_grow(R->ctx, (void **)&l->v, &l->cap, l->n + 1, sizeof *l->v)) return -1;
     l->v[l->n].kind = kind;
     l->v[l->n].i = i;
     l->v[l->n].j = j;
@@ -1862,6 +1851,19 @@ fail:
     sd_ctx_dealloc(ctx, R.ph, HAND_MAX_PH * sizeof *R.ph);
     sd__hand_list_free(ctx, out);
     return st;
+}
+
+int sd__teach_grow(sd_ctx *ctx, void **v, size_t *cap, size_t need, size_t elem)
+{
+    size_t nc = *cap ? *cap : 16;
+    void *nv;
+    if (need <= *cap) return 0;
+    while (nc < need) nc *= 2;
+    nv = sd_ctx_realloc(ctx, *v, *cap * elem, nc * elem);
+    if (!nv) return -1;
+    *v = nv;
+    *cap = nc;
+    return 0;
 }
 
 void sd__hand_list_free(sd_ctx *ctx, hand_list *l)

@@ -33,6 +33,11 @@ typedef struct hand_list {
     size_t n, cap;
 } hand_list;
 
+/* Grows the array *v of *cap elements of size elem to hold need: 0, or -1
+ * (SD_ENOMEM in the context).  One place for the three growing arrays of
+ * the reader and the comparison. */
+int sd__teach_grow(sd_ctx *ctx, void **v, size_t *cap, size_t need, size_t elem);
+
 /* Reads every entry of text[0..len) into *out (items allocated from the
  * context; free with hand_list_free).  Returns SD_OK or the status, with
  * "path:line:col: error: ..." in the context. */

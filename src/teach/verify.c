@@ -68,13 +68,8 @@ static row *find_row(vr *V, sd_expr *state)
     size_t k;
     for (k = 0; k < V->nrows; k++)
         if (V->rows[k].state == state) return &V->rows[k];
-    if (V->nrows == V->cap) {
-        size_t nc = V->cap ? 2 * V->cap : 32;
-        row *nv = sd_ctx_realloc(V->ctx, V->rows, V->cap * sizeof *nv, nc * sizeof *nv);
-        if (!nv) return NULL;
-        V->rows = nv;
-        V->cap = nc;
-    }
+    if (sd__teach_grow(V->ctx, (void **)&V->rows, &V->cap, V->nrows + 1, sizeof *V->rows))
+        return NULL;
     memset(&V->rows[V->nrows], 0, sizeof V->rows[0]);
     V->rows[V->nrows].state = state;
     return &V->rows[V->nrows++];
@@ -211,7 +206,7 @@ static int prints_negative(vr *V, sd_expr *e)
     return neg;
 }
 
-static void diagnose(vr *V, int is_tau)
+static void diagnose(vr *V)
 {
     sd_ctx *ctx = V->ctx;
     size_t a, b;
@@ -301,7 +296,6 @@ static void diagnose(vr *V, int is_tau)
             V->ndiff++;
         }
     }
-    (void)is_tau;
 }
 
 static sd_expr *target_of(sd_dynamics *d, const hand_item *it)
@@ -401,12 +395,8 @@ static int check_item(vr *V, const char *path, const hand_item *it)
             }
         }
     }
-    {
-        size_t mark = V->out->len;
-        sd_buf_puts(V->out, ": differs from the derivation\n");
-        diagnose(V, is_tau);
-        (void)mark;
-    }
+    sd_buf_puts(V->out, ": differs from the derivation\n");
+    diagnose(V);
     if (sd_ctx_status(ctx) != SD_OK) return -1;
     return 0;
 }

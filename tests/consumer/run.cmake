@@ -19,7 +19,7 @@ if(STEP STREQUAL "install")
   endif()
   run(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${PREFIX}" ${cfg})
   foreach(f include/symdyn/symdyn.h include/symdyn/expr.h include/symdyn/model.h
-      include/symdyn/codegen.h include/symdyn/version.h)
+      include/symdyn/codegen.h include/symdyn/version.h include/symdyn/teach.h)
     if(NOT EXISTS "${PREFIX}/${f}")
       message(FATAL_ERROR "not installed: ${f}")
     endif()
