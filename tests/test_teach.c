@@ -437,6 +437,17 @@ TEST(hostile_sizes)
     for (k = 0; k < 5000; k++) strcat(s + 7 + k, "(");
     verify_str(LEC("pendulum"), s, &r);
     CHECK(r.st == SD_EPARSE && strstr(r.err, "nested too deeply"));
+    /* nesting without brackets: \frac\frac\frac... and \sqrt\sqrt... */
+    strcpy(s, "\\tau = ");
+    for (k = 0; k < 50000; k++) memcpy(s + 7 + 5 * k, "\\frac", 5);
+    s[7 + 5 * 50000] = 0;
+    verify_str(LEC("pendulum"), s, &r);
+    CHECK_MSG(r.st == SD_EPARSE && strstr(r.err, "nested too deeply"), "%s", r.err);
+    strcpy(s, "\\tau = ");
+    for (k = 0; k < 50000; k++) memcpy(s + 7 + 5 * k, "\\sqrt", 5);
+    s[7 + 5 * 50000] = 0;
+    verify_str(LEC("pendulum"), s, &r);
+    CHECK_MSG(r.st == SD_EPARSE && strstr(r.err, "nested too deeply"), "%s", r.err);
     /* 20000 terms m + m + ... */
     strcpy(s, "\\tau = m");
     for (k = 0; k < 20000; k++) memcpy(s + 8 + 4 * k, " + m", 4);
@@ -454,6 +465,12 @@ TEST(hostile_sizes)
     verify_text(LEC("pendulum"), s, (1u << 20) + 1, &r);
     CHECK(r.st == SD_EPARSE && strstr(r.err, "input larger than"));
     free(s);
+    /* errors of the core's arithmetic keep their status and get a position */
+    verify_str(LEC("pendulum"), "\\tau = m \\log 0", &r);
+    CHECK_MSG(r.st == SD_EDOMAIN && strncmp(r.err, "hand.tex:1:10: error: ", 22) == 0, "%s",
+              r.err);
+    verify_str(LEC("pendulum"), "\\tau = 10^{400} m", &r);
+    CHECK_MSG(r.st == SD_EOVERFLOW && strncmp(r.err, "hand.tex:1:", 11) == 0, "%s", r.err);
 }
 
 /* ------------------------------------------------------------------------ */

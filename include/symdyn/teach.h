@@ -60,9 +60,10 @@ typedef struct sd_verify_summary {
  * terms, each attributed to M, C qd, G or friction.
  *
  * Returns SD_OK when the text was read and compared, whatever the verdict
- * (see *summary, which may be NULL); SD_EPARSE with "path:line:col: error:
- * ..." for text it cannot read (an unknown name is listed with the model's
- * names); SD_ENOMEM / SD_EBUDGET as always.
+ * (see *summary, which may be NULL); for text it cannot read SD_EPARSE (or
+ * SD_EDOMAIN / SD_EOVERFLOW for \frac{1}{0}, \log 0, 10^{400}) with a
+ * message "path:line:col: error: ..." (an unknown name is listed with the
+ * model's names); SD_ENOMEM / SD_EBUDGET as always.
  */
 SD_API sd_status sd_verify(sd_dynamics *d, const char *text, size_t len,
                            const sd_verify_opts *opts, sd_buf *report,

@@ -60,7 +60,10 @@ int sd_cli_verify(sd_dynamics *d, const char *hand_path, sd_buf *out)
     vo.path = strcmp(hand_path, "-") == 0 ? "<stdin>" : hand_path;
     st = sd_verify(d, text, len, &vo, out, &sum);
     free(text);
-    if (st == SD_EPARSE) {
+    /* input errors carry "HAND:line:col: error: " (a syntax error, or 1/0,
+     * log 0, an overflowing number in HAND) */
+    if (st != SD_OK && strncmp(sd_ctx_errmsg(d->ctx), vo.path, strlen(vo.path)) == 0 &&
+        sd_ctx_errmsg(d->ctx)[strlen(vo.path)] == ':') {
         fprintf(stderr, "%s\n", sd_ctx_errmsg(d->ctx));
         return 1;
     }

@@ -124,7 +124,8 @@ static sd_expr *hnull(hr *R, size_t off)
     sd_status st = sd_ctx_status(R->ctx);
     if (st == SD_OK) {
         herr(R, off, "cannot build this expression");
-    } else if (st != SD_ENOMEM && st != SD_EBUDGET) {
+    } else if (st != SD_ENOMEM && st != SD_EBUDGET && st != SD_EPARSE &&
+               strncmp(sd_ctx_errmsg(R->ctx), R->path, strlen(R->path)) != 0) {
         /* a domain error or overflow of the core: same message, with where */
         char msg[400];
         int line, col;
@@ -703,8 +704,18 @@ static sd_expr *parse_arg(hr *R)
         size_t s = R->pos++;
         return sd_parse(R->ctx, R->t + s, 1, NULL);
     }
-    if (R->pos < R->len && (is_alpha(R->t[R->pos]) || R->t[R->pos] == '\\'))
-        return parse_factor(R);
+    if (R->pos < R->len && (is_alpha(R->t[R->pos]) || R->t[R->pos] == '\\')) {
+        /* \frac\frac\frac... nests without brackets: counted like them */
+        sd_expr *e;
+        if (++R->depth > HAND_MAX_DEPTH) {
+            herr(R, R->pos, "expression nested too deeply (more than %d levels)",
+                 HAND_MAX_DEPTH);
+            return NULL;
+        }
+        e = parse_factor(R);
+        R->depth--;
+        return e;
+    }
     {
         char d[40];
         describe(R, R->pos, d, sizeof d);
