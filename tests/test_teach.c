@@ -473,6 +473,70 @@ TEST(hostile_sizes)
     CHECK_MSG(r.st == SD_EOVERFLOW && strncmp(r.err, "hand.tex:1:", 11) == 0, "%s", r.err);
 }
 
+/* Out of memory inside sd_verify: the N-th allocation after the derivation
+ * fails, for every N until one run succeeds; each run must end in SD_OK or
+ * SD_ENOMEM, never crash, and leave no block behind after sd_ctx_free. */
+static long fi_armed = -1, fi_count;
+static long long fi_bytes;
+static void *fi_alloc(void *ud, void *ptr, size_t osize, size_t nsize)
+{
+    (void)ud;
+    if (nsize == 0) {
+        if (ptr) fi_bytes -= (long long)osize;
+        free(ptr);
+        return NULL;
+    }
+    if (fi_armed >= 0 && fi_count++ == fi_armed) return NULL;
+    {
+        void *p = realloc(ptr, nsize);
+        if (p) fi_bytes += (long long)nsize - (ptr ? (long long)osize : 0);
+        return p;
+    }
+}
+
+TEST(out_of_memory_in_verify)
+{
+    const char *hand = "$$\\begin{aligned}(m_1 + m_2)\\ddot{q}_1 - m_2l\\ddot{q}_2\\sin q_2 - "
+                       "m_2l\\dot{q}_2^2\\cos q_2 &= \\tau_1 \\\\ m_2l^2\\ddot{q}_1 - "
+                       "m_2l\\dot{q}_1\\sin q_2 + m_2gl\\cos q_2 &= \\tau_2\\end{aligned}$$\n"
+                       "M[1,1] = m1 + m2\nw1 = l*m2\n";
+    long n;
+    int done = 0;
+    for (n = 0; n < 100000 && !done; n++) {
+        sd_ctx *ctx;
+        sd_model *m;
+        sd_dynamics *d;
+        sd_buf b;
+        sd_verify_summary sum;
+        sd_status st;
+        fi_armed = -1;
+        fi_bytes = 0;
+        ctx = sd_ctx_new(fi_alloc, NULL);
+        m = sd_model_load(ctx, LEC("slider_pendulum"));
+        d = m ? sd_model_derive(m, NULL) : NULL;
+        CHECK(d != NULL);
+        if (!d) break;
+        fi_count = 0;
+        fi_armed = n;
+        sd_buf_init(&b, ctx);
+        st = sd_verify(d, hand, strlen(hand), NULL, &b, &sum);
+        CHECK_MSG(st == SD_OK || st == SD_ENOMEM, "N=%ld: status %d (%s)", n, (int)st,
+                  sd_ctx_errmsg(ctx));
+        if (st == SD_ENOMEM) CHECK(sd_ctx_errmsg(ctx)[0] != 0);
+        if (st == SD_OK && fi_count <= n) {
+            done = 1; /* no allocation failed: every N has been tried */
+            CHECK_EQ_INT(sum.wrong, 1);
+        }
+        fi_armed = -1;
+        sd_buf_free(&b);
+        sd_dynamics_free(d);
+        sd_model_free(m);
+        sd_ctx_free(ctx);
+        CHECK_MSG(fi_bytes == 0, "N=%ld: %lld bytes not freed", n, fi_bytes);
+    }
+    CHECK(done);
+}
+
 /* ------------------------------------------------------------------------ */
 /* CLI                                                                       */
 
@@ -535,6 +599,7 @@ int main(void)
     RUN(matching_to_coordinates);
     RUN(hostile_inputs);
     RUN(hostile_sizes);
+    RUN(out_of_memory_in_verify);
     RUN(cli_exit_codes);
     return TEST_REPORT();
 }
