@@ -6,4 +6,5 @@
 #include "symdyn/model.h"
 #include "symdyn/codegen.h"
 #include "symdyn/sim.h"
+#include "symdyn/teach.h"
 #endif
