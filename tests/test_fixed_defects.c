@@ -152,10 +152,12 @@ TEST(messages_locale_independent)
         sd_ctx *ctx = sd_ctx_new(NULL, NULL);
         CHECK(ctx != NULL);
         if (ctx) {
+            /* (a warning since issue 13: real robot files carry such tensors) */
             sd_model *m = sd_model_read(ctx, "npd.sdm", text, sizeof text - 1);
-            CHECK(m == NULL);
-            CHECK_MSG(strstr(sd_ctx_errmsg(ctx), "negative principal moment (-2.5)") != NULL,
-                      "%s", sd_ctx_errmsg(ctx));
+            CHECK(m != NULL && sd_model_nwarnings(m) == 1);
+            CHECK_MSG(m && strstr(sd_model_warning(m, 0),
+                                  "negative principal moment (principal moments 1, 1, -2.5)") != NULL,
+                      "%s", m ? sd_model_warning(m, 0) : sd_ctx_errmsg(ctx));
             sd_model_free(m);
             sd_ctx_clear_error(ctx);
             /* a real argument that makes exp overflow */

@@ -91,7 +91,6 @@ static const hcase cases[] = {
     {"duplicate_param.sdm", SD_EINVAL, "duplicate name 'm'", 4, 7, 0, NULL},
     {"param_shadows_velocity.sdm", SD_EINVAL, "q_dot", 3, 7, 0, NULL},
     {"asymmetric_inertia.sdm", SD_EINVAL, "not symmetric", 4, 0, 0, NULL},
-    {"non_pd_inertia.sdm", SD_EINVAL, "negative principal moment", 4, 0, 0, NULL},
     {"dh_unknown_param.sdm", SD_EPARSE, "unknown DH parameter 'b'", 3, 0, 0, NULL},
     {"dh_duplicate_param.sdm", SD_EPARSE, "duplicate DH parameter 'a'", 3, 0, 0, NULL},
     {"dh_missing_value.sdm", SD_EPARSE, "expected a value for DH parameter 'alpha'", 3, 37, 0,
@@ -101,6 +100,7 @@ static const hcase cases[] = {
     {"../../examples/lecture/planar2.sdm", SD_EBUDGET, "node budget", 0, 0, 50, NULL},
     /* must work */
     {"triangle_inequality.sdm", SD_OK, "triangle inequality", 0, 0, 0, NULL},
+    {"non_pd_inertia.sdm", SD_OK, "negative principal moment", 0, 0, 0, NULL},
     {"c_keywords.sdm", SD_OK, NULL, 0, 0, 0, NULL},
     {"urdf_c_keywords.urdf", SD_OK, NULL, 0, 0, 0, NULL},
     /* URDF */

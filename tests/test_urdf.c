@@ -214,10 +214,6 @@ TEST(test_urdf_errors)
         "<inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\"/></inertial>\n"
         "</link>\n<joint name=\"j\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/></joint>\n</robot>",
         4, 28, "<inertia> needs the attribute 'izz'");
-    ERR("<robot name=\"r\">\n<link name=\"a\"/>\n<link name=\"b\">\n<inertial><mass value=\"1\"/>"
-        "<inertia ixx=\"-1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial>\n"
-        "</link>\n<joint name=\"j\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/></joint>\n</robot>",
-        4, 1, "negative principal moment");
     ERR(HEAD "<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/>\n"
              "<dynamics damping=\"-1\"/></joint>\n</robot>",
         5, 1, "negative damping or friction");

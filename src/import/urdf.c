@@ -804,7 +804,16 @@ static sd_status link_body(urdf *u, ulink *l)
             for (int k = 0; k < 3; k++) com[k] = zero;
         }
     }
-    if (sd_model_add_body(u->m, l->ident, frame, mass.e, com, I) != SD_OK) return api_fail(u, ie);
+    {
+        /* the model's warnings (non-physical inertia) point at <inertial> */
+        size_t nw0 = sd_model_nwarnings(u->m);
+        char pre[600];
+        if (sd_model_add_body(u->m, l->ident, frame, mass.e, com, I) != SD_OK)
+            return api_fail(u, ie);
+        snprintf(pre, sizeof pre, "%.500s:%d:%d: warning: ", u->path, EL(u, ie)->line,
+                 EL(u, ie)->col);
+        sd__model_prefix_warnings(u->m, nw0, pre);
+    }
     return SD_OK;
 }
 

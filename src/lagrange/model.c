@@ -675,20 +675,31 @@ sd_status sd_model_add_body(sd_model *m, const char *name, int frame, sd_expr *m
             if (fabs(a[k]) > scale) scale = fabs(a[k]);
         }
         sym_eigen3(a, ev);
+        /* Real robot files (CAD exports) carry tiny non-physical tensors on
+         * parts that hardly matter; the dynamics stay well defined, so this
+         * is a warning with the numbers, as in the libraries users compare
+         * with.  Callers that want to refuse it check the warnings (the CLI's
+         * --strict). */
         for (k = 0; k < 3; k++)
             if (ev[k] < -1e-12 * (scale > 1 ? scale : 1)) {
-                char num[SD__FMT_DOUBLE_MAX];
-                return sd_ctx_error(m->ctx, SD_EINVAL,
-                                    "inertia tensor of '%.255s' has a negative principal "
-                                    "moment (%s)",
-                                    name, sd__fmt_double(num, ev[k], 6));
+                char e0[SD__FMT_DOUBLE_MAX], e1[SD__FMT_DOUBLE_MAX], e2[SD__FMT_DOUBLE_MAX];
+                add_warning(m,
+                            "inertia tensor of '%.255s' has a negative principal moment "
+                            "(principal moments %s, %s, %s): not physically realisable",
+                            name, sd__fmt_double(e0, ev[0], 6), sd__fmt_double(e1, ev[1], 6),
+                            sd__fmt_double(e2, ev[2], 6));
+                break;
             }
-        for (k = 0; k < 3; k++)
+        /* a negative moment already said "not realisable": one warning */
+        for (k = k < 3 ? 3 : 0; k < 3; k++)
             if (ev[k] > ev[(k + 1) % 3] + ev[(k + 2) % 3] + 1e-12 * (scale > 1 ? scale : 1)) {
+                char e0[SD__FMT_DOUBLE_MAX], e1[SD__FMT_DOUBLE_MAX], e2[SD__FMT_DOUBLE_MAX];
                 add_warning(m,
                             "inertia tensor of '%.255s' violates the triangle inequality "
-                            "(not physically realisable)",
-                            name);
+                            "(principal moments %s > %s + %s): not physically realisable",
+                            name, sd__fmt_double(e0, ev[k], 6),
+                            sd__fmt_double(e1, ev[(k + 1) % 3], 6),
+                            sd__fmt_double(e2, ev[(k + 2) % 3], 6));
                 break;
             }
     }
