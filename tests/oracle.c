@@ -273,6 +273,9 @@ void or_rnea(const or_robot *r, const double *q, const double *qd, const double 
             for (int k = 0; k < 6; k++) f[b->parent][k] += fp[k];
         }
     }
+    /* motors: T gains 1/2 Im kr^2 qd^2, hence tau gains Im kr^2 qdd (as in
+     * the CRBA below) */
+    for (i = 0; i < r->ncoords; i++) tau[i] += r->motor[i] * qdd[i];
 }
 
 /* ---- CRBA with explicit 6x6 matrices ------------------------------------ */

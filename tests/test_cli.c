@@ -400,6 +400,65 @@ TEST(urdf_input)
     CHECK(1); /* no URDF file available */
 }
 
+/* Real robot files: non-physical inertia is a warning unless --strict; a
+ * URDF named .xml is recognised; --gravity and --add change the model. */
+TEST(foreign_options)
+{
+    const char *arm = "tests/urdf/sw_export_arm.xml", *cp = "examples/robots/cartpole.urdf";
+    char add[700], args[2048];
+    snprintf(add, sizeof add, "%s/payload.sdm", tmpdir);
+    CHECK(write_text(add, "body payload frame pole mass 1/2 com 0, 0, 0.05 inertia 1e-3, 1e-3, 2e-3\n"
+                          "motor cart_to_pole inertia 0.0001 ratio 100\n") == 0);
+    snprintf(args, sizeof args, "info %s", arm);
+    CHECK_MSG(run(args) == 0, "%s", err_text);
+    CHECK(strstr(out_text, "tests/urdf/sw_export_arm.xml:331:5: warning: inertia tensor of "
+                           "'camera_link' has a negative principal moment") != NULL);
+    snprintf(args, sizeof args, "info --strict %s", arm);
+    CHECK(run(args) == 1);
+    CHECK(strstr(err_text, ":331:5: warning: ") != NULL);
+    CHECK(strstr(err_text, "symdyn: error: --strict: 2 warnings about the model") != NULL);
+    CHECK(out_text[0] == 0);
+    /* a model without warnings passes --strict */
+    snprintf(args, sizeof args, "check --strict %s", good_model);
+    CHECK_MSG(run(args) == 0, "%s", err_text);
+
+    /* --gravity: the URDF's 9.81 along -z replaced */
+    snprintf(args, sizeof args, "text %s", cp);
+    CHECK(run(args) == 0);
+    CHECK(strstr(out_text, "981") != NULL);
+    snprintf(args, sizeof args, "text --gravity 0,0,-1.62 %s", cp);
+    CHECK_MSG(run(args) == 0, "%s", err_text);
+    CHECK(strstr(out_text, "981") == NULL && strstr(out_text, "G[2] = -81/10*sin(cart_to_pole)") != NULL);
+    snprintf(args, sizeof args, "check --gravity=0.5,-1,-9.7 %s", cp);
+    CHECK_MSG(run(args) == 0, "%s", err_text);
+    {
+        static const char *const bad[] = {"1,2", "1,2,3,4", "g,0,0", "1e999,0,0", ",,",
+                                          "0,0,(1", "0;0;9.81", "0,0,q_dot"};
+        size_t i;
+        for (i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+            snprintf(args, sizeof args, "info --gravity '%s' %s", bad[i], good_model);
+            CHECK_MSG(run(args) == 2, "--gravity %s accepted", bad[i]);
+            CHECK(starts_with(err_text, "symdyn: error: --gravity"));
+        }
+    }
+    CHECK(run("info --gravity") == 2);
+
+    /* --add: a payload on the pole and a motor on its joint */
+    snprintf(args, sizeof args, "info --add %s %s", add, cp);
+    CHECK_MSG(run(args) == 0, "%s", err_text);
+    CHECK(strstr(out_text, "parameters (0)") != NULL);
+    snprintf(args, sizeof args, "check --add %s %s", add, cp);
+    CHECK_MSG(run(args) == 0, "%s", err_text);
+    CHECK(write_text(add, "body payload frame nowhere mass 1\n") == 0);
+    snprintf(args, sizeof args, "check --add %s %s", add, cp);
+    CHECK(run(args) == 1);
+    CHECK(starts_with(err_text, add) && strstr(err_text, ":1:") && strstr(err_text, "nowhere"));
+    snprintf(args, sizeof args, "check --add %s/none.sdm %s", tmpdir, cp);
+    CHECK(run(args) == 1);
+    CHECK(strstr(err_text, "none.sdm:1:1: error: cannot read the file") != NULL);
+    unlink(add);
+}
+
 static void cleanup_tmpdir(void)
 {
     DIR *d = opendir(tmpdir);
@@ -443,6 +502,7 @@ int main(void)
         RUN(node_budget);
         RUN(atomic_output);
         RUN(dev_full);
+        RUN(foreign_options);
     } else {
         fprintf(stderr, "test_cli: no model in examples/lecture/\n");
         test_failed_tests++;

@@ -345,19 +345,23 @@ TEST(api_inertia)
     sd_ctx_clear_error(ctx);
     I[1] = P(ctx, "(a + 1)^2"), I[3] = P(ctx, "a^2 + 2*a + 1"); /* symmetric, not identical */
     CHECK(sd_model_add_body(m, "b", f, sd_expr_int(ctx, 1), com, I) == SD_OK);
-    /* negative principal moment: error */
+    /* negative principal moment (CAD noise in real robot files): a warning
+     * with the principal moments, exactly one */
+    CHECK_EQ_INT(sd_model_nwarnings(m), 0);
     for (k = 0; k < 9; k++) I[k] = sd_expr_int(ctx, 0);
     I[0] = sd_expr_int(ctx, -1), I[4] = I[8] = sd_expr_int(ctx, 1);
-    CHECK(sd_model_add_body(m, "c", f, sd_expr_int(ctx, 1), com, I) == SD_EINVAL);
-    CHECK(strstr(sd_ctx_errmsg(ctx), "negative principal moment") != NULL);
-    sd_ctx_clear_error(ctx);
+    CHECK(sd_model_add_body(m, "c", f, sd_expr_int(ctx, 1), com, I) == SD_OK);
+    CHECK_EQ_INT(sd_model_nwarnings(m), 1);
+    CHECK(sd_model_warning(m, 0) &&
+          strstr(sd_model_warning(m, 0), "negative principal moment (principal moments ") &&
+          strstr(sd_model_warning(m, 0), "-1"));
     /* triangle inequality (PUMA link 3): a warning only */
-    CHECK_EQ_INT(sd_model_nwarnings(m), 0);
     I[0] = P(ctx, "0.066"), I[4] = P(ctx, "0.086"), I[8] = P(ctx, "0.0125");
     CHECK(sd_model_add_body(m, "d", f, sd_expr_int(ctx, 1), com, I) == SD_OK);
-    CHECK_EQ_INT(sd_model_nwarnings(m), 1);
-    CHECK(sd_model_warning(m, 0) && strstr(sd_model_warning(m, 0), "triangle") != NULL);
-    CHECK(sd_model_warning(m, 1) == NULL);
+    CHECK_EQ_INT(sd_model_nwarnings(m), 2);
+    CHECK(sd_model_warning(m, 1) && strstr(sd_model_warning(m, 1), "triangle") != NULL &&
+          strstr(sd_model_warning(m, 1), "(principal moments 0.086 > 0.0125 + 0.066)") != NULL);
+    CHECK(sd_model_warning(m, 2) == NULL);
     sd_model_free(m);
     sd_ctx_free(ctx);
 }
@@ -480,10 +484,8 @@ TEST(reader_errors)
                  "mass must be positive");
     EXPECT_ERROR("coord x\nframe f : rotz(x)\nbody b frame f mass 1 inertia 1,2,0, 3,1,0, 0,0,1\n",
                  "t.sdm:3:31: error: ", "not symmetric");
-    EXPECT_ERROR("coord x\nframe f : rotz(x)\nbody b frame f mass 1 inertia -1, 1, 1, 0, 0, 0\n",
-                 "t.sdm:3:31: error: ", "negative principal moment");
     EXPECT_ERROR("coord x\nframe f : rotz(x)\nbody b frame f mass 1 inertia 1, 1, 1, 0\n",
-                 "t.sdm:3:31: error: ", "expected 6 or 9 components, got 4");
+                 "t.sdm:3:31: error: ", "expected 3, 6 or 9 components, got 4");
     EXPECT_ERROR("", "t.sdm:1:1: error: ", "empty model: no coordinates");
     EXPECT_ERROR("# only a comment\n\nparam m\n", "t.sdm:1:1: error: ",
                  "empty model: no coordinates");
@@ -562,6 +564,61 @@ TEST(reader_warnings_puma)
     d = m ? sd_model_derive(m, NULL) : NULL;
     CHECK_MSG(d != NULL, "%s", sd_ctx_errmsg(ctx));
     sd_dynamics_free(d);
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+}
+
+/* Foreign files: a UTF-8 byte order mark (columns count after it), the
+ * three-entry diagonal inertia, and sd_model_read_into (statements added to
+ * an existing model, e.g. a URDF robot). */
+TEST(reader_foreign)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    static const char bom[] = "\xEF\xBB\xBF" "model b\ncoord q\nframe f : rotz(q)\n"
+                              "body k frame f mass 2 inertia 1, 2, 3\n";
+    static const char bom_bad[] = "\xEF\xBB\xBF" "coord q\nfoo\n";
+    static const char bom_bad1[] = "\xEF\xBB\xBF  bar\n";
+    sd_model *m = sd_model_read(ctx, "t.sdm", bom, strlen(bom));
+    sd_dynamics *d;
+    int line = 0, col = 0;
+    CHECK_MSG(m != NULL, "%s", sd_ctx_errmsg(ctx));
+    d = m ? sd_model_derive(m, NULL) : NULL;
+    /* the inertia 1, 2, 3 is diag(1, 2, 3): about z (Izz = 3) only */
+    CHECK(d && d->n == 1 && sd_expr_is_number(d->M[0]) &&
+          sd_expr_number_to_double(d->M[0]) == 3.0);
+    sd_dynamics_free(d);
+    sd_model_free(m);
+    EXPECT_ERROR(bom_bad, "t.sdm:2:1: error: ", "unknown statement 'foo'");
+    EXPECT_ERROR(bom_bad1, "t.sdm:1:3: error: ", "unknown statement 'bar'");
+    /* a second BOM (or one later in the file) is not skipped */
+    EXPECT_ERROR("\xEF\xBB\xBF\xEF\xBB\xBF" "coord q\n", "t.sdm:1:1: error: ", "expected a statement");
+
+    /* read_into: names of the model resolve, errors have positions, the
+     * model keeps its name */
+#define READ_INTO(m, path, text) sd_model_read_into(m, path, text, strlen(text))
+    m = sd_model_read(ctx, "base.sdm", "model base\ncoord q\nframe f : rotz(q)\n", 37);
+    CHECK_MSG(m != NULL, "%s", sd_ctx_errmsg(ctx));
+    if (m) {
+        CHECK(READ_INTO(m, "add.sdm", "body p frame f mass 1 com 1, 0, 0\nmotor q inertia 1/10\n") == SD_OK);
+        CHECK(strcmp(sd_model_name(m), "base") == 0);
+        d = sd_model_derive(m, NULL);
+        /* point mass 1 at radius 1 plus the motor's 1/10 */
+        CHECK(d && sd_expr_is_number(d->M[0]) && fabs(sd_expr_number_to_double(d->M[0]) - 1.1) < 1e-15);
+        sd_dynamics_free(d);
+        CHECK(READ_INTO(m, "add.sdm", "\nmodel other\n") == SD_EPARSE);
+        CHECK(strncmp(sd_ctx_errmsg(ctx), "add.sdm:2:1: error: 'model' in a file that adds", 47) == 0);
+        sd_ctx_error_pos(ctx, &line, &col);
+        CHECK(line == 2 && col == 1);
+        sd_ctx_clear_error(ctx);
+        CHECK(READ_INTO(m, "add.sdm", "body p2 frame g mass 1\n") != SD_OK);
+        CHECK(strstr(sd_ctx_errmsg(ctx), "add.sdm:1:") && strstr(sd_ctx_errmsg(ctx), "'g'"));
+        sd_ctx_clear_error(ctx);
+        CHECK(sd_model_read_into(m, "missing/none.sdm", NULL, 0) == SD_EIO);
+        CHECK(strstr(sd_ctx_errmsg(ctx), "missing/none.sdm:1:1: error: cannot read the file"));
+        sd_ctx_clear_error(ctx);
+        CHECK(sd_model_read_into(m, "empty.sdm", "", 0) == SD_OK); /* adds nothing */
+        CHECK(sd_model_read_into(NULL, "x.sdm", "", 0) == SD_EINVAL);
+    }
     sd_model_free(m);
     sd_ctx_free(ctx);
 }
@@ -696,6 +753,7 @@ int main(void)
     RUN(reader_syntax_error_position);
     RUN(reader_warnings_puma);
     RUN(reader_doc_examples);
+    RUN(reader_foreign);
     RUN(reader_garbage);
     RUN(properties_all_examples);
     RUN(el_residual_symbolic);

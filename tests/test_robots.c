@@ -97,6 +97,20 @@ static double max_err(const double *a, const double *b, size_t n)
 }
 
 /* The comparison of one derived model with its oracle at `nstates` states. */
+/* The URDF joint name `raw` becomes the coordinate `name` by the rule of
+ * docs/urdf.md: every character outside [A-Za-z0-9_] is '_' (joint_0.0 ->
+ * joint_0_0).  Written from the document, not from the importer. */
+static int same_ident(const char *name, const char *raw)
+{
+    size_t i;
+    for (i = 0; raw[i]; i++) {
+        char c = raw[i];
+        int keep = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9');
+        if (name[i] != (keep ? c : '_')) return 0;
+    }
+    return name[i] == 0;
+}
+
 static void compare(const char *what, sd_model *m, sd_dynamics *d, const or_robot *r,
                     int nstates, double *worst)
 {
@@ -108,7 +122,7 @@ static void compare(const char *what, sd_model *m, sd_dynamics *d, const or_robo
     CHECK_EQ_INT(n, r->ncoords);
     if (n != r->ncoords) return;
     for (i = 0; i < n; i++)
-        CHECK_MSG(r->coord_name[i][0] == 0 || strcmp(sd_expr_name(d->q[i]), r->coord_name[i]) == 0,
+        CHECK_MSG(r->coord_name[i][0] == 0 || same_ident(sd_expr_name(d->q[i]), r->coord_name[i]),
                   "%s: coordinate %zu is %s, oracle %s", what, i, sd_expr_name(d->q[i]),
                   r->coord_name[i]);
     evalset_init(&es, m, d);
@@ -277,6 +291,106 @@ TEST(test_urdf_tricky)
     if (m) d = sd_model_derive(m, NULL);
     CHECK_MSG(d != NULL, "%s", sd_ctx_errmsg(ctx));
     if (d) compare("tricky.urdf", m, d, r, 5, &worst);
+    sd_dynamics_free(d);
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+    free(r);
+}
+
+/* Real-world-shaped files (tests/urdf/): a SolidWorks-exporter arm and a
+ * xacro-generated mobile-manipulator torso (UTF-8 BOM, CRLF, mimic
+ * gripper, prismatic lift), both named .xml, with many fixed links, meshes,
+ * transmissions, gazebo tags and CAD-noise inertia (a 1e-6 kg part with a
+ * negative principal moment, a triangle-violating IMU): sd_model_load must
+ * sniff the content, load them with warnings (not refuse them), and the
+ * dynamics must match the oracle. */
+static void check_warnings(const char *path, size_t expect, const char *needle)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    sd_model *m = sd_model_load(ctx, path);
+    char pre[300];
+    size_t i, found = 0;
+    CHECK_MSG(m != NULL, "%s: %s", path, sd_ctx_errmsg(ctx));
+    snprintf(pre, sizeof pre, "%s:", path);
+    CHECK_EQ_INT(sd_model_nwarnings(m), expect);
+    for (i = 0; m && i < sd_model_nwarnings(m); i++) {
+        const char *w = sd_model_warning(m, i);
+        CHECK_MSG(strncmp(w, pre, strlen(pre)) == 0 && strstr(w, ": warning: inertia tensor of '"),
+                  "%s: warning '%s' without position", path, w);
+        if (strstr(w, needle)) found++;
+    }
+    CHECK_MSG(found == 1, "%s: no warning with '%s'", path, needle);
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+}
+
+TEST(test_urdf_real_world)
+{
+    check_urdf("tests/urdf/sw_export_arm.xml", 6);
+    check_warnings("tests/urdf/sw_export_arm.xml", 2,
+                   ":331:5: warning: inertia tensor of 'camera_link' has a negative principal "
+                   "moment (principal moments 1e-10, 2.1e-09, -3.5e-08)");
+    check_urdf("tests/urdf/torso_gripper.xml", 4);
+    check_warnings("tests/urdf/torso_gripper.xml", 1,
+                   ":50:5: warning: inertia tensor of 'base_antenna_left_link' has a negative "
+                   "principal moment");
+}
+
+/* A payload and a motor added to a URDF robot by a model file
+ * (sd_model_read_into, the CLI's --add), and a gravity other than URDF's
+ * 9.81 along -z (the CLI's --gravity): the oracle gets the same changes. */
+static const char *const two_link_urdf =
+    "<robot name=\"two\">\n<link name=\"base\"/>\n"
+    "<link name=\"l1\"><inertial><origin xyz=\"0.2 0 0\"/><mass value=\"1.2\"/>"
+    "<inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.02\" iyz=\"0\" izz=\"0.02\"/></inertial></link>\n"
+    "<link name=\"l2\"><inertial><origin xyz=\"0.15 0 0\"/><mass value=\"0.8\"/>"
+    "<inertia ixx=\"0.005\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial></link>\n"
+    "<joint name=\"j1\" type=\"revolute\"><parent link=\"base\"/><child link=\"l1\"/><axis xyz=\"0 1 0\"/></joint>\n"
+    "<joint name=\"j2\" type=\"revolute\"><parent link=\"l1\"/><child link=\"l2\"/>"
+    "<origin xyz=\"0.4 0 0\"/><axis xyz=\"0 1 0\"/></joint>\n</robot>\n";
+
+TEST(test_urdf_payload_gravity)
+{
+    static const char add[] = "# payload and motor for two.urdf\n"
+                              "body payload frame l2 mass 1/2 com 0.3, 0, 0.05 inertia 0.001, 0.002, 0.003\n"
+                              "motor j1 inertia 0.0001 ratio 50\n";
+    or_robot *r = malloc(sizeof *r);
+    char err[256];
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    sd_model *m;
+    sd_dynamics *d = NULL;
+    sd_expr *g[3];
+    or_body pb;
+    double worst = 0;
+    CHECK_MSG(or_robot_from_urdf(r, two_link_urdf, strlen(two_link_urdf), err, sizeof err) == 0,
+              "%s", err);
+    CHECK_EQ_INT(r->nb, 2);
+    memset(&pb, 0, sizeof pb);
+    pb.parent = 1; /* l2 */
+    pb.type = OR_FIXED;
+    or_pose_identity(&pb.pre);
+    or_pose_identity(&pb.post);
+    pb.coord = -1;
+    pb.mult = 1;
+    pb.mass = 0.5;
+    pb.com[0] = 0.3, pb.com[2] = 0.05;
+    pb.I[0] = 0.001, pb.I[4] = 0.002, pb.I[8] = 0.003;
+    CHECK(or_robot_add(r, &pb) == 2);
+    r->motor[0] = 0.0001 * 50 * 50;
+    r->g[0] = 1.5, r->g[1] = -0.25, r->g[2] = -9.7;
+    m = sd_model_read_urdf(ctx, "two.urdf", two_link_urdf, strlen(two_link_urdf));
+    CHECK_MSG(m != NULL, "%s", sd_ctx_errmsg(ctx));
+    if (m) {
+        CHECK_MSG(sd_model_read_into(m, "add.sdm", add, strlen(add)) == SD_OK, "%s",
+                  sd_ctx_errmsg(ctx));
+        g[0] = sd_expr_rational(ctx, 3, 2);
+        g[1] = sd_expr_rational(ctx, -1, 4);
+        g[2] = sd_expr_rational(ctx, -97, 10);
+        CHECK(sd_model_set_gravity(m, g) == SD_OK);
+        d = sd_model_derive(m, NULL);
+    }
+    CHECK_MSG(d != NULL, "%s", sd_ctx_errmsg(ctx));
+    if (d) compare("two.urdf + add.sdm", m, d, r, 5, &worst);
     sd_dynamics_free(d);
     sd_model_free(m);
     sd_ctx_free(ctx);
@@ -467,6 +581,8 @@ int main(void)
     RUN(test_urdf_kuka_iiwa);
     RUN(test_urdf_panda);
     RUN(test_urdf_tricky);
+    RUN(test_urdf_real_world);
+    RUN(test_urdf_payload_gravity);
     RUN(test_dh_puma560);
     RUN(test_dh_panda);
     RUN(test_random_chains);

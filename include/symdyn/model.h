@@ -142,10 +142,20 @@ SD_API int sd_model_is_actuated(const sd_model *m, size_t i);
  * "path:line:col: error: ". */
 SD_API sd_model *sd_model_read(sd_ctx *ctx, const char *path, const char *text, size_t len);
 
+/* Reads the statements of a model file into the existing model m (after
+ * its own coordinates, frames and parameters, which the statements may
+ * name): how a payload, a motor or friction is added to a URDF robot.  A
+ * `model` statement is an error; an empty file adds nothing.  Same
+ * path/text conventions and messages as sd_model_read.  On error the model
+ * keeps what the statements before the failing one added: free it. */
+SD_API sd_status sd_model_read_into(sd_model *m, const char *path, const char *text, size_t len);
+
 /* Reads a URDF robot description (src/import/urdf.c); same conventions. */
 SD_API sd_model *sd_model_read_urdf(sd_ctx *ctx, const char *path, const char *text, size_t len);
 
-/* By file name: ".urdf" is URDF, anything else the model format. */
+/* By file name and contents: ".urdf", or any file whose first character
+ * (after a UTF-8 byte order mark and white space) is '<' -- e.g. a URDF
+ * named ".xml" -- is URDF, anything else the model format. */
 SD_API sd_model *sd_model_load(sd_ctx *ctx, const char *path);
 
 /* ------------------------------------------------------------------------ */

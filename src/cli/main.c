@@ -70,10 +70,21 @@ typedef struct options {
     const char *model;
     const char *output;
     const char *prefix;
+    const char *gravity; /* --gravity X,Y,Z */
+    const char *add[16]; /* --add FILE, in order */
+    size_t nadd;
+    int strict;
     int standalone, use_float, libm_trig, stats;
     int has_max_nodes;
     size_t max_nodes;
 } options;
+
+#define MODEL_OPTIONS_HELP                                                                 \
+    "  --gravity X,Y,Z  the gravity vector in m/s^2 (numbers; replaces the model's,\n"      \
+    "                   e.g. a URDF's 0,0,-9.81)\n"                                         \
+    "  --add FILE       read the statements of the model file FILE into the model\n"     \
+    "                   (a payload, motor or friction for a URDF robot; repeatable)\n"   \
+    "  --strict         refuse a model with warnings (non-physical inertia, ...)\n"
 
 static void print_usage(FILE *f)
 {
@@ -93,6 +104,7 @@ static void print_usage(FILE *f)
           "options of every command:\n"
           "  --max-nodes N    node budget of the expression context (0: no limit;\n"
           "                   default 20000000)\n"
+          MODEL_OPTIONS_HELP
           "  -h, --help       help of the command\n"
           "\n"
           "Exit status: 0 success, 1 bad input or failed output/check, 2 usage error.\n"
@@ -105,6 +117,7 @@ static void print_command_help(FILE *f, const command *c)
     fprintf(f, "usage: symdyn %s [options] MODEL\n\n%s.\n\noptions:\n%s", c->name, c->summary,
             c->help);
     fputs("  --max-nodes N    node budget of the expression context (0: no limit)\n"
+          MODEL_OPTIONS_HELP
           "  -h, --help       this help\n",
           f);
     if (c->id == CMD_CHECK)
@@ -296,6 +309,30 @@ static int parse_args(int argc, char **argv, options *o)
             o->has_max_nodes = 1;
             continue;
         }
+        if (strcmp(a, "--strict") == 0) {
+            o->strict = 1;
+            continue;
+        }
+        if ((r = option_value(a, "--gravity", argc, argv, &i, &val)) != 0) {
+            if (r < 0 || !*val) {
+                usage_error(c, "--gravity needs three numbers X,Y,Z");
+                return EXIT_USAGE;
+            }
+            o->gravity = val; /* checked by the library's parser in run() */
+            continue;
+        }
+        if ((r = option_value(a, "--add", argc, argv, &i, &val)) != 0) {
+            if (r < 0 || !*val) {
+                usage_error(c, "--add needs a model file name");
+                return EXIT_USAGE;
+            }
+            if (o->nadd == sizeof o->add / sizeof o->add[0]) {
+                usage_error(c, "more than %zu --add files", sizeof o->add / sizeof o->add[0]);
+                return EXIT_USAGE;
+            }
+            o->add[o->nadd++] = val;
+            continue;
+        }
         if (c->id == CMD_LATEX && strcmp(a, "--standalone") == 0) {
             o->standalone = 1;
             continue;
@@ -419,6 +456,69 @@ static sd_model *load_model(sd_ctx *ctx, const char *path)
     if (!m)
         report_ctx_error(ctx, path, "cannot read the model");
     return m;
+}
+
+/* Refuses identifiers in --gravity: the components are numbers. */
+static int no_symbols(void *ud, const char *name, size_t len, sd_expr **out)
+{
+    (void)ud, (void)name, (void)len, (void)out;
+    return 1;
+}
+
+/* --gravity X,Y,Z: three constant expressions (1/2, -9.81, pi are fine).
+ * 0 on success, else the exit code after printing the error. */
+static int apply_gravity(sd_ctx *ctx, sd_model *m, const char *spec)
+{
+    sd_expr *g[3];
+    const char *p = spec;
+    sd_parse_opts po;
+    int k;
+    memset(&po, 0, sizeof po);
+    po.resolve = no_symbols;
+    for (k = 0; k < 3; k++) {
+        const char *comma = strchr(p, ',');
+        size_t len = comma ? (size_t)(comma - p) : strlen(p);
+        if ((k < 2) != (comma != NULL)) {
+            usage_error(NULL, "--gravity needs three numbers X,Y,Z, not '%s'", spec);
+            return EXIT_USAGE;
+        }
+        po.col = (int)(p - spec) + 1;
+        g[k] = sd_parse(ctx, p, len, &po);
+        if (!g[k] || !sd_expr_is_number(g[k])) {
+            const char *why = g[k] ? "not a number" : sd_ctx_errmsg(ctx);
+            usage_error(NULL, "--gravity '%s': component %d: %s", spec, k + 1, why);
+            return EXIT_USAGE;
+        }
+        p = comma ? comma + 1 : p + len;
+    }
+    if (sd_model_set_gravity(m, g) != SD_OK) {
+        report_ctx_error(ctx, NULL, "--gravity");
+        return EXIT_INPUT;
+    }
+    return 0;
+}
+
+/* --gravity, --add and --strict on the loaded model; 0 or the exit code
+ * after printing the error. */
+static int adjust_model(sd_ctx *ctx, sd_model *m, const options *o)
+{
+    size_t i, nw;
+    int rc;
+    if (o->gravity && (rc = apply_gravity(ctx, m, o->gravity)) != 0)
+        return rc;
+    for (i = 0; i < o->nadd; i++)
+        if (sd_model_read_into(m, o->add[i], NULL, 0) != SD_OK) {
+            report_ctx_error(ctx, o->add[i], "cannot read the model");
+            return EXIT_INPUT;
+        }
+    nw = sd_model_nwarnings(m);
+    if (o->strict && nw > 0) {
+        for (i = 0; i < nw; i++)
+            fprintf(stderr, "%s\n", sd_model_warning(m, i));
+        error_msg("--strict: %zu warning%s about the model", nw, nw == 1 ? "" : "s");
+        return EXIT_INPUT;
+    }
+    return 0;
 }
 
 /* ------------------------------------------------------------------------ */
@@ -703,6 +803,8 @@ static int run(const options *o)
         rc = EXIT_INPUT;
         goto done;
     }
+    if ((rc = adjust_model(ctx, m, o)) != 0)
+        goto done;
     if (o->cmd->id != CMD_INFO) {
         size_t w;
         for (w = 0; w < sd_model_nwarnings(m); w++)

@@ -1,10 +1,12 @@
 /*
- * src/lagrange/load.c -- sd_model_load: choose the reader by file name.
+ * src/lagrange/load.c -- sd_model_load: choose the reader by file name
+ * (.urdf) or, for any other name, by the file's first character.
  * Kept apart from model_file.c so that a program using only sd_model_read
  * does not pull in the URDF importer.
  */
 #include "lagrange/model_internal.h"
 
+#include <stdio.h>
 #include <string.h>
 
 static int ends_with_urdf(const char *p)
@@ -20,6 +22,24 @@ static int ends_with_urdf(const char *p)
     return 1;
 }
 
+/* 1 if the file starts (after an optional UTF-8 byte order mark and white
+ * space) with '<': XML, hence URDF -- a model file cannot start with '<'.
+ * URDF files are often named .xml (or have no extension at all), so the
+ * name alone would send them to the model reader.  An unreadable file is
+ * left to the model reader, which reports why. */
+static int file_looks_like_xml(const char *path)
+{
+    unsigned char head[512];
+    size_t n, i = 0;
+    FILE *f = fopen(path, "rb");
+    if (!f) return 0;
+    n = fread(head, 1, sizeof head, f);
+    fclose(f);
+    if (n >= 3 && head[0] == 0xEF && head[1] == 0xBB && head[2] == 0xBF) i = 3;
+    while (i < n && (head[i] == ' ' || head[i] == '\t' || head[i] == '\r' || head[i] == '\n')) i++;
+    return i < n && head[i] == '<';
+}
+
 sd_model *sd_model_load(sd_ctx *ctx, const char *path)
 {
     if (!ctx) return NULL;
@@ -27,6 +47,7 @@ sd_model *sd_model_load(sd_ctx *ctx, const char *path)
         sd_ctx_error(ctx, SD_EINVAL, "no file name");
         return NULL;
     }
-    if (ends_with_urdf(path)) return sd_model_read_urdf(ctx, path, NULL, 0);
+    if (ends_with_urdf(path) || (strcmp(path, "-") != 0 && file_looks_like_xml(path)))
+        return sd_model_read_urdf(ctx, path, NULL, 0);
     return sd_model_read(ctx, path, NULL, 0);
 }

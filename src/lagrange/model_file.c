@@ -327,8 +327,10 @@ static sd_expr *rd_static_expr(reader *rd, span sp, const char *what)
 
 /* Comma-separated components; on success *count is the number found and
  * out[0..count) the expressions (at most max). */
-static int rd_vector(reader *rd, span sp, sd_expr **out, size_t nexp1, size_t nexp2,
-                     const char *what)
+/* A comma-separated list of static expressions whose length is one of
+ * counts[0..ncounts) (at most 10 entries). */
+static int rd_vector_n(reader *rd, span sp, sd_expr **out, const size_t *counts, size_t ncounts,
+                       const char *what)
 {
     span parts[10];
     size_t np = 0, i;
@@ -358,15 +360,27 @@ static int rd_vector(reader *rd, span sp, sd_expr **out, size_t nexp1, size_t ne
         if (c == NPOS) break;
         rest.b = c + 1;
     }
-    if (np != nexp1 && np != nexp2) {
-        if (nexp1 == nexp2)
-            return rd_err(rd, SD_EPARSE, start, "expected %zu components, got %zu", nexp1, np);
-        return rd_err(rd, SD_EPARSE, start, "expected %zu or %zu components, got %zu", nexp1,
-                      nexp2, np);
+    for (i = 0; i < ncounts && counts[i] != np; i++) {}
+    if (i == ncounts) {
+        if (ncounts == 1)
+            return rd_err(rd, SD_EPARSE, start, "expected %zu components, got %zu", counts[0], np);
+        if (ncounts == 2)
+            return rd_err(rd, SD_EPARSE, start, "expected %zu or %zu components, got %zu",
+                          counts[0], counts[1], np);
+        return rd_err(rd, SD_EPARSE, start, "expected %zu, %zu or %zu components, got %zu",
+                      counts[0], counts[1], counts[2], np);
     }
     for (i = 0; i < np; i++)
         if (!(out[i] = rd_static_expr(rd, parts[i], what))) return -1;
     return (int)np;
+}
+
+static int rd_vector(reader *rd, span sp, sd_expr **out, size_t nexp1, size_t nexp2,
+                     const char *what)
+{
+    size_t counts[2];
+    counts[0] = nexp1, counts[1] = nexp2;
+    return rd_vector_n(rd, sp, out, counts, nexp1 == nexp2 ? 1 : 2, what);
 }
 
 /* ---- statements --------------------------------------------------------- */
@@ -374,6 +388,8 @@ static int rd_vector(reader *rd, span sp, sd_expr **out, size_t nexp1, size_t ne
 static int st_model(reader *rd, span rest)
 {
     span w;
+    if (rd->have_model == 2)
+        return rd_err(rd, SD_EPARSE, 0, "'model' in a file that adds to a model (it has a name)");
     if (rd->have_model) return rd_err(rd, SD_EPARSE, 0, "duplicate 'model' statement");
     if (one_name(rd, rest, &w, "a model name") != 0) return -1;
     rd->have_model = 1;
@@ -721,9 +737,14 @@ static int st_body(reader *rd, span rest)
     for (k = 0; k < 9; k++) inertia[k] = z;
     if (cl.found[2] && rd_vector(rd, cl.val[2], com, 3, 3, "centre of mass") < 0) return -1;
     if (cl.found[3]) {
-        if ((nin = rd_vector(rd, cl.val[3], in6, 6, 9, "inertia")) < 0) return -1;
+        /* 3 entries: the principal moments Ixx, Iyy, Izz of a diagonal tensor
+         * (how most data sheets list them) */
+        static const size_t counts[3] = {3, 6, 9};
+        if ((nin = rd_vector_n(rd, cl.val[3], in6, counts, 3, "inertia")) < 0) return -1;
         if (nin == 9) {
             memcpy(inertia, in6, sizeof inertia);
+        } else if (nin == 3) {
+            inertia[0] = in6[0], inertia[4] = in6[1], inertia[8] = in6[2];
         } else { /* Ixx, Iyy, Izz, Ixy, Ixz, Iyz */
             inertia[0] = in6[0], inertia[4] = in6[1], inertia[8] = in6[2];
             inertia[1] = inertia[3] = in6[3];
@@ -934,7 +955,10 @@ static char *read_all(sd_ctx *ctx, const char *path, size_t *len, sd_status *why
     return exact;
 }
 
-static sd_model *read_text(sd_ctx *ctx, const char *path, const char *text, size_t len)
+/* Reads the statements of text into `into` (an existing model, see
+ * sd_model_read_into) or into a new model. */
+static sd_model *read_text(sd_ctx *ctx, sd_model *into, const char *path, const char *text,
+                           size_t len)
 {
     reader rd;
     size_t off = 0;
@@ -942,9 +966,19 @@ static sd_model *read_text(sd_ctx *ctx, const char *path, const char *text, size
     memset(&rd, 0, sizeof rd);
     rd.ctx = ctx;
     rd.path = path;
-    default_name(path, name, sizeof name);
-    rd.m = sd_model_new(ctx, name);
-    if (!rd.m) return NULL;
+    if (into) {
+        rd.m = into;
+        rd.have_model = 2; /* the model is named already */
+    } else {
+        default_name(path, name, sizeof name);
+        rd.m = sd_model_new(ctx, name);
+        if (!rd.m) return NULL;
+    }
+    /* a UTF-8 byte order mark (Windows editors write one) is no statement;
+     * columns of line 1 count from after it, as editors show them */
+    if (len >= 3 && (unsigned char)text[0] == 0xEF && (unsigned char)text[1] == 0xBB &&
+        (unsigned char)text[2] == 0xBF)
+        off = 3;
     while (off < len) {
         const char *ls = text + off;
         const char *nl = memchr(ls, '\n', len - off);
@@ -979,7 +1013,7 @@ static sd_model *read_text(sd_ctx *ctx, const char *path, const char *text, size
         off += ll + (nl ? 1 : 0);
         if (rd.line == 0x7fffffff) break;
     }
-    if (rd.m->coords.n == 0) {
+    if (!into && rd.m->coords.n == 0) {
         rd.line = 1;
         rd.s = text ? text : "";
         rd.len = 0;
@@ -988,17 +1022,17 @@ static sd_model *read_text(sd_ctx *ctx, const char *path, const char *text, size
     }
     return rd.m;
 fail:
-    sd_model_free(rd.m);
+    if (!into) sd_model_free(rd.m);
     return NULL;
 }
 
-sd_model *sd_model_read(sd_ctx *ctx, const char *path, const char *text, size_t len)
+/* sd_model_read and sd_model_read_into: the file (when text is NULL), the
+ * size limit, then read_text. */
+static sd_model *read_source(sd_ctx *ctx, sd_model *into, const char *path, const char *text,
+                             size_t len)
 {
     sd_model *m;
     char *buf = NULL;
-    if (!ctx) return NULL;
-    if (!path) path = "-";
-    if (sd_ctx_status(ctx) != SD_OK) return NULL;
     if (!text) {
         sd_status why;
         buf = read_all(ctx, path, &len, &why);
@@ -1022,8 +1056,27 @@ sd_model *sd_model_read(sd_ctx *ctx, const char *path, const char *text, size_t 
                         (size_t)MAX_FILE);
         m = NULL;
     } else {
-        m = read_text(ctx, path, text, len);
+        m = read_text(ctx, into, path, text, len);
     }
     if (buf) sd_ctx_dealloc(ctx, buf, len + 1);
     return m;
+}
+
+sd_model *sd_model_read(sd_ctx *ctx, const char *path, const char *text, size_t len)
+{
+    if (!ctx) return NULL;
+    if (!path) path = "-";
+    if (sd_ctx_status(ctx) != SD_OK) return NULL;
+    return read_source(ctx, NULL, path, text, len);
+}
+
+sd_status sd_model_read_into(sd_model *m, const char *path, const char *text, size_t len)
+{
+    sd_ctx *ctx;
+    if (!m) return SD_EINVAL;
+    ctx = m->ctx;
+    if (!path) path = "-";
+    if (sd_ctx_status(ctx) != SD_OK) return sd_ctx_status(ctx);
+    if (read_source(ctx, m, path, text, len)) return SD_OK;
+    return sd_ctx_status(ctx) != SD_OK ? sd_ctx_status(ctx) : SD_EINVAL;
 }
