@@ -101,6 +101,10 @@ static const hcase cases[] = {
     /* must work */
     {"triangle_inequality.sdm", SD_OK, "triangle inequality", 0, 0, 0, NULL},
     {"non_pd_inertia.sdm", SD_OK, "negative principal moment", 0, 0, 0, NULL},
+    /* the reader is chosen by content, not by name (.xml URDF files) */
+    {"urdf_named_xml.xml", SD_OK, "negative principal moment", 0, 0, 0, NULL},
+    {"sdm_named_xml.xml", SD_OK, NULL, 0, 0, 0, NULL},
+    {"lt_garbage.sdm", SD_EPARSE, "expected an element name", 2, 2, 0, NULL},
     {"c_keywords.sdm", SD_OK, NULL, 0, 0, 0, NULL},
     {"urdf_c_keywords.urdf", SD_OK, NULL, 0, 0, 0, NULL},
     /* URDF */

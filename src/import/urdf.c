@@ -38,7 +38,8 @@
  *    1/2 b (dq)^2 + fc |dq| of its own velocity dq = multiplier*master_dot;
  *  - <dynamics damping friction> of a coordinate's joint: viscous and
  *    Coulomb friction on that coordinate;
- *  - gravity 9.81 m/s^2 along -z.
+ *  - gravity 9.81 m/s^2 along -z (sd_model_set_gravity, symdyn --gravity
+ *    replace it).  docs/urdf.md is the user's description of all this.
  *
  * Numbers are read by a locale-independent routine; a decimal that fits a
  * 64-bit fraction is an exact rational (0.2025 = 81/400), others are
