@@ -522,6 +522,141 @@ TEST(api_deep_nesting)
     CHECK_MSG(rc == 0, "deep expressions through the API under a 256 KiB stack: exit %d", rc);
 }
 
+/* Parameter and model names that are macros or keywords of ordinary
+ * headers and of gcc's gnu dialect, or the header's own macros: the header
+ * must compile after <stdio.h>, <stdlib.h>, <complex.h>, <limits.h>,
+ * <float.h>, <errno.h> in c99 and in gnu11 with _GNU_SOURCE, and the
+ * renamed members must be usable.  Also: two prefixes differing in case
+ * get different include guards, a NAME_REAL defined before the header is
+ * an #error, and a model named "_" gets no reserved identifiers. */
+static const char *const macro_names[] = {
+    "arm_DOF", "arm_REAL", "SYMDYN_GENERATED_ARM_H", "asm", "linux", "unix", "I", "NULL",
+    "EOF", "EDOM", "ERANGE", "INT_MAX", "DBL_MAX", "CHAR_BIT", "FLT_EPSILON", "RAND_MAX",
+    "EXIT_SUCCESS", "complex", "MAXFLOAT", "SNAN", "EILSEQ", "UINT8_MAX", "HUGE", "stdin"};
+#define NMACRO_NAMES (sizeof macro_names / sizeof macro_names[0])
+
+static char *gen_header(const char *model_text, const char *prefix, int use_float)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    sd_model *m = sd_model_read(ctx, "names.sdm", model_text, strlen(model_text));
+    sd_dynamics *d = m ? sd_model_derive(m, NULL) : NULL;
+    sd_codegen_opts o;
+    sd_buf b;
+    char *out = NULL;
+    memset(&o, 0, sizeof o);
+    o.prefix = prefix;
+    o.use_float = use_float;
+    sd_buf_init(&b, ctx);
+    CHECK_MSG(d != NULL, "%s", sd_ctx_errmsg(ctx));
+    if (d && sd_codegen_c(d, &o, &b) == SD_OK && b.data) out = strdup(b.data);
+    CHECK_MSG(out != NULL, "codegen: %s", sd_ctx_errmsg(ctx));
+    sd_buf_free(&b);
+    sd_dynamics_free(d);
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+    return out;
+}
+
+/* Writes hdr to tmpdir/<name>.h and compiles `pre` + #include + `post`
+ * with `flags`; returns the compiler's exit code (-1: no compiler). */
+static int compile_with(const char *name, const char *hdr, const char *pre, const char *post,
+                        const char *flags)
+{
+    char h[600], c[600], cmd[2400];
+    FILE *f;
+    if (have_cc < 0) have_cc = sh("cc --version >/dev/null 2>&1") == 0;
+    if (!have_cc) return -1;
+    snprintf(h, sizeof h, "%s/%s.h", tmpdir, name);
+    snprintf(c, sizeof c, "%s/%s.c", tmpdir, name);
+    if (hdr) {
+        f = fopen(h, "wb");
+        if (!f) return 99;
+        fputs(hdr, f);
+        fclose(f);
+    }
+    f = fopen(c, "wb");
+    if (!f) return 99;
+    fprintf(f, "%s\n#include \"%s.h\"\n%s\n", pre, name, post);
+    fclose(f);
+    snprintf(cmd, sizeof cmd, "cc %s -Wall -Wextra -Werror -c '%s' -o '%s/%s.o' 2>'%s/%s.err'",
+             flags, c, tmpdir, name, tmpdir, name);
+    return sh(cmd);
+}
+
+TEST(generated_names)
+{
+    static const char *const includes =
+        "#include <stdio.h>\n#include <stdlib.h>\n#include <complex.h>\n"
+        "#include <limits.h>\n#include <float.h>\n#include <errno.h>\n#include <math.h>\n"
+        "#include <stddef.h>\n#include <stdint.h>\n#include <assert.h>";
+    char model[4096], use[4096];
+    size_t i, n = 0, u = 0;
+    char *h;
+    int rc;
+    n += (size_t)snprintf(model + n, sizeof model - n, "model arm\ncoord q\nparam ");
+    u += (size_t)snprintf(use + u, sizeof use - u, "double use_all(void);\ndouble use_all(void)\n{\n"
+                          "    arm_params p;\n    arm_default_params(&p);\n    return 0");
+    for (i = 0; i < NMACRO_NAMES; i++) {
+        n += (size_t)snprintf(model + n, sizeof model - n, "%s%s = %zu", i ? ", " : "",
+                              macro_names[i], i + 1);
+        u += (size_t)snprintf(use + u, sizeof use - u, " + p.%s_", macro_names[i]);
+    }
+    n += (size_t)snprintf(model + n, sizeof model - n, "\npoint b mass 1");
+    for (i = 0; i < NMACRO_NAMES; i++)
+        n += (size_t)snprintf(model + n, sizeof model - n, " + %s", macro_names[i]);
+    snprintf(model + n, sizeof model - n, " at cos(q), sin(q), 0\ngravity 0, -9.81, 0\n");
+    snprintf(use + u, sizeof use - u, ";\n}\n");
+    h = gen_header(model, NULL, 0);
+    if (!h) return;
+    /* renamed with a trailing '_' and listed as renamed */
+    CHECK(strstr(h, "arm_DOF -> arm_DOF_") != NULL && strstr(h, " I -> I_") != NULL);
+    rc = compile_with("names", h, includes, use, "-std=c99 -pedantic");
+    if (rc >= 0) CHECK_MSG(rc == 0, "c99: the header with macro names does not compile (%s)", tmpdir);
+    rc = compile_with("names", NULL, "#define _GNU_SOURCE 1\n#include <stdio.h>\n#include <stdlib.h>\n"
+                      "#include <complex.h>\n#include <limits.h>\n#include <float.h>\n"
+                      "#include <errno.h>\n#include <math.h>",
+                      use, "-std=gnu11");
+    if (rc >= 0) CHECK_MSG(rc == 0, "gnu11: the header with macro names does not compile (%s)", tmpdir);
+    free(h);
+
+    /* arm and ARM: two guards, both headers in one file */
+    {
+        char *a = gen_header("coord q\npoint b mass 1 at cos(q), sin(q), 0\n", "arm", 0);
+        char *A = gen_header("coord q\npoint b mass 1 at cos(q), sin(q), 0\n", "ARM", 1);
+        if (a && A) {
+            CHECK(strstr(a, "#ifndef SYMDYN_GENERATED_ARM_H\n") != NULL);
+            CHECK(strstr(A, "#ifndef SYMDYN_GENERATED__ARM_H\n") != NULL);
+            rc = compile_with("lower", a, "", "", "-std=c99");
+            if (rc >= 0) CHECK(rc == 0);
+            rc = compile_with("upper", A, "#include \"lower.h\"",
+                              "double both(void);\ndouble both(void) { arm_params p; ARM_params P;"
+                              " arm_default_params(&p); ARM_default_params(&P);"
+                              " return arm_DOF + ARM_DOF; }", "-std=c99");
+            if (rc >= 0) CHECK_MSG(rc == 0, "arm.h and ARM.h do not compile together");
+            /* NAME_REAL defined before a double header: #error */
+            rc = compile_with("lower", NULL, "#define arm_REAL float", "", "-std=c99");
+            if (rc >= 0) CHECK_MSG(rc != 0, "#define arm_REAL float before a double header compiled");
+        }
+        free(a);
+        free(A);
+    }
+    /* a model named "_": prefix m_, nothing reserved */
+    h = gen_header("model _\ncoord q\npoint b mass 1 at cos(q), sin(q), 0\n", NULL, 0);
+    if (h) {
+        CHECK(strstr(h, " __real") == NULL && strstr(h, "typedef m__REAL m__real;") != NULL);
+        rc = compile_with("under", h, "", "", "-std=gnu11");
+        if (rc >= 0) CHECK(rc == 0);
+        free(h);
+    }
+    /* the sincos kernel's integer is a long (16-bit int targets) */
+    h = gen_header("coord a b\npoint p mass 1 at cos(a) + cos(a + b), sin(a) + sin(a + b), 0\n"
+                   "gravity 0, -9.81, 0\n", "k", 0);
+    if (h) {
+        CHECK(strstr(h, "const long k = (long)(x * ") != NULL && strstr(h, "(int)(x") == NULL);
+        free(h);
+    }
+}
+
 int main(int argc, char **argv)
 {
     if (argc == 3 && strcmp(argv[1], "--deep-api") == 0) return deep_api_child(atoi(argv[2]));
@@ -540,6 +675,7 @@ int main(int argc, char **argv)
     RUN(catalogue);
     RUN(generated_inputs);
     RUN(api_deep_nesting);
+    RUN(generated_names);
     char d[600];
     snprintf(d, sizeof d, "%s/out", tmpdir);
     rmdir(d);

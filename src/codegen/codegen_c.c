@@ -1717,9 +1717,55 @@ static const char *const math_names[] = {
     "INFINITY", "NAN", "MATH_ERRNO", "MATH_ERREXCEPT", "math_errhandling", "float_t",
     "double_t", "errno", "sincos", "exp10", "pow10", NULL};
 
+/* Macros and keywords of ordinary headers and dialects: a parameter named
+ * like one becomes p->NAME_ (the name is expanded before the compiler sees
+ * the member).  gcc's gnu dialects predefine asm, linux, unix, i386;
+ * <complex.h> I, complex, imaginary; <stdio.h>, <stdlib.h>, <stddef.h>,
+ * <assert.h>, <setjmp.h>, <stdarg.h> and, with _GNU_SOURCE, <math.h> the
+ * rest. */
+static const char *const libc_names[] = {
+    "asm", "linux", "unix", "i386", "i486", "i586", "i686", "x86_64", "complex", "imaginary",
+    "I", "NULL", "EOF", "BUFSIZ", "FILENAME_MAX", "FOPEN_MAX", "TMP_MAX", "L_tmpnam",
+    "L_ctermid", "L_cuserid", "P_tmpdir", "stdin", "stdout", "stderr", "RAND_MAX",
+    "MB_CUR_MAX", "MAXFLOAT", "HUGE", "SNAN", "SNANF", "SNANL", "DOMAIN", "SING", "OVERFLOW",
+    "UNDERFLOW", "TLOSS", "PLOSS", "X_TLOSS", "DECIMAL_DIG", "assert", "offsetof", "setjmp",
+    "longjmp", "va_arg", "va_start", "va_end", "va_copy", "alloca", "static_assert",
+    "noreturn", "NDEBUG", "PATH_MAX", "NAME_MAX", "PIPE_BUF", "NZERO", "NL_ARGMAX",
+    "NL_TEXTMAX", NULL};
+
+/* Macro-shaped names of the C library's reserved name spaces: E followed by
+ * a digit or capital (<errno.h>), the <limits.h>, <float.h>, <stdint.h>,
+ * <stdlib.h>, <stdio.h>, <locale.h>, <signal.h> and <inttypes.h> prefixes,
+ * and the suffixes of their limits. */
+static int is_libc_macro_shape(const char *s)
+{
+    static const char *const pre[] = {"FLT_",   "DBL_",    "LDBL_",   "INT",   "UINT",
+                                      "LONG_",  "ULONG_",  "LLONG_",  "ULLONG_", "SHRT_",
+                                      "USHRT_", "CHAR_",   "SCHAR_",  "UCHAR_", "SIZE_",
+                                      "PTRDIFF_", "WCHAR_", "WINT_",  "SIG",    "LC_",
+                                      "PRI",    "SCN",     "EXIT_",   "SEEK_",  "MB_",
+                                      "SYMDYN_", NULL};
+    static const char *const suf[] = {"_MAX", "_MIN", "_BIT", "_DIG", "_EPSILON", "_H", NULL};
+    size_t i, len = strlen(s);
+    for (i = 0; s[i]; i++)
+        if (!((s[i] >= 'A' && s[i] <= 'Z') || (s[i] >= '0' && s[i] <= '9') || s[i] == '_'))
+            return 0;
+    if (s[0] == 'E' && ((s[1] >= 'A' && s[1] <= 'Z') || (s[1] >= '0' && s[1] <= '9'))) return 1;
+    for (i = 0; pre[i]; i++)
+        if (strncmp(s, pre[i], strlen(pre[i])) == 0) return 1;
+    for (i = 0; suf[i]; i++) {
+        size_t l = strlen(suf[i]);
+        if (len > l && strcmp(s + len - l, suf[i]) == 0) return 1;
+    }
+    return 0;
+}
+
 static int is_reserved(const char *s)
 {
     size_t i, len = strlen(s);
+    for (i = 0; libc_names[i]; i++)
+        if (strcmp(s, libc_names[i]) == 0) return 1;
+    if (is_libc_macro_shape(s)) return 1;
     for (i = 0; c_keywords[i]; i++)
         if (strcmp(s, c_keywords[i]) == 0) return 1;
     for (i = 0; math_names[i]; i++) {
@@ -1738,6 +1784,14 @@ static int is_reserved(const char *s)
     if (strncmp(s, "M_", 2) == 0 || strncmp(s, "FP_", 3) == 0) return 1;
     if (s[0] == '_' && (s[1] == '_' || (s[1] >= 'A' && s[1] <= 'Z'))) return 1;
     return 0;
+}
+
+/* The header's own macros: <P>_DOF and <P>_REAL (its include guard is
+ * SYMDYN_..., caught by is_reserved). */
+static int is_own_macro(const char *P, const char *s)
+{
+    size_t lp = strlen(P);
+    return strncmp(s, P, lp) == 0 && (strcmp(s + lp, "_DOF") == 0 || strcmp(s + lp, "_REAL") == 0);
 }
 
 static void gen_free(gen *g)
@@ -1773,14 +1827,26 @@ static sd_status gen_init(gen *g, const sd_dynamics *d, const sd_codegen_opts *o
         int ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_' ||
                  (i > 0 && c >= '0' && c <= '9');
         if (i + 1 >= sizeof g->prefix)
-            return sd_ctx_error(g->ctx, SD_EINVAL, "codegen: prefix too long");
+            return sd_ctx_error(g->ctx, SD_EINVAL,
+                                "codegen: prefix '%.40s...' longer than %zu characters", src,
+                                sizeof g->prefix - 3);
         if (!ok && opts && opts->prefix)
             return sd_ctx_error(g->ctx, SD_EINVAL, "codegen: invalid prefix '%s'", src);
         if (!ok) c = (c >= '0' && c <= '9') ? c : '_';
         if (!opts || !opts->prefix) c = (c >= 'A' && c <= 'Z') ? (char)(c - 'A' + 'a') : c;
         g->prefix[i] = c;
     }
-    if (g->prefix[0] >= '0' && g->prefix[0] <= '9') {
+    /* identifiers starting with '_' are reserved for the implementation at
+     * file scope (a model named "_" gave `typedef __REAL __real;`, a gcc
+     * keyword): a given prefix is refused, a model name gets "m" */
+    if (g->prefix[0] == '_' && opts && opts->prefix)
+        return sd_ctx_error(g->ctx, SD_EINVAL,
+                            "codegen: prefix '%s' starts with '_' (reserved in C)", src);
+    if (g->prefix[0] == '_') {
+        memmove(g->prefix + 1, g->prefix, sizeof g->prefix - 1);
+        g->prefix[0] = 'm';
+        g->prefix[sizeof g->prefix - 1] = 0;
+    } else if (g->prefix[0] >= '0' && g->prefix[0] <= '9') {
         memmove(g->prefix + 2, g->prefix, sizeof g->prefix - 2);
         g->prefix[0] = 'm';
         g->prefix[1] = '_';
@@ -1817,7 +1883,7 @@ static sd_status gen_init(gen *g, const sd_dynamics *d, const sd_codegen_opts *o
             return SD_ENOMEM;
         }
         memcpy(g->pname[i], nm, len + 1);
-        if (is_reserved(nm)) memcpy(g->pname[i] + len, "_", 2);
+        if (is_reserved(nm) || is_own_macro(g->prefix, nm)) memcpy(g->pname[i] + len, "_", 2);
         for (j = 0; j < i; j++) {
             if (strcmp(g->pname[i], g->pname[j]) == 0) {
                 sd_status st = sd_ctx_error(g->ctx, SD_EINVAL,
@@ -1853,6 +1919,23 @@ static void put_upper(sd_buf *b, const char *s)
         char c = *s;
         sd_buf_putn(b, c >= 'a' && c <= 'z' ? (c = (char)(c - 'a' + 'A'), &c) : &c, 1);
     }
+}
+
+/* The include guard of prefix P: SYMDYN_GENERATED_<P in upper case>_H for
+ * a prefix without capitals (as always), SYMDYN_GENERATED__<P>_H otherwise,
+ * so that --prefix arm and --prefix ARM (two headers that can be included
+ * together) get different guards.  P never starts with '_' (gen_init), so
+ * the two forms never meet. */
+static void put_guard(sd_buf *b, const char *P)
+{
+    const char *c;
+    int caps = 0;
+    for (c = P; *c; c++)
+        if (*c >= 'A' && *c <= 'Z') caps = 1;
+    sd_buf_puts(b, caps ? "SYMDYN_GENERATED__" : "SYMDYN_GENERATED_");
+    if (caps) sd_buf_puts(b, P);
+    else put_upper(b, P);
+    sd_buf_puts(b, "_H");
 }
 
 /* a comment-safe copy of s (no comment terminators, no control characters) */
@@ -1895,7 +1978,7 @@ static void emit_preamble(const gen *g, const sd_codegen_opts *opts, sd_buf *b)
     sd_buf_printf(b,
                   " *   %s_real is %s_REAL, by default %s (generated %s).  The literals\n"
                   " *   and math functions were generated for %s: to change precision,\n"
-                  " *   regenerate (symdyn c --float) rather than redefining %s_REAL.\n",
+                  " *   regenerate (symdyn c --float); defining %s_REAL first is an #error.\n",
                   P, P, g->fl ? "float" : "double", g->fl ? "with --float" : "without --float",
                   g->fl ? "float (1.0f, sinf)" : "double (1.0, sin)", P);
     sd_buf_puts(b, " *\n * COORDINATES (index: name)\n");
@@ -1923,8 +2006,8 @@ static void emit_preamble(const gen *g, const sd_codegen_opts *opts, sd_buf *b)
         sd_buf_puts(b, "\n");
     }
     if (nmangled) {
-        sd_buf_puts(b, " *   Renamed because they collide with C keywords, <math.h> or generated\n"
-                       " *   names:");
+        sd_buf_puts(b, " *   Renamed because they collide with C keywords, macros of the C library\n"
+                       " *   or of gcc's gnu dialect, or generated names:");
         for (i = 0; i < g->np; i++) {
             const char *orig = sd_expr_name(sd_model_param(d->model, i));
             if (strcmp(g->pname[i], orig) != 0) sd_buf_printf(b, " %s -> %s", orig, g->pname[i]);
@@ -1946,13 +2029,20 @@ static void emit_preamble(const gen *g, const sd_codegen_opts *opts, sd_buf *b)
                   " *   %s_potential_energy(p, q)            U\n"
                   " */\n",
                   P, P, P, P, P, P, P, P, P);
-    sd_buf_puts(b, "#ifndef SYMDYN_GENERATED_");
-    put_upper(b, P);
-    sd_buf_puts(b, "_H\n#define SYMDYN_GENERATED_");
-    put_upper(b, P);
-    sd_buf_puts(b, "_H\n\n#include <math.h>\n\n");
-    sd_buf_printf(b, "#define %s_DOF %zu\n\n#ifndef %s_REAL\n#define %s_REAL %s\n#endif\n", P,
-                  g->n, P, P, g->fl ? "float" : "double");
+    sd_buf_puts(b, "#ifndef ");
+    put_guard(b, P);
+    sd_buf_puts(b, "\n#define ");
+    put_guard(b, P);
+    sd_buf_puts(b, "\n\n#include <math.h>\n\n");
+    /* The literals and functions are for one type: a NAME_REAL defined
+     * before the header would silently compile double code as float (or
+     * the other way round) */
+    sd_buf_printf(b,
+                  "#define %s_DOF %zu\n\n#ifdef %s_REAL\n"
+                  "#error \"%s_REAL is defined before this header, which was generated for %s: "
+                  "regenerate it (symdyn c%s) instead\"\n#endif\n#define %s_REAL %s\n",
+                  P, g->n, P, P, g->fl ? "float" : "double", g->fl ? "" : " --float", P,
+                  g->fl ? "float" : "double");
     sd_buf_printf(b, "typedef %s_REAL %s_real;\n\n", P, P);
     sd_buf_printf(b, "typedef struct %s_params {\n", P);
     if (!g->np) sd_buf_puts(b, "    char unused_; /* the model has no parameters */\n");
@@ -2069,9 +2159,11 @@ static void emit_sincos_kernel(const gen *g, sd_buf *b)
     sd_buf_printf(b, "    if (!(x >= -%s && x <= %s)) {\n        *s = sin%s(x);\n        *c = cos%s(x);\n"
                      "    } else {\n", t->limit, t->limit, f, f);
     sd_buf_printf(b, "        /* k: the integer nearest to x / (pi/32) */\n"
-                     "        const int k = (int)(x * %s + %s) - %.*s;\n", t->inv_step, t->bias,
+                     "        const long k = (long)(x * %s + %s) - %.*sL;\n", t->inv_step, t->bias,
                   (int)(strchr(t->bias, '.') - t->bias), t->bias);
-    sd_buf_printf(b, "        const unsigned j = (unsigned)k & 63u;\n"
+    /* long: x * 10.18... + 1048576.5 reaches 2.1e6, beyond a 16-bit int
+     * (AVR); long has at least 32 bits by definition */
+    sd_buf_printf(b, "        const unsigned j = (unsigned)((unsigned long)k & 63u);\n"
                      "        const %s_real kd = (%s_real)k;\n", P, P);
     sd_buf_printf(b, "        const %s_real r = ((x - kd * %s) - kd * %s) - kd * %s;\n", P, t->step[0],
                   t->step[1], t->step[2]);
@@ -2108,9 +2200,9 @@ sd_status sd_codegen_c(const sd_dynamics *d, const sd_codegen_opts *opts, sd_buf
         if (uses_sincos) emit_sincos_kernel(&g, out);
         sd_buf_putn(out, body.data ? body.data : "", body.len);
         if (body.failed) out->failed = 1;
-        sd_buf_puts(out, "\n#endif /* SYMDYN_GENERATED_");
-        put_upper(out, g.prefix);
-        sd_buf_puts(out, "_H */\n");
+        sd_buf_puts(out, "\n#endif /* ");
+        put_guard(out, g.prefix);
+        sd_buf_puts(out, " */\n");
         if (out->failed) st = SD_ENOMEM;
     }
     sd_buf_free(&body);
