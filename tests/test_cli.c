@@ -455,7 +455,19 @@ TEST(foreign_options)
     CHECK(starts_with(err_text, add) && strstr(err_text, ":1:") && strstr(err_text, "nowhere"));
     snprintf(args, sizeof args, "check --add %s/none.sdm %s", tmpdir, cp);
     CHECK(run(args) == 1);
-    CHECK(strstr(err_text, "none.sdm:1:1: error: cannot read the file") != NULL);
+    CHECK(strstr(err_text, "none.sdm:1:1: error: cannot read the file: No such file or directory") != NULL);
+    /* the reason, in one format for both readers */
+    snprintf(args, sizeof args, "info %s", tmpdir);
+    CHECK(run(args) == 1);
+    CHECK(strstr(err_text, ":1:1: error: cannot read the file: Is a directory") != NULL);
+    snprintf(args, sizeof args, "info %s/none.urdf", tmpdir);
+    CHECK(run(args) == 1);
+    CHECK(strstr(err_text, "none.urdf:1:1: error: cannot read the file: No such file or directory") != NULL);
+    /* the node budget: the tool's option, not the library's function */
+    snprintf(args, sizeof args, "info --max-nodes 50 %s", good_model);
+    CHECK(run(args) == 1);
+    CHECK(strstr(err_text, "(raise it with --max-nodes N, 0 for no limit)") != NULL &&
+          strstr(err_text, "sd_ctx_set_node_budget") == NULL);
     unlink(add);
 }
 

@@ -486,6 +486,12 @@ TEST(reader_errors)
                  "t.sdm:3:31: error: ", "not symmetric");
     EXPECT_ERROR("coord x\nframe f : rotz(x)\nbody b frame f mass 1 inertia 1, 1, 1, 0\n",
                  "t.sdm:3:31: error: ", "expected 3, 6 or 9 components, got 4");
+    EXPECT_ERROR("coord x\ngravity 0, 0, -1\ngravity 0, 0, -2\n", "t.sdm:3:1: error: ",
+                 "second 'gravity' statement (the first is on line 2)");
+    EXPECT_ERROR("coord x\nfriction x viscous -1\n", "t.sdm:2:12: error: ",
+                 "negative viscous friction of 'x'");
+    EXPECT_ERROR("coord x\nfriction x viscous 1 coulomb -0.5\n", "t.sdm:2:22: error: ",
+                 "negative Coulomb friction of 'x'");
     EXPECT_ERROR("", "t.sdm:1:1: error: ", "empty model: no coordinates");
     EXPECT_ERROR("# only a comment\n\nparam m\n", "t.sdm:1:1: error: ",
                  "empty model: no coordinates");

@@ -191,8 +191,15 @@ static void report_ctx_error(sd_ctx *ctx, const char *path, const char *what)
         fprintf(stderr, "%s%s", msg, msg[strlen(msg) - 1] == '\n' ? "" : "\n");
         return;
     }
-    error_msg("%s%s%s", msg, sd_ctx_status(ctx) == SD_EBUDGET ? " (raise --max-nodes)" : "",
-              "");
+    if (sd_ctx_status(ctx) == SD_EBUDGET) {
+        /* the library's advice names its API (sd_ctx_set_node_budget); a
+         * user of the tool raises --max-nodes */
+        const char *api = strstr(msg, " (raise it with");
+        error_msg("%.*s (raise it with --max-nodes N, 0 for no limit)",
+                  api ? (int)(api - msg) : (int)strlen(msg), msg);
+        return;
+    }
+    error_msg("%s", msg);
 }
 
 static int is_identifier(const char *s)

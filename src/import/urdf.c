@@ -50,6 +50,7 @@
  * Every error is "path:line:col: error: ..." (sd_ctx_error_at) at the
  * element or attribute at fault.
  */
+#include <errno.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -873,11 +874,16 @@ static void cleanup(urdf *u)
 /* Reads the whole file into context memory; NULL with SD_EIO on failure. */
 static char *slurp(sd_ctx *ctx, const char *path, size_t *len, size_t *cap)
 {
-    FILE *f = fopen(path, "rb");
+    FILE *f;
     char *buf = NULL;
     size_t n = 0, c = 0;
+    errno = 0;
+    f = fopen(path, "rb");
+    /* the same message as the model reader's, with the reason */
     if (!f) {
-        sd_ctx_error(ctx, SD_EIO, "%s: error: cannot open the file", path);
+        int e = errno;
+        sd_ctx_error_at(ctx, SD_EIO, 1, 1, "%s:1:1: error: cannot read the file: %s", path,
+                        e ? strerror(e) : "open failed");
         return NULL;
     }
     for (;;) {
@@ -896,9 +902,11 @@ static char *slurp(sd_ctx *ctx, const char *path, size_t *len, size_t *cap)
         if (got == 0) break;
     }
     if (ferror(f)) {
+        int e = errno; /* before fclose can change it */
         fclose(f);
         sd_ctx_dealloc(ctx, buf, c);
-        sd_ctx_error(ctx, SD_EIO, "%s: error: cannot read the file", path);
+        sd_ctx_error_at(ctx, SD_EIO, 1, 1, "%s:1:1: error: cannot read the file: %s", path,
+                        e ? strerror(e) : "read error");
         return NULL;
     }
     fclose(f);

@@ -763,6 +763,11 @@ static sd_status add_friction(sd_model *m, size_t i, sd_expr *c, int coulomb)
     if ((st = check_static(m, c, coulomb ? "Coulomb friction" : "viscous friction",
                            m->coords.v[i].name)) != SD_OK)
         return st;
+    /* friction dissipates: a negative coefficient would feed energy in (the
+     * URDF reader refuses negative damping for the same reason) */
+    if (sd_expr_is_negative_number(c))
+        return sd_ctx_error(m->ctx, SD_EINVAL, "negative %s friction of '%.255s'",
+                            coulomb ? "Coulomb" : "viscous", m->coords.v[i].name);
     slot = coulomb ? &m->coords.v[i].coulomb : &m->coords.v[i].viscous;
     *slot = *slot ? sd_expr_add(m->ctx, *slot, c) : c;
     return *slot ? SD_OK : sd_ctx_status(m->ctx);

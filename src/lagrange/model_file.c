@@ -34,6 +34,7 @@
  */
 #include "lagrange/model_internal.h"
 
+#include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
@@ -54,6 +55,7 @@ typedef struct reader {
     size_t len;    /* without the comment */
     int line;
     int have_model;
+    int gravity_line; /* line of the `gravity` statement, 0: none yet */
 } reader;
 
 static int rd_err(reader *rd, sd_status st, size_t off, const char *fmt, ...)
@@ -483,6 +485,11 @@ static int st_const(reader *rd, span rest)
 static int st_gravity(reader *rd, span rest)
 {
     sd_expr *g[3];
+    /* one gravity: a second one silently replacing the first hid mistakes */
+    if (rd->gravity_line)
+        return rd_err(rd, SD_EPARSE, 0, "second 'gravity' statement (the first is on line %d)",
+                      rd->gravity_line);
+    rd->gravity_line = rd->line;
     if (rd_vector(rd, rest, g, 3, 3, "gravity") < 0) return -1;
     if (sd_model_set_gravity(rd->m, g) != SD_OK) return rd_api_err(rd, trim(rd, rest).b);
     return 0;
@@ -908,12 +915,15 @@ static void default_name(const char *path, char *out, size_t cap)
  * memory (the caller frees it knowing only the length).  NULL on failure,
  * with *why: SD_EIO (cannot open or read), SD_ENOMEM (the context's status
  * is set) or SD_EINVAL (larger than MAX_FILE). */
-static char *read_all(sd_ctx *ctx, const char *path, size_t *len, sd_status *why)
+static char *read_all(sd_ctx *ctx, const char *path, size_t *len, sd_status *why, int *errnum)
 {
-    FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
+    FILE *f;
     char *buf = NULL, *exact;
     size_t cap = 0, n = 0;
+    errno = 0;
+    f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
     *why = SD_EIO;
+    *errnum = errno;
     if (!f) return NULL;
     for (;;) {
         size_t got;
@@ -938,6 +948,7 @@ static char *read_all(sd_ctx *ctx, const char *path, size_t *len, sd_status *why
         if (got == 0) break;
     }
     if (*why == SD_EIO && !ferror(f)) *why = SD_OK;
+    *errnum = errno; /* why fread failed (EISDIR for a directory) */
     if (f != stdin) fclose(f);
     if (*why == SD_OK) {
         exact = sd_ctx_alloc(ctx, n + 1);
@@ -1035,7 +1046,8 @@ static sd_model *read_source(sd_ctx *ctx, sd_model *into, const char *path, cons
     char *buf = NULL;
     if (!text) {
         sd_status why;
-        buf = read_all(ctx, path, &len, &why);
+        int errnum = 0;
+        buf = read_all(ctx, path, &len, &why, &errnum);
         if (!buf) {
             /* out of memory is the context's error already (its message is
              * fixed: formatting might need memory) */
@@ -1045,7 +1057,8 @@ static sd_model *read_source(sd_ctx *ctx, sd_model *into, const char *path, cons
                 sd_ctx_error_at(ctx, SD_EINVAL, 1, 1, "%s:1:1: error: file larger than %zu bytes",
                                 path, (size_t)MAX_FILE);
             } else {
-                sd_ctx_error_at(ctx, SD_EIO, 1, 1, "%s:1:1: error: cannot read the file", path);
+                sd_ctx_error_at(ctx, SD_EIO, 1, 1, "%s:1:1: error: cannot read the file: %s", path,
+                                errnum ? strerror(errnum) : "read error");
             }
             return NULL;
         }
