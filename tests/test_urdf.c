@@ -219,6 +219,26 @@ TEST(test_urdf_errors)
         5, 1, "negative damping or friction");
 }
 
+/* A tiny but nonzero axis is an axis (its squared length underflows). */
+TEST(test_urdf_tiny_axis)
+{
+    static const char text[] =
+        "<robot name=\"r\">\n<link name=\"a\"/>\n<link name=\"b\"><inertial><origin xyz=\"0 0.5 0\"/>"
+        "<mass value=\"2\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/>"
+        "</inertial></link>\n<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/>"
+        "<child link=\"b\"/><axis xyz=\"1e-200 0 0\"/></joint>\n</robot>\n";
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    sd_model *m = sd_model_read_urdf(ctx, "t.urdf", text, strlen(text));
+    sd_dynamics *d;
+    CHECK_MSG(m != NULL, "%s", sd_ctx_errmsg(ctx));
+    d = m ? sd_model_derive(m, NULL) : NULL;
+    /* about x: M = Ixx + m r^2 = 1 + 2 * 0.25 */
+    CHECK(d && sd_expr_is_number(d->M[0]) && sd_expr_number_to_double(d->M[0]) == 1.5);
+    sd_dynamics_free(d);
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+}
+
 /* What is imported: names, kinds, snapping of pi/2, reserved-word mangling. */
 TEST(test_urdf_import)
 {
@@ -327,6 +347,7 @@ int main(void)
     RUN(test_xml_accepts);
     RUN(test_urdf_errors);
     RUN(test_urdf_import);
+    RUN(test_urdf_tiny_axis);
     RUN(test_urdf_prefixes);
     return TEST_REPORT();
 }

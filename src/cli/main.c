@@ -15,7 +15,8 @@
  * setlocale() is never called: the tool runs in the C locale, so numbers
  * print the same whatever the user's environment says.
  */
-#define _POSIX_C_SOURCE 200809L
+/* realpath (-o through a symlink) is XSI: POSIX 2008 with the X/Open part */
+#define _XOPEN_SOURCE 700
 
 #include <errno.h>
 #include <fcntl.h>
@@ -394,18 +395,18 @@ static int parse_args(int argc, char **argv, options *o)
 
 static char *read_stdin(size_t *len_out)
 {
+    /* room for STDIN_MAX bytes, one more to see a larger input, and the NUL:
+     * a model of exactly STDIN_MAX bytes is accepted, as from a file */
+    const size_t limit = STDIN_MAX + 2;
     size_t len = 0, cap = 0;
     char *buf = NULL;
     for (;;) {
         size_t got;
-        if (cap - len < 4096) {
+        if (cap - len < 4096 && cap < limit) {
             size_t ncap = cap ? cap * 2 : 65536;
             char *nb;
-            if (ncap > STDIN_MAX + 4096) {
-                free(buf);
-                error_msg("-: input larger than %zu bytes", STDIN_MAX);
-                return NULL;
-            }
+            if (ncap > limit)
+                ncap = limit;
             nb = realloc(buf, ncap);
             if (!nb) {
                 free(buf);
@@ -417,6 +418,11 @@ static char *read_stdin(size_t *len_out)
         }
         got = fread(buf + len, 1, cap - len - 1, stdin);
         len += got;
+        if (len > STDIN_MAX) {
+            free(buf);
+            error_msg("-: input larger than %zu bytes", STDIN_MAX);
+            return NULL;
+        }
         if (got == 0) {
             if (ferror(stdin)) {
                 free(buf);
@@ -557,11 +563,11 @@ static int write_stdout(const char *data, size_t len)
 }
 
 /* Writes data to path: a regular file (or a new one) is replaced atomically
- * through path.tmp.<pid> in the same directory, so an error never leaves a
+ * through .symdyn.<pid>.tmp in the same directory, so an error never leaves a
  * truncated file and the old contents stay until the new ones are complete.
  * Anything else (/dev/stdout, /dev/full, a FIFO) is written directly, since
  * it cannot be renamed over. */
-static int write_file(const char *path, const char *data, size_t len)
+static int write_regular(const char *path, const char *data, size_t len)
 {
     struct stat st;
     char *tmp;
@@ -596,13 +602,19 @@ static int write_file(const char *path, const char *data, size_t len)
     if (exists)
         mode = st.st_mode & 07777;
 
+    /* the temporary file: a short name in the target's directory, so that
+     * an -o name near NAME_MAX (255) still has room */
     tlen = strlen(path) + 32;
     tmp = malloc(tlen);
     if (!tmp) {
         error_msg("out of memory");
         return EXIT_INPUT;
     }
-    snprintf(tmp, tlen, "%s.tmp.%ld", path, (long)getpid());
+    {
+        const char *slash = strrchr(path, '/');
+        int dirlen = slash ? (int)(slash - path + 1) : 0;
+        snprintf(tmp, tlen, "%.*s.symdyn.%ld.tmp", dirlen, path, (long)getpid());
+    }
     fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL, mode);
     if (fd < 0) {
         error_msg("%s: cannot create %s: %s", path, tmp, strerror(errno));
@@ -632,6 +644,20 @@ static int write_file(const char *path, const char *data, size_t len)
     }
     free(tmp);
     return 0;
+}
+
+/* -o link.h replaces the file the link points to, not the link (which
+ * rename() would replace by a regular file). */
+static int write_file(const char *path, const char *data, size_t len)
+{
+    struct stat st;
+    char *resolved = NULL;
+    int rc;
+    if (strcmp(path, "-") != 0 && lstat(path, &st) == 0 && S_ISLNK(st.st_mode))
+        resolved = realpath(path, NULL); /* NULL for a dangling link: written as is */
+    rc = write_regular(resolved ? resolved : path, data, len);
+    free(resolved);
+    return rc;
 }
 
 /* ------------------------------------------------------------------------ */

@@ -675,7 +675,16 @@ static sd_status joint_frame(urdf *u, ujoint *j)
         if ((st = single_child(u, j->elem, "axis", &ae)) != SD_OK) return st;
         if ((st = opt_numbers(u, ae, "xyz", 3, ax, (const double[]){1.0, 0.0, 0.0})) != SD_OK)
             return st;
-        nn = sqrt(ax[0].v * ax[0].v + ax[1].v * ax[1].v + ax[2].v * ax[2].v);
+        {
+            /* scaled by the largest component: 1e-200 0 0 is a fine axis, its
+             * squared length underflows */
+            double big = fmax(fabs(ax[0].v), fmax(fabs(ax[1].v), fabs(ax[2].v)));
+            nn = big > 0 && isfinite(big)
+                     ? big * sqrt((ax[0].v / big) * (ax[0].v / big) +
+                                  (ax[1].v / big) * (ax[1].v / big) +
+                                  (ax[2].v / big) * (ax[2].v / big))
+                     : 0.0;
+        }
         if (!(nn > 0) || !isfinite(nn)) {
             const sd__xml_attr *a = sd__xml_attr_get(&u->doc, ae, "xyz");
             return uerr_at(u, SD_EINVAL, a->vline, a->vcol,
