@@ -15,7 +15,8 @@
  * setlocale() is never called: the tool runs in the C locale, so numbers
  * print the same whatever the user's environment says.
  */
-#define _POSIX_C_SOURCE 200809L
+/* realpath (-o through a symlink) is XSI: POSIX 2008 with the X/Open part */
+#define _XOPEN_SOURCE 700
 
 #include <errno.h>
 #include <fcntl.h>
@@ -72,10 +73,21 @@ typedef struct options {
     const char *hand; /* verify: the second positional argument */
     const char *output;
     const char *prefix;
+    const char *gravity; /* --gravity X,Y,Z */
+    const char *add[16]; /* --add FILE, in order */
+    size_t nadd;
+    int strict;
     int standalone, use_float, libm_trig, stats;
     int has_max_nodes;
     size_t max_nodes;
 } options;
+
+#define MODEL_OPTIONS_HELP                                                                 \
+    "  --gravity X,Y,Z  the gravity vector in m/s^2 (numbers; replaces the model's,\n"      \
+    "                   e.g. a URDF's 0,0,-9.81)\n"                                         \
+    "  --add FILE       read the statements of the model file FILE into the model\n"     \
+    "                   (a payload, motor or friction for a URDF robot; repeatable)\n"   \
+    "  --strict         refuse a model with warnings (non-physical inertia, ...)\n"
 
 static void print_usage(FILE *f)
 {
@@ -96,6 +108,7 @@ static void print_usage(FILE *f)
           "options of every command:\n"
           "  --max-nodes N    node budget of the expression context (0: no limit;\n"
           "                   default 20000000)\n"
+          MODEL_OPTIONS_HELP
           "  -h, --help       help of the command\n"
           "\n"
           "Exit status: 0 success, 1 bad input or failed output/check, 2 usage error.\n"
@@ -108,6 +121,7 @@ static void print_command_help(FILE *f, const command *c)
     fprintf(f, "usage: symdyn %s [options] MODEL%s\n\n%s.\n\noptions:\n%s", c->name,
             c->id == CMD_VERIFY ? " HAND" : "", c->summary, c->help);
     fputs("  --max-nodes N    node budget of the expression context (0: no limit)\n"
+          MODEL_OPTIONS_HELP
           "  -h, --help       this help\n",
           f);
     if (c->id == CMD_CHECK)
@@ -181,8 +195,15 @@ void report_ctx_error(sd_ctx *ctx, const char *path, const char *what)
         fprintf(stderr, "%s%s", msg, msg[strlen(msg) - 1] == '\n' ? "" : "\n");
         return;
     }
-    error_msg("%s%s%s", msg, sd_ctx_status(ctx) == SD_EBUDGET ? " (raise --max-nodes)" : "",
-              "");
+    if (sd_ctx_status(ctx) == SD_EBUDGET) {
+        /* the library's advice names its API (sd_ctx_set_node_budget); a
+         * user of the tool raises --max-nodes */
+        const char *api = strstr(msg, " (raise it with");
+        error_msg("%.*s (raise it with --max-nodes N, 0 for no limit)",
+                  api ? (int)(api - msg) : (int)strlen(msg), msg);
+        return;
+    }
+    error_msg("%s", msg);
 }
 
 static int is_identifier(const char *s)
@@ -303,6 +324,30 @@ static int parse_args(int argc, char **argv, options *o)
             o->has_max_nodes = 1;
             continue;
         }
+        if (strcmp(a, "--strict") == 0) {
+            o->strict = 1;
+            continue;
+        }
+        if ((r = option_value(a, "--gravity", argc, argv, &i, &val)) != 0) {
+            if (r < 0 || !*val) {
+                usage_error(c, "--gravity needs three numbers X,Y,Z");
+                return EXIT_USAGE;
+            }
+            o->gravity = val; /* checked by the library's parser in run() */
+            continue;
+        }
+        if ((r = option_value(a, "--add", argc, argv, &i, &val)) != 0) {
+            if (r < 0 || !*val) {
+                usage_error(c, "--add needs a model file name");
+                return EXIT_USAGE;
+            }
+            if (o->nadd == sizeof o->add / sizeof o->add[0]) {
+                usage_error(c, "more than %zu --add files", sizeof o->add / sizeof o->add[0]);
+                return EXIT_USAGE;
+            }
+            o->add[o->nadd++] = val;
+            continue;
+        }
         if (c->id == CMD_LATEX && strcmp(a, "--standalone") == 0) {
             o->standalone = 1;
             continue;
@@ -361,18 +406,18 @@ static int parse_args(int argc, char **argv, options *o)
 
 static char *read_stdin(size_t *len_out)
 {
+    /* room for STDIN_MAX bytes, one more to see a larger input, and the NUL:
+     * a model of exactly STDIN_MAX bytes is accepted, as from a file */
+    const size_t limit = STDIN_MAX + 2;
     size_t len = 0, cap = 0;
     char *buf = NULL;
     for (;;) {
         size_t got;
-        if (cap - len < 4096) {
+        if (cap - len < 4096 && cap < limit) {
             size_t ncap = cap ? cap * 2 : 65536;
             char *nb;
-            if (ncap > STDIN_MAX + 4096) {
-                free(buf);
-                error_msg("-: input larger than %zu bytes", STDIN_MAX);
-                return NULL;
-            }
+            if (ncap > limit)
+                ncap = limit;
             nb = realloc(buf, ncap);
             if (!nb) {
                 free(buf);
@@ -384,6 +429,11 @@ static char *read_stdin(size_t *len_out)
         }
         got = fread(buf + len, 1, cap - len - 1, stdin);
         len += got;
+        if (len > STDIN_MAX) {
+            free(buf);
+            error_msg("-: input larger than %zu bytes", STDIN_MAX);
+            return NULL;
+        }
         if (got == 0) {
             if (ferror(stdin)) {
                 free(buf);
@@ -432,6 +482,69 @@ sd_model *load_model(sd_ctx *ctx, const char *path)
     return m;
 }
 
+/* Refuses identifiers in --gravity: the components are numbers. */
+static int no_symbols(void *ud, const char *name, size_t len, sd_expr **out)
+{
+    (void)ud, (void)name, (void)len, (void)out;
+    return 1;
+}
+
+/* --gravity X,Y,Z: three constant expressions (1/2, -9.81, pi are fine).
+ * 0 on success, else the exit code after printing the error. */
+static int apply_gravity(sd_ctx *ctx, sd_model *m, const char *spec)
+{
+    sd_expr *g[3];
+    const char *p = spec;
+    sd_parse_opts po;
+    int k;
+    memset(&po, 0, sizeof po);
+    po.resolve = no_symbols;
+    for (k = 0; k < 3; k++) {
+        const char *comma = strchr(p, ',');
+        size_t len = comma ? (size_t)(comma - p) : strlen(p);
+        if ((k < 2) != (comma != NULL)) {
+            usage_error(NULL, "--gravity needs three numbers X,Y,Z, not '%s'", spec);
+            return EXIT_USAGE;
+        }
+        po.col = (int)(p - spec) + 1;
+        g[k] = sd_parse(ctx, p, len, &po);
+        if (!g[k] || !sd_expr_is_number(g[k])) {
+            const char *why = g[k] ? "not a number" : sd_ctx_errmsg(ctx);
+            usage_error(NULL, "--gravity '%s': component %d: %s", spec, k + 1, why);
+            return EXIT_USAGE;
+        }
+        p = comma ? comma + 1 : p + len;
+    }
+    if (sd_model_set_gravity(m, g) != SD_OK) {
+        report_ctx_error(ctx, NULL, "--gravity");
+        return EXIT_INPUT;
+    }
+    return 0;
+}
+
+/* --gravity, --add and --strict on the loaded model; 0 or the exit code
+ * after printing the error. */
+static int adjust_model(sd_ctx *ctx, sd_model *m, const options *o)
+{
+    size_t i, nw;
+    int rc;
+    if (o->gravity && (rc = apply_gravity(ctx, m, o->gravity)) != 0)
+        return rc;
+    for (i = 0; i < o->nadd; i++)
+        if (sd_model_read_into(m, o->add[i], NULL, 0) != SD_OK) {
+            report_ctx_error(ctx, o->add[i], "cannot read the model");
+            return EXIT_INPUT;
+        }
+    nw = sd_model_nwarnings(m);
+    if (o->strict && nw > 0) {
+        for (i = 0; i < nw; i++)
+            fprintf(stderr, "%s\n", sd_model_warning(m, i));
+        error_msg("--strict: %zu warning%s about the model", nw, nw == 1 ? "" : "s");
+        return EXIT_INPUT;
+    }
+    return 0;
+}
+
 /* ------------------------------------------------------------------------ */
 /* Output                                                                    */
 
@@ -461,11 +574,11 @@ int write_stdout(const char *data, size_t len)
 }
 
 /* Writes data to path: a regular file (or a new one) is replaced atomically
- * through path.tmp.<pid> in the same directory, so an error never leaves a
+ * through .symdyn.<pid>.tmp in the same directory, so an error never leaves a
  * truncated file and the old contents stay until the new ones are complete.
  * Anything else (/dev/stdout, /dev/full, a FIFO) is written directly, since
  * it cannot be renamed over. */
-int write_file(const char *path, const char *data, size_t len)
+static int write_regular(const char *path, const char *data, size_t len)
 {
     struct stat st;
     char *tmp;
@@ -500,13 +613,19 @@ int write_file(const char *path, const char *data, size_t len)
     if (exists)
         mode = st.st_mode & 07777;
 
+    /* the temporary file: a short name in the target's directory, so that
+     * an -o name near NAME_MAX (255) still has room */
     tlen = strlen(path) + 32;
     tmp = malloc(tlen);
     if (!tmp) {
         error_msg("out of memory");
         return EXIT_INPUT;
     }
-    snprintf(tmp, tlen, "%s.tmp.%ld", path, (long)getpid());
+    {
+        const char *slash = strrchr(path, '/');
+        int dirlen = slash ? (int)(slash - path + 1) : 0;
+        snprintf(tmp, tlen, "%.*s.symdyn.%ld.tmp", dirlen, path, (long)getpid());
+    }
     fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL, mode);
     if (fd < 0) {
         error_msg("%s: cannot create %s: %s", path, tmp, strerror(errno));
@@ -536,6 +655,20 @@ int write_file(const char *path, const char *data, size_t len)
     }
     free(tmp);
     return 0;
+}
+
+/* -o link.h replaces the file the link points to, not the link (which
+ * rename() would replace by a regular file). */
+int write_file(const char *path, const char *data, size_t len)
+{
+    struct stat st;
+    char *resolved = NULL;
+    int rc;
+    if (strcmp(path, "-") != 0 && lstat(path, &st) == 0 && S_ISLNK(st.st_mode))
+        resolved = realpath(path, NULL); /* NULL for a dangling link: written as is */
+    rc = write_regular(resolved ? resolved : path, data, len);
+    free(resolved);
+    return rc;
 }
 
 /* ------------------------------------------------------------------------ */
@@ -710,6 +843,8 @@ static int run(const options *o)
         rc = EXIT_INPUT;
         goto done;
     }
+    if ((rc = adjust_model(ctx, m, o)) != 0)
+        goto done;
     if (o->cmd->id != CMD_INFO) {
         size_t w;
         for (w = 0; w < sd_model_nwarnings(m); w++)

@@ -38,7 +38,8 @@
  *    1/2 b (dq)^2 + fc |dq| of its own velocity dq = multiplier*master_dot;
  *  - <dynamics damping friction> of a coordinate's joint: viscous and
  *    Coulomb friction on that coordinate;
- *  - gravity 9.81 m/s^2 along -z.
+ *  - gravity 9.81 m/s^2 along -z (sd_model_set_gravity, symdyn --gravity
+ *    replace it).  docs/urdf.md is the user's description of all this.
  *
  * Numbers are read by a locale-independent routine; a decimal that fits a
  * 64-bit fraction is an exact rational (0.2025 = 81/400), others are
@@ -49,6 +50,7 @@
  * Every error is "path:line:col: error: ..." (sd_ctx_error_at) at the
  * element or attribute at fault.
  */
+#include <errno.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -673,7 +675,16 @@ static sd_status joint_frame(urdf *u, ujoint *j)
         if ((st = single_child(u, j->elem, "axis", &ae)) != SD_OK) return st;
         if ((st = opt_numbers(u, ae, "xyz", 3, ax, (const double[]){1.0, 0.0, 0.0})) != SD_OK)
             return st;
-        nn = sqrt(ax[0].v * ax[0].v + ax[1].v * ax[1].v + ax[2].v * ax[2].v);
+        {
+            /* scaled by the largest component: 1e-200 0 0 is a fine axis, its
+             * squared length underflows */
+            double big = fmax(fabs(ax[0].v), fmax(fabs(ax[1].v), fabs(ax[2].v)));
+            nn = big > 0 && isfinite(big)
+                     ? big * sqrt((ax[0].v / big) * (ax[0].v / big) +
+                                  (ax[1].v / big) * (ax[1].v / big) +
+                                  (ax[2].v / big) * (ax[2].v / big))
+                     : 0.0;
+        }
         if (!(nn > 0) || !isfinite(nn)) {
             const sd__xml_attr *a = sd__xml_attr_get(&u->doc, ae, "xyz");
             return uerr_at(u, SD_EINVAL, a->vline, a->vcol,
@@ -815,7 +826,16 @@ static sd_status link_body(urdf *u, ulink *l)
             for (int k = 0; k < 3; k++) com[k] = zero;
         }
     }
-    if (sd_model_add_body(u->m, l->ident, frame, mass.e, com, I) != SD_OK) return api_fail(u, ie);
+    {
+        /* the model's warnings (non-physical inertia) point at <inertial> */
+        size_t nw0 = sd_model_nwarnings(u->m);
+        char pre[600];
+        if (sd_model_add_body(u->m, l->ident, frame, mass.e, com, I) != SD_OK)
+            return api_fail(u, ie);
+        snprintf(pre, sizeof pre, "%.500s:%d:%d: warning: ", u->path, EL(u, ie)->line,
+                 EL(u, ie)->col);
+        sd__model_prefix_warnings(u->m, nw0, pre);
+    }
     return SD_OK;
 }
 
@@ -874,11 +894,16 @@ static void cleanup(urdf *u)
 /* Reads the whole file into context memory; NULL with SD_EIO on failure. */
 static char *slurp(sd_ctx *ctx, const char *path, size_t *len, size_t *cap)
 {
-    FILE *f = fopen(path, "rb");
+    FILE *f;
     char *buf = NULL;
     size_t n = 0, c = 0;
+    errno = 0;
+    f = fopen(path, "rb");
+    /* the same message as the model reader's, with the reason */
     if (!f) {
-        sd_ctx_error(ctx, SD_EIO, "%s: error: cannot open the file", path);
+        int e = errno;
+        sd_ctx_error_at(ctx, SD_EIO, 1, 1, "%s:1:1: error: cannot read the file: %s", path,
+                        e ? strerror(e) : "open failed");
         return NULL;
     }
     for (;;) {
@@ -897,9 +922,11 @@ static char *slurp(sd_ctx *ctx, const char *path, size_t *len, size_t *cap)
         if (got == 0) break;
     }
     if (ferror(f)) {
+        int e = errno; /* before fclose can change it */
         fclose(f);
         sd_ctx_dealloc(ctx, buf, c);
-        sd_ctx_error(ctx, SD_EIO, "%s: error: cannot read the file", path);
+        sd_ctx_error_at(ctx, SD_EIO, 1, 1, "%s:1:1: error: cannot read the file: %s", path,
+                        e ? strerror(e) : "read error");
         return NULL;
     }
     fclose(f);
