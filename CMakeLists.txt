@@ -31,6 +31,7 @@ endif()
 
 file(GLOB SYMDYN_LIB_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/expr/*.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/lower/*.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/lagrange/*.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/codegen/*.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/import/*.c)

@@ -33,14 +33,8 @@ typedef struct sd_codegen_opts {
  * NAME_default_params (see docs/generated-code.md). */
 SD_API sd_status sd_codegen_c(const sd_dynamics *d, const sd_codegen_opts *opts, sd_buf *out);
 
-/* Operation counts of one generated function. */
-typedef struct sd_op_counts {
-    size_t add;  /* additions and subtractions */
-    size_t mul;  /* multiplications (including negations by -1 folded away: not counted) */
-    size_t div;  /* divisions */
-    size_t call; /* calls to math.h functions (sin, cos, sqrt, ...) */
-} sd_op_counts;
-
+/* sd_op_counts (operation counts of one generated function) is declared in
+ * symdyn/expr.h, next to the expressions it counts. */
 typedef struct sd_function_stats {
     const char *name; /* e.g. "mass_matrix" (static string) */
     sd_op_counts ops;

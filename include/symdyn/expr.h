@@ -420,6 +420,17 @@ SD_API void sd_print_c_number(sd_buf *buf, const sd_expr *num, int use_float);
  * is reported.  Owned by the context. */
 SD_API const char *sd_expr_eval_errmsg(const sd_ctx *ctx);
 
+/* Operation counts of evaluating expressions as generated code: of one
+ * generated function (sd_codegen_stats) or of any roots
+ * (sd_codegen_count_ops).  Declared here, below the emitters, because
+ * derivation chooses among forms by these figures too. */
+typedef struct sd_op_counts {
+    size_t add;  /* additions and subtractions */
+    size_t mul;  /* multiplications (including negations by -1 folded away: not counted) */
+    size_t div;  /* divisions */
+    size_t call; /* calls to math.h functions (sin, cos, sqrt, ...) */
+} sd_op_counts;
+
 #ifdef __cplusplus
 }
 #endif

@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "expr/ptrmap.h"
 #include "symdyn/codegen.h"
 
 static const sd_expr *pick1(const sd_expr *plain, const sd_expr *compact)
@@ -85,8 +86,7 @@ typedef struct cse {
     sd_ctx *ctx;
     cse_node *nodes;
     size_t nnodes, cap;
-    size_t *slots; /* open addressing on the pointer, node index + 1; 0: empty */
-    size_t nslots;
+    sd_memo index; /* node -> index into nodes */
     size_t *order; /* node indices in depth-first post-order of the outputs */
     size_t norder, ocap;
     size_t *stack; /* walk stack: pairs (node index, next child) */
@@ -137,48 +137,15 @@ static const sd_expr *kid(const sd_expr *e, size_t i)
     }
 }
 
-/* The hash only places nodes in the table; nothing is ever ordered by it. */
-static size_t hash_ptr(const void *p)
-{
-    uint64_t x = (uint64_t)(uintptr_t)p;
-    x ^= x >> 33;
-    x *= 0xff51afd7ed558ccdull;
-    x ^= x >> 33;
-    x *= 0xc4ceb9fe1a85ec53ull;
-    x ^= x >> 33;
-    return (size_t)x;
-}
-
 static size_t cse_find(const cse *c, const sd_expr *e)
 {
-    size_t mask, h;
-    if (!c->nslots) return CSE_NONE;
-    mask = c->nslots - 1;
-    for (h = hash_ptr(e) & mask; c->slots[h]; h = (h + 1) & mask)
-        if (c->nodes[c->slots[h] - 1].e == e) return c->slots[h] - 1;
-    return CSE_NONE;
-}
-
-static int cse_rehash(cse *c, size_t nslots)
-{
-    size_t *s = sd_ctx_alloc(c->ctx, nslots * sizeof *s), i, mask = nslots - 1;
-    if (!s) return -1;
-    memset(s, 0, nslots * sizeof *s);
-    for (i = 0; i < c->nnodes; i++) {
-        size_t h = hash_ptr(c->nodes[i].e) & mask;
-        while (s[h]) h = (h + 1) & mask;
-        s[h] = i + 1;
-    }
-    sd_ctx_dealloc(c->ctx, c->slots, c->nslots * sizeof *c->slots);
-    c->slots = s;
-    c->nslots = nslots;
-    return 0;
+    void *v = sd__memo_get(&c->index, e, NULL);
+    return v ? (size_t)(uintptr_t)v - 1 : CSE_NONE;
 }
 
 /* Adds a node not yet in the table; returns its index or CSE_NONE. */
 static size_t cse_insert(cse *c, const sd_expr *e)
 {
-    size_t h, mask;
     if (c->nnodes == c->cap) {
         size_t ncap = c->cap ? 2 * c->cap : 256;
         cse_node *nn = sd_ctx_realloc(c->ctx, c->nodes, c->cap * sizeof *nn, ncap * sizeof *nn);
@@ -191,15 +158,11 @@ static size_t cse_insert(cse *c, const sd_expr *e)
         c->order = no;
         c->ocap = ncap;
     }
-    if (2 * (c->nnodes + 1) > c->nslots && cse_rehash(c, c->nslots ? 2 * c->nslots : 512) != 0)
+    if (sd__memo_put(c->ctx, &c->index, e, NULL, (void *)(uintptr_t)(c->nnodes + 1)) != 0)
         return CSE_NONE;
     memset(&c->nodes[c->nnodes], 0, sizeof c->nodes[c->nnodes]);
     c->nodes[c->nnodes].e = e;
-    mask = c->nslots - 1;
-    for (h = hash_ptr(e) & mask; c->slots[h]; h = (h + 1) & mask) {
-    }
-    c->slots[h] = ++c->nnodes;
-    return c->nnodes - 1;
+    return c->nnodes++;
 }
 
 static int cse_push(cse *c, size_t *sp, size_t a, size_t b)
@@ -299,7 +262,7 @@ static void cse_free(cse *c)
 {
     sd_ctx *ctx = c->ctx;
     sd_ctx_dealloc(ctx, c->nodes, c->cap * sizeof *c->nodes);
-    sd_ctx_dealloc(ctx, c->slots, c->nslots * sizeof *c->slots);
+    sd__memo_free(ctx, &c->index);
     sd_ctx_dealloc(ctx, c->order, c->ocap * sizeof *c->order);
     sd_ctx_dealloc(ctx, c->stack, c->stack_cap * sizeof *c->stack);
     sd_ctx_dealloc(ctx, c->temps, c->ntemps * sizeof *c->temps);

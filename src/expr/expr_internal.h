@@ -38,6 +38,7 @@
 #ifndef SYMDYN_EXPR_INTERNAL_H
 #define SYMDYN_EXPR_INTERNAL_H
 
+#include "expr/ptrmap.h"
 #include "symdyn/expr.h"
 
 #include <stdint.h>
@@ -73,20 +74,7 @@ struct sd_expr {
 
 /* ---- context internals shared by the files of src/expr ---- */
 
-/* A pointer-keyed hash map (open addressing), for memo tables.  Keys and
- * values are node pointers; key2 distinguishes e.g. the variable of a
- * derivative.  Iteration order is never used for output. */
-typedef struct sd_memo {
-    struct sd_memo_slot { const void *k1, *k2; void *v; } *slots;
-    size_t cap, count;
-} sd_memo;
-
-void sd__memo_init(sd_memo *m);
-void sd__memo_free(sd_ctx *ctx, sd_memo *m);
-/* NULL if absent. */
-void *sd__memo_get(const sd_memo *m, const void *k1, const void *k2);
-/* 0 on success, -1 on out of memory (status set). */
-int sd__memo_put(sd_ctx *ctx, sd_memo *m, const void *k1, const void *k2, void *v);
+/* The memo tables are the shared pointer map (ptrmap.h). */
 
 struct sd_ctx {
     sd_alloc_fn alloc;

@@ -21,9 +21,8 @@
  * (ops of the generated M / C / G / tau): PUMA 560 294 / 978 / 41 / 523,
  * Panda 1318 / 4582 / 201 / 964, iiwa 907 / 3315 / 132 / 753.
  */
-#include "codegen/codegen_internal.h"
 #include "lagrange/rnea.h"
-#include "symdyn/codegen.h"
+#include "lower/lower.h"
 
 #include <stdint.h>
 #include <string.h>
@@ -85,7 +84,7 @@ static sd_expr *simp(sd_ctx *ctx, sd_expr *e)
  * shared Jacobian products), the Newton-Euler form where Jacobian products
  * repeat work.  So derive() builds the candidates that are cheap enough and
  * keeps, per quantity, the one with the smallest operation count of the
- * generated code (sd_codegen_count_ops: adds + muls + divs of the shared
+ * generated code (sd__count_ops_below of src/lower: adds + muls + divs of the shared
  * CSE'd program, exactly what sd_codegen_c emits).  Ties keep the earlier
  * candidate, so the choice is deterministic.
  *
@@ -122,7 +121,7 @@ static size_t ops_cost(cands *cs, sd_expr *const *v, size_t limit)
     size_t k;
     if (!cs->dag) {
         int over;
-        sd_status st = sd__codegen_count_ops_below(cs->ctx, cs->count, v, 0, limit, &oc, &over);
+        sd_status st = sd__count_ops_below(cs->ctx, cs->count, v, limit, &oc, &over);
         if (st == SD_OK) return oc.add + oc.mul + oc.div;
         if (st == SD_ENOMEM) return (size_t)-1;
         sd_ctx_clear_error(cs->ctx);

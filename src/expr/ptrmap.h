@@ -1,0 +1,57 @@
+/*
+ * src/expr/ptrmap.h -- the library's one pointer-keyed hash map (open
+ * addressing), implemented in node.c.  Used by the expression core's memo
+ * tables, the lowering (src/lower) and the emitters (src/codegen), so any
+ * layer may include it.
+ *
+ * Keys are pairs of pointers (k1 never NULL; k2 may be NULL and tells apart
+ * e.g. the variable of a derivative).  The map is only looked up, never
+ * iterated, so no output can depend on pointer values or on the hash.
+ */
+#ifndef SYMDYN_EXPR_PTRMAP_H
+#define SYMDYN_EXPR_PTRMAP_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "symdyn/expr.h"
+
+typedef struct sd_memo {
+    struct sd_memo_slot { const void *k1, *k2; void *v; } *slots;
+    size_t cap, count;
+} sd_memo;
+
+void sd__memo_init(sd_memo *m);
+void sd__memo_free(sd_ctx *ctx, sd_memo *m);
+/* NULL if absent. */
+void *sd__memo_get(const sd_memo *m, const void *k1, const void *k2);
+/* 0 on success, -1 on out of memory (status set). */
+int sd__memo_put(sd_ctx *ctx, sd_memo *m, const void *k1, const void *k2, void *v);
+
+/* A well-mixed hash of a pointer, for tables of its users keyed by
+ * structures that contain pointers. */
+static inline size_t sd__ptr_hash(const void *p)
+{
+    uint64_t x = (uint64_t)(uintptr_t)p;
+    x ^= x >> 33;
+    x *= 0xff51afd7ed558ccdULL;
+    x ^= x >> 33;
+    return (size_t)x;
+}
+
+/* The same map with non-negative int values (stored as value + 1 so that
+ * 0 stays distinct from "absent"). */
+static inline int sd__memo_get_int(const sd_memo *m, const void *key, int *val)
+{
+    void *v = sd__memo_get(m, key, NULL);
+    if (!v) return 0;
+    *val = (int)((uintptr_t)v - 1);
+    return 1;
+}
+
+static inline int sd__memo_put_int(sd_ctx *ctx, sd_memo *m, const void *key, int val)
+{
+    return sd__memo_put(ctx, m, key, NULL, (void *)((uintptr_t)(unsigned)val + 1));
+}
+
+#endif

@@ -1,0 +1,249 @@
+/*
+ * src/lower/count.c -- liveness and operation counts of lowered programs,
+ * and the counts derivation chooses forms by (lower.h).
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lower/lower.h"
+
+void sd__prog_free(sd_ctx *ctx, prog *p)
+{
+    sd_ctx_dealloc(ctx, p->live, p->n);
+    sd_ctx_dealloc(ctx, p->uses, p->n * sizeof(int));
+    sd_ctx_dealloc(ctx, p->outuses, p->n * sizeof(int));
+    sd_ctx_dealloc(ctx, p->tnum, p->n * sizeof(int));
+    memset(p, 0, sizeof *p);
+}
+
+int sd__sincos_first(unsigned char seen[SINCOS_SEEN_BYTES], int j)
+{
+    if (j < 0 || j >= 4096) return 1;
+    if (seen[j / 8] & (1u << (j % 8))) return 0;
+    seen[j / 8] |= (unsigned char)(1u << (j % 8));
+    return 1;
+}
+
+int sd__prog_analyse(ir *r, const outs *os, prog *p, sd_op_counts *ops)
+{
+    size_t i, n = r->n ? r->n : 1;
+    memset(p, 0, sizeof *p);
+    p->n = n;
+    p->live = sd_ctx_alloc(r->ctx, n);
+    p->uses = sd_ctx_alloc(r->ctx, n * sizeof(int));
+    p->outuses = sd_ctx_alloc(r->ctx, n * sizeof(int));
+    p->tnum = sd_ctx_alloc(r->ctx, n * sizeof(int));
+    if (!p->live || !p->uses || !p->outuses || !p->tnum) {
+        sd_ctx_dealloc(r->ctx, p->live, p->live ? n : 0);
+        sd_ctx_dealloc(r->ctx, p->uses, p->uses ? n * sizeof(int) : 0);
+        sd_ctx_dealloc(r->ctx, p->outuses, p->outuses ? n * sizeof(int) : 0);
+        sd_ctx_dealloc(r->ctx, p->tnum, p->tnum ? n * sizeof(int) : 0);
+        memset(p, 0, sizeof *p);
+        return sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
+    }
+    memset(p->live, 0, n);
+    memset(p->uses, 0, n * sizeof(int));
+    memset(p->outuses, 0, n * sizeof(int));
+    memset(p->tnum, 0xff, n * sizeof(int));
+    for (i = 0; i < os->n; i++) {
+        int v = os->o[i].val;
+        if (v >= 0) {
+            p->live[v] = 1;
+            p->uses[v]++;
+            p->outuses[v]++;
+        }
+    }
+    for (i = 0; i < r->n; i++)
+        if (r->nd[i].op == OP_CHECK) p->live[i] = 1;
+    /* operands always have smaller ids: one backward pass marks liveness */
+    memset(ops, 0, sizeof *ops);
+    for (i = r->n; i-- > 0;) {
+        const irn *k = &r->nd[i];
+        if (!p->live[i]) continue;
+        if (k->op >= OP_ADD) {
+            if (k->a >= 0) {
+                p->live[k->a] = 1;
+                p->uses[k->a]++;
+            }
+            if (k->b >= 0 && k->op != OP_NEG && k->op != OP_CALL && k->op != OP_CHECK) {
+                p->live[k->b] = 1;
+                p->uses[k->b]++;
+            }
+        }
+        switch (k->op) {
+        case OP_ADD:
+        case OP_SUB: ops->add++; break;
+        case OP_MUL: ops->mul++; break;
+        case OP_DIV: ops->div++; break;
+        case OP_CALL:
+        case OP_POW: ops->call++; break;
+        default: break;
+        }
+    }
+    /* through the kernel, sin and cos of one coordinate are one call */
+    if (!r->libm_trig) {
+        unsigned char seen[SINCOS_SEEN_BYTES];
+        memset(seen, 0, sizeof seen);
+        for (i = 0; i < r->n; i++)
+            if (p->live[i] && sd__ir_is_trig_of_q(r, (int)i) &&
+                !sd__sincos_first(seen, r->nd[r->nd[i].a].vi))
+                ops->call--;
+    }
+    return 0;
+}
+
+double sd__op_cost(const sd_op_counts *o)
+{
+    return (double)o->add + (double)o->mul + 4.0 * (double)o->div + 8.0 * (double)o->call;
+}
+
+/* a hoisted sin/cos of a coordinate */
+int sd__ir_is_trig_of_q(const ir *r, int id)
+{
+    const irn *k = &r->nd[id];
+    return k->op == OP_CALL && (k->fn == SD_FN_SIN || k->fn == SD_FN_COS) &&
+           r->nd[k->a].op == OP_VAR && r->nd[k->a].vc == V_Q;
+}
+
+int sd__outs_add(ir *r, outs *os, const char *arr, size_t idx, int val, size_t copy_of)
+{
+    if (os->n == os->cap) {
+        size_t ncap = os->cap ? os->cap * 2 : 16;
+        outv *o = sd_ctx_realloc(r->ctx, os->o, os->cap * sizeof *o, ncap * sizeof *o);
+        if (!o) return sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
+        os->o = o;
+        os->cap = ncap;
+    }
+    os->o[os->n].arr = arr;
+    os->o[os->n].idx = idx;
+    os->o[os->n].val = val;
+    os->o[os->n].copy_of = copy_of;
+    os->n++;
+    return 0;
+}
+
+/* Operations of the live nodes reachable from id not yet marked (the
+ * liveness of prog_analyse, built up root by root: a lower bound of the
+ * final counts that only grows).  Explicit stack, no recursion. */
+static int mark_live(ir *r, unsigned char *live, int **stack, size_t *scap, int id, sd_op_counts *c)
+{
+    size_t sp = 0;
+    if (id < 0 || live[id]) return 0;
+    live[id] = 1;
+    if (*scap == 0 && sd__ir_grow(r, (void **)stack, scap, sizeof **stack, 256)) return -1;
+    (*stack)[sp++] = id;
+    while (sp) {
+        const irn *k = &r->nd[(*stack)[--sp]];
+        int kids[2], nk = 0, j;
+        switch (k->op) {
+        case OP_ADD:
+        case OP_SUB: c->add++; break;
+        case OP_MUL: c->mul++; break;
+        case OP_DIV: c->div++; break;
+        case OP_CALL:
+        case OP_POW: c->call++; break;
+        default: break;
+        }
+        if (k->op >= OP_ADD) {
+            if (k->a >= 0) kids[nk++] = k->a;
+            if (k->b >= 0 && k->op != OP_NEG && k->op != OP_CALL && k->op != OP_CHECK) kids[nk++] = k->b;
+        }
+        for (j = 0; j < nk; j++) {
+            if (live[kids[j]]) continue;
+            live[kids[j]] = 1;
+            if (sp == *scap && sd__ir_grow(r, (void **)stack, scap, sizeof **stack, *scap * 2)) return -1;
+            (*stack)[sp++] = kids[j];
+        }
+    }
+    return 0;
+}
+
+/* One lowering of the roots for sd_codegen_count_ops, in the plain order or
+ * with prelower.  Stops (returns 1, *out a lower bound) once the live
+ * operations of the roots lowered so far reach climit (adds + muls + divs)
+ * or wlimit (op_cost); 0 when done (*out exact), -1 on error. */
+static int count_once(sd_ctx *ctx, size_t n, sd_expr *const *roots, int pre, size_t climit,
+                      double wlimit, sd_op_counts *out)
+{
+    ir r;
+    outs os;
+    prog p;
+    rootlist rs;
+    size_t i, lcap = 0, scap = 0;
+    unsigned char *live = NULL;
+    int *stack = NULL;
+    int rc = 0;
+    sd_op_counts part;
+    memset(&os, 0, sizeof os);
+    memset(&part, 0, sizeof part);
+    sd__ir_init(&r, ctx, NULL, 0, (1 << V_NCLASS) - 1);
+    r.anysym = 1;
+    rs.e = (sd_expr **)roots;
+    rs.n = rs.cap = n;
+    if (pre) sd__prelower(&r, &rs);
+    for (i = 0; i < n && !r.failed; i++) {
+        int v = sd__ir_mat(&r, sd__lower_or_zero(&r, roots[i]));
+        sd__outs_add(&r, &os, "r", i, v, 0);
+        if (v < 0 || r.failed || (climit == SIZE_MAX && wlimit == HUGE_VAL)) continue;
+        if (lcap < r.n) {
+            size_t old = lcap;
+            if (sd__ir_grow(&r, (void **)&live, &lcap, 1, r.cap)) break;
+            memset(live + old, 0, lcap - old);
+        }
+        if (mark_live(&r, live, &stack, &scap, v, &part)) break;
+        if (part.add + part.mul + part.div >= climit || sd__op_cost(&part) >= wlimit) {
+            rc = 1;
+            *out = part;
+            break;
+        }
+    }
+    if (rc == 0) {
+        if (r.failed || sd__prog_analyse(&r, &os, &p, out) != 0) rc = -1;
+        else sd__prog_free(ctx, &p);
+    }
+    if (r.failed) rc = -1;
+    sd_ctx_dealloc(ctx, live, lcap);
+    sd_ctx_dealloc(ctx, stack, scap * sizeof *stack);
+    sd__ir_free(&r);
+    sd_ctx_dealloc(ctx, os.o, os.cap * sizeof *os.o);
+    return rc;
+}
+
+/* Both orders of lowering sd_codegen_c tries, the cheaper (by op_cost, the
+ * plain order on a tie) kept.  The prelower order stops as soon as it cannot
+ * be cheaper than the plain one; with a limit both stop once they reach it
+ * (the result is then >= limit whichever would have been kept). */
+sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, size_t limit,
+                              sd_op_counts *out, int *over)
+{
+    sd_op_counts a, b;
+    int ra, rb = 0;
+    if (!ctx) return SD_EINVAL;
+    if (!out || !over || (n && !roots)) return sd_ctx_error(ctx, SD_EINVAL, "codegen: NULL argument");
+    memset(out, 0, sizeof *out);
+    memset(&a, 0, sizeof a);
+    memset(&b, 0, sizeof b);
+    *over = 0;
+    ra = count_once(ctx, n, roots, 0, limit, HUGE_VAL, &a);
+    if (ra == 0) {
+        /* b is kept only if sd__op_cost(b) < sd__op_cost(a) */
+        rb = count_once(ctx, n, roots, 1, SIZE_MAX, sd__op_cost(&a), &b);
+        if (rb == 1) b = a, rb = 2; /* b cannot win */
+    } else if (ra == 1) {
+        rb = count_once(ctx, n, roots, 1, limit, HUGE_VAL, &b);
+        /* a >= limit; b too, or b exact: then a (>= its partial) decides */
+        if (rb == 0 && !(sd__op_cost(&b) < sd__op_cost(&a)))
+            ra = count_once(ctx, n, roots, 0, SIZE_MAX, HUGE_VAL, &a);
+    }
+    if (ra < 0 || rb < 0) return sd_ctx_status(ctx) ? sd_ctx_status(ctx) : SD_EINVAL;
+    if (ra == 1 && rb == 1) {
+        *out = b;
+        *over = 1;
+    } else {
+        *out = sd__op_cost(&b) < sd__op_cost(&a) ? b : a;
+    }
+    return SD_OK;
+}
+

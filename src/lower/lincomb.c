@@ -1,0 +1,385 @@
+/*
+ * src/lower/lincomb.c -- sums lowered as linear combinations that reuse the
+ * combinations already computed (lower.h).
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lower/lower.h"
+
+/* ------------------------------------------------------------------------ */
+/* Linear combinations                                                       */
+/*
+ * A sum sum c_i t_i (numeric c_i) is lowered as a set of (term node,
+ * coefficient) pairs.  Every combination computed (each prefix of a chain
+ * too) is recorded, so a later sum reuses the largest recorded subset of its
+ * pairs, possibly scaled by a number (k*S costs one multiplication instead of
+ * recomputing S).  The rest is grouped by |coefficient|: k*(a + b - c)
+ * instead of k*a + k*b - k*c.  Records are searched through a per-term index
+ * in a bounded number of steps; ids are structural, so the choice is
+ * deterministic.
+ */
+
+#define LIN_SEARCH_BUDGET 3000  /* records inspected per search */
+#define LIN_MAX_PIECES 64       /* subset reuses per sum */
+#define LIN_POOL_MAX ((size_t)1 << 20)
+#define LIN_PREFIX_MAX 128      /* prefixes recorded per sum */
+
+/* A coefficient as a double for the filter of lin_subset, or NAN where the
+ * double could be far from the exact value's (tiny or huge magnitudes,
+ * anything but a number): then only the exact test decides. */
+static double coef_double(sd_expr *c)
+{
+    double x, a;
+    sd_kind k = sd_expr_kind(c);
+    if (k != SD_NUM && k != SD_REAL) return NAN;
+    x = sd_expr_number_to_double(c);
+    a = fabs(x);
+    return a >= 1e-150 && a <= 1e150 ? x : NAN;
+}
+
+static void lin_record(ir *r, const int *T, sd_expr *const *C, size_t n, sv val)
+{
+    size_t i, old;
+    linrec *L;
+    if (n < 2 || val.v < 0 || r->failed || r->lpn + n > LIN_POOL_MAX) return;
+    if (r->lrn == r->lrcap || r->lrn == r->lstampcap) {
+        size_t nc = r->lrcap ? r->lrcap * 2 : 256;
+        old = r->lstampcap;
+        if (sd__ir_grow(r, (void **)&r->lr, &r->lrcap, sizeof *r->lr, nc) ||
+            sd__ir_grow(r, (void **)&r->lstamp, &r->lstampcap, sizeof *r->lstamp, nc))
+            return;
+        memset(r->lstamp + old, 0, (nc - old) * sizeof *r->lstamp);
+    }
+    if (r->lpn + n > r->lpcap || r->lpn + n > r->lccap || r->lpn + n > r->ldcap) {
+        size_t nc = r->lpcap ? r->lpcap * 2 : 1024;
+        while (nc < r->lpn + n) nc *= 2;
+        if (sd__ir_grow(r, (void **)&r->lt, &r->lpcap, sizeof *r->lt, nc) ||
+            sd__ir_grow(r, (void **)&r->lc, &r->lccap, sizeof *r->lc, nc) ||
+            sd__ir_grow(r, (void **)&r->ld, &r->ldcap, sizeof *r->ld, nc))
+            return;
+    }
+    if (r->lentn + n > r->lentcap || r->lentn + n > r->lreccap) {
+        size_t nc = r->lentcap ? r->lentcap * 2 : 1024;
+        while (nc < r->lentn + n) nc *= 2;
+        if (sd__ir_grow(r, (void **)&r->lnext, &r->lentcap, sizeof *r->lnext, nc) ||
+            sd__ir_grow(r, (void **)&r->lrec, &r->lreccap, sizeof *r->lrec, nc))
+            return;
+    }
+    if (r->lheadcap < r->cap) {
+        old = r->lheadcap;
+        if (sd__ir_grow(r, (void **)&r->lhead, &r->lheadcap, sizeof *r->lhead, r->cap)) return;
+        memset(r->lhead + old, 0xff, (r->cap - old) * sizeof *r->lhead);
+    }
+    L = &r->lr[r->lrn];
+    L->off = r->lpn;
+    L->len = n;
+    L->v = val.v;
+    L->neg = val.neg;
+    for (i = 0; i < n; i++) {
+        r->lt[r->lpn + i] = T[i];
+        r->lc[r->lpn + i] = C[i];
+        r->ld[r->lpn + i] = coef_double(C[i]);
+        r->lnext[r->lentn] = r->lhead[T[i]];
+        r->lrec[r->lentn] = (int)r->lrn;
+        r->lhead[T[i]] = (int)r->lentn++;
+    }
+    r->lpn += n;
+    r->lrn++;
+}
+
+static int num_is(sd_expr *e, int64_t v) { return sd_expr_kind(e) == SD_NUM && sd_expr_is_rational(e, v, 1); }
+
+/* k with cp = k * cs exactly, or NULL */
+static sd_expr *coef_ratio(ir *r, sd_expr *cp, sd_expr *cs)
+{
+    if (cp == cs) return sd_expr_int(r->ctx, 1);
+    if (num_is(cs, 1)) return cp;
+    if (num_is(cs, -1)) return sd_expr_neg(r->ctx, cp);
+    if (sd_expr_kind(cp) == SD_NUM && sd_expr_kind(cs) == SD_NUM) return sd_expr_div(r->ctx, cp, cs);
+    if (sd_expr_neg(r->ctx, cs) == cp) return sd_expr_int(r->ctx, -1);
+    return NULL;
+}
+
+/* An exact rational as num/den with |num| < 2^63 (so it negates), or 0. */
+static int rat_of(sd_expr *e, int64_t *p, int64_t *q)
+{
+    if (sd_expr_kind(e) != SD_NUM) return 0;
+    sd_expr_num_value(e, p, q);
+    return *p != INT64_MIN && *q > 0;
+}
+
+static uint64_t gcd_u64(uint64_t a, uint64_t b)
+{
+    while (b) {
+        uint64_t t = a % b;
+        a = b;
+        b = t;
+    }
+    return a;
+}
+
+/* 1 if (p/q) * s is the number c, for p/q in lowest terms: what
+ * sd_expr_mul(k, s) == c decides (hash-consed numbers, a product that does
+ * not fit 64 bits is a real and never equals a rational), without building
+ * the product.  Reals are left to the builder. */
+static int rat_mul_is(ir *r, sd_expr *k, int64_t p, int64_t q, sd_expr *s, sd_expr *c)
+{
+    int64_t sp, sq, cp, cq;
+    uint64_t g1, g2;
+    __int128 num, den;
+    if (!rat_of(s, &sp, &sq) || !rat_of(c, &cp, &cq)) return sd_expr_mul(r->ctx, k, s) == c;
+    /* both factors are in lowest terms, so cross-cancelling leaves the
+     * product in lowest terms */
+    g1 = gcd_u64(p < 0 ? (uint64_t)-p : (uint64_t)p, (uint64_t)sq);
+    g2 = gcd_u64(sp < 0 ? (uint64_t)-sp : (uint64_t)sp, (uint64_t)q);
+    num = (__int128)(p / (int64_t)g1) * (sp / (int64_t)g2);
+    den = (__int128)(q / (int64_t)g2) * (sq / (int64_t)g1);
+    return num == cp && den == cq;
+}
+
+/* Record rec as a subset of the pairs (T, C)[0..n) not yet owned: returns the
+ * scale k (S * k matches those pairs) or NULL; marks them in own[] with
+ * piece when mark.  Cd: C as doubles (coef_double).  Most records searched
+ * fail on a coefficient, and the exact test builds a number per pair (a
+ * 128-bit gcd each): a first walk rejects, on the doubles, a record whose
+ * ratios differ by far more than rounding could explain, so the exact test
+ * runs only where it can succeed and decides exactly as before. */
+static sd_expr *lin_subset(ir *r, int rec, const int *T, sd_expr *const *C, const double *Cd,
+                           int *own, size_t n, int mark, int piece)
+{
+    const linrec *L = &r->lr[rec];
+    const int *ST = r->lt + L->off;
+    sd_expr *const *SC = r->lc + L->off;
+    const double *SD = r->ld + L->off;
+    sd_expr *k = NULL;
+    size_t i = 0, j;
+    int unit = 0, rat = 0;
+    int64_t kp = 0, kq = 1;
+    if (mark) {
+        /* lin_find has just tested this record against the same own[] */
+        for (j = 0; j < L->len; j++) {
+            while (i < n && (T[i] < ST[j] || own[i] >= 0)) i++;
+            if (i == n || T[i] != ST[j]) return NULL;
+            own[i++] = piece;
+        }
+        return sd_expr_int(r->ctx, 1);
+    }
+    {
+        double kd = NAN;
+        for (j = 0; j < L->len; j++) {
+            while (i < n && (T[i] < ST[j] || own[i] >= 0)) i++;
+            if (i == n || T[i] != ST[j]) return NULL;
+            if (j == 0) {
+                kd = Cd[i] / SD[0];
+            } else {
+                double want = kd * SD[j];
+                /* NAN anywhere: no verdict here */
+                if (fabs(Cd[i] - want) > 1e-9 * fabs(want)) return NULL;
+            }
+            i++;
+        }
+        i = 0;
+    }
+    for (j = 0; j < L->len; j++) {
+        while (i < n && (T[i] < ST[j] || own[i] >= 0)) i++;
+        if (i == n || T[i] != ST[j]) return NULL;
+        if (!k) {
+            k = coef_ratio(r, C[i], SC[j]);
+            if (!k) return NULL;
+            unit = num_is(k, 1);
+            rat = !unit && rat_of(k, &kp, &kq);
+        } else if (unit) {
+            if (C[i] != SC[j]) return NULL;
+        } else if (rat ? !rat_mul_is(r, k, kp, kq, SC[j], C[i])
+                       : sd_expr_mul(r->ctx, k, SC[j]) != C[i]) {
+            return NULL;
+        }
+        i++;
+    }
+    return k;
+}
+
+/* the largest recorded subset of the unowned pairs, or -1 */
+static int lin_find(ir *r, const int *T, sd_expr *const *C, const double *Cd, int *own, size_t n,
+                    size_t nfree, sd_expr **kout)
+{
+    size_t i, budget = LIN_SEARCH_BUDGET;
+    int best = -1;
+    size_t bestscore = 0;
+    if (!r->lrn || !r->lhead) return -1;
+    if (++r->stamp == 0) {
+        memset(r->lstamp, 0, r->lstampcap * sizeof *r->lstamp);
+        r->stamp = 1;
+    }
+    for (i = 0; i < n && budget; i++) {
+        int e;
+        if (own[i] >= 0 || (size_t)T[i] >= r->lheadcap) continue;
+        for (e = r->lhead[T[i]]; e >= 0 && budget; e = r->lnext[e], budget--) {
+            int rec = r->lrec[e];
+            size_t len = r->lr[rec].len, score;
+            sd_expr *k;
+            if (r->lstamp[rec] == r->stamp) continue;
+            r->lstamp[rec] = r->stamp;
+            if (len > nfree || 2 * len <= bestscore) continue;
+            k = lin_subset(r, rec, T, C, Cd, own, n, 0, 0);
+            if (!k) continue;
+            score = 2 * len - (num_is(k, 1) || num_is(k, -1) ? 0 : 1);
+            if (score > bestscore) {
+                best = rec;
+                bestscore = score;
+                *kout = k;
+            }
+        }
+    }
+    return best;
+}
+
+static sv sv_scaled(ir *r, sv x, sd_expr *k)
+{
+    if (x.v < 0 || !k) return sd__sv_make(-1, 0);
+    if (num_is(k, 1)) return x;
+    if (num_is(k, -1)) return sd__sv_make(x.v, !x.neg);
+    return sd__sv_mul(r, x, sd__sv_number(r, k));
+}
+
+static sd_expr *num_abs(ir *r, sd_expr *k)
+{
+    return sd_expr_is_negative_number(k) ? sd_expr_neg(r->ctx, k) : k;
+}
+
+typedef struct lpiece {
+    sv val;
+    sd_expr *k;  /* val * k is the piece */
+    int first;   /* smallest pair index owned (chain order) */
+    int group;   /* index of the piece it is grouped into, or -1 */
+} lpiece;
+
+/* Records the pairs owned by pieces of rank <= m (rank[] per piece). */
+static void lin_record_owned(ir *r, const int *T, sd_expr *const *C, const int *own, size_t n,
+                             const int *rank, int m, sd_expr *div, sv val, int *tt, sd_expr **cc)
+{
+    size_t i, k = 0;
+    for (i = 0; i < n; i++) {
+        if (rank[own[i]] > m) continue;
+        tt[k] = T[i];
+        cc[k] = C[i];
+        if (div) {
+            if (C[i] == div) cc[k] = sd_expr_int(r->ctx, 1);
+            else if (sd_expr_kind(C[i]) == SD_NUM && sd_expr_kind(div) == SD_NUM) cc[k] = sd_expr_div(r->ctx, C[i], div);
+            else if (sd_expr_neg(r->ctx, C[i]) == div) cc[k] = sd_expr_int(r->ctx, -1);
+            else return;
+        }
+        k++;
+    }
+    lin_record(r, tt, cc, k, val);
+}
+
+/* sum C[i] * node T[i]; T sorted ascending without duplicates */
+sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
+{
+    size_t i, npc = 0, nfree = n, sz;
+    int *own, *rank, *order, *tt;
+    sd_expr **cc;
+    double *Cd;
+    lpiece *pc;
+    sv acc = sd__sv_make(-1, 0);
+    void *mem;
+    int p, m, nchain = 0;
+    if (r->failed) return acc;
+    if (n == 0) return sd__sv_make(sd__ir_int(r, 0), 0);
+    if (n == 1) return sv_scaled(r, sd__sv_make(T[0], 0), C[0]);
+    sz = n * (4 * sizeof(int) + sizeof(sd_expr *) + sizeof(double) + sizeof(lpiece)) + 16;
+    mem = sd_ctx_alloc(r->ctx, sz);
+    if (!mem) {
+        sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
+        return acc;
+    }
+    pc = mem;
+    cc = (sd_expr **)(pc + n);
+    Cd = (double *)(cc + n);
+    own = (int *)(Cd + n);
+    rank = own + n;
+    order = rank + n;
+    tt = order + n;
+    for (i = 0; i < n; i++) own[i] = -1, Cd[i] = coef_double(C[i]);
+    /* recorded subsets, largest first */
+    while (nfree >= 2 && npc < LIN_MAX_PIECES && !r->failed) {
+        sd_expr *k = NULL;
+        int rec = lin_find(r, T, C, Cd, own, n, nfree, &k);
+        if (rec < 0) break;
+        if (r->lr[rec].len == n) {
+            sd_ctx_dealloc(r->ctx, mem, sz);
+            return sv_scaled(r, sd__sv_make(r->lr[rec].v, r->lr[rec].neg), k);
+        }
+        lin_subset(r, rec, T, C, Cd, own, n, 1, (int)npc);
+        pc[npc].val = sd__sv_make(r->lr[rec].v, r->lr[rec].neg);
+        pc[npc].k = k;
+        pc[npc].group = -1;
+        nfree -= r->lr[rec].len;
+        npc++;
+    }
+    /* the rest term by term */
+    for (i = 0; i < n; i++) {
+        if (own[i] >= 0) continue;
+        own[i] = (int)npc;
+        pc[npc].val = sd__sv_make(T[i], 0);
+        pc[npc].k = C[i];
+        pc[npc].group = -1;
+        npc++;
+    }
+    for (p = 0; p < (int)npc; p++) pc[p].first = -1;
+    for (i = 0; i < n; i++)
+        if (pc[own[i]].first < 0) pc[own[i]].first = (int)i;
+    /* pieces sharing |k| != 1: |k| * (x + y - z) */
+    for (p = 0; p < (int)npc && !r->failed; p++) {
+        sd_expr *ak;
+        int q, cnt = 1;
+        sv in;
+        if (pc[p].group >= 0) continue;
+        ak = num_abs(r, pc[p].k);
+        if (num_is(ak, 1)) continue;
+        for (q = p + 1; q < (int)npc; q++)
+            if (pc[q].group < 0 && num_abs(r, pc[q].k) == ak) cnt++;
+        if (cnt < 2) continue;
+        /* chain order inside the group: by first pair */
+        in = sd__sv_make(-1, 0);
+        m = 0;
+        for (q = 0; q < (int)npc; q++) rank[q] = INT32_MAX;
+        for (i = 0; i < n; i++) {
+            int o = own[i];
+            sv x;
+            if (o < p || pc[o].group >= 0 || pc[o].first != (int)i || num_abs(r, pc[o].k) != ak) continue;
+            x = sd__sv_make(pc[o].val.v, pc[o].val.neg ^ sd_expr_is_negative_number(pc[o].k));
+            in = in.v < 0 ? x : sd__sv_add(r, in, x);
+            rank[o] = 0;
+            if (o != p) pc[o].group = p;
+        }
+        lin_record_owned(r, T, C, own, n, rank, 0, ak, in, tt, cc);
+        pc[p].val = sv_scaled(r, in, ak);
+        pc[p].k = sd_expr_int(r->ctx, 1);
+        lin_record_owned(r, T, C, own, n, rank, 0, NULL, pc[p].val, tt, cc);
+    }
+    /* the chain, in the order of first pairs; prefixes recorded */
+    for (p = 0; p < (int)npc; p++) rank[p] = INT32_MAX;
+    for (i = 0; i < n && !r->failed; i++) {
+        int o = own[i];
+        if (pc[o].first != (int)i || pc[o].group >= 0) continue;
+        order[nchain] = o;
+        rank[o] = nchain++;
+    }
+    for (p = 0; p < (int)npc; p++)
+        if (pc[p].group >= 0) rank[p] = rank[pc[p].group];
+    for (m = 0; m < nchain && !r->failed; m++) {
+        lpiece *x = &pc[order[m]];
+        sv t = sv_scaled(r, x->val, x->k);
+        acc = m == 0 ? t : sd__sv_add(r, acc, t);
+        if (m > 0 && (m < LIN_PREFIX_MAX || m == nchain - 1))
+            lin_record_owned(r, T, C, own, n, rank, m, NULL, acc, tt, cc);
+    }
+    sd_ctx_dealloc(r->ctx, mem, sz);
+    return acc;
+}
+

@@ -1,0 +1,189 @@
+/*
+ * src/lower/lower.h -- the lowering and cost layer (docs/architecture.md):
+ * expressions lowered into a small SSA program ("IR") of binary operations,
+ * and the operation counts of such programs.
+ *
+ * Both derivation (src/lagrange, which keeps per quantity the exact form
+ * with the fewest operations) and code generation (src/codegen, which
+ * prints the same programs) use it, so the figures derivation chooses by
+ * are exactly those of the emitted code.  Library-internal: included by
+ * src/lower, src/lagrange and src/codegen only.
+ *
+ * Each IR node is one distinct operation, hash-consed on (op, operands), so
+ * equal subexpressions are computed once even where the expression DAG does
+ * not share them (n-ary sums and products are split into binary operations
+ * in their canonical order, so shared prefixes coincide).  Expressions are
+ * walked with the public inspection API only.  Numbers are never ordered by
+ * pointer or hash: node ids follow the structural order of the traversal,
+ * so programs are identical from run to run.
+ *
+ * Errors: the first failure sets ir.failed and the context's status (no
+ * later one overwrites it); every builder then returns -1 (or a value with
+ * v == -1) and callers test ir.failed once at the end.
+ */
+#ifndef SYMDYN_LOWER_LOWER_H
+#define SYMDYN_LOWER_LOWER_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "expr/ptrmap.h"
+#include "symdyn/expr.h"
+
+enum { OP_NUM, OP_VAR, OP_ADD, OP_SUB, OP_MUL, OP_DIV, OP_NEG, OP_CALL, OP_POW, OP_CHECK };
+/* variable classes: parameter, coordinate, velocity, acceleration, input */
+enum { V_P, V_Q, V_QD, V_QDD, V_TAU, V_NCLASS };
+
+typedef struct irn {
+    int op, fn, a, b, vc, vi;
+    sd_expr *num; /* OP_NUM */
+} irn;
+
+typedef struct ir {
+    sd_ctx *ctx;
+    const sd_memo *syms; /* symbol -> class << 24 | index (the caller's) */
+    int libm_trig; /* 0: sin and cos of one coordinate are one sincos call */
+    irn *nd;
+    size_t n, cap;
+    int *ht; /* node id + 1, open addressing */
+    size_t hcap;
+    sd_memo memo; /* sd_expr -> 2 * id + negated */
+    int allowed; /* bit mask of the variable classes this function takes */
+    int depth;
+    int failed;
+    int anysym;  /* sd__count_ops_below: any symbol is an input */
+    sd_memo extra;  /* anysym: symbol -> input index, in order of first use */
+    /* linear combinations already computed: record i has the pairs
+     * (lt, lc)[lr[i].off .. +len] sorted by term node, value lr[i].val;
+     * lhead[node] / lnext / lrec chain the records containing a term */
+    struct linrec *lr;
+    size_t lrn, lrcap;
+    int *lt;
+    sd_expr **lc;
+    double *ld;  /* the coefficients lc as doubles (NAN: no filter), see lin_subset */
+    size_t lpn, lpcap, ldcap;
+    int *lhead;
+    size_t lheadcap;
+    int *lnext, *lrec;
+    size_t lentn, lentcap;
+    unsigned *lstamp;
+    unsigned stamp;
+    size_t lstampcap, lccap, lreccap;
+    struct rootlist *collect; /* non-NULL: lowering only lists the roots it would lower */
+} ir;
+
+/* a value with a pending sign: -(node v) when neg */
+typedef struct sv {
+    int v, neg;
+} sv;
+
+#define LOWER_MAX_DEPTH 1000
+
+typedef struct linrec {
+    size_t off, len;
+    int v, neg;
+} linrec;
+
+typedef struct outv {
+    const char *arr; /* output array; NULL: the return value */
+    size_t idx;
+    int val;         /* node, or -1 for a copy */
+    size_t copy_of;  /* output index copied from (mirrored entries of M) */
+} outv;
+
+typedef struct outs {
+    outv *o;
+    size_t n, cap;
+} outs;
+
+/* The roots a function would lower, listed by a first pass (ir.collect). */
+typedef struct rootlist {
+    sd_expr **e;
+    size_t n, cap;
+} rootlist;
+
+/* Liveness of a finished program: live nodes, their uses (by nodes and by
+ * outputs) and the temporary numbers the printer assigns. */
+typedef struct prog {
+    unsigned char *live;
+    int *uses, *outuses, *tnum;
+    size_t n;
+} prog;
+
+/* ---- building (ir.c) ---- */
+
+void sd__ir_init(ir *r, sd_ctx *ctx, const sd_memo *syms, int libm_trig, int allowed);
+void sd__ir_free(ir *r);
+/* Marks r failed and sets the context's error if none is set; returns -1. */
+int sd__ir_fail(ir *r, sd_status st, const char *msg, const char *arg);
+/* *p grows from *cap to ncap elements; -1 (r failed) on out of memory. */
+int sd__ir_grow(ir *r, void **p, size_t *cap, size_t elsz, size_t ncap);
+irn sd__irn_make(int op, int a, int b);
+int sd__ir_intern(ir *r, const irn *k);
+int sd__ir_num(ir *r, sd_expr *num);
+int sd__ir_int(ir *r, int64_t v);
+int sd__ir_var(ir *r, int vc, int vi);
+int sd__ir_neg(ir *r, int a);
+int sd__ir_bin(ir *r, int op, int a, int b);
+int sd__ir_call(ir *r, int fn, int a);
+int sd__ir_check(ir *r, int a);
+int sd__ir_powi(ir *r, int x, int64_t k);
+/* The node of a signed value (a negation only where the sign is pending). */
+int sd__ir_mat(ir *r, sv x);
+sv sd__sv_add(ir *r, sv x, sv y);
+sv sd__sv_mul(ir *r, sv x, sv y);
+sv sd__sv_number(ir *r, sd_expr *e);
+
+static inline sv sd__sv_make(int v, int neg)
+{
+    sv s;
+    s.v = v;
+    s.neg = neg;
+    return s;
+}
+
+static inline sd_expr *sd__ir_lit(const ir *r, int id) { return r->nd[id].op == OP_NUM ? r->nd[id].num : NULL; }
+static inline int sd__ir_lit_is(const ir *r, int id, int64_t v)
+{
+    sd_expr *e = sd__ir_lit(r, id);
+    return e && sd_expr_kind(e) == SD_NUM && sd_expr_is_rational(e, v, 1);
+}
+
+/* ---- lowering (lincomb.c, lower.c) ---- */
+
+/* The sum of the pairs (T[i] node, C[i] coefficient), sharing recorded
+ * linear combinations. */
+sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n);
+sv sd__lower(ir *r, sd_expr *e);
+/* e lowered, NULL as 0; in collect mode only lists e. */
+sv sd__lower_or_zero(ir *r, sd_expr *e);
+/* Lowers the sums reachable from the roots smallest first. */
+void sd__prelower(ir *r, const rootlist *rs);
+
+/* ---- liveness and counting (count.c) ---- */
+
+int sd__outs_add(ir *r, outs *os, const char *arr, size_t idx, int val, size_t copy_of);
+/* One NAME_sincos call per coordinate: 1 the first time coordinate j is met
+ * (and marks it in seen), 0 after.  The generator caps n at 4096. */
+#define SINCOS_SEEN_BYTES (4096 / 8)
+int sd__sincos_first(unsigned char seen[SINCOS_SEEN_BYTES], int j);
+/* A hoisted sin or cos of a coordinate. */
+int sd__ir_is_trig_of_q(const ir *r, int id);
+/* Liveness and the operation counts of the live nodes of the outputs. */
+int sd__prog_analyse(ir *r, const outs *os, prog *p, sd_op_counts *ops);
+void sd__prog_free(sd_ctx *ctx, prog *p);
+/* The weight by which two programs are compared (a division costs 4
+ * operations, a call 8). */
+double sd__op_cost(const sd_op_counts *o);
+
+/* Operations of the generated code evaluating these roots together (every
+ * symbol an input, NULL roots zeros): the cheaper of the two lowering orders
+ * the generator tries.  May stop early once the result is known to be at
+ * least `limit` operations (adds + muls + divs): then *over = 1 and *out
+ * holds counts whose adds + muls + divs are >= limit (a lower bound of the
+ * real figures).  Otherwise *over = 0 and *out is exact.  limit = SIZE_MAX
+ * never stops early. */
+sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, size_t limit,
+                              sd_op_counts *out, int *over);
+
+#endif
