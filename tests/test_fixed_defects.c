@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include "expr/numfmt.h"
 #include "symdyn/symdyn.h"
 #include "test.h"
 
@@ -257,6 +258,81 @@ TEST(power_expansion_bounded)
     }
 }
 
+/* Sets a locale whose decimal point is several bytes (ps_AF: U+066B),
+ * compiling it with localedef into dir if it is not installed; 1 when done. */
+static int multibyte_point_locale(const char *dir)
+{
+    static const char *const names[] = {"ps_AF.UTF-8", "ps_AF.utf8"};
+    for (int pass = 0; pass < 2; pass++) {
+        for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+            if (setlocale(LC_NUMERIC, names[i])) {
+                char buf[16];
+                snprintf(buf, sizeof buf, "%.1f", 1.5);
+                if (strlen(buf) > 3) return 1;
+                setlocale(LC_NUMERIC, "C");
+            }
+        }
+        if (pass == 0) {
+            char cmd[600];
+            snprintf(cmd, sizeof cmd,
+                     "localedef -i ps_AF -f UTF-8 '%s/ps_AF.UTF-8' >/dev/null 2>&1", dir);
+            if (system(cmd) != 0) return 0;
+            setenv("LOCPATH", dir, 1);
+        }
+    }
+    return 0;
+}
+
+/* codegen_c.c: the generator rewrote each byte of the locale's decimal point
+ * to '.', so with a two-byte point (LC_NUMERIC=ps_AF.UTF-8) it emitted
+ * `p->k = 0..1234567`, which is not C.  Numbers go through the library's
+ * one locale-proof formatter now.  The formatter's rewriting is checked on
+ * a printf result with a two-byte point everywhere; the whole generator
+ * under the real locale where localedef can build it. */
+TEST(codegen_multibyte_decimal_point)
+{
+    char out[SD__FMT_DOUBLE_MAX];
+    int has_point = 0;
+    size_t n = sd__c_locale_number("0\xd9\xab" "1234567", out, sizeof out, &has_point);
+    CHECK_MSG(strcmp(out, "0.1234567") == 0, "%s", out);
+    CHECK_EQ_INT((int)n, 9);
+    CHECK(has_point);
+    sd__c_locale_number("-1\xd9\xab" "5e-07", out, sizeof out, &has_point);
+    CHECK_MSG(strcmp(out, "-1.5e-07") == 0, "%s", out);
+
+    char dir[] = "/tmp/symdyn_locale_XXXXXX";
+    if (!mkdtemp(dir)) {
+        CHECK_MSG(0, "mkdtemp failed");
+        return;
+    }
+    if (!multibyte_point_locale(dir)) {
+        printf("no multi-byte decimal point locale: generator part not run\n");
+    } else {
+        static const char text[] = "model mb\ncoord q\nparam k = 0.1234567, h = 0.375\n"
+                                   "point p mass k at h*cos(q), 0.3*sin(q), 0\n";
+        sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+        sd_model *m = ctx ? sd_model_read(ctx, "mb.sdm", text, sizeof text - 1) : NULL;
+        sd_dynamics *d = m ? sd_model_derive(m, NULL) : NULL;
+        CHECK_MSG(d != NULL, "%s", ctx ? sd_ctx_errmsg(ctx) : "no context");
+        if (d) {
+            sd_buf b;
+            sd_buf_init(&b, ctx);
+            CHECK_EQ_INT(sd_codegen_c(d, NULL, &b), SD_OK);
+            CHECK_MSG(b.data && strstr(b.data, "0.1234567") != NULL, "no 0.1234567 in the header");
+            CHECK_MSG(b.data && strstr(b.data, "..") == NULL, "'..' in the header");
+            CHECK_MSG(b.data && strstr(b.data, "\xd9\xab") == NULL, "the locale's point in the header");
+            sd_buf_free(&b);
+        }
+        sd_dynamics_free(d);
+        sd_model_free(m);
+        sd_ctx_free(ctx);
+        setlocale(LC_NUMERIC, "C");
+    }
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    CHECK(system(cmd) == 0);
+}
+
 int main(void)
 {
     RUN(rational_exponent_floor);
@@ -264,5 +340,6 @@ int main(void)
     RUN(messages_locale_independent);
     RUN(dh_key_without_value);
     RUN(power_expansion_bounded);
+    RUN(codegen_multibyte_decimal_point);
     return TEST_REPORT();
 }

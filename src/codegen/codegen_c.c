@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "expr/numfmt.h"
 #include "expr/ptrmap.h"
 #include "lower/lower.h"
 #include "symdyn/codegen.h"
@@ -227,12 +228,7 @@ static int is_inlined(const ir *r, const prog *p, int id)
 
 static void put_double(sd_buf *b, double v, int fl)
 {
-    char s[64], *c;
-    snprintf(s, sizeof s, "%.17g", v);
-    for (c = s; *c; c++)
-        if (!((*c >= '0' && *c <= '9') || *c == '-' || *c == '+' || *c == 'e' || *c == 'E')) *c = '.';
-    sd_buf_puts(b, s);
-    if (!strchr(s, '.') && !strchr(s, 'e')) sd_buf_puts(b, ".0");
+    sd_buf_put_double(b, v);
     if (fl) sd_buf_puts(b, "f");
 }
 
@@ -250,11 +246,8 @@ static void put_number(sd_buf *b, const sd_expr *e, int fl)
             sd_buf_printf(b, "%lld.0%s", (long long)nu, f);
         } else if (k < 30 && de == ((int64_t)1 << k) && nu < ((int64_t)1 << 40) &&
                    nu > -((int64_t)1 << 40)) {
-            char s[96], *c;
-            snprintf(s, sizeof s, "%.*f", k, (double)nu / (double)de);
-            for (c = s; *c; c++)
-                if (!((*c >= '0' && *c <= '9') || *c == '-')) *c = '.';
-            sd_buf_printf(b, "%s%s", s, f);
+            char s[SD__FMT_DOUBLE_MAX];
+            sd_buf_printf(b, "%s%s", sd__fmt_fixed(s, (double)nu / (double)de, k), f);
         } else {
             sd_buf_printf(b, "(%lld.0%s/%lld.0%s)", (long long)nu, f, (long long)de, f);
         }

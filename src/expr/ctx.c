@@ -265,7 +265,7 @@ void sd_buf_printf(sd_buf *b, const char *fmt, ...)
  * every run of bytes that is not part of the C number syntax is rewritten to
  * one '.'.  Returns the length written to out (NUL-terminated, cap >= 2);
  * *has_point tells whether there is a '.' or an exponent. */
-static size_t c_locale_number(const char *tmp, char *out, size_t cap, int *has_point)
+size_t sd__c_locale_number(const char *tmp, char *out, size_t cap, int *has_point)
 {
     size_t i, o = 0;
     int in_junk = 0;
@@ -300,7 +300,7 @@ void sd_buf_put_double(sd_buf *b, double v)
         return;
     }
     snprintf(tmp, sizeof tmp, "%.17g", v);
-    o = c_locale_number(tmp, out, sizeof out - 2, &has_point);
+    o = sd__c_locale_number(tmp, out, sizeof out - 2, &has_point);
     if (!has_point) {
         out[o++] = '.';
         out[o++] = '0';
@@ -323,6 +323,17 @@ char *sd__fmt_double(char out[SD__FMT_DOUBLE_MAX], double v, int digits)
     if (digits < 1) digits = 1;
     if (digits > 17) digits = 17;
     snprintf(tmp, sizeof tmp, "%.*g", digits, v);
-    c_locale_number(tmp, out, SD__FMT_DOUBLE_MAX, &has_point);
+    sd__c_locale_number(tmp, out, SD__FMT_DOUBLE_MAX, &has_point);
+    return out;
+}
+
+char *sd__fmt_fixed(char out[SD__FMT_DOUBLE_MAX], double v, int decimals)
+{
+    char tmp[512];
+    int has_point;
+    if (decimals < 0) decimals = 0;
+    if (decimals > 40) decimals = 40;
+    snprintf(tmp, sizeof tmp, "%.*f", decimals, v);
+    sd__c_locale_number(tmp, out, SD__FMT_DOUBLE_MAX, &has_point);
     return out;
 }

@@ -1,6 +1,8 @@
 /*
  * numfmt.h -- locale-independent number formatting for messages, shared by
- * the library's modules (implemented in src/expr/ctx.c).
+ * the library's modules (implemented in src/expr/ctx.c): every number the
+ * library writes (messages, generated code, LaTeX) goes through these or
+ * sd_buf_put_double.
  *
  * printf's %g/%f/%e follow LC_NUMERIC: a program that calls setlocale would
  * get "1,5" (or a multi-byte decimal point) in symdyn's error messages and
@@ -19,5 +21,15 @@
  * non-finite values.  out must hold SD__FMT_DOUBLE_MAX bytes.  Returns out,
  * so that it can be an argument of a "%s". */
 char *sd__fmt_double(char out[SD__FMT_DOUBLE_MAX], double v, int digits);
+
+/* v like "%.*f" (decimals 0..40), '.' as the decimal point; for numbers
+ * below 1e20 in magnitude (longer ones are cut at SD__FMT_DOUBLE_MAX). */
+char *sd__fmt_fixed(char out[SD__FMT_DOUBLE_MAX], double v, int decimals);
+
+/* tmp as printed by printf in any locale, with every run of bytes outside
+ * the C number syntax (the locale's decimal point, possibly several bytes)
+ * rewritten to one '.'.  Returns the length written to out (NUL-terminated,
+ * cap >= 2); *has_point: there is a '.' or an exponent. */
+size_t sd__c_locale_number(const char *tmp, char *out, size_t cap, int *has_point);
 
 #endif
