@@ -333,6 +333,30 @@ TEST(codegen_multibyte_decimal_point)
     CHECK(system(cmd) == 0);
 }
 
+/* urdf.c: sd_model_read_urdf opened "-" as a file of that name although
+ * model.h promises standard input, as for sd_model_read.  Both readers
+ * share the library's one file reader now. */
+TEST(urdf_dash_is_stdin)
+{
+    const char *path = "examples/robots/cartpole.urdf";
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    sd_model *want = ctx ? sd_model_read_urdf(ctx, path, NULL, 0) : NULL;
+    CHECK_MSG(want != NULL, "%s", ctx ? sd_ctx_errmsg(ctx) : "no context");
+    if (!freopen(path, "rb", stdin)) {
+        CHECK_MSG(0, "cannot reopen stdin on %s", path);
+    } else {
+        sd_model *m = sd_model_read_urdf(ctx, "-", NULL, 0);
+        CHECK_MSG(m != NULL, "%s", sd_ctx_errmsg(ctx));
+        if (m && want) {
+            CHECK_EQ_INT((int)sd_model_ncoords(m), (int)sd_model_ncoords(want));
+            CHECK_EQ_INT((int)sd_model_nparams(m), (int)sd_model_nparams(want));
+        }
+        sd_model_free(m);
+    }
+    sd_model_free(want);
+    sd_ctx_free(ctx);
+}
+
 int main(void)
 {
     RUN(rational_exponent_floor);
@@ -341,5 +365,6 @@ int main(void)
     RUN(dh_key_without_value);
     RUN(power_expansion_bounded);
     RUN(codegen_multibyte_decimal_point);
+    RUN(urdf_dash_is_stdin);
     return TEST_REPORT();
 }

@@ -56,6 +56,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "expr/readfile.h"
 #include "import/xml.h"
 #include "lagrange/model_internal.h"
 
@@ -860,43 +861,6 @@ static void cleanup(urdf *u)
     sd__xml_free(&u->doc);
 }
 
-/* Reads the whole file into context memory; NULL with SD_EIO on failure. */
-static char *slurp(sd_ctx *ctx, const char *path, size_t *len, size_t *cap)
-{
-    FILE *f = fopen(path, "rb");
-    char *buf = NULL;
-    size_t n = 0, c = 0;
-    if (!f) {
-        sd_ctx_error(ctx, SD_EIO, "%s: error: cannot open the file", path);
-        return NULL;
-    }
-    for (;;) {
-        size_t got;
-        if (n == c) {
-            size_t nc = c ? c * 2 : 65536;
-            char *nb;
-            if (c > SD_XML_MAX_SIZE) break; /* the reader reports the size */
-            nb = sd_ctx_realloc(ctx, buf, c, nc);
-            if (!nb) { fclose(f); sd_ctx_dealloc(ctx, buf, c); return NULL; }
-            buf = nb;
-            c = nc;
-        }
-        got = fread(buf + n, 1, c - n, f);
-        n += got;
-        if (got == 0) break;
-    }
-    if (ferror(f)) {
-        fclose(f);
-        sd_ctx_dealloc(ctx, buf, c);
-        sd_ctx_error(ctx, SD_EIO, "%s: error: cannot read the file", path);
-        return NULL;
-    }
-    fclose(f);
-    *len = n;
-    *cap = c;
-    return buf;
-}
-
 sd_model *sd_model_read_urdf(sd_ctx *ctx, const char *path, const char *text, size_t len)
 {
     urdf u;
@@ -907,8 +871,9 @@ sd_model *sd_model_read_urdf(sd_ctx *ctx, const char *path, const char *text, si
     if (sd_ctx_status(ctx) != SD_OK) return NULL;
     if (!path) path = "-";
     if (!text) {
-        owned = slurp(ctx, path, &len, &cap);
+        owned = sd__read_file(ctx, path, SD_XML_MAX_SIZE, &len);
         if (!owned) return NULL;
+        cap = len + 1;
         text = owned;
     }
     memset(&u, 0, sizeof u);

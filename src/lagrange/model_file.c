@@ -32,6 +32,7 @@
  * nothing recurses except sd_parse (depth bounded), and every failure is a
  * message "path:line:col: error: ..." in the context.
  */
+#include "expr/readfile.h"
 #include "lagrange/model_internal.h"
 
 #include <stdarg.h>
@@ -883,57 +884,6 @@ static void default_name(const char *path, char *out, size_t cap)
         snprintf(out, cap, "model");
 }
 
-/* Reads the whole file into an exact-size, NUL-terminated block of context
- * memory (the caller frees it knowing only the length).  NULL on failure,
- * with *why: SD_EIO (cannot open or read), SD_ENOMEM (the context's status
- * is set) or SD_EINVAL (larger than MAX_FILE). */
-static char *read_all(sd_ctx *ctx, const char *path, size_t *len, sd_status *why)
-{
-    FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
-    char *buf = NULL, *exact;
-    size_t cap = 0, n = 0;
-    *why = SD_EIO;
-    if (!f) return NULL;
-    for (;;) {
-        size_t got;
-        if (n == cap) {
-            size_t ncap = cap ? cap * 2 : 4096;
-            char *nb;
-            if (cap >= MAX_FILE) {
-                /* full: exactly MAX_FILE bytes is fine, one more is not */
-                char extra;
-                if (fread(&extra, 1, 1, f) == 1) *why = SD_EINVAL;
-                break;
-            }
-            nb = sd_ctx_realloc(ctx, buf, cap, ncap);
-            if (!nb) {
-                *why = SD_ENOMEM;
-                break;
-            }
-            buf = nb, cap = ncap;
-        }
-        got = fread(buf + n, 1, cap - n, f);
-        n += got;
-        if (got == 0) break;
-    }
-    if (*why == SD_EIO && !ferror(f)) *why = SD_OK;
-    if (f != stdin) fclose(f);
-    if (*why == SD_OK) {
-        exact = sd_ctx_alloc(ctx, n + 1);
-        if (exact) {
-            if (n) memcpy(exact, buf, n);
-            exact[n] = '\0';
-            *len = n;
-        } else {
-            *why = SD_ENOMEM;
-        }
-    } else {
-        exact = NULL;
-    }
-    sd_ctx_dealloc(ctx, buf, cap);
-    return exact;
-}
-
 static sd_model *read_text(sd_ctx *ctx, const char *path, const char *text, size_t len)
 {
     reader rd;
@@ -1000,21 +950,8 @@ sd_model *sd_model_read(sd_ctx *ctx, const char *path, const char *text, size_t 
     if (!path) path = "-";
     if (sd_ctx_status(ctx) != SD_OK) return NULL;
     if (!text) {
-        sd_status why;
-        buf = read_all(ctx, path, &len, &why);
-        if (!buf) {
-            /* out of memory is the context's error already (its message is
-             * fixed: formatting might need memory) */
-            if (why == SD_ENOMEM) {
-                if (sd_ctx_status(ctx) == SD_OK) sd_ctx_error(ctx, SD_ENOMEM, NULL);
-            } else if (why == SD_EINVAL) {
-                sd_ctx_error_at(ctx, SD_EINVAL, 1, 1, "%s:1:1: error: file larger than %zu bytes",
-                                path, (size_t)MAX_FILE);
-            } else {
-                sd_ctx_error_at(ctx, SD_EIO, 1, 1, "%s:1:1: error: cannot read the file", path);
-            }
-            return NULL;
-        }
+        buf = sd__read_file(ctx, path, MAX_FILE, &len);
+        if (!buf) return NULL;
         text = buf;
     }
     if (len > MAX_FILE) {
