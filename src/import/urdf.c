@@ -58,7 +58,7 @@
 
 #include "expr/readfile.h"
 #include "import/xml.h"
-#include "lagrange/model_internal.h"
+#include "lagrange/model_build.h"
 
 #define UNONE ((size_t)-1)
 

@@ -1,11 +1,13 @@
 /*
  * src/lagrange/model_internal.h -- the layout of sd_model, shared by the
  * files of src/lagrange only (model.c builds it, derive.c reads it,
- * model_file.c fills it from a file).
+ * model_file.c fills it from a file).  Readers in other layers use the
+ * public builders and lagrange/model_build.h.
  */
 #ifndef SYMDYN_LAGRANGE_MODEL_INTERNAL_H
 #define SYMDYN_LAGRANGE_MODEL_INTERNAL_H
 
+#include "lagrange/model_build.h"
 #include "symdyn/model.h"
 
 typedef struct sd__coord {
@@ -83,11 +85,5 @@ int sd__vec_reserve(sd_ctx *ctx, void **v, size_t *cap, size_t need, size_t elem
 
 char *sd__strdup(sd_ctx *ctx, const char *s, size_t len);
 void sd__strfree(sd_ctx *ctx, char *s);
-/* Replaces the model's name (the reader's `model NAME` statement). */
-sd_status sd__model_set_name(sd_model *m, const char *name, size_t len);
-/* Rewrites warnings from index `from` on as "<prefix><warning>". */
-void sd__model_prefix_warnings(sd_model *m, size_t from, const char *prefix);
-/* 1 if name[0..len) is a valid, non-reserved symbol name. */
-int sd__model_valid_name(const char *name, size_t len);
 
 #endif

@@ -1,9 +1,11 @@
 /*
- * src/lagrange/load.c -- sd_model_load: choose the reader by file name.
- * Kept apart from model_file.c so that a program using only sd_model_read
- * does not pull in the URDF importer.
+ * src/import/load.c -- sd_model_load, the front door of the readers: it
+ * chooses the reader by file name.  It lives in the import layer because it
+ * calls every reader (the .sdm reader below it in lagrange, the URDF one
+ * here), and apart from model_file.c so that a program using only
+ * sd_model_read does not pull in the URDF importer.
  */
-#include "lagrange/model_internal.h"
+#include "symdyn/model.h"
 
 #include <string.h>
 
