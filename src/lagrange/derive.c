@@ -21,6 +21,7 @@
  * (ops of the generated M / C / G / tau): PUMA 560 294 / 978 / 41 / 523,
  * Panda 1318 / 4582 / 201 / 964, iiwa 907 / 3315 / 132 / 753.
  */
+#include "lagrange/frames.h"
 #include "lagrange/rnea.h"
 #include "lower/lower.h"
 
@@ -258,47 +259,6 @@ done:
     return sd_ctx_status(ctx);
 }
 
-/* Local rotation matrix of an elementary rotation (shared with rnea.c). */
-void sd__local_rot(sd_ctx *ctx, const sd_xform *x, sd_expr *L[9], sd_expr *axis[3])
-{
-    sd_expr *c = sd_expr_cos(ctx, x->amount), *s = sd_expr_sin(ctx, x->amount);
-    sd_expr *z = sd_expr_int(ctx, 0), *one = sd_expr_int(ctx, 1), *ms = sd_expr_neg(ctx, s);
-    int r, k;
-    for (k = 0; k < 9; k++) L[k] = z;
-    for (k = 0; k < 3; k++) axis[k] = z;
-    switch (x->kind) {
-    case SD_ROT_X:
-        L[0] = one, L[4] = c, L[5] = ms, L[7] = s, L[8] = c;
-        axis[0] = one;
-        break;
-    case SD_ROT_Y:
-        L[0] = c, L[2] = s, L[4] = one, L[6] = ms, L[8] = c;
-        axis[1] = one;
-        break;
-    case SD_ROT_Z:
-        L[0] = c, L[1] = ms, L[3] = s, L[4] = c, L[8] = one;
-        axis[2] = one;
-        break;
-    default: { /* Rodrigues: c I + s [u]x + (1 - c) u u^T */
-        sd_expr *const *u = x->axis;
-        sd_expr *omc = sd_expr_sub(ctx, one, c);
-        sd_expr *cross[9];
-        cross[0] = z, cross[1] = sd_expr_neg(ctx, u[2]), cross[2] = u[1];
-        cross[3] = u[2], cross[4] = z, cross[5] = sd_expr_neg(ctx, u[0]);
-        cross[6] = sd_expr_neg(ctx, u[1]), cross[7] = u[0], cross[8] = z;
-        for (r = 0; r < 3; r++)
-            for (k = 0; k < 3; k++) {
-                sd_expr *t[3];
-                t[0] = r == k ? c : z;
-                t[1] = sd_expr_mul(ctx, s, cross[r * 3 + k]);
-                t[2] = sd_expr_mul_n(ctx, 3, (sd_expr *[]){omc, u[r], u[k]});
-                L[r * 3 + k] = sd_expr_add_n(ctx, 3, t);
-            }
-        for (k = 0; k < 3; k++) axis[k] = u[k];
-    }
-    }
-}
-
 static sd_status compose_frame(sd_model *m, size_t fi, fstate *fs, const fstate *parent)
 {
     sd_ctx *ctx = m->ctx;
@@ -361,14 +321,6 @@ typedef struct mass_item {
     const fstate *frame;   /* NULL for a point mass */
     sd_expr *const *inertia;
 } mass_item;
-
-static sd_expr *dot3(sd_ctx *ctx, sd_expr *const *a, sd_expr *const *b)
-{
-    sd_expr *t[3];
-    int k;
-    for (k = 0; k < 3; k++) t[k] = sd_expr_mul(ctx, a[k], b[k]);
-    return sd_expr_add_n(ctx, 3, t);
-}
 
 /* a^T I b for a symmetric 3x3 I (row-major). */
 static sd_expr *quad3(sd_ctx *ctx, sd_expr *const *a, sd_expr *const *I, sd_expr *const *b)
@@ -690,7 +642,7 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
                 const mass_item *it = &items[k];
                 if (!sd_expr_is_zero(it->mass))
                     terms[nt++] = sd_expr_mul(ctx, it->mass,
-                                              dot3(ctx, it->Jv + 3 * i, it->Jv + 3 * j));
+                                              sd__dot3(ctx, it->Jv + 3 * i, it->Jv + 3 * j));
                 if (it->frame)
                     terms[nt++] = quad3(ctx, it->frame->Jw + 3 * i, it->inertia,
                                         it->frame->Jw + 3 * j);
@@ -741,7 +693,7 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
                 v[r] = s;
             }
             if (!sd_expr_is_zero(it->mass))
-                tt[nt++] = sd_expr_mul_n(ctx, 3, (sd_expr *[]){half, it->mass, dot3(ctx, v, v)});
+                tt[nt++] = sd_expr_mul_n(ctx, 3, (sd_expr *[]){half, it->mass, sd__dot3(ctx, v, v)});
             if (it->frame) {
                 for (r = 0; r < 3; r++) {
                     sd_expr *s = z;
@@ -769,7 +721,7 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
         if (!ut) goto fail;
         for (k = 0; k < nitems; k++)
             ut[nt++] = sd_expr_neg(ctx, sd_expr_mul(ctx, items[k].mass,
-                                                    dot3(ctx, m->gravity, items[k].pos)));
+                                                    sd__dot3(ctx, m->gravity, items[k].pos)));
         for (k = 0; k < m->potential.n; k++) ut[nt++] = m->potential.v[k];
         U = sd_expr_add_n(ctx, nt, ut);
         free_vec(ctx, ut, nitems + m->potential.n);

@@ -34,6 +34,7 @@
  * Euler-Lagrange for extra kinetic terms), so every model the Lagrangian
  * layer accepts has a Newton-Euler tau that equals M qdd + C qd + G.
  */
+#include "lagrange/frames.h"
 #include "lagrange/rnea.h"
 
 #include <string.h>
@@ -49,14 +50,6 @@ typedef struct rctx {
     size_t n;
     sd_expr *zero;
 } rctx;
-
-static sd_expr *dot3(sd_ctx *ctx, sd_expr *const *a, sd_expr *const *b)
-{
-    sd_expr *t[3];
-    int k;
-    for (k = 0; k < 3; k++) t[k] = sd_expr_mul(ctx, a[k], b[k]);
-    return sd_expr_add_n(ctx, 3, t);
-}
 
 static void cross3(sd_ctx *ctx, sd_expr *const *a, sd_expr *const *b, sd_expr **out)
 {
@@ -190,7 +183,7 @@ static void backward_xform(rctx *r, const sd_xform *x, sd_expr **f, sd_expr **nm
     sd_expr *u[3], *proj;
     size_t j;
     unit_axis(r, x, u);
-    proj = is_rotation(x) ? dot3(ctx, u, nm) : dot3(ctx, u, f);
+    proj = is_rotation(x) ? sd__dot3(ctx, u, nm) : sd__dot3(ctx, u, f);
     for (j = 0; j < r->n; j++) {
         sd_expr *d = sd_expr_diff(ctx, x->amount, r->m->coords.v[j].q);
         if (!sd_expr_is_zero(d)) tau[j] = sd_expr_add(ctx, tau[j], sd_expr_mul(ctx, d, proj));
@@ -247,7 +240,7 @@ static void other_terms(rctx *r, sd_expr **tau, sd_expr **dth)
         for (j = 0; j < n; j++) {
             sd_expr *J[3];
             for (k = 0; k < 3; k++) J[k] = sd_expr_diff(ctx, pt->pos[k], m->coords.v[j].q);
-            tau[j] = sd_expr_add(ctx, tau[j], sd_expr_mul(ctx, pt->mass, dot3(ctx, acc, J)));
+            tau[j] = sd_expr_add(ctx, tau[j], sd_expr_mul(ctx, pt->mass, sd__dot3(ctx, acc, J)));
         }
     }
     if (r->parts & SD__RNEA_STATIC)

@@ -18,8 +18,4 @@ enum {
  * dissipation), by recursive Newton-Euler on expressions. */
 sd_status sd__rnea(sd_model *m, unsigned parts, sd_expr **tau);
 
-/* Local rotation matrix L (row-major; parent coordinates = L * child
- * coordinates) and unit axis of an elementary rotation. */
-void sd__local_rot(sd_ctx *ctx, const sd_xform *x, sd_expr *L[9], sd_expr *axis[3]);
-
 #endif
