@@ -1,5 +1,12 @@
 cmake_minimum_required(VERSION 3.20)
-project(symdyn VERSION 0.1.0 LANGUAGES C)
+# The version is written once, in include/symdyn/version.h.
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/include/symdyn/version.h _sd_version_lines
+  REGEX "^#define SD_VERSION_(MAJOR|MINOR|PATCH) +[0-9]+")
+foreach(_part MAJOR MINOR PATCH)
+  string(REGEX REPLACE ".*#define SD_VERSION_${_part} +([0-9]+).*" "\\1" _sd_${_part}
+    "${_sd_version_lines}")
+endforeach()
+project(symdyn VERSION ${_sd_MAJOR}.${_sd_MINOR}.${_sd_PATCH} LANGUAGES C)
 
 # Library C11, no external packages: the C compiler, libc and libm only.
 set(CMAKE_C_STANDARD 11)
@@ -29,32 +36,70 @@ if(SYMDYN_SANITIZE)
   target_link_options(symdyn_flags INTERFACE -fsanitize=address,undefined)
 endif()
 
-file(GLOB SYMDYN_LIB_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/expr/*.c
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/lower/*.c
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/lagrange/*.c
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/codegen/*.c
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/import/*.c)
+# The library is a straight line of layers (docs/architecture.md), each
+# depending only on the ones before it:
+#
+#   expr -> lower -> lagrange -> import -> codegen  (-> cli, outside the library)
+#
+# Each layer is one object library whose include path holds the public
+# headers, its own src/<layer>/ headers, and only the internal headers that
+# the layers below export (SYMDYN_EXPORTS_<layer>): an include of a higher
+# layer's header, or of a lower layer's private one, does not compile.  The
+# include paths are made of links in the build tree, so sources keep writing
+# #include "expr/ptrmap.h".
+set(SYMDYN_LAYERS expr lower lagrange import codegen)
+set(SYMDYN_EXPORTS_expr ptrmap.h numfmt.h readfile.h diag.h rational.h)
+set(SYMDYN_EXPORTS_lower lower.h)
+set(SYMDYN_EXPORTS_lagrange model_build.h)
+set(SYMDYN_EXPORTS_import)
+set(SYMDYN_EXPORTS_codegen)
 
-# The sources are compiled once (position independent, hidden visibility so
-# that only SD_API symbols are exported) and archived into the static library
-# and linked into the shared one.  On Windows SD_API differs between the two
-# (dllexport), so there they are compiled separately.
+set(SYMDYN_LIB_SOURCES)
+set(SYMDYN_LAYER_TARGETS)
+set(_below)
+foreach(layer ${SYMDYN_LAYERS})
+  set(_inc ${CMAKE_CURRENT_BINARY_DIR}/layers/${layer})
+  file(REMOVE_RECURSE ${_inc})
+  file(MAKE_DIRECTORY ${_inc})
+  file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/src/${layer} ${_inc}/${layer} SYMBOLIC COPY_ON_ERROR)
+  foreach(lower ${_below})
+    file(MAKE_DIRECTORY ${_inc}/${lower})
+    foreach(h ${SYMDYN_EXPORTS_${lower}})
+      file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/src/${lower}/${h} ${_inc}/${lower}/${h}
+        SYMBOLIC COPY_ON_ERROR)
+    endforeach()
+  endforeach()
+  file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${layer}/*.c)
+  list(APPEND SYMDYN_LIB_SOURCES ${_src})
+  add_library(symdyn_${layer} OBJECT ${_src})
+  target_include_directories(symdyn_${layer} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${_inc})
+  set_target_properties(symdyn_${layer} PROPERTIES C_VISIBILITY_PRESET hidden
+    POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(symdyn_${layer} PRIVATE symdyn_flags)
+  list(APPEND SYMDYN_LAYER_TARGETS symdyn_${layer})
+  list(APPEND _below ${layer})
+endforeach()
+set(SYMDYN_LAYER_OBJECTS)
+foreach(t ${SYMDYN_LAYER_TARGETS})
+  list(APPEND SYMDYN_LAYER_OBJECTS $<TARGET_OBJECTS:${t}>)
+endforeach()
+
+# The layers' objects are compiled once (position independent, hidden
+# visibility so that only SD_API symbols are exported) and archived into the
+# static library and linked into the shared one.  On Windows SD_API differs
+# between the two (dllexport), so there the shared library compiles the
+# sources again (with the whole of src/ on its path: the layering is
+# enforced by the object libraries).
 option(SYMDYN_BUILD_SHARED "Also build the shared library (libsymdyn.so)" ON)
 function(symdyn_setup_lib_target tgt)
   target_include_directories(${tgt} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   set_target_properties(${tgt} PROPERTIES C_VISIBILITY_PRESET hidden
     POSITION_INDEPENDENT_CODE ON)
 endfunction()
 
-add_library(symdyn_objects OBJECT ${SYMDYN_LIB_SOURCES})
-symdyn_setup_lib_target(symdyn_objects)
-target_link_libraries(symdyn_objects PRIVATE symdyn_flags)
-
-add_library(symdyn STATIC $<TARGET_OBJECTS:symdyn_objects>)
+add_library(symdyn STATIC ${SYMDYN_LAYER_OBJECTS})
 symdyn_setup_lib_target(symdyn)
 target_link_libraries(symdyn PRIVATE $<BUILD_INTERFACE:symdyn_flags> PUBLIC m)
 add_library(symdyn::symdyn ALIAS symdyn)
@@ -62,8 +107,9 @@ add_library(symdyn::symdyn ALIAS symdyn)
 if(SYMDYN_BUILD_SHARED)
   if(WIN32)
     add_library(symdyn_shared SHARED ${SYMDYN_LIB_SOURCES})
+    target_include_directories(symdyn_shared PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   else()
-    add_library(symdyn_shared SHARED $<TARGET_OBJECTS:symdyn_objects>)
+    add_library(symdyn_shared SHARED ${SYMDYN_LAYER_OBJECTS})
   endif()
   symdyn_setup_lib_target(symdyn_shared)
   target_compile_definitions(symdyn_shared PRIVATE SYMDYN_SHARED_BUILD)
@@ -78,7 +124,7 @@ if(SYMDYN_CLI_SOURCES)
   add_executable(symdyn_cli ${SYMDYN_CLI_SOURCES})
   set_target_properties(symdyn_cli PROPERTIES OUTPUT_NAME symdyn EXPORT_NAME cli)
   add_executable(symdyn::cli ALIAS symdyn_cli)
-  target_include_directories(symdyn_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  # The CLI sees the public headers only (through symdyn).
   target_link_libraries(symdyn_cli PRIVATE symdyn symdyn_flags)
 endif()
 

@@ -20,13 +20,11 @@ if(SYMDYN_FUZZ)
   set(SYMDYN_FUZZ_EXTRA_FLAGS "" CACHE STRING "Extra compile flags of the fuzz build")
   separate_arguments(_fuzz_extra UNIX_COMMAND "${SYMDYN_FUZZ_EXTRA_FLAGS}")
   list(APPEND _fuzz_san ${_fuzz_extra})
-  # The library sources are compiled in symdyn_objects (shared by the static
-  # and the shared library) when the top level builds both.
-  if(TARGET symdyn_objects)
-    target_compile_options(symdyn_objects PRIVATE -fsanitize=fuzzer-no-link ${_fuzz_san})
-  else()
-    target_compile_options(symdyn PRIVATE -fsanitize=fuzzer-no-link ${_fuzz_san})
-  endif()
+  # The library sources are compiled in one object library per layer
+  # (SYMDYN_LAYER_TARGETS), shared by the static and the shared library.
+  foreach(t ${SYMDYN_LAYER_TARGETS})
+    target_compile_options(${t} PRIVATE -fsanitize=fuzzer-no-link ${_fuzz_san})
+  endforeach()
   target_link_options(symdyn INTERFACE -fsanitize=address,undefined)
   if(TARGET symdyn_shared)
     target_link_options(symdyn_shared PRIVATE -fsanitize=address,undefined)

@@ -1,4 +1,7 @@
-/* symdyn/version.h -- version of the headers; sd_version() is the library's. */
+/* symdyn/version.h -- version of the headers; sd_version() is the library's.
+ * The three numbers below are the only place the version is written: the
+ * string is made from them and CMakeLists.txt reads them for project(), the
+ * shared library's SOVERSION, symdyn.pc and symdynConfigVersion.cmake. */
 #ifndef SYMDYN_VERSION_H
 #define SYMDYN_VERSION_H
 
@@ -7,7 +10,11 @@
 #define SD_VERSION_MAJOR 0
 #define SD_VERSION_MINOR 1
 #define SD_VERSION_PATCH 0
-#define SD_VERSION_STRING "0.1.0"
+#define SD__VERSION_STR(x) #x
+#define SD__VERSION_XSTR(x) SD__VERSION_STR(x)
+#define SD_VERSION_STRING                                                              \
+    SD__VERSION_XSTR(SD_VERSION_MAJOR) "." SD__VERSION_XSTR(SD_VERSION_MINOR) "."      \
+    SD__VERSION_XSTR(SD_VERSION_PATCH)
 /* major*10000 + minor*100 + patch, as SQLITE_VERSION_NUMBER */
 #define SD_VERSION_NUMBER (SD_VERSION_MAJOR * 10000 + SD_VERSION_MINOR * 100 + SD_VERSION_PATCH)
 
