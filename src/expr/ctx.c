@@ -4,6 +4,7 @@
  * Everything a context owns is released by sd_ctx_free through the
  * allocator it was created with; nothing here uses global state.
  */
+#include "expr/diag.h"
 #include "expr/expr_internal.h"
 #include "expr/numfmt.h"
 
@@ -144,6 +145,27 @@ sd_status sd_ctx_error_at(sd_ctx *ctx, sd_status status, int line, int col, cons
     if (!ctx) return status;
     va_start(ap, fmt);
     r = set_error(ctx, status, line, col, fmt, ap);
+    va_end(ap);
+    return r;
+}
+
+sd_status sd__verror_at_path(sd_ctx *ctx, sd_status status, const char *path, int line, int col,
+                             const char *fmt, va_list ap)
+{
+    char msg[400];
+    if (!ctx) return status;
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    return sd_ctx_error_at(ctx, status, line, col, "%s:%d:%d: error: %s", path ? path : "-", line,
+                           col, msg);
+}
+
+sd_status sd__error_at_path(sd_ctx *ctx, sd_status status, const char *path, int line, int col,
+                            const char *fmt, ...)
+{
+    va_list ap;
+    sd_status r;
+    va_start(ap, fmt);
+    r = sd__verror_at_path(ctx, status, path, line, col, fmt, ap);
     va_end(ap);
     return r;
 }

@@ -3,6 +3,8 @@
  */
 #include "expr/readfile.h"
 
+#include "expr/diag.h"
+
 #include <stdio.h>
 #include <string.h>
 
@@ -63,9 +65,9 @@ char *sd__read_file(sd_ctx *ctx, const char *path, size_t max, size_t *len)
     if (why == SD_ENOMEM) {
         if (sd_ctx_status(ctx) == SD_OK) sd_ctx_error(ctx, SD_ENOMEM, NULL);
     } else if (why == SD_EINVAL) {
-        sd_ctx_error_at(ctx, SD_EINVAL, 1, 1, "%s:1:1: error: file larger than %zu bytes", path, max);
+        sd__error_at_path(ctx, SD_EINVAL, path, 1, 1, "file larger than %zu bytes", max);
     } else {
-        sd_ctx_error_at(ctx, SD_EIO, 1, 1, "%s:1:1: error: cannot read the file", path);
+        sd__error_at_path(ctx, SD_EIO, path, 1, 1, "cannot read the file");
     }
     return NULL;
 }

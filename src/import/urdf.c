@@ -56,6 +56,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "expr/diag.h"
 #include "expr/readfile.h"
 #include "import/xml.h"
 #include "lagrange/model_build.h"
@@ -110,12 +111,11 @@ static sd_status uerr_at(urdf *u, sd_status st, int line, int col, const char *f
     ;
 static sd_status uerr_at(urdf *u, sd_status st, int line, int col, const char *fmt, ...)
 {
-    char msg[400];
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
+    st = sd__verror_at_path(u->ctx, st, u->path, line, col, fmt, ap);
     va_end(ap);
-    return sd__xml_error(u->ctx, st, u->path, line, col, "%s", msg);
+    return st;
 }
 
 #define EL(u, e) (&(u)->doc.elems[(e)])

@@ -7,6 +7,8 @@
  */
 #include "import/xml.h"
 
+#include "expr/diag.h"
+
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -22,18 +24,6 @@ typedef struct xp {
     size_t stack[SD_XML_MAX_DEPTH];
     size_t depth;
 } xp;
-
-sd_status sd__xml_error(sd_ctx *ctx, sd_status status, const char *path, int line, int col,
-                        const char *fmt, ...)
-{
-    char msg[512];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
-    va_end(ap);
-    return sd_ctx_error_at(ctx, status, line, col, "%s:%d:%d: error: %s", path ? path : "-",
-                           line, col, msg);
-}
 
 /* Errors name input fragments; keep them short and printable. */
 static void show(char *out, size_t cap, const char *s, size_t n)
@@ -55,12 +45,12 @@ static sd_status xerr(xp *p, int line, int col, const char *fmt, ...)
     ;
 static sd_status xerr(xp *p, int line, int col, const char *fmt, ...)
 {
-    char msg[400];
     va_list ap;
+    sd_status st;
     va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
+    st = sd__verror_at_path(p->ctx, SD_EPARSE, p->path, line, col, fmt, ap);
     va_end(ap);
-    return sd__xml_error(p->ctx, SD_EPARSE, p->path, line, col, "%s", msg);
+    return st;
 }
 
 /* ------------------------------------------------------------------------ */

@@ -80,13 +80,4 @@ size_t sd__xml_child(const sd__xml_doc *doc, size_t e, const char *name);
 /* The next sibling of e named `name` (any name if NULL), or SD_XML_NONE. */
 size_t sd__xml_next(const sd__xml_doc *doc, size_t e, const char *name);
 
-/* Records "path:line:col: error: <message>" in ctx (first error wins) with
- * sd_ctx_error_at; returns status. */
-sd_status sd__xml_error(sd_ctx *ctx, sd_status status, const char *path, int line, int col,
-                        const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 6, 7)))
-#endif
-    ;
-
 #endif

@@ -32,6 +32,7 @@
  * nothing recurses except sd_parse (depth bounded), and every failure is a
  * message "path:line:col: error: ..." in the context.
  */
+#include "expr/diag.h"
 #include "expr/readfile.h"
 #include "lagrange/model_internal.h"
 
@@ -65,15 +66,11 @@ static int rd_err(reader *rd, sd_status st, size_t off, const char *fmt, ...)
 
 static int rd_err(reader *rd, sd_status st, size_t off, const char *fmt, ...)
 {
-    char msg[400];
     va_list ap;
-    int col = (int)off + 1;
-    va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
-    va_end(ap);
     sd_ctx_clear_error(rd->ctx);
-    sd_ctx_error_at(rd->ctx, st, rd->line, col, "%s:%d:%d: error: %s", rd->path, rd->line, col,
-                    msg);
+    va_start(ap, fmt);
+    sd__verror_at_path(rd->ctx, st, rd->path, rd->line, (int)off + 1, fmt, ap);
+    va_end(ap);
     return -1;
 }
 
@@ -955,8 +952,7 @@ sd_model *sd_model_read(sd_ctx *ctx, const char *path, const char *text, size_t 
         text = buf;
     }
     if (len > MAX_FILE) {
-        sd_ctx_error_at(ctx, SD_EINVAL, 1, 1, "%s:1:1: error: file larger than %zu bytes", path,
-                        (size_t)MAX_FILE);
+        sd__error_at_path(ctx, SD_EINVAL, path, 1, 1, "file larger than %zu bytes", (size_t)MAX_FILE);
         m = NULL;
     } else {
         m = read_text(ctx, path, text, len);
