@@ -9,35 +9,12 @@
  */
 #include "expr/expr_internal.h"
 #include "expr/numfmt.h"
+#include "expr/rational.h"
 
 #include <math.h>
 #include <stdint.h>
 
-typedef __int128 i128;
-
-static i128 gcd128(i128 a, i128 b)
-{
-    if (a < 0) a = -a;
-    if (b < 0) b = -b;
-    while (b) {
-        i128 t = a % b;
-        a = b;
-        b = t;
-    }
-    return a;
-}
-
-static int64_t gcd64(int64_t a, int64_t b)
-{
-    if (a < 0) a = -a;
-    if (b < 0) b = -b;
-    while (b) {
-        int64_t t = a % b;
-        a = b;
-        b = t;
-    }
-    return a;
-}
+typedef sd__i128 i128;
 
 double sd__num_to_double(const sd_expr *e)
 {
@@ -67,7 +44,7 @@ static sd_expr *mk_rat128(sd_ctx *ctx, i128 n, i128 d)
         n = -n;
         d = -d;
     }
-    g = gcd128(n, d);
+    g = sd__gcd128(n, d);
     if (g > 1) {
         n /= g;
         d /= g;
@@ -324,7 +301,7 @@ sd_expr *sd__num_pow(sd_ctx *ctx, const sd_expr *a, const sd_expr *k)
         coef = sd__num_mul(ctx, coef, t);
         if (!coef) return NULL;
         if (rd > 1) {
-            int64_t g = gcd64(q - r, q);
+            int64_t g = sd__gcd64(q - r, q);
             coef = sd__num_mul(ctx, coef, sd__mk_num(ctx, 1, rd));
             bases[nb] = sd__mk_num(ctx, rd, 1);
             exps[nb++] = sd__mk_num(ctx, (q - r) / g, q / g);

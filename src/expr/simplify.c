@@ -41,6 +41,7 @@
  *  - number bases: integer parts of exponents are folded into coefficients.
  */
 #include "expr/expr_internal.h"
+#include "expr/rational.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -93,32 +94,6 @@ static int cf_is_one(cf a)
     return !a.real && a.n == 1 && a.d == 1;
 }
 
-static uint64_t uabs64(int64_t v)
-{
-    return v < 0 ? (uint64_t)0 - (uint64_t)v : (uint64_t)v;
-}
-
-static int64_t gcd64(int64_t a, int64_t b)
-{
-    uint64_t x = uabs64(a), y = uabs64(b);
-    while (y) {
-        uint64_t t = x % y;
-        x = y;
-        y = t;
-    }
-    return (int64_t)x;
-}
-
-static int mul_ovf(int64_t a, int64_t b, int64_t *r)
-{
-    return __builtin_mul_overflow(a, b, r) || *r == INT64_MIN;
-}
-
-static int add_ovf(int64_t a, int64_t b, int64_t *r)
-{
-    return __builtin_add_overflow(a, b, r) || *r == INT64_MIN;
-}
-
 static cf cf_make(int64_t n, int64_t d)
 {
     int64_t g;
@@ -126,7 +101,7 @@ static cf cf_make(int64_t n, int64_t d)
         n = -n;
         d = -d;
     }
-    g = gcd64(n, d);
+    g = sd__gcd64(n, d);
     if (g > 1) {
         n /= g;
         d /= g;
@@ -141,24 +116,18 @@ static cf cf_make(int64_t n, int64_t d)
 
 static cf cf_add(cf a, cf b)
 {
-    int64_t g, x, y, n, d;
+    int64_t n, d;
     if (a.real || b.real) return cf_realv(cf_dbl(a) + cf_dbl(b));
-    g = gcd64(a.d, b.d);
-    if (mul_ovf(a.n, b.d / g, &x) || mul_ovf(b.n, a.d / g, &y) || add_ovf(x, y, &n) ||
-        mul_ovf(a.d / g, b.d, &d))
-        return cf_realv(cf_dbl(a) + cf_dbl(b));
+    if (sd__rat_add(a.n, a.d, b.n, b.d, &n, &d)) return cf_realv(cf_dbl(a) + cf_dbl(b));
     return cf_make(n, d);
 }
 
 static cf cf_mul(cf a, cf b)
 {
-    int64_t g1, g2, n, d;
+    int64_t n, d;
     if (a.real || b.real) return cf_realv(cf_dbl(a) * cf_dbl(b));
     if (a.n == 0 || b.n == 0) return cf_int(0);
-    g1 = gcd64(a.n, b.d);
-    g2 = gcd64(b.n, a.d);
-    if (mul_ovf(a.n / g1, b.n / g2, &n) || mul_ovf(a.d / g2, b.d / g1, &d))
-        return cf_realv(cf_dbl(a) * cf_dbl(b));
+    if (sd__rat_mul(a.n, a.d, b.n, b.d, &n, &d)) return cf_realv(cf_dbl(a) * cf_dbl(b));
     return cf_make(n, d);
 }
 
@@ -179,7 +148,7 @@ static cf cf_inv(cf a)
 static cf cf_powi(cf a, int64_t k)
 {
     cf r = cf_int(1), b = a;
-    uint64_t u = uabs64(k);
+    uint64_t u = sd__uabs64(k);
     while (u) {
         if (u & 1) r = cf_mul(r, b);
         u >>= 1;
@@ -387,7 +356,7 @@ check:
 
 static int exp_add(st *s, int32_t an, int32_t ad, int32_t bn, int32_t bd, int32_t *rn, int32_t *rd)
 {
-    int64_t n = (int64_t)an * bd + (int64_t)bn * ad, d = (int64_t)ad * bd, g = gcd64(n, d);
+    int64_t n = (int64_t)an * bd + (int64_t)bn * ad, d = (int64_t)ad * bd, g = sd__gcd64(n, d);
     if (g > 1) {
         n /= g;
         d /= g;
@@ -465,7 +434,7 @@ static int64_t binom(int64_t m, int64_t j, int *ovf)
     int64_t r = 1, i;
     for (i = 1; i <= j; i++) {
         int64_t t;
-        if (mul_ovf(r, m - j + i, &t)) {
+        if (sd__mul_ovf(r, m - j + i, &t)) {
             *ovf = 1;
             return 0;
         }
@@ -903,7 +872,7 @@ static poly *trig_poly(st *s, sd_expr *e)
         /* k*pi, k = n/d: reduce mod 2 */
         int64_t n = kpi.n, d = kpi.d, r;
         int64_t twod;
-        if (mul_ovf(d, 2, &twod)) twod = 0;
+        if (sd__mul_ovf(d, 2, &twod)) twod = 0;
         r = twod ? n % twod : 0;
         if (r < 0) r += twod;
         if (twod && 6 % d == 0) {
@@ -1043,7 +1012,7 @@ static poly *pow_poly(st *s, sd_expr *base, int64_t n, int64_t d)
         GROWN(s, s->tmp1, s->ctmp1, t->len + 1);
         for (j = 0; j < t->len; j++) {
             int64_t en = (int64_t)b->f[t->off + j].en * n, ed = (int64_t)b->f[t->off + j].ed * d,
-                    g = gcd64(en, ed);
+                    g = sd__gcd64(en, ed);
             en /= g;
             ed /= g;
             if (en > INT32_MAX || en < -INT32_MAX || ed > INT32_MAX) {
@@ -1769,9 +1738,9 @@ static sd_expr *factor_poly(st *s, const poly *Q, int depth)
     if (exact) {
         int64_t g = 0, l = 1;
         for (i = 0; i < Q->nt && exact; i++) {
-            int64_t d = Q->t[i].c.d, gg = gcd64(l, d), nl;
-            g = gcd64(g, Q->t[i].c.n);
-            if (mul_ovf(l / gg, d, &nl)) exact = 0;
+            int64_t d = Q->t[i].c.d, gg = sd__gcd64(l, d), nl;
+            g = sd__gcd64(g, Q->t[i].c.n);
+            if (sd__mul_ovf(l / gg, d, &nl)) exact = 0;
             else l = nl;
         }
         if (exact && g > 0) content = cf_make(allneg ? -g : g, l);

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "expr/rational.h"
 #include "lower/lower.h"
 
 /* ------------------------------------------------------------------------ */
@@ -111,33 +112,17 @@ static int rat_of(sd_expr *e, int64_t *p, int64_t *q)
     return *p != INT64_MIN && *q > 0;
 }
 
-static uint64_t gcd_u64(uint64_t a, uint64_t b)
-{
-    while (b) {
-        uint64_t t = a % b;
-        a = b;
-        b = t;
-    }
-    return a;
-}
-
 /* 1 if (p/q) * s is the number c, for p/q in lowest terms: what
  * sd_expr_mul(k, s) == c decides (hash-consed numbers, a product that does
  * not fit 64 bits is a real and never equals a rational), without building
  * the product.  Reals are left to the builder. */
 static int rat_mul_is(ir *r, sd_expr *k, int64_t p, int64_t q, sd_expr *s, sd_expr *c)
 {
-    int64_t sp, sq, cp, cq;
-    uint64_t g1, g2;
-    __int128 num, den;
+    int64_t sp, sq, cp, cq, num, den;
     if (!rat_of(s, &sp, &sq) || !rat_of(c, &cp, &cq)) return sd_expr_mul(r->ctx, k, s) == c;
-    /* both factors are in lowest terms, so cross-cancelling leaves the
-     * product in lowest terms */
-    g1 = gcd_u64(p < 0 ? (uint64_t)-p : (uint64_t)p, (uint64_t)sq);
-    g2 = gcd_u64(sp < 0 ? (uint64_t)-sp : (uint64_t)sp, (uint64_t)q);
-    num = (__int128)(p / (int64_t)g1) * (sp / (int64_t)g2);
-    den = (__int128)(q / (int64_t)g2) * (sq / (int64_t)g1);
-    return num == cp && den == cq;
+    /* both factors are in lowest terms, so the cross-cancelled product is in
+     * lowest terms; one that does not fit 64 bits is not the rational c */
+    return sd__rat_mul(p, q, sp, sq, &num, &den) == 0 && num == cp && den == cq;
 }
 
 /* Record rec as a subset of the pairs (T, C)[0..n) not yet owned: returns the
