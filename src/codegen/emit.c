@@ -14,18 +14,18 @@
 #include "expr/ptrmap.h"
 #include "symdyn/codegen.h"
 
-static const sd_expr *pick1(const sd_expr *plain, const sd_expr *compact)
+static sd_expr *pick1(sd_expr *plain, sd_expr *compact)
 {
     return compact ? compact : plain;
 }
 
-static const sd_expr *pickv(sd_expr **plain, sd_expr **compact, size_t i)
+static sd_expr *pickv(sd_expr **plain, sd_expr **compact, size_t i)
 {
     if (compact && compact[i]) return compact[i];
     return plain ? plain[i] : NULL;
 }
 
-static sd_status put_text(sd_buf *b, const sd_expr *e)
+static sd_status put_text(sd_buf *b, sd_expr *e)
 {
     if (!e) {
         sd_buf_puts(b, "0");
@@ -34,7 +34,7 @@ static sd_status put_text(sd_buf *b, const sd_expr *e)
     return sd_print_text(b, e);
 }
 
-static sd_status put_latex(sd_buf *b, const sd_expr *e)
+static sd_status put_latex(sd_buf *b, sd_expr *e)
 {
     if (!e) {
         sd_buf_puts(b, "0");
@@ -73,7 +73,7 @@ static sd_status check_dyn(const sd_dynamics *d, const sd_buf *out)
 #define CSE_LATEX_NESTED_SUM 12
 
 typedef struct cse_node {
-    const sd_expr *e;
+    sd_expr *e;
     size_t tsize; /* tree size (saturating) */
     size_t psize; /* tree size of the inline form: temporaries count 1 */
     size_t uses;  /* references from parent nodes, one per child slot */
@@ -109,7 +109,7 @@ static size_t sat_add(size_t a, size_t b)
     return a > (size_t)-1 - b ? (size_t)-1 : a + b;
 }
 
-static int is_leaf(const sd_expr *e)
+static int is_leaf(sd_expr *e)
 {
     sd_kind k = sd_expr_kind(e);
     return k != SD_FUNC && k != SD_POW && k != SD_MUL && k != SD_ADD;
@@ -117,7 +117,7 @@ static int is_leaf(const sd_expr *e)
 
 /* Children in the order of the canonical form; the numbers of sums and
  * products (coefficients, exponents) are part of their node, not children. */
-static size_t nkids(const sd_expr *e)
+static size_t nkids(sd_expr *e)
 {
     switch (sd_expr_kind(e)) {
     case SD_FUNC: return 1;
@@ -128,7 +128,7 @@ static size_t nkids(const sd_expr *e)
     }
 }
 
-static const sd_expr *kid(const sd_expr *e, size_t i)
+static sd_expr *kid(sd_expr *e, size_t i)
 {
     switch (sd_expr_kind(e)) {
     case SD_FUNC: return sd_expr_fn_arg(e);
@@ -137,14 +137,14 @@ static const sd_expr *kid(const sd_expr *e, size_t i)
     }
 }
 
-static size_t cse_find(const cse *c, const sd_expr *e)
+static size_t cse_find(const cse *c, sd_expr *e)
 {
     void *v = sd__memo_get(&c->index, e, NULL);
     return v ? (size_t)(uintptr_t)v - 1 : CSE_NONE;
 }
 
 /* Adds a node not yet in the table; returns its index or CSE_NONE. */
-static size_t cse_insert(cse *c, const sd_expr *e)
+static size_t cse_insert(cse *c, sd_expr *e)
 {
     if (c->nnodes == c->cap) {
         size_t ncap = c->cap ? 2 * c->cap : 256;
@@ -182,7 +182,7 @@ static int cse_push(cse *c, size_t *sp, size_t a, size_t b)
 /* Counts one output: its new nodes (iteratively, depth-first, children in
  * canonical order, so deep expressions cannot overflow the C stack), the
  * references to each node and the tree size. */
-static int cse_add_root(cse *c, const sd_expr *root)
+static int cse_add_root(cse *c, sd_expr *root)
 {
     size_t ix, sp = 0;
     if (!root) return 0;
@@ -191,9 +191,9 @@ static int cse_add_root(cse *c, const sd_expr *root)
         if ((ix = cse_insert(c, root)) == CSE_NONE || cse_push(c, &sp, ix, 0) != 0) return -1;
         while (sp) {
             size_t top = c->stack[sp - 2], next = c->stack[sp - 1];
-            const sd_expr *e = c->nodes[top].e;
+            sd_expr *e = c->nodes[top].e;
             if (next < nkids(e)) {
-                const sd_expr *ch = kid(e, next);
+                sd_expr *ch = kid(e, next);
                 size_t cix = cse_find(c, ch);
                 c->stack[sp - 1] = next + 1;
                 if (cix != CSE_NONE) {
@@ -284,7 +284,7 @@ static sd_status cse_status(sd_ctx *ctx)
  * sum inside another node with an inline form of more nodes than that.
  * cse_free(c) afterwards in every case. */
 static sd_status cse_plan(cse *c, sd_ctx *ctx, const sd_model *m, size_t n,
-                          const sd_expr *const *roots, size_t extra, size_t nested_sum)
+                          sd_expr *const *roots, size_t extra, size_t nested_sum)
 {
     size_t i, k;
     memset(c, 0, sizeof *c);
@@ -336,10 +336,10 @@ static sd_status cse_plan(cse *c, sd_ctx *ctx, const sd_model *m, size_t n,
 /* e with the temporaries below it (not e itself) replaced by their symbols:
  * one substitution of the nearest temporaries, the frontier, found by a walk
  * that stops at them. */
-static sd_expr *cse_expand(cse *c, const sd_expr *e)
+static sd_expr *cse_expand(cse *c, sd_expr *e)
 {
     size_t sp = 0, nf = 0, i, ix = cse_find(c, e);
-    if (ix == CSE_NONE) return (sd_expr *)e;
+    if (ix == CSE_NONE) return e;
     c->stamp++;
     for (i = nkids(e); i-- > 0;)
         if (cse_push(c, &sp, cse_find(c, kid(e, i)), 0) != 0) return NULL;
@@ -350,7 +350,7 @@ static sd_expr *cse_expand(cse *c, const sd_expr *e)
         if (nd->mark == c->stamp) continue;
         nd->mark = c->stamp;
         if (nd->temp) {
-            c->from[nf] = (sd_expr *)nd->e;
+            c->from[nf] = nd->e;
             c->to[nf] = c->wsym[nd->temp - 1];
             nf++;
             continue;
@@ -359,15 +359,15 @@ static sd_expr *cse_expand(cse *c, const sd_expr *e)
             if (cse_push(c, &sp, cse_find(c, kid(nd->e, i)), 0) != 0) return NULL;
         }
     }
-    return nf ? sd_expr_subs(c->ctx, (sd_expr *)e, nf, c->from, c->to) : (sd_expr *)e;
+    return nf ? sd_expr_subs(c->ctx, e, nf, c->from, c->to) : e;
 }
 
 /* The printed form of an output: its temporary, or itself with the
  * temporaries below it substituted.  NULL (an absent entry) stays NULL. */
-static sd_expr *cse_form(cse *c, const sd_expr *e)
+static sd_expr *cse_form(cse *c, sd_expr *e)
 {
     size_t ix;
-    if (!e || !c->active) return (sd_expr *)e;
+    if (!e || !c->active) return e;
     ix = cse_find(c, e);
     if (ix != CSE_NONE && c->nodes[ix].temp) return c->wsym[c->nodes[ix].temp - 1];
     return cse_expand(c, e);
@@ -383,7 +383,7 @@ static size_t max_roots(size_t n)
  * M, C, G, D, tau; for LaTeX T, U, L, the upper triangle of M, C, G and (if
  * shown) D.  The compact forms where there are some and `compact`. */
 static size_t listing_roots(const sd_dynamics *d, int latex, int show_d, int compact,
-                            const sd_expr **roots)
+                            sd_expr **roots)
 {
     size_t n = d->n, i, j, k = 0;
     roots[k++] = compact ? pick1(d->T, d->T_compact) : d->T;
@@ -406,10 +406,10 @@ static size_t listing_roots(const sd_dynamics *d, int latex, int show_d, int com
  * compact forms are expanded polynomials with little sharing left while
  * their plain forms share most of their work.  *compact says which. */
 static sd_status plan_listing(const sd_dynamics *d, int latex, int show_d, cse *c,
-                              const sd_expr **roots, size_t *nroots, int *compact)
+                              sd_expr **roots, size_t *nroots, int *compact)
 {
     cse alt;
-    const sd_expr **r2;
+    sd_expr **r2;
     size_t n2, extra = 0, i, nested = latex ? CSE_LATEX_NESTED_SUM : 0;
     sd_status st;
     *compact = 1;
@@ -467,7 +467,7 @@ static void text_label(char *lbl, size_t size, size_t n, size_t r)
 sd_status sd_emit_text(const sd_dynamics *d, sd_buf *out)
 {
     size_t n, i, nroots;
-    const sd_expr **roots;
+    sd_expr **roots;
     cse c;
     int compact;
     sd_status st = check_dyn(d, out);
@@ -488,7 +488,7 @@ sd_status sd_emit_text(const sd_dynamics *d, sd_buf *out)
     }
     for (i = 0; st == SD_OK && i < nroots; i++) {
         char lbl[64];
-        const sd_expr *e = c.active ? cse_form(&c, roots[i]) : roots[i];
+        sd_expr *e = c.active ? cse_form(&c, roots[i]) : roots[i];
         if (roots[i] && !e) {
             st = cse_status(d->ctx);
             break;
@@ -599,7 +599,7 @@ static sd_status tw_flush(term_writer *w)
 }
 
 /* Appends e as terms (the top-level terms of a sum, one at a time). */
-static sd_status tw_expr(term_writer *w, sd_ctx *ctx, const sd_expr *e)
+static sd_status tw_expr(term_writer *w, sd_ctx *ctx, sd_expr *e)
 {
     sd_status st;
     size_t i;
@@ -644,7 +644,7 @@ static sd_status put_latex_equation(sd_buf *out, const sd_dynamics *d, size_t i)
     for (j = 0; j < n; j++) state[j] = d->q[j], state[n + j] = d->qd[j];
     tw_init(&w, out, ctx);
     for (j = 0; j < n && st == SD_OK; j++) {
-        const sd_expr *mij = pickv(d->M, d->M_compact, i * n + j);
+        sd_expr *mij = pickv(d->M, d->M_compact, i * n + j);
         if (!mij || sd_expr_is_zero(mij)) continue;
         if (sd_expr_kind(mij) == SD_ADD) {
             sd_buf_puts(&w.tmp, "\\left(");
@@ -652,13 +652,13 @@ static sd_status put_latex_equation(sd_buf *out, const sd_dynamics *d, size_t i)
             sd_buf_puts(&w.tmp, "\\right) ");
             st = sd_print_latex(&w.tmp, d->qdd[j]);
         } else {
-            st = sd_print_latex(&w.tmp, sd_expr_mul(ctx, (sd_expr *)mij, d->qdd[j]));
+            st = sd_print_latex(&w.tmp, sd_expr_mul(ctx, mij, d->qdd[j]));
         }
         if (st == SD_OK) st = tw_flush(&w);
     }
     rest[0] = d->V[i];
-    rest[1] = (sd_expr *)pickv(d->G, d->G_compact, i);
-    rest[2] = (sd_expr *)pickv(d->D, d->D_compact, i);
+    rest[1] = pickv(d->G, d->G_compact, i);
+    rest[2] = pickv(d->D, d->D_compact, i);
     for (k = 0; k < 3 && st == SD_OK; k++) {
         sd_expr *e = rest[k];
         if (!e || sd_expr_is_zero(e)) continue;
@@ -674,7 +674,7 @@ static sd_status put_latex_equation(sd_buf *out, const sd_dynamics *d, size_t i)
 /* `NAME = expr` as an align* row, broken into lines when long; `between`
  * goes after the "=" (the Lagrangian row says "L = T - U = ..."). */
 static sd_status put_latex_row(sd_buf *out, sd_ctx *ctx, const char *lhs, const char *between,
-                               const sd_expr *e)
+                               sd_expr *e)
 {
     term_writer w;
     sd_status st;
@@ -703,7 +703,7 @@ static sd_status put_matrix(sd_buf *out, sd_ctx *ctx, const char *lhs, const cha
     if (named) {
         inline_entries = 1;
         for (i = 0; i < rows * cols && inline_entries; i++) {
-            const sd_expr *e = pickv(plain, compact, i);
+            sd_expr *e = pickv(plain, compact, i);
             if (e && !sd_expr_is_zero(e)) inline_entries = 0;
         }
     } else {
@@ -722,7 +722,7 @@ static sd_status put_matrix(sd_buf *out, sd_ctx *ctx, const char *lhs, const cha
     sd_buf_printf(out, "\\begin{equation*}\n%s = \\begin{bmatrix}\n", lhs);
     for (i = 0; i < rows; i++) {
         for (j = 0; j < cols; j++) {
-            const sd_expr *e = pickv(plain, compact, i * cols + j);
+            sd_expr *e = pickv(plain, compact, i * cols + j);
             sd_buf_puts(out, j ? " & " : "  ");
             if (inline_entries) {
                 if ((st = put_latex(out, e)) != SD_OK) return st;
@@ -741,7 +741,7 @@ static sd_status put_matrix(sd_buf *out, sd_ctx *ctx, const char *lhs, const cha
     sd_buf_puts(out, "\\begin{align*}\n");
     for (i = 0; i < rows; i++)
         for (j = symmetric ? i : 0; j < cols; j++) {
-            const sd_expr *e = pickv(plain, compact, i * cols + j);
+            sd_expr *e = pickv(plain, compact, i * cols + j);
             char lbl[64];
             if (!e || sd_expr_is_zero(e)) continue;
             if (any) sd_buf_puts(out, " \\\\\n");
@@ -762,7 +762,7 @@ static sd_status put_latex_equation_named(sd_buf *out, const sd_dynamics *d, siz
     size_t n = d->n, j;
     term_writer w;
     sd_status st = SD_OK;
-    const sd_expr *e;
+    sd_expr *e;
     tw_init(&w, out, d->ctx);
     for (j = 0; j < n && st == SD_OK; j++) {
         e = pickv(d->M, d->M_compact, i * n + j);
@@ -880,7 +880,7 @@ static sd_status latex_body(const sd_dynamics *d, int standalone, sd_buf *out, c
 sd_status sd_emit_latex(const sd_dynamics *d, int standalone, sd_buf *out)
 {
     size_t n, i, nroots = 0, nbuf;
-    const sd_expr **roots;
+    sd_expr **roots;
     latex_forms f;
     cse c;
     int show_d, compact;
@@ -898,7 +898,7 @@ sd_status sd_emit_latex(const sd_dynamics *d, int standalone, sd_buf *out)
         if (!f.buf) st = cse_status(d->ctx);
     }
     if (st == SD_OK && c.active) {
-        const sd_expr *src;
+        sd_expr *src;
         f.M = f.buf, f.C = f.buf + n * n, f.G = f.buf + 2 * n * n, f.D = f.buf + 2 * n * n + n;
         f.T = cse_form(&c, roots[0]);
         f.U = cse_form(&c, roots[1]);
@@ -919,7 +919,7 @@ sd_status sd_emit_latex(const sd_dynamics *d, int standalone, sd_buf *out)
             (roots[2] && !f.L))
             st = cse_status(d->ctx);
     } else if (st == SD_OK) {
-        f.T = (sd_expr *)roots[0], f.U = (sd_expr *)roots[1], f.L = (sd_expr *)roots[2];
+        f.T = roots[0], f.U = roots[1], f.L = roots[2];
         f.M = d->M, f.Mc = d->M_compact, f.C = d->C, f.Cc = d->C_compact;
         f.G = d->G, f.Gc = d->G_compact, f.D = d->D, f.Dc = d->D_compact;
     }
