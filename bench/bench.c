@@ -216,7 +216,7 @@ static int time_derive(const row_spec *spec, int simplify, int runs, double *t_o
             return -1;
         }
         r->ncoords = (int)sd_model_ncoords(m);
-        sd_derive_opts o = {simplify, 0};
+        sd_derive_opts o = {simplify ? SD_SIMPLIFY_ON : SD_SIMPLIFY_OFF, 0};
         double t0 = timer_s();
         sd_dynamics *d = sd_model_derive(m, &o);
         double t1 = timer_s();

@@ -171,8 +171,8 @@ static inline int fuzz_derive_emit(sd_ctx *ctx, sd_model *m)
 {
     int bad = 0;
     sd_derive_opts o;
-    o.simplify = sd_model_ncoords(m) <= FUZZ_SIMPLIFY_MAX_COORDS;
-    o.compact = o.simplify;
+    o.compact = sd_model_ncoords(m) <= FUZZ_SIMPLIFY_MAX_COORDS;
+    o.simplify = o.compact ? SD_SIMPLIFY_ON : SD_SIMPLIFY_OFF;
     sd_dynamics *d = sd_model_derive(m, &o);
     if (!d) return fuzz_check_error(ctx, "sd_model_derive");
     sd_buf b;

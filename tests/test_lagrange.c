@@ -677,6 +677,37 @@ TEST(panda_derivation_time)
     sd_ctx_free(ctx);
 }
 
+/* The API convention: a zeroed options struct means the defaults, as a NULL
+ * one does (simplification used to be off for a zeroed struct). */
+TEST(api_zeroed_opts_are_defaults)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    sd_model *m = ctx ? load(ctx, "examples/lecture/planar2.sdm") : NULL;
+    sd_derive_opts zero, off;
+    memset(&zero, 0, sizeof zero);
+    memset(&off, 0, sizeof off);
+    off.simplify = SD_SIMPLIFY_OFF;
+    sd_dynamics *a = m ? sd_model_derive(m, NULL) : NULL;
+    sd_dynamics *b = m ? sd_model_derive(m, &zero) : NULL;
+    sd_dynamics *c = m ? sd_model_derive(m, &off) : NULL;
+    CHECK(a && b && c);
+    if (a && b && c) {
+        int same = 1, differs = 0;
+        for (size_t i = 0; i < a->n * a->n; i++) {
+            same &= sd_expr_cmp(a->M[i], b->M[i]) == 0 && sd_expr_cmp(a->C[i], b->C[i]) == 0;
+            differs |= sd_expr_cmp(a->M[i], c->M[i]) != 0;
+        }
+        CHECK_MSG(same, "zeroed opts derive differently from NULL opts");
+        CHECK_MSG(differs, "SD_SIMPLIFY_OFF gives the simplified M");
+        CHECK(b->M_compact == NULL);
+    }
+    sd_dynamics_free(a);
+    sd_dynamics_free(b);
+    sd_dynamics_free(c);
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+}
+
 int main(void)
 {
     RUN(lecture_cart_spring);
@@ -692,6 +723,7 @@ int main(void)
     RUN(api_dh_matches_frames);
     RUN(api_kinetic_not_quadratic);
     RUN(api_coulomb_actuated_compact);
+    RUN(api_zeroed_opts_are_defaults);
     RUN(reader_errors);
     RUN(reader_syntax_error_position);
     RUN(reader_warnings_puma);

@@ -319,7 +319,7 @@ static void random_model(int nb, int tree, int simplify)
     char what[64];
     sd_expr *g[3];
     sd_dynamics *d;
-    sd_derive_opts opts = {simplify, 0};
+    sd_derive_opts opts = {simplify ? SD_SIMPLIFY_ON : SD_SIMPLIFY_OFF, 0};
     or_robot_init(r);
     snprintf(what, sizeof what, "random %s of %d bodies", tree ? "tree" : "chain", nb);
     g[0] = R(ctx, 0.3), g[1] = R(ctx, -0.2), g[2] = sd_expr_rational(ctx, -981, 100);

@@ -2,8 +2,11 @@
  * symdyn/codegen.h -- emitters: C headers, LaTeX and plain text of derived
  * dynamics (src/codegen).
  *
- * Every emitter appends to an sd_buf (symdyn/expr.h) and returns SD_OK or an
- * error status with the message in the context.  On error the buffer's
+ * Conventions: those of symdyn/expr.h.  Every emitter takes the dynamics
+ * first and appends to an sd_buf given last, and returns SD_OK or an error
+ * status with the message in the dynamics' context; NULL or zeroed options
+ * are the defaults.  The dynamics (and so its model) must stay alive for
+ * the call; nothing is kept after it.  On error the buffer's
  * contents are unspecified: callers write files only after SD_OK, so no
  * partial output ever reaches a user.  Output is deterministic: the same
  * dynamics give byte-identical text on every run, machine and locale.

@@ -26,6 +26,35 @@
  *
  * Thread safety: a context may be used by one thread at a time; distinct
  * contexts are independent (the library has no global state).
+ *
+ * API conventions, the same in every public header (model.h, codegen.h):
+ *  - One error channel: the context's sticky status and message
+ *    (sd_ctx_status, sd_ctx_errmsg, sd_ctx_error_pos).  A function returns
+ *    an sd_status, or, where it returns something else, NULL (an object, an
+ *    expression) or -1 (an index; the "error" of a yes/no answer such as
+ *    sd_expr_equal's 1/0/-1), and the status then says why.  Nothing is
+ *    printed, nothing aborts.  One exception is kept for compatibility:
+ *    sd_expr_eval's "no value for symbol" leaves the status alone and is
+ *    reported by sd_expr_eval_errmsg (an unbound symbol is an answer about
+ *    the caller's bindings, not a failure of the context).
+ *  - Options: an options struct may be NULL; a zeroed one means the same,
+ *    the defaults (every field's 0 is its default).
+ *  - Arguments: the object worked on first, inputs next, outputs last (an
+ *    sd_buf to append to, an array or struct to fill).  The printers
+ *    sd_print_text / _latex / _c / _c_number keep their older order (the
+ *    buffer first): changing it would silently break every caller.
+ *  - const: an input the function only reads is const.  Expressions are
+ *    immutable through every handle, so an inspector that takes a
+ *    `const sd_expr *` returns the plain `sd_expr *` of a child: the node is
+ *    no more writable for it.  Everything else a const input yields is const.
+ *  - NULL: builders accept NULL arguments and return NULL (so a nested
+ *    expression needs one check); free functions accept NULL; an inspector
+ *    given NULL returns 0 / NULL / SD_NUM's zero value as documented at it.
+ *  - Lifetimes: nodes, symbols' names and memo tables live until
+ *    sd_ctx_free; an object (sd_model, sd_dynamics, sd_buf) lives until its
+ *    own free function and must not outlive its context; a returned string
+ *    belongs to the object that returned it and lives as long as it
+ *    (sd_ctx_errmsg: until the next error or sd_ctx_clear_error).
  */
 #ifndef SYMDYN_EXPR_H
 #define SYMDYN_EXPR_H

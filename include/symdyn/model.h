@@ -7,8 +7,15 @@
  *
  *     M(q) qdd + C(q, qd) qd + G(q) + D(q, qd) = tau
  *
- * Every function that can fail returns an sd_status (or NULL) and leaves the
- * message in the context (sd_ctx_errmsg); nothing is printed.
+ * Conventions: those of symdyn/expr.h (one error channel, the context's
+ * status; NULL or zeroed options are the defaults; outputs last; NULL and
+ * lifetime rules).  Here in particular:
+ *  - a model belongs to its context and must not outlive it; every
+ *    expression it hands out belongs to the context;
+ *  - an sd_dynamics points to its model (d->model) and reads it (names,
+ *    parameters, warnings) until sd_dynamics_free: free the dynamics first,
+ *    then the model, then the context;
+ *  - strings returned (names, warnings) live as long as the model.
  *
  * Naming: coordinate `q` gets the velocity symbol `q_dot` and the
  * acceleration symbol `q_ddot`, declared as time derivatives in the context.
@@ -47,7 +54,9 @@ typedef struct sd_xform {
 SD_API sd_model *sd_model_new(sd_ctx *ctx, const char *name);
 /* Frees the model (its expressions belong to the context).  NULL allowed. */
 SD_API void sd_model_free(sd_model *m);
-SD_API sd_ctx *sd_model_ctx(const sd_model *m);
+/* (sd_model_ctx, which returned the context a model was made in, is gone:
+ * nothing used it, and a caller always has the context it passed to
+ * sd_model_new or a reader.) */
 SD_API const char *sd_model_name(const sd_model *m);
 
 /* Adds a generalized coordinate; returns its index (0-based) or -1 on error
@@ -151,9 +160,19 @@ SD_API sd_model *sd_model_load(sd_ctx *ctx, const char *path);
 /* ------------------------------------------------------------------------ */
 /* The derivation                                                            */
 
+/* sd_derive_opts.simplify: the trigonometric normal form of M, C, G, D where
+ * it pays.  0 is the default, which is on, like a NULL opts. */
+#define SD_SIMPLIFY_DEFAULT 0
+#define SD_SIMPLIFY_ON 1
+#define SD_SIMPLIFY_OFF (-1)
+
 typedef struct sd_derive_opts {
-    int simplify;  /* 1 (default when opts is NULL): trig normal form of M, C, G, D */
-    int compact;   /* 1: also fill the *_compact fields for printing */
+    /* SD_SIMPLIFY_DEFAULT (0, on), SD_SIMPLIFY_ON (1) or SD_SIMPLIFY_OFF
+     * (-1).  Note: a zeroed struct used to mean "off" while a NULL opts
+     * meant "on"; {1, ...} still means on, and a caller that wrote 0 to turn
+     * simplification off writes SD_SIMPLIFY_OFF now. */
+    int simplify;
+    int compact;   /* 1: also fill the *_compact fields for printing; 0 (default): not */
 } sd_derive_opts;
 
 /* The derived dynamics.  All arrays have n (vectors) or n*n (row-major

@@ -547,7 +547,7 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
     sd_expr **jwbuf = NULL, **jvbuf = NULL, **terms = NULL, **dK = NULL, **altM = NULL;
     mass_item *items = NULL;
     size_t n, nn, nf, ni = 0, nitems, i, j, k, nterms_cap;
-    int simplify = opts ? opts->simplify : 1, compact = opts ? opts->compact : 0;
+    int simplify = !(opts && opts->simplify == SD_SIMPLIFY_OFF), compact = opts ? opts->compact : 0;
     sd_expr *z, *half, *K, *T, *U, *Rt;
 
     if (!m) return NULL;

@@ -137,7 +137,6 @@ void sd_model_free(sd_model *m)
     sd_ctx_dealloc(ctx, m, sizeof *m);
 }
 
-sd_ctx *sd_model_ctx(const sd_model *m) { return m ? m->ctx : NULL; }
 const char *sd_model_name(const sd_model *m) { return m ? m->name : NULL; }
 
 sd_status sd__model_set_name(sd_model *m, const char *name, size_t len)
