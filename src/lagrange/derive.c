@@ -539,31 +539,56 @@ static sd_expr *compact_bounded(sd_ctx *ctx, sd_expr *e, size_t nstate, sd_expr 
     return sd_expr_compact(ctx, nf, nstate, state);
 }
 
-sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
-{
+/* ---- The derivation, stage by stage --------------------------------------
+ *
+ * One state holds what the stages share; each stage returns SD_OK or an
+ * error (with the context's status set, or out of memory that derive_fail
+ * reports) and the single cleanup, ds_free, releases the scratch arrays
+ * whatever stage stopped. */
+
+typedef struct dstate {
+    sd_model *m;
     sd_ctx *ctx;
-    sd_dynamics *d = NULL;
-    fstate *fs = NULL;
-    sd_expr **jwbuf = NULL, **jvbuf = NULL, **terms = NULL, **dK = NULL, **altM = NULL;
-    mass_item *items = NULL;
-    size_t n, nn, nf, ni = 0, nitems, i, j, k, nterms_cap;
-    int simplify = !(opts && opts->simplify == SD_SIMPLIFY_OFF), compact = opts ? opts->compact : 0;
-    sd_expr *z, *half, *K, *T, *U, *Rt;
+    sd_dynamics *d;
+    size_t n, nn, nf, nitems, nterms_cap;
+    int simplify, compact;
+    sd_expr *z, *half;
+    fstate *fs;        /* per frame: world rotation, origin, angular Jacobian */
+    sd_expr **jwbuf;   /* storage of the frames' Jw */
+    mass_item *items;  /* the point masses, then the bodies */
+    sd_expr **jvbuf;   /* storage of the items' Jv */
+    sd_expr **terms;   /* scratch: the terms of one entry of M */
+    sd_expr **dK;      /* dK/dqd_i of the extra kinetic terms */
+    sd_expr **altM;    /* the runner-up form of M (choose_mass) */
+    sd_expr *K, *T, *U, *Rt;
+} dstate;
 
-    if (!m) return NULL;
-    ctx = m->ctx;
-    if (sd_ctx_status(ctx) != SD_OK) return NULL;
-    if (check_model(m) != SD_OK) return NULL;
-    n = m->coords.n;
-    nn = n * n;
-    nf = m->frames.n;
-    nitems = m->points.n + m->bodies.n;
-    z = sd_expr_int(ctx, 0);
-    half = sd_expr_rational(ctx, 1, 2);
-    if (!z || !half) return NULL;
+static sd_status ds_fail(dstate *s)
+{
+    if (sd_ctx_status(s->ctx) == SD_OK) sd_ctx_error(s->ctx, SD_ENOMEM, "out of memory");
+    return sd_ctx_status(s->ctx);
+}
 
-    d = sd_ctx_alloc(ctx, sizeof *d);
-    if (!d) return NULL;
+/* The dynamics' arrays and the scratch arrays, all at once. */
+static sd_status ds_init(dstate *s, sd_model *m, const sd_derive_opts *opts)
+{
+    sd_ctx *ctx = m->ctx;
+    sd_dynamics *d;
+    size_t n = m->coords.n, nn = n * n, nf = m->frames.n, i;
+    memset(s, 0, sizeof *s);
+    s->m = m;
+    s->ctx = ctx;
+    s->n = n;
+    s->nn = nn;
+    s->nf = nf;
+    s->nitems = m->points.n + m->bodies.n;
+    s->simplify = !(opts && opts->simplify == SD_SIMPLIFY_OFF);
+    s->compact = opts ? opts->compact : 0;
+    s->z = sd_expr_int(ctx, 0);
+    s->half = sd_expr_rational(ctx, 1, 2);
+    if (!s->z || !s->half) return ds_fail(s);
+    s->d = d = sd_ctx_alloc(ctx, sizeof *d);
+    if (!d) return ds_fail(s);
     memset(d, 0, sizeof *d);
     d->ctx = ctx;
     d->model = m;
@@ -572,42 +597,69 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
     d->M = new_vec(ctx, nn), d->C = new_vec(ctx, nn);
     d->G = new_vec(ctx, n), d->D = new_vec(ctx, n), d->V = new_vec(ctx, n);
     d->tau = new_vec(ctx, n);
-    fs = sd_ctx_alloc(ctx, (nf ? nf : 1) * sizeof(fstate));
-    jwbuf = new_vec(ctx, (nf ? nf : 1) * 3 * n);
-    items = sd_ctx_alloc(ctx, (nitems ? nitems : 1) * sizeof(mass_item));
-    jvbuf = new_vec(ctx, (nitems ? nitems : 1) * 3 * n);
-    nterms_cap = 2 * nitems + 2 * m->motors.n + 4;
-    terms = new_vec(ctx, nterms_cap);
-    dK = new_vec(ctx, n);
-    altM = new_vec(ctx, nn);
-    if (!altM || !d->q || !d->qd || !d->qdd || !d->M || !d->C || !d->G || !d->D || !d->V || !d->tau ||
-        !fs || !jwbuf || !items || !jvbuf || !terms || !dK)
-        goto fail;
+    s->fs = sd_ctx_alloc(ctx, (nf ? nf : 1) * sizeof(fstate));
+    s->jwbuf = new_vec(ctx, (nf ? nf : 1) * 3 * n);
+    s->items = sd_ctx_alloc(ctx, (s->nitems ? s->nitems : 1) * sizeof(mass_item));
+    s->jvbuf = new_vec(ctx, (s->nitems ? s->nitems : 1) * 3 * n);
+    s->nterms_cap = 2 * s->nitems + 2 * m->motors.n + 4;
+    s->terms = new_vec(ctx, s->nterms_cap);
+    s->dK = new_vec(ctx, n);
+    s->altM = new_vec(ctx, nn);
+    if (!s->altM || !d->q || !d->qd || !d->qdd || !d->M || !d->C || !d->G || !d->D || !d->V ||
+        !d->tau || !s->fs || !s->jwbuf || !s->items || !s->jvbuf || !s->terms || !s->dK)
+        return ds_fail(s);
     for (i = 0; i < n; i++) {
         d->q[i] = m->coords.v[i].q;
         d->qd[i] = m->coords.v[i].qd;
         d->qdd[i] = m->coords.v[i].qdd;
     }
+    return SD_OK;
+}
 
-    /* Frames, parents first (a parent always has a smaller index). */
-    for (i = 0; i < nf; i++) {
-        int p = m->frames.v[i].parent;
-        fs[i].Jw = jwbuf + i * 3 * n;
-        if (compose_frame(m, i, &fs[i], p >= 0 ? &fs[p] : NULL) != SD_OK) goto fail;
+/* The one cleanup: the scratch arrays always, the dynamics unless kept. */
+static void ds_free(dstate *s, int keep)
+{
+    sd_ctx *ctx = s->ctx;
+    size_t nf = s->nf ? s->nf : 1, ni = s->nitems ? s->nitems : 1;
+    if (s->fs) sd_ctx_dealloc(ctx, s->fs, nf * sizeof(fstate));
+    free_vec(ctx, s->jwbuf, nf * 3 * s->n);
+    if (s->items) sd_ctx_dealloc(ctx, s->items, ni * sizeof(mass_item));
+    free_vec(ctx, s->jvbuf, ni * 3 * s->n);
+    free_vec(ctx, s->terms, s->nterms_cap);
+    free_vec(ctx, s->dK, s->n);
+    free_vec(ctx, s->altM, s->nn);
+    if (!keep) sd_dynamics_free(s->d);
+}
+
+/* Frames, parents first (a parent always has a smaller index). */
+static sd_status stage_frames(dstate *s)
+{
+    size_t i;
+    for (i = 0; i < s->nf; i++) {
+        int p = s->m->frames.v[i].parent;
+        s->fs[i].Jw = s->jwbuf + i * 3 * s->n;
+        if (compose_frame(s->m, i, &s->fs[i], p >= 0 ? &s->fs[p] : NULL) != SD_OK) return ds_fail(s);
     }
+    return SD_OK;
+}
 
-    /* Masses: world positions and linear Jacobians. */
+/* Masses: world positions and linear Jacobians. */
+static sd_status stage_masses(dstate *s)
+{
+    sd_model *m = s->m;
+    sd_ctx *ctx = s->ctx;
+    size_t i, j, ni = 0;
     for (i = 0; i < m->points.n; i++, ni++) {
-        mass_item *it = &items[ni];
+        mass_item *it = &s->items[ni];
         it->mass = m->points.v[i].mass;
         memcpy(it->pos, m->points.v[i].pos, sizeof it->pos);
         it->frame = NULL;
         it->inertia = NULL;
     }
     for (i = 0; i < m->bodies.n; i++, ni++) {
-        mass_item *it = &items[ni];
+        mass_item *it = &s->items[ni];
         const sd__body *b = &m->bodies.v[i];
-        const fstate *f = &fs[b->frame];
+        const fstate *f = &s->fs[b->frame];
         int r;
         it->mass = b->mass;
         for (r = 0; r < 3; r++) {
@@ -620,212 +672,245 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
         it->frame = f;
         it->inertia = b->inertia;
     }
-    for (i = 0; i < nitems; i++) {
-        mass_item *it = &items[i];
+    for (i = 0; i < s->nitems; i++) {
+        mass_item *it = &s->items[i];
         int r;
-        it->Jv = jvbuf + i * 3 * n;
-        for (j = 0; j < n; j++)
+        it->Jv = s->jvbuf + i * 3 * s->n;
+        for (j = 0; j < s->n; j++)
             for (r = 0; r < 3; r++)
-                it->Jv[3 * j + r] = nb(ctx, sd_expr_diff(ctx, it->pos[r], d->q[j]), FRAME_BOUND);
+                it->Jv[3 * j + r] = nb(ctx, sd_expr_diff(ctx, it->pos[r], s->d->q[j]), FRAME_BOUND);
     }
-    if (sd_ctx_status(ctx) != SD_OK) goto fail;
+    return sd_ctx_status(ctx) != SD_OK ? ds_fail(s) : SD_OK;
+}
 
-    /* Extra kinetic terms: their Hessian in the velocities. */
-    K = sd_expr_add_n(ctx, m->kinetic.n, m->kinetic.v);
-    for (i = 0; i < n; i++) dK[i] = sd_expr_diff(ctx, K, d->qd[i]);
-
-    /* Mass matrix, upper triangle, mirrored. */
+/* The mass matrix from the Jacobians (upper triangle, mirrored) and the
+ * Hessian of the extra kinetic terms; then the choice of its form. */
+static sd_status stage_mass_matrix(dstate *s)
+{
+    sd_model *m = s->m;
+    sd_ctx *ctx = s->ctx;
+    sd_dynamics *d = s->d;
+    size_t n = s->n, i, j, k;
+    s->K = sd_expr_add_n(ctx, m->kinetic.n, m->kinetic.v);
+    for (i = 0; i < n; i++) s->dK[i] = sd_expr_diff(ctx, s->K, d->qd[i]);
     for (i = 0; i < n; i++)
         for (j = i; j < n; j++) {
             size_t nt = 0;
-            for (k = 0; k < nitems; k++) {
-                const mass_item *it = &items[k];
+            for (k = 0; k < s->nitems; k++) {
+                const mass_item *it = &s->items[k];
                 if (!sd_expr_is_zero(it->mass))
-                    terms[nt++] = sd_expr_mul(ctx, it->mass,
-                                              sd__dot3(ctx, it->Jv + 3 * i, it->Jv + 3 * j));
+                    s->terms[nt++] = sd_expr_mul(ctx, it->mass,
+                                                 sd__dot3(ctx, it->Jv + 3 * i, it->Jv + 3 * j));
                 if (it->frame)
-                    terms[nt++] = quad3(ctx, it->frame->Jw + 3 * i, it->inertia,
-                                        it->frame->Jw + 3 * j);
+                    s->terms[nt++] = quad3(ctx, it->frame->Jw + 3 * i, it->inertia,
+                                           it->frame->Jw + 3 * j);
             }
             if (i == j)
                 for (k = 0; k < m->motors.n; k++)
                     if (m->motors.v[k].coord == i)
-                        terms[nt++] = sd_expr_mul(ctx, m->motors.v[k].im,
-                                                  sd_expr_powi(ctx, m->motors.v[k].kr, 2));
-            terms[nt++] = sd_expr_diff(ctx, dK[i], d->qd[j]);
-            d->M[i * n + j] = sd_expr_add_n(ctx, nt, terms);
+                        s->terms[nt++] = sd_expr_mul(ctx, m->motors.v[k].im,
+                                                     sd_expr_powi(ctx, m->motors.v[k].kr, 2));
+            s->terms[nt++] = sd_expr_diff(ctx, s->dK[i], d->qd[j]);
+            d->M[i * n + j] = sd_expr_add_n(ctx, nt, s->terms);
             d->M[j * n + i] = d->M[i * n + j];
         }
-    if (sd_ctx_status(ctx) != SD_OK || choose_mass(m, d, simplify, altM) != SD_OK) goto fail;
+    if (sd_ctx_status(ctx) != SD_OK || choose_mass(m, d, s->simplify, s->altM) != SD_OK)
+        return ds_fail(s);
+    return SD_OK;
+}
 
-    /* The extra kinetic terms must be quadratic forms in the velocities, or
-     * M qdd + C qd would not be their Euler-Lagrange part. */
-    if (m->kinetic.n) {
-        sd_expr *qf = z;
-        int eq;
-        for (i = 0; i < n; i++)
-            for (j = 0; j < n; j++)
-                qf = sd_expr_add(ctx, qf,
-                                 sd_expr_mul_n(ctx, 4, (sd_expr *[]){half, sd_expr_diff(ctx, dK[i], d->qd[j]),
-                                                                     d->qd[i], d->qd[j]}));
-        eq = sd_expr_equal(ctx, qf, K);
-        if (eq < 0) goto fail;
-        if (!eq) {
-            sd_ctx_error(ctx, SD_EINVAL,
-                         "kinetic terms must be quadratic forms in the velocities");
-            goto fail;
+/* The extra kinetic terms must be quadratic forms in the velocities, or
+ * M qdd + C qd would not be their Euler-Lagrange part. */
+static sd_status stage_check_kinetic(dstate *s)
+{
+    sd_ctx *ctx = s->ctx;
+    sd_dynamics *d = s->d;
+    sd_expr *qf = s->z;
+    size_t i, j;
+    int eq;
+    if (!s->m->kinetic.n) return SD_OK;
+    for (i = 0; i < s->n; i++)
+        for (j = 0; j < s->n; j++)
+            qf = sd_expr_add(ctx, qf,
+                             sd_expr_mul_n(ctx, 4, (sd_expr *[]){s->half, sd_expr_diff(ctx, s->dK[i], d->qd[j]),
+                                                                 d->qd[i], d->qd[j]}));
+    eq = sd_expr_equal(ctx, qf, s->K);
+    if (eq < 0) return ds_fail(s);
+    if (!eq) return sd_ctx_error(ctx, SD_EINVAL, "kinetic terms must be quadratic forms in the velocities");
+    return SD_OK;
+}
+
+/* Kinetic energy from the velocities (for T, L and the residual check). */
+static sd_status stage_kinetic_energy(dstate *s)
+{
+    sd_model *m = s->m;
+    sd_ctx *ctx = s->ctx;
+    sd_dynamics *d = s->d;
+    size_t nt = 0, cap = 2 * s->nitems + m->motors.n + 1, j, k;
+    sd_expr **tt = new_vec(ctx, cap);
+    if (!tt) return ds_fail(s);
+    for (k = 0; k < s->nitems; k++) {
+        const mass_item *it = &s->items[k];
+        sd_expr *v[3], *w[3];
+        int r;
+        for (r = 0; r < 3; r++) {
+            sd_expr *e = s->z;
+            for (j = 0; j < s->n; j++) e = sd_expr_add(ctx, e, sd_expr_mul(ctx, it->Jv[3 * j + r], d->qd[j]));
+            v[r] = e;
         }
-    }
-
-    /* Kinetic energy from the velocities (for T, L and the residual check). */
-    {
-        size_t nt = 0;
-        sd_expr **tt = new_vec(ctx, 2 * nitems + m->motors.n + 1);
-        if (!tt) goto fail;
-        for (k = 0; k < nitems; k++) {
-            const mass_item *it = &items[k];
-            sd_expr *v[3], *w[3];
-            int r;
+        if (!sd_expr_is_zero(it->mass))
+            tt[nt++] = sd_expr_mul_n(ctx, 3, (sd_expr *[]){s->half, it->mass, sd__dot3(ctx, v, v)});
+        if (it->frame) {
             for (r = 0; r < 3; r++) {
-                sd_expr *s = z;
-                for (j = 0; j < n; j++)
-                    s = sd_expr_add(ctx, s, sd_expr_mul(ctx, it->Jv[3 * j + r], d->qd[j]));
-                v[r] = s;
+                sd_expr *e = s->z;
+                for (j = 0; j < s->n; j++)
+                    e = sd_expr_add(ctx, e, sd_expr_mul(ctx, it->frame->Jw[3 * j + r], d->qd[j]));
+                w[r] = e;
             }
-            if (!sd_expr_is_zero(it->mass))
-                tt[nt++] = sd_expr_mul_n(ctx, 3, (sd_expr *[]){half, it->mass, sd__dot3(ctx, v, v)});
-            if (it->frame) {
-                for (r = 0; r < 3; r++) {
-                    sd_expr *s = z;
-                    for (j = 0; j < n; j++)
-                        s = sd_expr_add(ctx, s,
-                                        sd_expr_mul(ctx, it->frame->Jw[3 * j + r], d->qd[j]));
-                    w[r] = s;
-                }
-                tt[nt++] = sd_expr_mul(ctx, half, quad3(ctx, w, it->inertia, w));
-            }
+            tt[nt++] = sd_expr_mul(ctx, s->half, quad3(ctx, w, it->inertia, w));
         }
-        for (k = 0; k < m->motors.n; k++)
-            tt[nt++] = sd_expr_mul_n(ctx, 4, (sd_expr *[]){half, m->motors.v[k].im,
-                                                            sd_expr_powi(ctx, m->motors.v[k].kr, 2),
-                                                            sd_expr_powi(ctx, d->qd[m->motors.v[k].coord], 2)});
-        tt[nt++] = K;
-        T = sd_expr_add_n(ctx, nt, tt);
-        free_vec(ctx, tt, 2 * nitems + m->motors.n + 1);
     }
+    for (k = 0; k < m->motors.n; k++)
+        tt[nt++] = sd_expr_mul_n(ctx, 4, (sd_expr *[]){s->half, m->motors.v[k].im,
+                                                        sd_expr_powi(ctx, m->motors.v[k].kr, 2),
+                                                        sd_expr_powi(ctx, d->qd[m->motors.v[k].coord], 2)});
+    tt[nt++] = s->K;
+    s->T = sd_expr_add_n(ctx, nt, tt);
+    free_vec(ctx, tt, cap);
+    return SD_OK;
+}
 
-    /* Potential energy and gravity vector. */
-    {
-        sd_expr **ut = new_vec(ctx, nitems + m->potential.n);
-        size_t nt = 0;
-        if (!ut) goto fail;
-        for (k = 0; k < nitems; k++)
-            ut[nt++] = sd_expr_neg(ctx, sd_expr_mul(ctx, items[k].mass,
-                                                    sd__dot3(ctx, m->gravity, items[k].pos)));
-        for (k = 0; k < m->potential.n; k++) ut[nt++] = m->potential.v[k];
-        U = sd_expr_add_n(ctx, nt, ut);
-        free_vec(ctx, ut, nitems + m->potential.n);
-    }
-    for (i = 0; i < n; i++) {
-        d->G[i] = sd_expr_diff(ctx, U, d->q[i]);
-    }
-    if (choose_gravity(m, d, simplify) != SD_OK) goto fail;
+/* Potential energy and the gravity vector dU/dq; then the choice of G. */
+static sd_status stage_gravity(dstate *s)
+{
+    sd_model *m = s->m;
+    sd_ctx *ctx = s->ctx;
+    size_t nt = 0, cap = s->nitems + m->potential.n, i, k;
+    sd_expr **ut = new_vec(ctx, cap);
+    if (!ut) return ds_fail(s);
+    for (k = 0; k < s->nitems; k++)
+        ut[nt++] = sd_expr_neg(ctx, sd_expr_mul(ctx, s->items[k].mass,
+                                                sd__dot3(ctx, m->gravity, s->items[k].pos)));
+    for (k = 0; k < m->potential.n; k++) ut[nt++] = m->potential.v[k];
+    s->U = sd_expr_add_n(ctx, nt, ut);
+    free_vec(ctx, ut, cap);
+    for (i = 0; i < s->n; i++) s->d->G[i] = sd_expr_diff(ctx, s->U, s->d->q[i]);
+    return choose_gravity(m, s->d, s->simplify) != SD_OK ? ds_fail(s) : SD_OK;
+}
 
-    /* C qd from the Newton-Euler recursion: O(n) nodes where sum_jk
-     * Gamma_ijk qd_j qd_k has O(n^3).  Then the Coriolis matrix of the
-     * Christoffel symbols of the first kind,
-     *     C_ij = sum_k Gamma_ijk qd_k,
-     *     Gamma_ijk = 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i),
-     * either from that formula or without forming the n^3 symbols: V_i =
-     * qd^T Gamma_i qd is a quadratic form whose matrix Gamma_i is symmetric
-     * in (j, k), so it determines it, and dV_i/dqd_j = 2 sum_k Gamma_ijk qd_k
-     * = 2 C_ij.  Differentiating the shared Newton-Euler DAG (memoised) keeps
-     * C a DAG of O(n^2) nodes.  Both are exactly the same C; choose_coriolis
-     * keeps the smaller.  The tests compare it with the formula applied to
-     * M. */
-    if (choose_coriolis(m, d, simplify, half, altM) != SD_OK) goto fail;
-    if (simplify && choose_normal(ctx, d->V, n) != SD_OK) goto fail;
+/* C qd from the Newton-Euler recursion: O(n) nodes where sum_jk
+ * Gamma_ijk qd_j qd_k has O(n^3).  Then the Coriolis matrix of the
+ * Christoffel symbols of the first kind,
+ *     C_ij = sum_k Gamma_ijk qd_k,
+ *     Gamma_ijk = 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i),
+ * either from that formula or without forming the n^3 symbols: V_i =
+ * qd^T Gamma_i qd is a quadratic form whose matrix Gamma_i is symmetric
+ * in (j, k), so it determines it, and dV_i/dqd_j = 2 sum_k Gamma_ijk qd_k
+ * = 2 C_ij.  Differentiating the shared Newton-Euler DAG (memoised) keeps
+ * C a DAG of O(n^2) nodes.  Both are exactly the same C; choose_coriolis
+ * keeps the smaller.  The tests compare it with the formula applied to
+ * M. */
+static sd_status stage_coriolis(dstate *s)
+{
+    if (choose_coriolis(s->m, s->d, s->simplify, s->half, s->altM) != SD_OK) return ds_fail(s);
+    if (s->simplify && choose_normal(s->ctx, s->d->V, s->n) != SD_OK) return ds_fail(s);
+    return SD_OK;
+}
 
-    /* Rayleigh dissipation: general terms, viscous and Coulomb friction. */
-    Rt = sd_expr_add_n(ctx, m->dissipation.n, m->dissipation.v);
-    for (i = 0; i < n; i++) {
+/* Rayleigh dissipation: general terms, viscous and Coulomb friction. */
+static sd_status stage_dissipation(dstate *s)
+{
+    sd_model *m = s->m;
+    sd_ctx *ctx = s->ctx;
+    size_t i;
+    sd_expr *Rt = sd_expr_add_n(ctx, m->dissipation.n, m->dissipation.v);
+    for (i = 0; i < s->n; i++) {
         const sd__coord *c = &m->coords.v[i];
         if (c->viscous)
-            Rt = sd_expr_add(ctx, Rt, sd_expr_mul_n(ctx, 3, (sd_expr *[]){half, c->viscous,
+            Rt = sd_expr_add(ctx, Rt, sd_expr_mul_n(ctx, 3, (sd_expr *[]){s->half, c->viscous,
                                                                           sd_expr_powi(ctx, c->qd, 2)}));
         if (c->coulomb)
             Rt = sd_expr_add(ctx, Rt, sd_expr_mul(ctx, c->coulomb,
                                                   sd_expr_func(ctx, SD_FN_ABS, c->qd)));
     }
-    for (i = 0; i < n; i++) {
-        d->D[i] = sd_expr_diff(ctx, Rt, d->qd[i]);
-    }
-    if (simplify && choose_normal(ctx, d->D, n) != SD_OK) goto fail;
+    for (i = 0; i < s->n; i++) s->d->D[i] = sd_expr_diff(ctx, Rt, s->d->qd[i]);
+    s->Rt = Rt;
+    if (s->simplify && choose_normal(ctx, s->d->D, s->n) != SD_OK) return ds_fail(s);
+    return SD_OK;
+}
 
-    /* tau by symbolic Newton-Euler: for an n-joint arm a DAG of O(n) nodes
-     * instead of M qdd + C qd + G assembled from O(n^2) entries. */
-    if (sd__rnea(m, SD__RNEA_STATIC | SD__RNEA_VEL | SD__RNEA_ACC, d->tau) != SD_OK) goto fail;
-    for (i = 0; i < n; i++) {
-        d->tau[i] = sd_expr_add(ctx, d->tau[i], d->D[i]);
+/* tau by symbolic Newton-Euler: for an n-joint arm a DAG of O(n) nodes
+ * instead of M qdd + C qd + G assembled from O(n^2) entries.  Then the
+ * energies and the Lagrangian. */
+static sd_status stage_tau_energies(dstate *s)
+{
+    sd_ctx *ctx = s->ctx;
+    sd_dynamics *d = s->d;
+    size_t i;
+    if (sd__rnea(s->m, SD__RNEA_STATIC | SD__RNEA_VEL | SD__RNEA_ACC, d->tau) != SD_OK) return ds_fail(s);
+    for (i = 0; i < s->n; i++) d->tau[i] = sd_expr_add(ctx, d->tau[i], d->D[i]);
+    if (s->simplify && choose_normal(ctx, d->tau, s->n) != SD_OK) return ds_fail(s);
+    if (s->simplify) {
+        if (choose_normal(ctx, &s->T, 1) != SD_OK || choose_normal(ctx, &s->U, 1) != SD_OK)
+            return ds_fail(s);
     }
-    if (simplify && choose_normal(ctx, d->tau, n) != SD_OK) goto fail;
-    if (simplify) {
-        if (choose_normal(ctx, &T, 1) != SD_OK || choose_normal(ctx, &U, 1) != SD_OK) goto fail;
-    }
-    d->T = T;
-    d->U = U;
-    d->L = sd_expr_sub(ctx, T, U);
-    if (simplify) d->L = simp(ctx, d->L);
-    d->R = Rt;
-    if (sd_ctx_status(ctx) != SD_OK) goto fail;
+    d->T = s->T;
+    d->U = s->U;
+    d->L = sd_expr_sub(ctx, s->T, s->U);
+    if (s->simplify) d->L = simp(ctx, d->L);
+    d->R = s->Rt;
+    return sd_ctx_status(ctx) != SD_OK ? ds_fail(s) : SD_OK;
+}
 
-    if (compact) {
-        sd_expr **state = new_vec(ctx, 2 * n);
-        if (!state) goto fail;
-        for (i = 0; i < n; i++) state[i] = d->q[i], state[n + i] = d->qd[i];
-        d->M_compact = new_vec(ctx, nn), d->C_compact = new_vec(ctx, nn);
-        d->G_compact = new_vec(ctx, n), d->D_compact = new_vec(ctx, n);
-        d->tau_compact = new_vec(ctx, n);
-        if (d->M_compact && d->C_compact && d->G_compact && d->D_compact && d->tau_compact) {
-            d->T_compact = compact_bounded(ctx, d->T, 2 * n, state);
-            d->U_compact = compact_bounded(ctx, d->U, 2 * n, state);
-            d->L_compact = compact_bounded(ctx, d->L, 2 * n, state);
-            for (i = 0; i < nn; i++) {
-                size_t r = i / n, c = i % n;
-                d->M_compact[i] = c < r ? d->M_compact[c * n + r]
-                                        : compact_bounded(ctx, d->M[i], 2 * n, state);
-                d->C_compact[i] = compact_bounded(ctx, d->C[i], 2 * n, state);
-            }
-            for (i = 0; i < n; i++) {
-                d->G_compact[i] = compact_bounded(ctx, d->G[i], 2 * n, state);
-                d->D_compact[i] = compact_bounded(ctx, d->D[i], 2 * n, state);
-                d->tau_compact[i] = compact_bounded(ctx, d->tau[i], 2 * n, state);
-            }
+/* The *_compact printing forms, where asked for. */
+static sd_status stage_compact(dstate *s)
+{
+    sd_ctx *ctx = s->ctx;
+    sd_dynamics *d = s->d;
+    size_t n = s->n, nn = s->nn, i;
+    sd_expr **state;
+    if (!s->compact) return SD_OK;
+    state = new_vec(ctx, 2 * n);
+    if (!state) return ds_fail(s);
+    for (i = 0; i < n; i++) state[i] = d->q[i], state[n + i] = d->qd[i];
+    d->M_compact = new_vec(ctx, nn), d->C_compact = new_vec(ctx, nn);
+    d->G_compact = new_vec(ctx, n), d->D_compact = new_vec(ctx, n);
+    d->tau_compact = new_vec(ctx, n);
+    if (d->M_compact && d->C_compact && d->G_compact && d->D_compact && d->tau_compact) {
+        d->T_compact = compact_bounded(ctx, d->T, 2 * n, state);
+        d->U_compact = compact_bounded(ctx, d->U, 2 * n, state);
+        d->L_compact = compact_bounded(ctx, d->L, 2 * n, state);
+        for (i = 0; i < nn; i++) {
+            size_t r = i / n, c = i % n;
+            d->M_compact[i] = c < r ? d->M_compact[c * n + r]
+                                    : compact_bounded(ctx, d->M[i], 2 * n, state);
+            d->C_compact[i] = compact_bounded(ctx, d->C[i], 2 * n, state);
         }
-        free_vec(ctx, state, 2 * n);
-        if (sd_ctx_status(ctx) != SD_OK) goto fail;
+        for (i = 0; i < n; i++) {
+            d->G_compact[i] = compact_bounded(ctx, d->G[i], 2 * n, state);
+            d->D_compact[i] = compact_bounded(ctx, d->D[i], 2 * n, state);
+            d->tau_compact[i] = compact_bounded(ctx, d->tau[i], 2 * n, state);
+        }
     }
+    free_vec(ctx, state, 2 * n);
+    return sd_ctx_status(ctx) != SD_OK ? ds_fail(s) : SD_OK;
+}
 
-    sd_ctx_dealloc(ctx, fs, (nf ? nf : 1) * sizeof(fstate));
-    free_vec(ctx, jwbuf, (nf ? nf : 1) * 3 * n);
-    sd_ctx_dealloc(ctx, items, (nitems ? nitems : 1) * sizeof(mass_item));
-    free_vec(ctx, jvbuf, (nitems ? nitems : 1) * 3 * n);
-    free_vec(ctx, terms, nterms_cap);
-    free_vec(ctx, dK, n);
-    free_vec(ctx, altM, nn);
-    return d;
-
-fail:
-    if (sd_ctx_status(ctx) == SD_OK) sd_ctx_error(ctx, SD_ENOMEM, "out of memory");
-    if (fs) sd_ctx_dealloc(ctx, fs, (nf ? nf : 1) * sizeof(fstate));
-    free_vec(ctx, jwbuf, (nf ? nf : 1) * 3 * n);
-    if (items) sd_ctx_dealloc(ctx, items, (nitems ? nitems : 1) * sizeof(mass_item));
-    free_vec(ctx, jvbuf, (nitems ? nitems : 1) * 3 * n);
-    free_vec(ctx, terms, nterms_cap);
-    free_vec(ctx, dK, n);
-    free_vec(ctx, altM, nn);
-    sd_dynamics_free(d);
-    return NULL;
+sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
+{
+    static sd_status (*const stages[])(dstate *) = {
+        stage_frames, stage_masses, stage_mass_matrix, stage_check_kinetic, stage_kinetic_energy,
+        stage_gravity, stage_coriolis, stage_dissipation, stage_tau_energies, stage_compact};
+    dstate s;
+    sd_status st;
+    size_t i;
+    if (!m) return NULL;
+    if (sd_ctx_status(m->ctx) != SD_OK) return NULL;
+    if (check_model(m) != SD_OK) return NULL;
+    st = ds_init(&s, m, opts);
+    for (i = 0; i < sizeof stages / sizeof stages[0] && st == SD_OK; i++) st = stages[i](&s);
+    ds_free(&s, st == SD_OK);
+    return st == SD_OK ? s.d : NULL;
 }
 
 sd_expr *sd_dynamics_el_residual(sd_dynamics *d, size_t i)
