@@ -91,6 +91,66 @@ static int build(const gen *g, int fn, int variant, ir *r, outs *os)
     return rc;
 }
 
+/* forward_dynamics: M (lower half) and b = tau - (V + G + D) with shared
+ * CSE, then LDL^T unrolled: x_ij = A_ij - sum_k L_ik x_jk, d_j = x_jj,
+ * L_ij = x_ij / d_j; then L y = b, z = y / d, L^T qdd = z. */
+static int build_forward(const gen *g, int variant, ir *r, outs *os)
+{
+    const sd_dynamics *d = g->d;
+    size_t n = g->n, i, j;
+    size_t nn = n * n;
+    int *A, *X, *L, *inv, *y;
+    size_t sz = (3 * nn + 2 * n) * sizeof(int);
+    int *mem = sd_ctx_alloc(g->ctx, sz);
+    if (!mem) return sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
+    memset(mem, 0xff, sz); /* -1: no node, also where a failure stops early */
+    A = mem;
+    X = A + nn;
+    L = X + nn;
+    inv = L + nn;
+    y = inv + n;
+    for (i = 0; i < n; i++)
+        for (j = 0; j <= i; j++)
+            A[i * n + j] = sd__ir_mat(r, sd__lower_or_zero(r, pick(d->M, d->M_compact, i * n + j, variant)));
+    for (i = 0; i < n; i++) {
+        sv t = sd__lower_or_zero(r, d->V ? d->V[i] : NULL);
+        t = sd__sv_add(r, t, sd__lower_or_zero(r, pick(d->G, d->G_compact, i, variant)));
+        t = sd__sv_add(r, t, sd__lower_or_zero(r, pick(d->D, d->D_compact, i, variant)));
+        t.neg ^= 1;
+        y[i] = sd__ir_mat(r, sd__sv_add(r, sd__sv_make(sd__ir_var(r, V_TAU, (int)i), 0), t));
+    }
+    for (j = 0; j < n && !r->failed; j++) {
+        size_t nz = 0;
+        sd_expr *c;
+        for (i = j; i < n; i++) {
+            size_t k;
+            int x = A[i * n + j];
+            for (k = 0; k < j; k++)
+                x = sd__ir_bin(r, OP_SUB, x, sd__ir_bin(r, OP_MUL, L[i * n + k], X[j * n + k]));
+            X[i * n + j] = x;
+            if (i > j && x >= 0 && !sd__ir_lit_is(r, x, 0)) nz++;
+        }
+        if (r->failed) break;
+        c = sd__ir_lit(r, X[j * n + j]);
+        if (!c || !(sd_expr_number_to_double(c) > 0.0)) sd__ir_check(r, X[j * n + j]);
+        /* a reciprocal only where it saves divisions (column not empty) */
+        inv[j] = nz ? sd__ir_bin(r, OP_DIV, sd__ir_int(r, 1), X[j * n + j]) : -1;
+        for (i = j + 1; i < n; i++)
+            L[i * n + j] = nz ? sd__ir_bin(r, OP_MUL, X[i * n + j], inv[j]) : sd__ir_int(r, 0);
+    }
+    for (i = 0; i < n; i++)
+        for (j = 0; j < i; j++)
+            y[i] = sd__ir_bin(r, OP_SUB, y[i], sd__ir_bin(r, OP_MUL, L[i * n + j], y[j]));
+    for (i = 0; i < n; i++)
+        y[i] = inv[i] >= 0 ? sd__ir_bin(r, OP_MUL, y[i], inv[i]) : sd__ir_bin(r, OP_DIV, y[i], X[i * n + i]);
+    for (i = n; i-- > 0;)
+        for (j = i + 1; j < n; j++)
+            y[i] = sd__ir_bin(r, OP_SUB, y[i], sd__ir_bin(r, OP_MUL, L[j * n + i], y[j]));
+    for (i = 0; i < n; i++) sd__outs_add(r, os, "qdd", i, y[i], 0);
+    sd_ctx_dealloc(g->ctx, mem, sz);
+    return r->failed ? -1 : 0;
+}
+
 static int build_pass(const gen *g, int fn, int variant, ir *r, outs *os)
 {
     const sd_dynamics *d = g->d;
@@ -148,62 +208,9 @@ static int build_pass(const gen *g, int fn, int variant, ir *r, outs *os)
             sd__outs_add(r, os, "tau", i, sd__ir_mat(r, t), 0);
         }
         break;
-    case F_FORWARD: {
-        /* M (lower half) and b = tau - (V + G + D) with shared CSE, then
-         * LDL^T unrolled: x_ij = A_ij - sum_k L_ik x_jk, d_j = x_jj,
-         * L_ij = x_ij / d_j; then L y = b, z = y / d, L^T qdd = z. */
-        size_t nn = n * n;
-        int *A, *X, *L, *inv, *y;
-        size_t sz = (3 * nn + 2 * n) * sizeof(int);
-        int *mem = sd_ctx_alloc(g->ctx, sz);
-        if (!mem) return sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
-        memset(mem, 0xff, sz); /* -1: no node, also where a failure stops early */
-        A = mem;
-        X = A + nn;
-        L = X + nn;
-        inv = L + nn;
-        y = inv + n;
-        for (i = 0; i < n; i++)
-            for (j = 0; j <= i; j++)
-                A[i * n + j] = sd__ir_mat(r, sd__lower_or_zero(r, pick(d->M, d->M_compact, i * n + j, variant)));
-        for (i = 0; i < n; i++) {
-            sv t = sd__lower_or_zero(r, d->V ? d->V[i] : NULL);
-            t = sd__sv_add(r, t, sd__lower_or_zero(r, pick(d->G, d->G_compact, i, variant)));
-            t = sd__sv_add(r, t, sd__lower_or_zero(r, pick(d->D, d->D_compact, i, variant)));
-            t.neg ^= 1;
-            y[i] = sd__ir_mat(r, sd__sv_add(r, sd__sv_make(sd__ir_var(r, V_TAU, (int)i), 0), t));
-        }
-        for (j = 0; j < n && !r->failed; j++) {
-            size_t nz = 0;
-            sd_expr *c;
-            for (i = j; i < n; i++) {
-                size_t k;
-                int x = A[i * n + j];
-                for (k = 0; k < j; k++)
-                    x = sd__ir_bin(r, OP_SUB, x, sd__ir_bin(r, OP_MUL, L[i * n + k], X[j * n + k]));
-                X[i * n + j] = x;
-                if (i > j && x >= 0 && !sd__ir_lit_is(r, x, 0)) nz++;
-            }
-            if (r->failed) break;
-            c = sd__ir_lit(r, X[j * n + j]);
-            if (!c || !(sd_expr_number_to_double(c) > 0.0)) sd__ir_check(r, X[j * n + j]);
-            /* a reciprocal only where it saves divisions (column not empty) */
-            inv[j] = nz ? sd__ir_bin(r, OP_DIV, sd__ir_int(r, 1), X[j * n + j]) : -1;
-            for (i = j + 1; i < n; i++)
-                L[i * n + j] = nz ? sd__ir_bin(r, OP_MUL, X[i * n + j], inv[j]) : sd__ir_int(r, 0);
-        }
-        for (i = 0; i < n; i++)
-            for (j = 0; j < i; j++)
-                y[i] = sd__ir_bin(r, OP_SUB, y[i], sd__ir_bin(r, OP_MUL, L[i * n + j], y[j]));
-        for (i = 0; i < n; i++)
-            y[i] = inv[i] >= 0 ? sd__ir_bin(r, OP_MUL, y[i], inv[i]) : sd__ir_bin(r, OP_DIV, y[i], X[i * n + i]);
-        for (i = n; i-- > 0;)
-            for (j = i + 1; j < n; j++)
-                y[i] = sd__ir_bin(r, OP_SUB, y[i], sd__ir_bin(r, OP_MUL, L[j * n + i], y[j]));
-        for (i = 0; i < n; i++) sd__outs_add(r, os, "qdd", i, y[i], 0);
-        sd_ctx_dealloc(g->ctx, mem, sz);
+    case F_FORWARD:
+        if (build_forward(g, variant, r, os) != 0) return -1;
         break;
-    }
     case F_KINETIC:
         sd__outs_add(r, os, NULL, 0,
                  sd__ir_mat(r, sd__lower_or_zero(r, (variant & VARIANT_COMPACT) && d->T_compact ? d->T_compact : d->T)), 0);
