@@ -306,7 +306,7 @@ SD_API sd_status sd_expr_eval_n(sd_ctx *ctx, size_t nroots, sd_expr *const *root
                                 sd_expr *const *syms, const double *vals, double *out);
 
 /* ------------------------------------------------------------------------ */
-/* Expansion and simplification (src/expr/simplify.c)                        */
+/* Expansion and simplification (src/expr/normal.c, compact.c)              */
 
 /* Distributes products over sums and expands positive integer powers of
  * sums, recursively (also inside function arguments).  Memoised per call. */

@@ -3,7 +3,7 @@
  * numerators and denominators: gcds, overflow-checked products and sums
  * (INT64_MIN is excluded so that every result negates), and reduction of
  * 128-bit intermediates.  Used by the numbers of the core (number.c), the
- * polynomial coefficients of the normal form (simplify.c) and the linear
+ * polynomial coefficients of the normal form (poly.h) and the linear
  * combinations of the lowering (src/lower).  Header-only: each is a few
  * instructions on hot paths.
  */

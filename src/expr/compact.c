@@ -1,0 +1,631 @@
+/*
+ * src/expr/compact.c -- the compact printing form (sd_expr_compact): the
+ * normal form regrouped as Fourier terms and factored (poly.h).
+ */
+#include "expr/poly.h"
+
+/* ------------------------------------------------------------------------ */
+/* Compact form                                                              */
+
+/* A Fourier term coef * cos/sin(sum k[i] * angle_i) over the angles of one
+ * group; canonical sign: the first nonzero k is positive. */
+typedef struct fterm {
+    cf c;
+    int issin;
+    int32_t *k;
+} fterm;
+
+typedef struct fset {
+    fterm *t;
+    size_t n, cap;
+    size_t na; /* angles */
+    int32_t *pool;
+    size_t npool, cpool;
+    size_t *slot;  /* hash index of t: entry i + 1, 0 = empty; nslot a power of 2 */
+    size_t nslot;
+} fset;
+
+/* Hash of (issin, sign * k): the key of a Fourier term. */
+static size_t fkey_hash(int issin, int32_t sign, const int32_t *k, size_t na)
+{
+    uint64_t h = 1469598103934665603u ^ (uint64_t)issin;
+    size_t j;
+    for (j = 0; j < na; j++) h = (h ^ (uint32_t)(sign * k[j])) * 1099511628211u;
+    return (size_t)(h ^ (h >> 29));
+}
+
+/* Rebuilds the hash index for at least `need` terms. */
+static int fset_reindex(st *s, fset *fs, size_t need)
+{
+    size_t ns = 16, i;
+    while (ns < 2 * need) ns *= 2;
+    if (ns > fs->nslot) {
+        size_t *ns_slot = sd_ctx_alloc(s->ctx, ns * sizeof(size_t));
+        if (!ns_slot) return 0;
+        sd_ctx_dealloc(s->ctx, fs->slot, fs->nslot * sizeof(size_t));
+        fs->slot = ns_slot;
+        fs->nslot = ns;
+    }
+    memset(fs->slot, 0, fs->nslot * sizeof(size_t));
+    for (i = 0; i < fs->n; i++) {
+        size_t h = fkey_hash(fs->t[i].issin, 1, fs->t[i].k, fs->na) & (fs->nslot - 1);
+        while (fs->slot[h]) h = (h + 1) & (fs->nslot - 1);
+        fs->slot[h] = i + 1;
+    }
+    return 1;
+}
+
+static int fset_add(st *s, fset *fs, cf c, int issin, const int32_t *k)
+{
+    size_t i, j, h, first = fs->na;
+    int32_t sign = 1;
+    if (cf_is_zero(c)) return 1;
+    for (j = 0; j < fs->na; j++)
+        if (k[j]) {
+            first = j;
+            break;
+        }
+    if (first == fs->na && issin) return 1; /* sin(0) */
+    if (first < fs->na && k[first] < 0) {
+        sign = -1;
+        if (issin) c = cf_neg(c); /* sin(-u) = -sin(u); cos(-u) = cos(u) */
+    }
+    /* terms are merged through the hash index: a linear scan made the
+     * recombination of a 7-joint arm's entries quadratic */
+    if (fs->nslot < 2 * (fs->n + 1) && !fset_reindex(s, fs, fs->n + 1)) return 0;
+    h = fkey_hash(issin, sign, k, fs->na) & (fs->nslot - 1);
+    while (fs->slot[h]) {
+        fterm *t = &fs->t[fs->slot[h] - 1];
+        if (t->issin == issin) {
+            for (j = 0; j < fs->na; j++)
+                if (t->k[j] != sign * k[j]) break;
+            if (j == fs->na) {
+                t->c = cf_add(t->c, c);
+                return 1;
+            }
+        }
+        h = (h + 1) & (fs->nslot - 1);
+    }
+    GROW(s, fs->t, fs->cap, fs->n + 1);
+    if (fs->npool + fs->na + 1 > fs->cpool) {
+        int32_t *old = fs->pool;
+        GROW(s, fs->pool, fs->cpool, fs->npool + fs->na + 1);
+        if (fs->pool != old) {
+            /* pool moved: re-point the existing vectors */
+            size_t off = 0;
+            for (i = 0; i < fs->n; i++) {
+                fs->t[i].k = fs->pool + off;
+                off += fs->na;
+            }
+        }
+    }
+    fs->t[fs->n].c = c;
+    fs->t[fs->n].issin = issin;
+    fs->t[fs->n].k = fs->pool + fs->npool;
+    for (j = 0; j < fs->na; j++) fs->t[fs->n].k[j] = sign * k[j];
+    fs->npool += fs->na;
+    fs->slot[h] = fs->n + 1;
+    fs->n++;
+    return 1;
+}
+
+/* Empties fs (keeping its memory) for terms over na angles. */
+static void fset_reset(fset *fs, size_t na)
+{
+    fs->n = fs->npool = 0;
+    fs->na = na;
+    if (fs->nslot) memset(fs->slot, 0, fs->nslot * sizeof(size_t));
+}
+
+static void fset_free(st *s, fset *fs)
+{
+    sd_ctx_dealloc(s->ctx, fs->t, fs->cap * sizeof(fterm));
+    sd_ctx_dealloc(s->ctx, fs->pool, fs->cpool * sizeof(int32_t));
+    sd_ctx_dealloc(s->ctx, fs->slot, fs->nslot * sizeof(size_t));
+    memset(fs, 0, sizeof(*fs));
+}
+
+/* out = in * cos/sin(angle j) by product-to-sum */
+static int fset_mul_trig(st *s, const fset *in, fset *out, size_t j, int bysin, int32_t *tmpk)
+{
+    size_t i, a;
+    cf half = cf_make(1, 2);
+    fset_reset(out, in->na);
+    for (i = 0; i < in->n; i++) {
+        const fterm *t = &in->t[i];
+        int32_t *kp = tmpk, *km = tmpk + in->na;
+        cf c = cf_mul(t->c, half);
+        for (a = 0; a < in->na; a++) kp[a] = km[a] = t->k[a];
+        kp[j] += 1;
+        km[j] -= 1;
+        if (!bysin) {
+            /* cos u cos v = (cos(u+v) + cos(u-v))/2; sin u cos v = (sin(u+v) + sin(u-v))/2 */
+            if (!fset_add(s, out, c, t->issin, kp) || !fset_add(s, out, c, t->issin, km)) return 0;
+        } else if (t->issin) {
+            /* sin u sin v = (cos(u-v) - cos(u+v))/2 */
+            if (!fset_add(s, out, c, 0, km) || !fset_add(s, out, cf_neg(c), 0, kp)) return 0;
+        } else {
+            /* cos u sin v = (sin(u+v) - sin(u-v))/2 */
+            if (!fset_add(s, out, c, 1, kp) || !fset_add(s, out, cf_neg(c), 1, km)) return 0;
+        }
+    }
+    return 1;
+}
+
+static size_t fset_live(const fset *fs)
+{
+    size_t i, n = 0;
+    for (i = 0; i < fs->n; i++)
+        if (!cf_is_zero(fs->t[i].c)) n++;
+    return n;
+}
+
+static int term_is_trigfac(const st *s, const fac *f)
+{
+    int k = s->atoms[f->atom].kind;
+    return (k == A_SIN || k == A_COS) && f->ed == 1 && f->en > 0;
+}
+
+/* A group: terms of P (indices) sharing the same non-trig factors. Returns the
+ * node of the group in whichever form has fewer terms. */
+static sd_expr *group_node(st *s, const poly *P, const size_t *ix, size_t n)
+{
+    size_t i, j, na = 0, maxang = 0;
+    uint32_t *angs = NULL; /* sin atom of each angle */
+    size_t cang = 0;
+    fset A, B;
+    int32_t *zk = NULL, *tmpk = NULL;
+    size_t czk = 0, ctk = 0;
+    sd_expr *r = NULL, **terms = NULL;
+    size_t cterms = 0, nterms = 0;
+    const term *t0 = &P->t[ix[0]];
+    int ok = 1;
+    memset(&A, 0, sizeof A);
+    memset(&B, 0, sizeof B);
+    /* collect the angles */
+    for (i = 0; i < n && ok; i++) {
+        const term *t = &P->t[ix[i]];
+        for (j = 0; j < t->len; j++) {
+            const fac *f = P->f + t->off + j;
+            uint32_t sa;
+            size_t a;
+            if (!term_is_trigfac(s, f)) continue;
+            sa = s->atoms[f->atom].kind == A_SIN ? f->atom : s->atoms[f->atom].partner;
+            for (a = 0; a < na; a++)
+                if (angs[a] == sa) break;
+            if (a == na) {
+                void *q = st_grow(s, angs, &cang, na + 1, sizeof(uint32_t));
+                if (!q) {
+                    ok = 0;
+                    break;
+                }
+                angs = q;
+                angs[na++] = sa;
+            }
+        }
+    }
+    (void)maxang;
+    if (ok && n > 1 && n <= 2000 && na > 0) {
+        zk = st_grow(s, NULL, &czk, na + 1, sizeof(int32_t));
+        tmpk = st_grow(s, NULL, &ctk, 2 * na + 2, sizeof(int32_t));
+        ok = zk && tmpk;
+    } else {
+        ok = 0;
+    }
+    if (ok) {
+        fset F;
+        memset(&F, 0, sizeof F);
+        F.na = na;
+        memset(zk, 0, (na + 1) * sizeof(int32_t));
+        /* Fourier form of the group: sum over terms of coef * prod trig factors */
+        for (i = 0; i < n && ok; i++) {
+            const term *t = &P->t[ix[i]];
+            fset *cur = &A, *oth = &B, *sw;
+            fset_reset(&A, na);
+            if (!fset_add(s, &A, t->c, 0, zk)) {
+                ok = 0;
+                break;
+            }
+            for (j = 0; j < t->len && ok; j++) {
+                const fac *f = P->f + t->off + j;
+                uint32_t sa;
+                size_t a;
+                int32_t e;
+                if (!term_is_trigfac(s, f)) continue;
+                sa = s->atoms[f->atom].kind == A_SIN ? f->atom : s->atoms[f->atom].partner;
+                for (a = 0; a < na; a++)
+                    if (angs[a] == sa) break;
+                for (e = 0; e < f->en && ok; e++) {
+                    ok = fset_mul_trig(s, cur, oth, a, s->atoms[f->atom].kind == A_SIN, tmpk);
+                    sw = cur;
+                    cur = oth;
+                    oth = sw;
+                }
+            }
+            for (j = 0; j < cur->n && ok; j++) ok = fset_add(s, &F, cur->t[j].c, cur->t[j].issin, cur->t[j].k);
+        }
+        if (ok && fset_live(&F) < n) {
+            /* the rest monomial: the non-trig factors (same for all terms) */
+            sd_expr *restn;
+            size_t nr = 0;
+            GROWN(s, s->tmp1, s->ctmp1, t0->len + 1);
+            for (j = 0; j < t0->len; j++)
+                if (!term_is_trigfac(s, P->f + t0->off + j)) s->tmp1[nr++] = P->f[t0->off + j];
+            restn = sd__mono_node(s, cf_int(1), s->tmp1, nr);
+            terms = st_grow(s, NULL, &cterms, F.n + 1, sizeof(*terms));
+            if (!terms || !restn) ok = 0;
+            for (i = 0; i < F.n && ok; i++) {
+                sd_expr *ang, **v = NULL, *tr;
+                size_t cv = 0, a, nv = 0;
+                if (cf_is_zero(F.t[i].c)) continue;
+                v = st_grow(s, NULL, &cv, na + 1, sizeof(*v));
+                if (!v) {
+                    ok = 0;
+                    break;
+                }
+                for (a = 0; a < na; a++)
+                    if (F.t[i].k[a])
+                        v[nv++] = sd_expr_scale(s->ctx, sd_expr_int(s->ctx, F.t[i].k[a]),
+                                                s->atoms[angs[a]].node->u.v.a[0]);
+                ang = sd_expr_add_n(s->ctx, nv, v);
+                sd_ctx_dealloc(s->ctx, v, cv * sizeof(*v));
+                tr = F.t[i].issin ? sd_expr_sin(s->ctx, ang) : sd_expr_cos(s->ctx, ang);
+                terms[nterms++] = sd_expr_mul(s->ctx, sd__cf_node(s, F.t[i].c), tr);
+            }
+            if (ok) r = sd_expr_mul(s->ctx, restn, sd_expr_add_n(s->ctx, nterms, terms));
+            sd_ctx_dealloc(s->ctx, terms, cterms * sizeof(*terms));
+            terms = NULL;
+        }
+        fset_free(s, &F);
+    }
+    fset_free(s, &A);
+    fset_free(s, &B);
+    sd_ctx_dealloc(s->ctx, angs, cang * sizeof(uint32_t));
+    sd_ctx_dealloc(s->ctx, zk, czk * sizeof(int32_t));
+    sd_ctx_dealloc(s->ctx, tmpk, ctk * sizeof(int32_t));
+    if (r || s->failed) return r;
+    /* keep the normal form of the group */
+    terms = st_grow(s, NULL, &cterms, n + 1, sizeof(*terms));
+    if (!terms) return NULL;
+    for (i = 0; i < n; i++) {
+        const term *t = &P->t[ix[i]];
+        terms[i] = sd__mono_node(s, t->c, P->f + t->off, t->len);
+    }
+    r = sd_expr_add_n(s->ctx, n, terms);
+    sd_ctx_dealloc(s->ctx, terms, cterms * sizeof(*terms));
+    return r;
+}
+
+/* Groups the terms of p by a key monomial (keyf fills the key of term i into
+ * s->tmp4 and returns its length).  grp[i] = group of term i; returns the
+ * number of groups or -1. */
+typedef size_t (*keyfn)(st *s, const poly *p, size_t i, void *ud);
+
+static long group_terms(st *s, const poly *p, keyfn keyf, void *ud, size_t *grp)
+{
+    poly *keys = sd__poly_new(s);
+    size_t i;
+    if (!keys) return -1;
+    for (i = 0; i < p->nt; i++) {
+        size_t len = keyf(s, p, i, ud), before = keys->nt, j;
+        uint32_t h = sd__mono_hash(s->tmp4, len);
+        /* insert with a coefficient 1; find the index by hash walk */
+        if (!sd__poly_insert(s, keys, cf_int(1), s->tmp4, len)) return -1;
+        if (keys->nt > before) {
+            grp[i] = before;
+            continue;
+        }
+        j = h & (keys->icap - 1);
+        while (keys->idx[j]) {
+            const term *t = &keys->t[keys->idx[j] - 1];
+            if (t->h == h && t->len == len &&
+                (len == 0 || memcmp(keys->f + t->off, s->tmp4, len * sizeof(fac)) == 0))
+                break;
+            j = (j + 1) & (keys->icap - 1);
+        }
+        grp[i] = keys->idx[j] - 1;
+    }
+    return (long)keys->nt;
+}
+
+static size_t key_nontrig(st *s, const poly *p, size_t i, void *ud)
+{
+    const term *t = &p->t[i];
+    size_t j, n = 0;
+    (void)ud;
+    if (s->ctmp4 < t->len + 1) {
+        void *q = st_grow(s, s->tmp4, &s->ctmp4, t->len + 1, sizeof(fac));
+        if (!q) return 0;
+        s->tmp4 = q;
+    }
+    for (j = 0; j < t->len; j++)
+        if (!term_is_trigfac(s, p->f + t->off + j)) s->tmp4[n++] = p->f[t->off + j];
+    return n;
+}
+
+static size_t key_state(st *s, const poly *p, size_t i, void *ud)
+{
+    const term *t = &p->t[i];
+    const unsigned char *isst = ud;
+    size_t j, n = 0;
+    if (s->ctmp4 < t->len + 1) {
+        void *q = st_grow(s, s->tmp4, &s->ctmp4, t->len + 1, sizeof(fac));
+        if (!q) return 0;
+        s->tmp4 = q;
+    }
+    for (j = 0; j < t->len; j++)
+        if (isst && isst[p->f[t->off + j].atom]) s->tmp4[n++] = p->f[t->off + j];
+    return n;
+}
+
+/* Step 1: per group of equal non-trig factors, the shorter of the normal and
+ * the Fourier form. */
+static sd_expr *trig_recombine(st *s, const poly *P)
+{
+    size_t *grp, *ix, i, g, k;
+    long ng;
+    sd_expr **parts, *r = NULL;
+    if (P->nt == 0) return s->ctx->zero;
+    grp = sd_ctx_alloc(s->ctx, P->nt * sizeof(size_t));
+    ix = sd_ctx_alloc(s->ctx, P->nt * sizeof(size_t));
+    parts = sd_ctx_alloc(s->ctx, P->nt * sizeof(*parts));
+    if (!grp || !ix || !parts) {
+        s->failed = 1;
+        goto done;
+    }
+    ng = group_terms(s, P, key_nontrig, NULL, grp);
+    if (ng < 0) goto done;
+    for (g = 0; g < (size_t)ng; g++) {
+        k = 0;
+        for (i = 0; i < P->nt; i++)
+            if (grp[i] == g) ix[k++] = i;
+        parts[g] = group_node(s, P, ix, k);
+        if (!parts[g]) {
+            s->failed = 1;
+            goto done;
+        }
+    }
+    r = sd_expr_add_n(s->ctx, (size_t)ng, parts);
+done:
+    sd_ctx_dealloc(s->ctx, grp, P->nt * sizeof(size_t));
+    sd_ctx_dealloc(s->ctx, ix, P->nt * sizeof(size_t));
+    sd_ctx_dealloc(s->ctx, parts, P->nt * sizeof(*parts));
+    return r;
+}
+
+static int exp_lt(int32_t an, int32_t ad, int32_t bn, int32_t bd)
+{
+    return (int64_t)an * bd < (int64_t)bn * ad;
+}
+
+/* Greedy factoring of a sum of terms (a built poly of the expand-mode state). */
+static sd_expr *factor_poly(st *s, const poly *Q, int depth)
+{
+    size_t i, j, ncand = 0;
+    cf content = cf_int(1);
+    int exact = 1, allneg = 1;
+    poly *R;
+    sd_expr *gm, *body;
+    if (!Q) return NULL;
+    if (Q->nt == 0) return s->ctx->zero;
+    if (Q->nt == 1 || depth > 200) return sd__poly_node(s, Q);
+    /* rational content */
+    for (i = 0; i < Q->nt; i++) {
+        if (Q->t[i].c.real) exact = 0;
+        if (cf_dbl(Q->t[i].c) > 0) allneg = 0;
+    }
+    if (exact) {
+        int64_t g = 0, l = 1;
+        for (i = 0; i < Q->nt && exact; i++) {
+            int64_t d = Q->t[i].c.d, gg = sd__gcd64(l, d), nl;
+            g = sd__gcd64(g, Q->t[i].c.n);
+            if (sd__mul_ovf(l / gg, d, &nl)) exact = 0;
+            else l = nl;
+        }
+        if (exact && g > 0) content = cf_make(allneg ? -g : g, l);
+    } else if (allneg) {
+        content = cf_int(-1);
+    }
+    /* gcd monomial: atoms in every term, exponents of one sign */
+    GROWN(s, s->tmp3, s->ctmp3, Q->t[0].len + 1);
+    {
+        const term *t0 = &Q->t[0];
+        for (j = 0; j < t0->len; j++) {
+            fac m = Q->f[t0->off + j];
+            int ok = 1;
+            for (i = 1; i < Q->nt && ok; i++) {
+                const term *t = &Q->t[i];
+                size_t a;
+                ok = 0;
+                for (a = 0; a < t->len; a++) {
+                    const fac *f = Q->f + t->off + a;
+                    if (f->atom != m.atom) continue;
+                    if ((f->en > 0) == (m.en > 0)) {
+                        ok = 1;
+                        if (m.en > 0 ? exp_lt(f->en, f->ed, m.en, m.ed) : exp_lt(m.en, m.ed, f->en, f->ed)) {
+                            m.en = f->en;
+                            m.ed = f->ed;
+                        }
+                    }
+                    break;
+                }
+            }
+            if (ok) s->tmp3[ncand++] = m;
+        }
+    }
+    gm = sd__mono_node(s, content, s->tmp3, ncand);
+    /* R = Q / (content * gm) */
+    R = sd__poly_new(s);
+    if (!R || !gm) return NULL;
+    {
+        fac *inv;
+        size_t cinv = 0;
+        cf ic = cf_inv(content);
+        inv = st_grow(s, NULL, &cinv, ncand + 1, sizeof(fac));
+        if (!inv) return NULL;
+        for (j = 0; j < ncand; j++) {
+            inv[j] = s->tmp3[j];
+            inv[j].en = -inv[j].en;
+        }
+        for (i = 0; i < Q->nt; i++) {
+            const term *t = &Q->t[i];
+            long len;
+            GROWN(s, s->tmp1, s->ctmp1, t->len + ncand + 1);
+            len = sd__mono_mul(s, Q->f + t->off, t->len, inv, ncand, s->tmp1);
+            if (len < 0 || !sd__poly_insert(s, R, cf_mul(t->c, ic), s->tmp1, (size_t)len)) {
+                sd_ctx_dealloc(s->ctx, inv, cinv * sizeof(fac));
+                return NULL;
+            }
+        }
+        sd_ctx_dealloc(s->ctx, inv, cinv * sizeof(fac));
+        sd__poly_finish(s, R);
+    }
+    /* the atom (positive exponent) in most terms of R */
+    {
+        size_t best_cnt = 1, a;
+        long best = -1;
+        int32_t ben = 0, bed = 1;
+        size_t *cnt = sd_ctx_alloc(s->ctx, (s->natoms + 1) * sizeof(size_t));
+        fac *mn = sd_ctx_alloc(s->ctx, (s->natoms + 1) * sizeof(fac));
+        if (!cnt || !mn) {
+            sd_ctx_dealloc(s->ctx, cnt, (s->natoms + 1) * sizeof(size_t));
+            sd_ctx_dealloc(s->ctx, mn, (s->natoms + 1) * sizeof(fac));
+            s->failed = 1;
+            return NULL;
+        }
+        memset(cnt, 0, (s->natoms + 1) * sizeof(size_t));
+        for (i = 0; i < R->nt; i++) {
+            const term *t = &R->t[i];
+            for (j = 0; j < t->len; j++) {
+                const fac *f = R->f + t->off + j;
+                if (f->en <= 0) continue;
+                if (cnt[f->atom] == 0 || exp_lt(f->en, f->ed, mn[f->atom].en, mn[f->atom].ed)) mn[f->atom] = *f;
+                cnt[f->atom]++;
+            }
+        }
+        for (a = 0; a < s->natoms; a++) {
+            if (cnt[a] < 2) continue;
+            if (best < 0 || cnt[a] > best_cnt ||
+                (cnt[a] == best_cnt &&
+                 (exp_lt(ben, bed, mn[a].en, mn[a].ed) ||
+                  (!exp_lt(mn[a].en, mn[a].ed, ben, bed) &&
+                   sd_expr_cmp(s->atoms[a].node, s->atoms[best].node) < 0)))) {
+                best = (long)a;
+                best_cnt = cnt[a];
+                ben = mn[a].en;
+                bed = mn[a].ed;
+            }
+        }
+        sd_ctx_dealloc(s->ctx, cnt, (s->natoms + 1) * sizeof(size_t));
+        sd_ctx_dealloc(s->ctx, mn, (s->natoms + 1) * sizeof(fac));
+        if (best < 0) {
+            body = sd__poly_node(s, R);
+        } else {
+            poly *W = sd__poly_new(s), *Rest = sd__poly_new(s);
+            fac d;
+            sd_expr *wn, *rn;
+            if (!W || !Rest) return NULL;
+            d.atom = (uint32_t)best;
+            d.en = -ben;
+            d.ed = bed;
+            for (i = 0; i < R->nt; i++) {
+                const term *t = &R->t[i];
+                int has = 0;
+                for (j = 0; j < t->len; j++)
+                    if (R->f[t->off + j].atom == (uint32_t)best && R->f[t->off + j].en > 0) has = 1;
+                if (has) {
+                    long len;
+                    GROWN(s, s->tmp1, s->ctmp1, t->len + 2);
+                    len = sd__mono_mul(s, R->f + t->off, t->len, &d, 1, s->tmp1);
+                    if (len < 0 || !sd__poly_insert(s, W, t->c, s->tmp1, (size_t)len)) return NULL;
+                } else if (!sd__poly_insert(s, Rest, t->c, R->f + t->off, t->len)) {
+                    return NULL;
+                }
+            }
+            sd__poly_finish(s, W);
+            sd__poly_finish(s, Rest);
+            d.en = ben;
+            wn = sd_expr_mul(s->ctx, sd__fac_node(s, &d), factor_poly(s, W, depth + 1));
+            rn = factor_poly(s, Rest, depth + 1);
+            body = sd_expr_add(s->ctx, wn, rn);
+        }
+    }
+    return sd_expr_mul(s->ctx, gm, body);
+}
+
+sd_expr *sd_expr_compact(sd_ctx *ctx, sd_expr *e, size_t nstate, sd_expr *const *state)
+{
+    st s1, s2;
+    poly *P, *P2;
+    sd_expr *n, *rec = NULL, *r = NULL;
+    unsigned char *isst = NULL;
+    size_t i, *grp = NULL;
+    long ng;
+    if (!e || sd_ctx_status(ctx) != SD_OK) return NULL;
+    for (i = 0; i < nstate; i++)
+        if (!state || !state[i]) return sd__fail(ctx, SD_EINVAL, "sd_expr_compact: NULL state symbol");
+    n = sd_expr_normal(ctx, e);
+    if (!n) return NULL;
+    /* (1) trig recombination on the normal form */
+    sd__st_init(&s1, ctx, MODE_NORMAL, 0);
+    sd__st_prime_pi(&s1);
+    P = sd__to_poly(&s1, n);
+    if (P && st_ok(&s1)) rec = trig_recombine(&s1, P);
+    sd__st_free(&s1);
+    if (!rec) goto fail;
+    /* (2) collect by the state-dependent part, (3) factor the coefficients;
+     * in expand mode, so that recombined cos(q1 + q2) stays one atom */
+    sd__st_init(&s2, ctx, MODE_EXPAND, 0);
+    P2 = sd__to_poly(&s2, rec);
+    if (!P2 || !st_ok(&s2)) goto fail2;
+    if (nstate > 0) {
+        isst = sd_ctx_alloc(ctx, s2.natoms + 1);
+        if (!isst) goto fail2;
+        for (i = 0; i < s2.natoms; i++) {
+            size_t j;
+            isst[i] = 0;
+            for (j = 0; j < nstate; j++)
+                if (sd_expr_has(ctx, s2.atoms[i].node, state[j]) == 1) isst[i] = 1;
+        }
+    }
+    grp = sd_ctx_alloc(ctx, (P2->nt + 1) * sizeof(size_t));
+    if (!grp) goto fail2;
+    ng = group_terms(&s2, P2, key_state, isst, grp);
+    if (ng < 0) goto fail2;
+    {
+        sd_expr **parts = sd_ctx_alloc(ctx, ((size_t)ng + 1) * sizeof(*parts));
+        size_t g;
+        if (!parts) goto fail2;
+        for (g = 0; g < (size_t)ng && st_ok(&s2); g++) {
+            poly *Q = sd__poly_new(&s2);
+            sd_expr *sn = NULL;
+            if (!Q) break;
+            for (i = 0; i < P2->nt; i++) {
+                const term *t = &P2->t[i];
+                size_t j, k = 0;
+                if (grp[i] != g) continue;
+                GROWN(&s2, s2.tmp1, s2.ctmp1, t->len + 1);
+                for (j = 0; j < t->len; j++)
+                    if (!isst || !isst[P2->f[t->off + j].atom]) s2.tmp1[k++] = P2->f[t->off + j];
+                if (!sd__poly_insert(&s2, Q, t->c, s2.tmp1, k)) break;
+                if (!sn) {
+                    size_t len = key_state(&s2, P2, i, isst);
+                    sn = sd__mono_node(&s2, cf_int(1), s2.tmp4, len);
+                }
+            }
+            sd__poly_finish(&s2, Q);
+            parts[g] = sd_expr_mul(ctx, factor_poly(&s2, Q, 0), sn);
+            if (!parts[g]) s2.failed = 1;
+        }
+        if (st_ok(&s2)) r = sd_expr_add_n(ctx, (size_t)ng, parts);
+        sd_ctx_dealloc(ctx, parts, ((size_t)ng + 1) * sizeof(*parts));
+    }
+fail2:
+    if (isst) sd_ctx_dealloc(ctx, isst, s2.natoms + 1);
+    if (grp) sd_ctx_dealloc(ctx, grp, (P2 ? P2->nt + 1 : 1) * sizeof(size_t));
+    sd__st_free(&s2);
+fail:
+    if (!r && sd_ctx_status(ctx) == SD_OK) sd__fail(ctx, SD_ENOMEM, "sd_expr_compact: out of memory");
+    return r;
+}
+

@@ -1,0 +1,476 @@
+/*
+ * src/expr/poly.c -- polynomials: building, multiplying, the atom table,
+ * and polys back into hash-consed nodes (poly.h).
+ */
+#include "expr/poly.h"
+
+/* ------------------------------------------------------------------------ */
+/* Polynomials                                                               */
+
+void sd__poly_free(st *s, poly *p)
+{
+    if (!p) return;
+    sd_ctx_dealloc(s->ctx, p->t, p->ct * sizeof(term));
+    sd_ctx_dealloc(s->ctx, p->f, p->cfac * sizeof(fac));
+    sd_ctx_dealloc(s->ctx, p->idx, p->icap * sizeof(uint32_t));
+    sd_ctx_dealloc(s->ctx, p, sizeof(poly));
+}
+
+poly *sd__poly_new(st *s)
+{
+    poly *p;
+    if (!st_ok(s)) return NULL;
+    GROWN(s, s->all, s->call, s->nall + 1);
+    p = sd_ctx_alloc(s->ctx, sizeof(poly));
+    if (!p) {
+        s->failed = 1;
+        return NULL;
+    }
+    memset(p, 0, sizeof(*p));
+    s->all[s->nall++] = p;
+    return p;
+}
+
+uint32_t sd__mono_hash(const fac *f, size_t n)
+{
+    uint32_t h = 2166136261u;
+    size_t i;
+    for (i = 0; i < n; i++) {
+        h = (h ^ f[i].atom) * 16777619u;
+        h = (h ^ (uint32_t)f[i].en) * 16777619u;
+        h = (h ^ (uint32_t)f[i].ed) * 16777619u;
+    }
+    return h ^ (h >> 15);
+}
+
+static int poly_rehash(st *s, poly *p, size_t ncap)
+{
+    uint32_t *ni = sd_ctx_alloc(s->ctx, ncap * sizeof(uint32_t));
+    size_t i;
+    if (!ni) {
+        s->failed = 1;
+        return 0;
+    }
+    memset(ni, 0, ncap * sizeof(uint32_t));
+    for (i = 0; i < p->nt; i++) {
+        size_t j = p->t[i].h & (ncap - 1);
+        while (ni[j]) j = (j + 1) & (ncap - 1);
+        ni[j] = (uint32_t)(i + 1);
+    }
+    sd_ctx_dealloc(s->ctx, p->idx, p->icap * sizeof(uint32_t));
+    p->idx = ni;
+    p->icap = ncap;
+    return 1;
+}
+
+/* Adds c * monomial (already sorted, merged, reduced) to p. */
+int sd__poly_insert(st *s, poly *p, cf c, const fac *f, size_t n)
+{
+    uint32_t h;
+    size_t j;
+    term *t;
+    if (cf_is_zero(c)) return 1;
+    if (!st_ok(s)) return 0;
+    if (p->icap < 2 * (p->nt + 1) + 8) {
+        if (!poly_rehash(s, p, p->icap ? p->icap * 2 : 16)) return 0;
+    }
+    h = sd__mono_hash(f, n);
+    j = h & (p->icap - 1);
+    while (p->idx[j]) {
+        t = &p->t[p->idx[j] - 1];
+        if (t->h == h && t->len == n && (n == 0 || memcmp(p->f + t->off, f, n * sizeof(fac)) == 0)) {
+            int wasz = cf_is_zero(t->c);
+            t->c = cf_add(t->c, c);
+            if (cf_is_zero(t->c)) {
+                if (!wasz) p->nlive--;
+            } else if (wasz) {
+                p->nlive++;
+            }
+            goto check;
+        }
+        j = (j + 1) & (p->icap - 1);
+    }
+    GROW(s, p->t, p->ct, p->nt + 1);
+    /* At least one slot even for a constant term: a poly with terms then
+     * always has f != NULL, so p->f + t->off is never arithmetic on NULL
+     * (UB, reported by clang -fsanitize=pointer-overflow). */
+    GROW(s, p->f, p->cfac, p->nf + n ? p->nf + n : 1);
+    if (n) memcpy(p->f + p->nf, f, n * sizeof(fac));
+    t = &p->t[p->nt];
+    t->c = c;
+    t->off = p->nf;
+    t->len = (uint32_t)n;
+    t->h = h;
+    p->nf += n;
+    p->idx[j] = (uint32_t)(++p->nt);
+    p->nlive++;
+check:
+    if (s->max_terms && p->nlive > s->max_terms) {
+        s->abandoned = 1;
+        return 0;
+    }
+    return 1;
+}
+
+static int exp_add(st *s, int32_t an, int32_t ad, int32_t bn, int32_t bd, int32_t *rn, int32_t *rd)
+{
+    int64_t n = (int64_t)an * bd + (int64_t)bn * ad, d = (int64_t)ad * bd, g = sd__gcd64(n, d);
+    if (g > 1) {
+        n /= g;
+        d /= g;
+    }
+    if (n == 0) d = 1;
+    if (n > INT32_MAX || n < -INT32_MAX || d > INT32_MAX) {
+        sd__fail(s->ctx, SD_EOVERFLOW, "normal form: exponent overflow");
+        s->failed = 1;
+        return 0;
+    }
+    *rn = (int32_t)n;
+    *rd = (int32_t)d;
+    return 1;
+}
+
+/* out = a * b (monomials); returns the length or -1.  out must hold la+lb. */
+long sd__mono_mul(st *s, const fac *a, size_t la, const fac *b, size_t lb, fac *out)
+{
+    size_t i = 0, j = 0, k = 0;
+    while (i < la || j < lb) {
+        if (j >= lb || (i < la && a[i].atom < b[j].atom)) {
+            out[k++] = a[i++];
+        } else if (i >= la || b[j].atom < a[i].atom) {
+            out[k++] = b[j++];
+        } else {
+            int32_t n, d;
+            if (!exp_add(s, a[i].en, a[i].ed, b[j].en, b[j].ed, &n, &d)) return -1;
+            if (n != 0) {
+                out[k].atom = a[i].atom;
+                out[k].en = n;
+                out[k].ed = d;
+                k++;
+            }
+            i++;
+            j++;
+        }
+    }
+    return (long)k;
+}
+
+static int64_t floordiv(int64_t a, int64_t b)
+{
+    int64_t q = a / b;
+    if ((a % b != 0) && ((a < 0) != (b < 0))) q--;
+    return q;
+}
+
+/* Folds integer parts of the exponents of number atoms into c, then inserts. */
+static int insert_numfold(st *s, poly *p, cf c, const fac *f, size_t n)
+{
+    size_t i, k = 0;
+    int need = 0;
+    for (i = 0; i < n; i++) {
+        if (s->atoms[f[i].atom].kind == A_NUM && (f[i].en >= f[i].ed || f[i].en < 0)) need = 1;
+    }
+    if (!need) return sd__poly_insert(s, p, c, f, n);
+    GROW(s, s->tmp3, s->ctmp3, n + 1);
+    for (i = 0; i < n; i++) {
+        fac g = f[i];
+        if (s->atoms[g.atom].kind == A_NUM && (g.en >= g.ed || g.en < 0)) {
+            int64_t q = floordiv(g.en, g.ed);
+            sd_expr *b = s->atoms[g.atom].node;
+            cf bc = cf_make(b->u.q.num, b->u.q.den);
+            c = cf_mul(c, cf_powi(bc, q));
+            g.en = (int32_t)(g.en - q * g.ed);
+            if (g.en == 0) continue;
+        }
+        s->tmp3[k++] = g;
+    }
+    return sd__poly_insert(s, p, c, s->tmp3, k);
+}
+
+static int64_t binom(int64_t m, int64_t j, int *ovf)
+{
+    int64_t r = 1, i;
+    for (i = 1; i <= j; i++) {
+        int64_t t;
+        if (sd__mul_ovf(r, m - j + i, &t)) {
+            *ovf = 1;
+            return 0;
+        }
+        r = t / i;
+    }
+    return r;
+}
+
+/* Adds c * monomial to p, rewriting sin(A)^k (k >= 2 integer) with
+ * sin^2 = 1 - cos^2 in normal mode. */
+int sd__add_term(st *s, poly *p, cf c, const fac *f, size_t n)
+{
+    size_t i, nr = 0;
+    enum { MAXR = 64 };
+    uint32_t rs[MAXR];
+    int64_t rm[MAXR], rj[MAXR];
+    if (cf_is_zero(c)) return 1;
+    if (s->mode == MODE_NORMAL) {
+        for (i = 0; i < n && nr < MAXR; i++)
+            if (s->atoms[f[i].atom].kind == A_SIN && f[i].ed == 1 && f[i].en >= 2) rs[nr++] = (uint32_t)i;
+    }
+    if (nr == 0) return insert_numfold(s, p, c, f, n);
+    /* Odometer over j_i = 0..m_i: term sin^r * cos^(2 j_i) * C(m_i, j_i) (-1)^j_i. */
+    for (i = 0; i < nr; i++) {
+        rm[i] = f[rs[i]].en / 2;
+        rj[i] = 0;
+    }
+    GROW(s, s->tmp2, s->ctmp2, 2 * nr);
+    GROW(s, s->tmp4, s->ctmp4, n + 2 * nr);
+    for (;;) {
+        cf cc = c;
+        size_t nd = 0, a, b;
+        long len;
+        for (i = 0; i < nr; i++) {
+            const fac *sf = &f[rs[i]];
+            int ovf = 0;
+            int64_t bc = binom(rm[i], rj[i], &ovf);
+            cf k = ovf ? cf_realv(exp(lgamma((double)rm[i] + 1) - lgamma((double)rj[i] + 1) -
+                                      lgamma((double)(rm[i] - rj[i]) + 1)))
+                       : cf_int(bc);
+            if (rj[i] & 1) k = cf_neg(k);
+            cc = cf_mul(cc, k);
+            /* delta: sin exponent -> en % 2, cos exponent += 2 j */
+            s->tmp2[nd].atom = sf->atom;
+            s->tmp2[nd].en = (int32_t)(-(rm[i] * 2));
+            s->tmp2[nd].ed = 1;
+            nd++;
+            if (rj[i]) {
+                s->tmp2[nd].atom = s->atoms[sf->atom].partner;
+                s->tmp2[nd].en = (int32_t)(2 * rj[i]);
+                s->tmp2[nd].ed = 1;
+                nd++;
+            }
+        }
+        /* sort the (few) delta entries by atom */
+        for (a = 1; a < nd; a++) {
+            fac x = s->tmp2[a];
+            b = a;
+            while (b > 0 && s->tmp2[b - 1].atom > x.atom) {
+                s->tmp2[b] = s->tmp2[b - 1];
+                b--;
+            }
+            s->tmp2[b] = x;
+        }
+        len = sd__mono_mul(s, f, n, s->tmp2, nd, s->tmp4);
+        if (len < 0) return 0;
+        if (!insert_numfold(s, p, cc, s->tmp4, (size_t)len)) return 0;
+        for (i = 0; i < nr; i++) {
+            if (++rj[i] <= rm[i]) break;
+            rj[i] = 0;
+        }
+        if (i == nr) break;
+    }
+    return 1;
+}
+
+/* Drops zero terms and the hash index: the poly becomes read-only. */
+void sd__poly_finish(st *s, poly *p)
+{
+    size_t i, k = 0, nf = 0;
+    for (i = 0; i < p->nt; i++) {
+        term t = p->t[i];
+        if (cf_is_zero(t.c)) continue;
+        if (t.len) memmove(p->f + nf, p->f + t.off, t.len * sizeof(fac));
+        t.off = nf;
+        nf += t.len;
+        p->t[k++] = t;
+    }
+    p->nt = k;
+    p->nlive = k;
+    p->nf = nf;
+    sd_ctx_dealloc(s->ctx, p->idx, p->icap * sizeof(uint32_t));
+    p->idx = NULL;
+    p->icap = 0;
+}
+
+poly *sd__poly_const(st *s, cf c)
+{
+    poly *p = sd__poly_new(s);
+    if (!p) return NULL;
+    if (!sd__add_term(s, p, c, NULL, 0)) return NULL;
+    sd__poly_finish(s, p);
+    return p;
+}
+
+poly *sd__poly_mono(st *s, cf c, uint32_t a, int32_t en, int32_t ed)
+{
+    poly *p = sd__poly_new(s);
+    fac f;
+    if (!p) return NULL;
+    f.atom = a;
+    f.en = en;
+    f.ed = ed;
+    if (!sd__add_term(s, p, c, &f, 1)) return NULL;
+    sd__poly_finish(s, p);
+    return p;
+}
+
+/* dst += k * src (dst is being built) */
+int sd__poly_addto(st *s, poly *dst, const poly *src, cf k)
+{
+    size_t i;
+    for (i = 0; i < src->nt; i++) {
+        const term *t = &src->t[i];
+        if (!sd__add_term(s, dst, cf_mul(k, t->c), src->f + t->off, t->len)) return 0;
+    }
+    return 1;
+}
+
+/* dst += k * a * b */
+static int poly_muladd(st *s, poly *dst, const poly *a, const poly *b, cf k)
+{
+    size_t i, j, maxa = 0, maxb = 0;
+    for (i = 0; i < a->nt; i++)
+        if (a->t[i].len > maxa) maxa = a->t[i].len;
+    for (j = 0; j < b->nt; j++)
+        if (b->t[j].len > maxb) maxb = b->t[j].len;
+    GROW(s, s->tmp1, s->ctmp1, maxa + maxb + 1);
+    for (i = 0; i < a->nt; i++) {
+        const term *ta = &a->t[i];
+        cf ka = cf_mul(k, ta->c);
+        for (j = 0; j < b->nt; j++) {
+            const term *tb = &b->t[j];
+            long len = sd__mono_mul(s, a->f + ta->off, ta->len, b->f + tb->off, tb->len, s->tmp1);
+            if (len < 0) return 0;
+            if (!sd__add_term(s, dst, cf_mul(ka, tb->c), s->tmp1, (size_t)len)) return 0;
+        }
+    }
+    return 1;
+}
+
+poly *sd__poly_mul(st *s, const poly *a, const poly *b)
+{
+    poly *p;
+    if (!a || !b) return NULL;
+    p = sd__poly_new(s);
+    if (!p) return NULL;
+    if (!poly_muladd(s, p, a, b, cf_int(1))) return NULL;
+    sd__poly_finish(s, p);
+    return p;
+}
+
+/* a*b + k*c*d */
+poly *sd__poly_mul2(st *s, const poly *a, const poly *b, cf k, const poly *c, const poly *d)
+{
+    poly *p;
+    if (!a || !b || !c || !d) return NULL;
+    p = sd__poly_new(s);
+    if (!p) return NULL;
+    if (!poly_muladd(s, p, a, b, cf_int(1)) || !poly_muladd(s, p, c, d, k)) return NULL;
+    sd__poly_finish(s, p);
+    return p;
+}
+
+/* ------------------------------------------------------------------------ */
+/* Atoms                                                                     */
+
+long sd__atom_get(st *s, sd_expr *node, int kind)
+{
+    void *v = sd__memo_get(&s->atom_memo, node, NULL);
+    atom *a;
+    if (v) return (long)((uintptr_t)v - 1);
+    if (!st_ok(s)) return -1;
+    if (s->natoms >= INT32_MAX) {
+        s->failed = 1;
+        sd__fail(s->ctx, SD_ENOMEM, "normal form: too many atoms");
+        return -1;
+    }
+    {
+        void *q = st_grow(s, s->atoms, &s->catoms, s->natoms + 1, sizeof(atom));
+        if (!q) return -1;
+        s->atoms = q;
+    }
+    a = &s->atoms[s->natoms];
+    a->node = node;
+    a->kind = kind;
+    a->partner = 0;
+    if (sd__memo_put(s->ctx, &s->atom_memo, node, NULL, (void *)(uintptr_t)(s->natoms + 1)) != 0) {
+        s->failed = 1;
+        return -1;
+    }
+    return (long)s->natoms++;
+}
+
+/* The sin atom of angle node A (its cos atom is the partner); -1 if the
+ * builders fold sin(A) or cos(A) into something else (then the caller keeps
+ * the function opaque), -2 on error. */
+long sd__trig_pair(st *s, sd_expr *angle)
+{
+    void *v = sd__memo_get(&s->angle_memo, angle, NULL);
+    sd_expr *sn, *cn;
+    long is, ic;
+    if (v) return (long)((uintptr_t)v - 1);
+    sn = sd_expr_sin(s->ctx, angle);
+    cn = sd_expr_cos(s->ctx, angle);
+    if (!sn || !cn) {
+        s->failed = 1;
+        return -2;
+    }
+    if (sn->kind != SD_FUNC || sn->fn != SD_FN_SIN || sn->u.v.a[0] != angle || cn->kind != SD_FUNC ||
+        cn->fn != SD_FN_COS || cn->u.v.a[0] != angle)
+        return -1;
+    is = sd__atom_get(s, sn, A_SIN);
+    ic = sd__atom_get(s, cn, A_COS);
+    if (is < 0 || ic < 0) return -2;
+    s->atoms[is].kind = A_SIN;
+    s->atoms[ic].kind = A_COS;
+    s->atoms[is].partner = (uint32_t)ic;
+    s->atoms[ic].partner = (uint32_t)is;
+    if (sd__memo_put(s->ctx, &s->angle_memo, angle, NULL, (void *)(uintptr_t)(is + 1)) != 0) {
+        s->failed = 1;
+        return -2;
+    }
+    return is;
+}
+
+/* ------------------------------------------------------------------------ */
+/* Poly -> node                                                              */
+
+sd_expr *sd__cf_node(st *s, cf c)
+{
+    return c.real ? sd_expr_real(s->ctx, c.r) : sd_expr_rational(s->ctx, c.n, c.d);
+}
+
+sd_expr *sd__fac_node(st *s, const fac *f)
+{
+    sd_expr *b = s->atoms[f->atom].node;
+    if (f->en == 1 && f->ed == 1) return b;
+    return sd_expr_pow(s->ctx, b, sd_expr_rational(s->ctx, f->en, f->ed));
+}
+
+sd_expr *sd__mono_node(st *s, cf c, const fac *f, size_t n)
+{
+    sd_expr *buf[16], **v = buf, *r;
+    size_t i;
+    if (n + 1 > 16) {
+        v = sd_ctx_alloc(s->ctx, (n + 1) * sizeof(*v));
+        if (!v) return NULL;
+    }
+    v[0] = sd__cf_node(s, c);
+    for (i = 0; i < n; i++) v[i + 1] = sd__fac_node(s, &f[i]);
+    r = sd_expr_mul_n(s->ctx, n + 1, v);
+    if (v != buf) sd_ctx_dealloc(s->ctx, v, (n + 1) * sizeof(*v));
+    return r;
+}
+
+sd_expr *sd__poly_node(st *s, const poly *p)
+{
+    sd_expr **v, *r;
+    size_t i;
+    if (!p) return NULL;
+    if (p->nt == 0) return s->ctx->zero;
+    if (p->nt == 1) return sd__mono_node(s, p->t[0].c, p->f + p->t[0].off, p->t[0].len);
+    v = sd_ctx_alloc(s->ctx, p->nt * sizeof(*v));
+    if (!v) return NULL;
+    for (i = 0; i < p->nt; i++) v[i] = sd__mono_node(s, p->t[i].c, p->f + p->t[i].off, p->t[i].len);
+    r = sd_expr_add_n(s->ctx, p->nt, v);
+    sd_ctx_dealloc(s->ctx, v, p->nt * sizeof(*v));
+    return r;
+}
+
