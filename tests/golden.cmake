@@ -1,8 +1,7 @@
 # Golden-file tests of the printers: `symdyn text` and `symdyn latex` of every
 # lecture example must reproduce tests/golden/<example>.{txt,tex} exactly.
-file(GLOB SYMDYN_GOLDEN_MODELS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/examples/lecture/*.sdm)
-foreach(model ${SYMDYN_GOLDEN_MODELS})
-  get_filename_component(ex ${model} NAME_WE)
+include(${CMAKE_CURRENT_SOURCE_DIR}/tests/lecture.cmake)
+foreach(ex ${SYMDYN_LECTURE_EXAMPLES})
   foreach(mode text latex)
     if(mode STREQUAL "text")
       set(ext txt)

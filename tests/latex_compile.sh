@@ -9,7 +9,8 @@ if [ -z "$pdflatex" ] || [ ! -x "$pdflatex" ]; then
 fi
 rm -rf "$work" && mkdir -p "$work" || exit 1
 status=0
-for model in examples/lecture/*.sdm examples/arm3.sdm; do
+# the lecture examples from their one list (examples/lecture/examples.txt)
+for model in $(sed -n 's|^\([A-Za-z0-9_][A-Za-z0-9_]*\)$|examples/lecture/\1.sdm|p' examples/lecture/examples.txt) examples/arm3.sdm; do
     name=$(basename "$model" .sdm)
     "$cli" latex --standalone "$model" > "$work/$name.tex" || { echo "FAIL: symdyn latex $model"; status=1; continue; }
     if (cd "$work" && "$pdflatex" -interaction=nonstopmode -halt-on-error "$name.tex" > "$name.out" 2>&1) \

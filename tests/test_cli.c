@@ -14,7 +14,7 @@
 #include <unistd.h>
 
 #include "symdyn/version.h"
-#include "test.h"
+#include "fixture.h"
 
 static const char *cli;
 static char tmpdir[512];
@@ -110,27 +110,19 @@ static int find_good_model(void)
     static const char *const candidates[] = {
         "examples/lecture/pendulum.sdm", "examples/lecture/planar2.sdm",
         "examples/lecture/cart_spring.sdm"};
-    size_t i;
-    DIR *d;
-    struct dirent *e;
+    char lecture[TEST_MAX_EXAMPLES][256];
+    size_t i, n;
     for (i = 0; i < sizeof candidates / sizeof candidates[0]; i++)
         if (access(candidates[i], R_OK) == 0) {
             snprintf(good_model, sizeof good_model, "%s", candidates[i]);
             return 1;
         }
-    d = opendir("examples/lecture");
-    if (!d)
-        return 0;
-    while ((e = readdir(d)) != NULL) {
-        size_t n = strlen(e->d_name);
-        if (n > 4 && strcmp(e->d_name + n - 4, ".sdm") == 0 &&
-            strlen(e->d_name) < sizeof good_model - 20) {
-            snprintf(good_model, sizeof good_model, "examples/lecture/%s", e->d_name);
-            closedir(d);
+    n = test_lecture_examples(lecture, TEST_MAX_EXAMPLES);
+    for (i = 0; i < n; i++)
+        if (access(lecture[i], R_OK) == 0 && strlen(lecture[i]) < sizeof good_model) {
+            snprintf(good_model, sizeof good_model, "%s", lecture[i]);
             return 1;
         }
-    }
-    closedir(d);
     return 0;
 }
 

@@ -5,45 +5,7 @@
 #include <stdlib.h>
 
 #include "symdyn/symdyn.h"
-#include "test.h"
-
-static const char planar2_src[] =
-    "model planar2\n"
-    "coord theta1 theta2 revolute\n"
-    "param m1 m2 a1 a2 g\n"
-    "gravity 0, -g, 0\n"
-    "frame link1 parent world : rotz(theta1) transx(a1)\n"
-    "frame link2 parent link1 : rotz(theta2) transx(a2)\n"
-    "body mass1 frame link1 mass m1\n"
-    "body mass2 frame link2 mass m2\n";
-
-typedef struct fixture {
-    sd_ctx *ctx;
-    sd_model *m;
-    sd_dynamics *d;
-    sd_buf b;
-} fixture;
-
-static int fx_open(fixture *f, const char *src, int compact)
-{
-    sd_derive_opts o = {1, compact};
-    memset(f, 0, sizeof *f);
-    f->ctx = sd_ctx_new(NULL, NULL);
-    if (!f->ctx) return 0;
-    sd_buf_init(&f->b, f->ctx);
-    f->m = sd_model_read(f->ctx, "test.sdm", src, strlen(src));
-    f->d = f->m ? sd_model_derive(f->m, &o) : NULL;
-    if (!f->d) fprintf(stderr, "model: %s\n", sd_ctx_errmsg(f->ctx));
-    return f->d != NULL;
-}
-
-static void fx_close(fixture *f)
-{
-    sd_buf_free(&f->b);
-    sd_dynamics_free(f->d);
-    sd_model_free(f->m);
-    sd_ctx_free(f->ctx);
-}
+#include "fixture.h"
 
 static const char *body_of(const char *text, const char *fn, size_t *len)
 {
@@ -67,10 +29,10 @@ static size_t count_in(const char *s, size_t len, const char *pat)
 
 TEST(header_layout)
 {
-    fixture f;
+    test_fixture f;
     sd_codegen_opts o = {NULL, 0, "examples/lecture/planar2.sdm", 0};
     const char *t;
-    CHECK(fx_open(&f, planar2_src, 0));
+    CHECK(test_fixture_open(&f, "test.sdm", test_planar2_src(), 0));
     if (!f.d) return;
     CHECK_EQ_INT(sd_codegen_c(f.d, &o, &f.b), SD_OK);
     t = f.b.data;
@@ -97,18 +59,18 @@ TEST(header_layout)
     CHECK(strstr(t, "#include <stdio.h>") == NULL && strstr(t, "malloc(") == NULL);
     CHECK(strstr(t, "pow(") == NULL);                   /* integer powers multiply */
     CHECK(strstr(t, "* (-1.0)") == NULL && strstr(t, "(-1.0) *") == NULL);
-    fx_close(&f);
+    test_fixture_close(&f);
 }
 
 /* every literal in the code of a --float header has the f suffix, and no
  * double function is called */
 TEST(float_literals)
 {
-    fixture f;
+    test_fixture f;
     sd_codegen_opts o = {"arm", 1, NULL, 0};
     const char *t, *s;
     int bad = 0, lits = 0;
-    CHECK(fx_open(&f, planar2_src, 0));
+    CHECK(test_fixture_open(&f, "test.sdm", test_planar2_src(), 0));
     if (!f.d) return;
     CHECK_EQ_INT(sd_codegen_c(f.d, &o, &f.b), SD_OK);
     t = f.b.data;
@@ -128,16 +90,16 @@ TEST(float_literals)
     }
     CHECK(lits > 3);
     CHECK_EQ_INT(bad, 0);
-    fx_close(&f);
+    test_fixture_close(&f);
 }
 
 /* libm_trig: sin and cos of <math.h>, no kernel, in double and float */
 TEST(libm_trig)
 {
-    fixture f;
+    test_fixture f;
     sd_codegen_opts o = {NULL, 0, NULL, 1};
     const char *t;
-    CHECK(fx_open(&f, planar2_src, 0));
+    CHECK(test_fixture_open(&f, "test.sdm", test_planar2_src(), 0));
     if (!f.d) return;
     CHECK_EQ_INT(sd_codegen_c(f.d, &o, &f.b), SD_OK);
     t = f.b.data;
@@ -149,28 +111,28 @@ TEST(libm_trig)
     t = f.b.data;
     CHECK(t && strstr(t, "const planar2_real c2 = cosf(q[1]);") != NULL);
     CHECK(t && strstr(t, "sincos") == NULL);
-    fx_close(&f);
+    test_fixture_close(&f);
 }
 
 /* a model without trigonometry gets no kernel */
 TEST(no_kernel_without_trig)
 {
-    fixture f;
+    test_fixture f;
     sd_codegen_opts o = {NULL, 0, NULL, 0};
-    CHECK(fx_open(&f, "model slider\ncoord x prismatic\nparam m = 1, k = 2\n"
+    CHECK(test_fixture_open(&f, "test.sdm", "model slider\ncoord x prismatic\nparam m = 1, k = 2\n"
                       "kinetic 1/2*m*x_dot^2\npotential 1/2*k*x^2\n", 0));
     if (!f.d) return;
     CHECK_EQ_INT(sd_codegen_c(f.d, &o, &f.b), SD_OK);
     CHECK(f.b.data && strstr(f.b.data, "sincos") == NULL && strstr(f.b.data, "sin_pi_32") == NULL);
-    fx_close(&f);
+    test_fixture_close(&f);
 }
 
 /* colliding parameter names get a trailing underscore, listed in the header */
 TEST(mangling)
 {
-    fixture f;
+    test_fixture f;
     const char *t;
-    CHECK(fx_open(&f,
+    CHECK(test_fixture_open(&f, "test.sdm",
                   "model weird\ncoord x prismatic\nparam y0 int t0 c1 gamma M\n"
                   "point a mass y0*int at x, 0, 0\npotential t0*c1*gamma*M*x^2\n", 0));
     if (!f.d) return;
@@ -184,22 +146,22 @@ TEST(mangling)
     CHECK(strstr(t, "weird_real M_;") != NULL);
     CHECK(strstr(t, "y0 -> y0_") != NULL);
     CHECK(strstr(t, "p->int_") != NULL);
-    fx_close(&f);
+    test_fixture_close(&f);
 
     /* y0 becomes y0_, which is taken */
-    CHECK(fx_open(&f, "model clash\ncoord x prismatic\nparam y0 y0_\n"
+    CHECK(test_fixture_open(&f, "test.sdm", "model clash\ncoord x prismatic\nparam y0 y0_\n"
                       "point a mass y0 + y0_ at x, 0, 0\n", 0));
     if (!f.d) return;
     CHECK_EQ_INT(sd_codegen_c(f.d, NULL, &f.b), SD_EINVAL);
     CHECK(strstr(sd_ctx_errmsg(f.ctx), "collide") != NULL);
-    fx_close(&f);
+    test_fixture_close(&f);
 }
 
 TEST(no_params_and_exact_constants)
 {
-    fixture f;
+    test_fixture f;
     const char *t;
-    CHECK(fx_open(&f, "model Plain\ncoord x prismatic\npoint a mass 3 at x, 0, 0\n"
+    CHECK(test_fixture_open(&f, "test.sdm", "model Plain\ncoord x prismatic\npoint a mass 3 at x, 0, 0\n"
                       "potential 1/3*x^2 + 0.1*x\n", 0));
     if (!f.d) return;
     CHECK_EQ_INT(sd_codegen_c(f.d, NULL, &f.b), SD_OK);
@@ -211,14 +173,14 @@ TEST(no_params_and_exact_constants)
     CHECK(strstr(t, "1.5") != NULL);        /* T = 3/2 xd^2 */
     /* M is the constant 3: positive, so no pivot test */
     CHECK(strstr(t, "return 1;") == NULL);
-    fx_close(&f);
+    test_fixture_close(&f);
 }
 
 TEST(defaults)
 {
-    fixture f;
+    test_fixture f;
     const char *t;
-    CHECK(fx_open(&f, "model d\ncoord x prismatic\nparam m = 2.5, k = 0.1, c\n"
+    CHECK(test_fixture_open(&f, "test.sdm", "model d\ncoord x prismatic\nparam m = 2.5, k = 0.1, c\n"
                       "point a mass m at x, 0, 0\npotential k*x^2 + c*x\n", 0));
     if (!f.d) return;
     CHECK_EQ_INT(sd_codegen_c(f.d, NULL, &f.b), SD_OK);
@@ -226,15 +188,15 @@ TEST(defaults)
     CHECK(strstr(t, "p->m = 2.5;") != NULL);
     CHECK(strstr(t, "p->k = 0.10000000000000001;") != NULL);
     CHECK(strstr(t, "p->c = 0.0;") != NULL);
-    fx_close(&f);
+    test_fixture_close(&f);
 }
 
 TEST(deterministic)
 {
-    fixture f, g;
+    test_fixture f, g;
     sd_codegen_opts o = {NULL, 0, NULL, 0};
-    CHECK(fx_open(&f, planar2_src, 1));
-    CHECK(fx_open(&g, planar2_src, 1));
+    CHECK(test_fixture_open(&f, "test.sdm", test_planar2_src(), 1));
+    CHECK(test_fixture_open(&g, "test.sdm", test_planar2_src(), 1));
     if (!f.d || !g.d) return;
     CHECK_EQ_INT(sd_codegen_c(f.d, &o, &f.b), SD_OK);
     CHECK_EQ_INT(sd_codegen_c(g.d, &o, &g.b), SD_OK);
@@ -243,17 +205,17 @@ TEST(deterministic)
     sd_buf_init(&g.b, g.ctx);
     CHECK_EQ_INT(sd_codegen_c(f.d, &o, &g.b), SD_OK); /* again, same context */
     CHECK(f.b.len == g.b.len && memcmp(f.b.data, g.b.data, f.b.len) == 0);
-    fx_close(&f);
-    fx_close(&g);
+    test_fixture_close(&f);
+    test_fixture_close(&g);
 }
 
 /* the counts are those of the emitted code: one operator per statement */
 TEST(stats_match_code)
 {
-    fixture f;
+    test_fixture f;
     sd_function_stats st[SD_CODEGEN_NFUNCS];
     int i;
-    CHECK(fx_open(&f, planar2_src, 1));
+    CHECK(test_fixture_open(&f, "test.sdm", test_planar2_src(), 1));
     if (!f.d) return;
     CHECK_EQ_INT(sd_codegen_c(f.d, NULL, &f.b), SD_OK);
     CHECK_EQ_INT(sd_codegen_stats(f.d, NULL, st), SD_OK);
@@ -279,17 +241,17 @@ TEST(stats_match_code)
     /* sin/cos of each coordinate once, plus cos(theta1 + theta2) */
     CHECK(st[4].ops.call <= 4);
     CHECK(st[0].ops.call == 1);
-    fx_close(&f);
+    test_fixture_close(&f);
 }
 
 TEST(errors)
 {
-    fixture f;
+    test_fixture f;
     sd_dynamics bad;
     sd_expr *saved[4];
     sd_function_stats st[SD_CODEGEN_NFUNCS];
     CHECK_EQ_INT(sd_codegen_c(NULL, NULL, NULL), SD_EINVAL);
-    CHECK(fx_open(&f, planar2_src, 0));
+    CHECK(test_fixture_open(&f, "test.sdm", test_planar2_src(), 0));
     if (!f.d) return;
     {
         sd_codegen_opts o = {"9bad", 0, NULL, 0};
@@ -309,14 +271,14 @@ TEST(errors)
     saved[0] = sd_expr_add(f.ctx, f.d->M[0], f.d->qd[0]);
     CHECK_EQ_INT(sd_codegen_stats(&bad, NULL, st), SD_EINVAL);
     sd_ctx_clear_error(f.ctx);
-    fx_close(&f);
+    test_fixture_close(&f);
 }
 
 TEST(text_listing)
 {
-    fixture f;
+    test_fixture f;
     const char *t;
-    CHECK(fx_open(&f, planar2_src, 1));
+    CHECK(test_fixture_open(&f, "test.sdm", test_planar2_src(), 1));
     if (!f.d) return;
     CHECK_EQ_INT(sd_emit_text(f.d, &f.b), SD_OK);
     t = f.b.data;
@@ -325,14 +287,14 @@ TEST(text_listing)
     CHECK(strstr(t, "\nM[2,2] = a2^2*m2\n") || strstr(t, "\nM[2,2] = m2*a2^2\n"));
     CHECK(strstr(t, "\nC[2,2] = 0\n") != NULL);
     CHECK(strstr(t, "\nG[2] = ") && strstr(t, "\nD[1] = 0\n") && strstr(t, "\ntau[2] = "));
-    fx_close(&f);
+    test_fixture_close(&f);
 }
 
 TEST(latex_listing)
 {
-    fixture f;
+    test_fixture f;
     const char *t;
-    CHECK(fx_open(&f, "model elastic_joint\ncoord q1 q2 revolute\nparam J_l J_m M g l k B\n"
+    CHECK(test_fixture_open(&f, "test.sdm", "model elastic_joint\ncoord q1 q2 revolute\nparam J_l J_m M g l k B\n"
                       "kinetic 1/2*J_l*q1_dot^2 + 1/2*J_m*q2_dot^2\n"
                       "potential M*g*l*(1 - cos(q1)) + 1/2*k*(q1 - q2)^2\n"
                       "friction q2 viscous B\nactuated q2\n", 1));
@@ -353,7 +315,7 @@ TEST(latex_listing)
     CHECK_EQ_INT(sd_emit_latex(f.d, 0, &f.b), SD_OK);
     CHECK(f.b.data && strstr(f.b.data, "\\documentclass") == NULL);
     CHECK(f.b.data && strncmp(f.b.data, "\\begin{align*}", 14) == 0);
-    fx_close(&f);
+    test_fixture_close(&f);
 }
 
 /* operation counts of the example models, for the record */

@@ -14,7 +14,6 @@
  * environment when that locale exists (the CLI never calls setlocale, so
  * this only proves that nothing reads the environment's locale). */
 #define _POSIX_C_SOURCE 200809L
-#include <dirent.h>
 #include <locale.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -22,7 +21,7 @@
 #include <unistd.h>
 
 #include "symdyn/symdyn.h"
-#include "test.h"
+#include "fixture.h"
 
 #define RUNS 20
 
@@ -39,20 +38,12 @@ static int cmp_name(const void *a, const void *b)
 
 static void find_models(void)
 {
-    DIR *dp = opendir("examples/lecture");
-    struct dirent *de;
-    size_t n = 0;
-    char names[64][256];
-    if (!dp) return;
-    while ((de = readdir(dp)) != NULL && n < 64) {
-        size_t len = strlen(de->d_name);
-        if (len < 5 || len > 200 || strcmp(de->d_name + len - 4, ".sdm") != 0) continue;
-        if (strcmp(de->d_name, "planar2.sdm") == 0) continue;
-        snprintf(names[n++], sizeof names[0], "examples/lecture/%.200s", de->d_name);
-    }
-    closedir(dp);
+    char all[TEST_MAX_EXAMPLES][256], names[TEST_MAX_EXAMPLES][256];
+    size_t nall = test_lecture_examples(all, TEST_MAX_EXAMPLES), n = 0, i;
+    for (i = 0; i < nall; i++)
+        if (strcmp(all[i], "examples/lecture/planar2.sdm") != 0) memcpy(names[n++], all[i], sizeof all[i]);
     qsort(names, n, sizeof names[0], cmp_name);
-    for (size_t i = 0; i < n && nmodels < 6; i++) {
+    for (i = 0; i < n && nmodels < 6; i++) {
         memcpy(model_names[nmodels], names[i], sizeof names[0]);
         models[nmodels] = model_names[nmodels];
         nmodels++;

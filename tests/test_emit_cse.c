@@ -9,7 +9,7 @@
 #include <stdlib.h>
 
 #include "symdyn/symdyn.h"
-#include "test.h"
+#include "fixture.h"
 
 #define CHAIN_HEAD                                                                          \
     "model chain6\n"                                                                        \
@@ -37,43 +37,6 @@ static const char clash_src[] = CHAIN_HEAD "param w1\n"
                                            "const z4 = 3/2\n"
                                            "body b1 frame l1 mass w1\n"
                                            "body b2 frame l2 mass m2*z4\n";
-
-static const char planar2_src[] =
-    "model planar2\n"
-    "coord theta1 theta2 revolute\n"
-    "param m1 m2 a1 a2 g\n"
-    "gravity 0, -g, 0\n"
-    "frame link1 parent world : rotz(theta1) transx(a1)\n"
-    "frame link2 parent link1 : rotz(theta2) transx(a2)\n"
-    "body mass1 frame link1 mass m1\n"
-    "body mass2 frame link2 mass m2\n";
-
-typedef struct fixture {
-    sd_ctx *ctx;
-    sd_model *m;
-    sd_dynamics *d;
-} fixture;
-
-static int fx_open(fixture *f, const char *src, int compact)
-{
-    sd_derive_opts o;
-    o.simplify = 1;
-    o.compact = compact;
-    memset(f, 0, sizeof *f);
-    f->ctx = sd_ctx_new(NULL, NULL);
-    if (!f->ctx) return 0;
-    f->m = sd_model_read(f->ctx, "chain.sdm", src, strlen(src));
-    f->d = f->m ? sd_model_derive(f->m, &o) : NULL;
-    if (!f->d) fprintf(stderr, "model: %s\n", sd_ctx_errmsg(f->ctx));
-    return f->d != NULL;
-}
-
-static void fx_close(fixture *f)
-{
-    sd_dynamics_free(f->d);
-    sd_model_free(f->m);
-    sd_ctx_free(f->ctx);
-}
 
 /* A malloc'ed copy of a listing (NULL on error). */
 static char *emit(const sd_dynamics *d, int latex)
@@ -290,15 +253,15 @@ static size_t tree_text_len(const sd_dynamics *d)
 
 static void check_chain_text(int compact)
 {
-    fixture f;
+    test_fixture f;
     char *t, *t2;
     long ntemps;
-    CHECK(fx_open(&f, chain_src, compact));
+    CHECK(test_fixture_open(&f, "chain.sdm", chain_src, compact));
     if (!f.d) return;
     t = emit(f.d, 0);
     CHECK(t != NULL);
     if (!t) {
-        fx_close(&f);
+        test_fixture_close(&f);
         return;
     }
     CHECK(strncmp(t, "w1 = ", 5) == 0);
@@ -312,14 +275,14 @@ static void check_chain_text(int compact)
     t2 = emit(f.d, 0);
     CHECK(t2 && strcmp(t, t2) == 0);
     free(t2);
-    fx_close(&f);
-    CHECK(fx_open(&f, chain_src, compact));
+    test_fixture_close(&f);
+    CHECK(test_fixture_open(&f, "chain.sdm", chain_src, compact));
     if (f.d) {
         t2 = emit(f.d, 0);
         CHECK(t2 && strcmp(t, t2) == 0);
         free(t2);
     }
-    fx_close(&f);
+    test_fixture_close(&f);
     free(t);
 }
 
@@ -335,9 +298,9 @@ TEST(chain_compact_text_reads_back)
 
 TEST(chain_latex)
 {
-    fixture f;
+    test_fixture f;
     char *t, *t2;
-    CHECK(fx_open(&f, chain_src, 0));
+    CHECK(test_fixture_open(&f, "chain.sdm", chain_src, 0));
     if (!f.d) return;
     t = emit(f.d, 1);
     CHECK(t != NULL);
@@ -361,14 +324,14 @@ TEST(chain_latex)
     CHECK(t && t2 && strcmp(t, t2) == 0);
     free(t);
     free(t2);
-    fx_close(&f);
+    test_fixture_close(&f);
 }
 
 TEST(names_do_not_clash)
 {
-    fixture f;
+    test_fixture f;
     char *t;
-    CHECK(fx_open(&f, clash_src, 0));
+    CHECK(test_fixture_open(&f, "chain.sdm", clash_src, 0));
     if (!f.d) return;
     t = emit(f.d, 0);
     CHECK(t != NULL);
@@ -381,14 +344,14 @@ TEST(names_do_not_clash)
     t = emit(f.d, 1);
     CHECK(t && strstr(t, "\\mathit{tmp}_{1} &= ") != NULL);
     free(t);
-    fx_close(&f);
+    test_fixture_close(&f);
 }
 
 TEST(small_models_have_no_temporaries)
 {
-    fixture f;
+    test_fixture f;
     char *t;
-    CHECK(fx_open(&f, planar2_src, 1));
+    CHECK(test_fixture_open(&f, "chain.sdm", test_planar2_src(), 1));
     if (!f.d) return;
     t = emit(f.d, 0);
     CHECK(t && strncmp(t, "T = ", 4) == 0 && strstr(t, "w1") == NULL);
@@ -399,7 +362,7 @@ TEST(small_models_have_no_temporaries)
     /* the textbook equation with the entries written out */
     CHECK(t && strstr(t, "\\tau_{1} &= \\left(") != NULL);
     free(t);
-    fx_close(&f);
+    test_fixture_close(&f);
 }
 
 int main(void)

@@ -12,7 +12,7 @@
 
 #include "expr/numfmt.h"
 #include "symdyn/symdyn.h"
-#include "test.h"
+#include "fixture.h"
 
 /* number.c: floor(p/q) of a rational exponent computed -p + q - 1, which
  * overflows (UB) for p near INT64_MIN or large q; with wrapping arithmetic
@@ -109,32 +109,6 @@ TEST(model_file_out_of_memory)
     }
 }
 
-/* Sets a locale whose decimal point is ',' (compiling one with localedef
- * into dir if none is installed); 1 when done. */
-static int comma_locale(const char *dir)
-{
-    static const char *const names[] = {"de_DE.UTF-8", "de_DE.utf8", "fr_FR.UTF-8", "nl_NL.UTF-8",
-                                        "ru_RU.UTF-8", "de_DE"};
-    for (int pass = 0; pass < 2; pass++) {
-        for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
-            if (setlocale(LC_NUMERIC, names[i])) {
-                char buf[16];
-                snprintf(buf, sizeof buf, "%.1f", 1.5);
-                if (strcmp(buf, "1,5") == 0) return 1;
-                setlocale(LC_NUMERIC, "C");
-            }
-        }
-        if (pass == 0) {
-            char cmd[600];
-            snprintf(cmd, sizeof cmd,
-                     "localedef -i de_DE -f UTF-8 '%s/de_DE.UTF-8' >/dev/null 2>&1", dir);
-            if (system(cmd) != 0) return 0;
-            setenv("LOCPATH", dir, 1);
-        }
-    }
-    return 0;
-}
-
 /* The library's messages used printf's %g, which follows LC_NUMERIC: a
  * program that sets a German locale got "(-2,5)".  Numbers in messages must
  * always have a '.'. */
@@ -145,7 +119,9 @@ TEST(messages_locale_independent)
         CHECK_MSG(0, "mkdtemp failed");
         return;
     }
-    if (!comma_locale(dir)) {
+    static const char *const comma[] = {"de_DE.UTF-8", "de_DE.utf8", "fr_FR.UTF-8", "nl_NL.UTF-8",
+                                        "ru_RU.UTF-8", "de_DE"};
+    if (!test_set_numeric_locale(dir, comma, sizeof comma / sizeof comma[0], "de_DE")) {
         printf("no decimal-comma locale available: locale part skipped\n");
     } else {
         static const char text[] = "model npd\ncoord q\nframe f : rotz(q)\n"
@@ -258,31 +234,6 @@ TEST(power_expansion_bounded)
     }
 }
 
-/* Sets a locale whose decimal point is several bytes (ps_AF: U+066B),
- * compiling it with localedef into dir if it is not installed; 1 when done. */
-static int multibyte_point_locale(const char *dir)
-{
-    static const char *const names[] = {"ps_AF.UTF-8", "ps_AF.utf8"};
-    for (int pass = 0; pass < 2; pass++) {
-        for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
-            if (setlocale(LC_NUMERIC, names[i])) {
-                char buf[16];
-                snprintf(buf, sizeof buf, "%.1f", 1.5);
-                if (strlen(buf) > 3) return 1;
-                setlocale(LC_NUMERIC, "C");
-            }
-        }
-        if (pass == 0) {
-            char cmd[600];
-            snprintf(cmd, sizeof cmd,
-                     "localedef -i ps_AF -f UTF-8 '%s/ps_AF.UTF-8' >/dev/null 2>&1", dir);
-            if (system(cmd) != 0) return 0;
-            setenv("LOCPATH", dir, 1);
-        }
-    }
-    return 0;
-}
-
 /* codegen_c.c: the generator rewrote each byte of the locale's decimal point
  * to '.', so with a two-byte point (LC_NUMERIC=ps_AF.UTF-8) it emitted
  * `p->k = 0..1234567`, which is not C.  Numbers go through the library's
@@ -305,7 +256,9 @@ TEST(codegen_multibyte_decimal_point)
         CHECK_MSG(0, "mkdtemp failed");
         return;
     }
-    if (!multibyte_point_locale(dir)) {
+    /* ps_AF's decimal point is U+066B, two bytes in UTF-8 */
+    static const char *const multibyte[] = {"ps_AF.UTF-8", "ps_AF.utf8"};
+    if (!test_set_numeric_locale(dir, multibyte, 2, "ps_AF")) {
         printf("no multi-byte decimal point locale: generator part not run\n");
     } else {
         static const char text[] = "model mb\ncoord q\nparam k = 0.1234567, h = 0.375\n"

@@ -3,11 +3,13 @@
  * equations (shared/LECTURE_EXAMPLES.md), structural properties of the
  * derived dynamics at random points, and every reader error with its exact
  * position. */
-#include "symdyn/symdyn.h"
-#include "test.h"
-
+#define _POSIX_C_SOURCE 200809L
+#include <dirent.h>
 #include <stdlib.h>
 #include <time.h>
+#include <unistd.h>
+
+#include "fixture.h"
 
 static sd_expr *P(sd_ctx *ctx, const char *s)
 {
@@ -245,14 +247,36 @@ done:
 
 TEST(properties_all_examples)
 {
-    static const char *const files[] = {
-        "examples/lecture/cart_spring.sdm",   "examples/lecture/pendulum.sdm",
-        "examples/lecture/pendulum_motor.sdm", "examples/lecture/single_link.sdm",
-        "examples/lecture/elastic_joint.sdm", "examples/lecture/polar.sdm",
-        "examples/lecture/slider_pendulum.sdm", "examples/lecture/planar2.sdm",
-        "examples/arm3.sdm", "examples/robots/puma560.sdm"};
-    size_t i;
-    for (i = 0; i < sizeof files / sizeof files[0]; i++) check_properties(files[i], 100);
+    static const char *const others[] = {"examples/arm3.sdm", "examples/robots/puma560.sdm"};
+    char lecture[TEST_MAX_EXAMPLES][256];
+    size_t n = test_lecture_examples(lecture, TEST_MAX_EXAMPLES), i;
+    CHECK(n > 0);
+    for (i = 0; i < n; i++) check_properties(lecture[i], 100);
+    for (i = 0; i < sizeof others / sizeof others[0]; i++) check_properties(others[i], 100);
+}
+
+/* examples/lecture/examples.txt, the one list of the lecture examples, names
+ * exactly the models of the folder: a new example is added there once and
+ * every test that loops over the examples picks it up. */
+TEST(lecture_list_matches_folder)
+{
+    char lecture[TEST_MAX_EXAMPLES][256];
+    size_t n = test_lecture_examples(lecture, TEST_MAX_EXAMPLES), i, found = 0;
+    DIR *dp = opendir("examples/lecture");
+    struct dirent *de;
+    CHECK(dp != NULL);
+    if (!dp) return;
+    for (i = 0; i < n; i++) CHECK_MSG(access(lecture[i], R_OK) == 0, "%s is listed but missing", lecture[i]);
+    while ((de = readdir(dp)) != NULL) {
+        size_t len = strlen(de->d_name), listed = 0;
+        if (len < 5 || strcmp(de->d_name + len - 4, ".sdm") != 0) continue;
+        found++;
+        for (i = 0; i < n; i++)
+            if (strcmp(lecture[i] + strlen("examples/lecture/"), de->d_name) == 0) listed = 1;
+        CHECK_MSG(listed, "examples/lecture/%s is not in examples/lecture/examples.txt", de->d_name);
+    }
+    closedir(dp);
+    CHECK_EQ_INT((int)found, (int)n);
 }
 
 /* el_residual equals tau symbolically, not only at points. */
@@ -730,6 +754,7 @@ int main(void)
     RUN(reader_doc_examples);
     RUN(reader_garbage);
     RUN(properties_all_examples);
+    RUN(lecture_list_matches_folder);
     RUN(el_residual_symbolic);
     RUN(panda_derivation_time);
     return TEST_REPORT();

@@ -1,0 +1,114 @@
+/* tests/fixture.h -- what the test executables share beyond the assertions
+ * of test.h: the planar two-link arm as model text, a derived-model fixture,
+ * the list of the lecture examples (read from examples/lecture/examples.txt,
+ * the one place they are listed) and a locale switch that builds the
+ * locale with localedef where it is not installed.  Tests run from the
+ * source root (ctest does). */
+#ifndef SYMDYN_TEST_FIXTURE_H
+#define SYMDYN_TEST_FIXTURE_H
+
+#include <locale.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "symdyn/symdyn.h"
+#include "test.h"
+
+/* The lecture's planar two-link arm (examples/lecture/planar2.sdm) as text,
+ * so that a test needs no file. */
+static inline const char *test_planar2_src(void)
+{
+    return "model planar2\n"
+           "coord theta1 theta2 revolute\n"
+           "param m1 m2 a1 a2 g\n"
+           "gravity 0, -g, 0\n"
+           "frame link1 parent world : rotz(theta1) transx(a1)\n"
+           "frame link2 parent link1 : rotz(theta2) transx(a2)\n"
+           "body mass1 frame link1 mass m1\n"
+           "body mass2 frame link2 mass m2\n";
+}
+
+/* A context with a model read from text and its dynamics (simplified;
+ * compact forms if asked), and a buffer for emitters. */
+typedef struct test_fixture {
+    sd_ctx *ctx;
+    sd_model *m;
+    sd_dynamics *d;
+    sd_buf b;
+} test_fixture;
+
+/* 1 when derived; otherwise 0 with the error printed. */
+static inline int test_fixture_open(test_fixture *f, const char *name, const char *src, int compact)
+{
+    sd_derive_opts o;
+    memset(&o, 0, sizeof o);
+    o.compact = compact;
+    memset(f, 0, sizeof *f);
+    f->ctx = sd_ctx_new(NULL, NULL);
+    if (!f->ctx) return 0;
+    sd_buf_init(&f->b, f->ctx);
+    f->m = sd_model_read(f->ctx, name, src, strlen(src));
+    f->d = f->m ? sd_model_derive(f->m, &o) : NULL;
+    if (!f->d) fprintf(stderr, "model: %s\n", sd_ctx_errmsg(f->ctx));
+    return f->d != NULL;
+}
+
+static inline void test_fixture_close(test_fixture *f)
+{
+    sd_buf_free(&f->b);
+    sd_dynamics_free(f->d);
+    sd_model_free(f->m);
+    sd_ctx_free(f->ctx);
+}
+
+/* The lecture examples in the order of examples/lecture/examples.txt, as
+ * paths "examples/lecture/NAME.sdm"; returns how many (at most max). */
+#define TEST_MAX_EXAMPLES 64
+static inline size_t test_lecture_examples(char paths[][256], size_t max)
+{
+    FILE *f = fopen("examples/lecture/examples.txt", "r");
+    char line[256];
+    size_t n = 0;
+    if (!f) return 0;
+    while (n < max && fgets(line, sizeof line, f)) {
+        size_t len = strcspn(line, "\r\n");
+        line[len] = '\0';
+        if (len == 0 || line[0] == '#' || len > 200) continue;
+        snprintf(paths[n++], 256, "examples/lecture/%.200s.sdm", line);
+    }
+    fclose(f);
+    return n;
+}
+
+#if defined(_POSIX_C_SOURCE) && _POSIX_C_SOURCE >= 200112L
+/* (setenv is POSIX: for tests that define _POSIX_C_SOURCE.)
+ * Sets LC_NUMERIC to the first of names that is installed and whose
+ * decimal point printf("%.1f", 1.5) shows as not "1.5" (that is what the
+ * tests need); if none is, compiles `source` (a glibc locale name such as
+ * "de_DE") with localedef into dir and tries again.  1 when set. */
+static inline int test_set_numeric_locale(const char *dir, const char *const *names, size_t nnames,
+                                          const char *source)
+{
+    for (int pass = 0; pass < 2; pass++) {
+        for (size_t i = 0; i < nnames; i++) {
+            if (setlocale(LC_NUMERIC, names[i])) {
+                char buf[16];
+                snprintf(buf, sizeof buf, "%.1f", 1.5);
+                if (strcmp(buf, "1.5") != 0) return 1;
+                setlocale(LC_NUMERIC, "C");
+            }
+        }
+        if (pass == 0) {
+            char cmd[600];
+            snprintf(cmd, sizeof cmd, "localedef -i %s -f UTF-8 '%s/%s.UTF-8' >/dev/null 2>&1",
+                     source, dir, source);
+            if (system(cmd) != 0) return 0;
+            setenv("LOCPATH", dir, 1);
+        }
+    }
+    return 0;
+}
+#endif
+
+#endif
