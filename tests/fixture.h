@@ -109,6 +109,32 @@ static inline int test_set_numeric_locale(const char *dir, const char *const *na
     }
     return 0;
 }
+
+/* A numeric locale for the length of one test: a scratch folder for
+ * localedef, the locale set as by test_set_numeric_locale (1 when set);
+ * test_locale_end goes back to "C" and removes the folder. */
+typedef struct test_locale {
+    char dir[32];
+    int made;
+} test_locale;
+
+static inline int test_locale_begin(test_locale *l, const char *const *names, size_t nnames,
+                                    const char *source)
+{
+    snprintf(l->dir, sizeof l->dir, "/tmp/symdyn_locale_XXXXXX");
+    l->made = mkdtemp(l->dir) != NULL;
+    CHECK_MSG(l->made, "mkdtemp failed");
+    return l->made && test_set_numeric_locale(l->dir, names, nnames, source);
+}
+
+static inline void test_locale_end(test_locale *l)
+{
+    char cmd[600];
+    setlocale(LC_NUMERIC, "C");
+    if (!l->made) return;
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", l->dir);
+    CHECK(system(cmd) == 0);
+}
 #endif
 
 #endif

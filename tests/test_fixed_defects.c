@@ -114,14 +114,10 @@ TEST(model_file_out_of_memory)
  * always have a '.'. */
 TEST(messages_locale_independent)
 {
-    char dir[] = "/tmp/symdyn_locale_XXXXXX";
-    if (!mkdtemp(dir)) {
-        CHECK_MSG(0, "mkdtemp failed");
-        return;
-    }
     static const char *const comma[] = {"de_DE.UTF-8", "de_DE.utf8", "fr_FR.UTF-8", "nl_NL.UTF-8",
                                         "ru_RU.UTF-8", "de_DE"};
-    if (!test_set_numeric_locale(dir, comma, sizeof comma / sizeof comma[0], "de_DE")) {
+    test_locale loc;
+    if (!test_locale_begin(&loc, comma, sizeof comma / sizeof comma[0], "de_DE")) {
         printf("no decimal-comma locale available: locale part skipped\n");
     } else {
         static const char text[] = "model npd\ncoord q\nframe f : rotz(q)\n"
@@ -143,11 +139,8 @@ TEST(messages_locale_independent)
                       sd_ctx_errmsg(ctx));
             sd_ctx_free(ctx);
         }
-        setlocale(LC_NUMERIC, "C");
     }
-    char cmd[600];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    CHECK(system(cmd) == 0);
+    test_locale_end(&loc);
 }
 
 /* model_file.c: a DH key without a value ("a = 1 alpha") was reported as
@@ -251,14 +244,10 @@ TEST(codegen_multibyte_decimal_point)
     sd__c_locale_number("-1\xd9\xab" "5e-07", out, sizeof out, &has_point);
     CHECK_MSG(strcmp(out, "-1.5e-07") == 0, "%s", out);
 
-    char dir[] = "/tmp/symdyn_locale_XXXXXX";
-    if (!mkdtemp(dir)) {
-        CHECK_MSG(0, "mkdtemp failed");
-        return;
-    }
     /* ps_AF's decimal point is U+066B, two bytes in UTF-8 */
     static const char *const multibyte[] = {"ps_AF.UTF-8", "ps_AF.utf8"};
-    if (!test_set_numeric_locale(dir, multibyte, 2, "ps_AF")) {
+    test_locale loc;
+    if (!test_locale_begin(&loc, multibyte, 2, "ps_AF")) {
         printf("no multi-byte decimal point locale: generator part not run\n");
     } else {
         static const char text[] = "model mb\ncoord q\nparam k = 0.1234567, h = 0.375\n"
@@ -279,11 +268,8 @@ TEST(codegen_multibyte_decimal_point)
         sd_dynamics_free(d);
         sd_model_free(m);
         sd_ctx_free(ctx);
-        setlocale(LC_NUMERIC, "C");
     }
-    char cmd[600];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    CHECK(system(cmd) == 0);
+    test_locale_end(&loc);
 }
 
 /* urdf.c: sd_model_read_urdf opened "-" as a file of that name although
