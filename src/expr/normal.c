@@ -138,16 +138,14 @@ static int pi_sixths(st *s, int64_t j, poly **pc, poly **ps)
 }
 
 /* sin / cos / tan of a normalised argument. */
-static poly *trig_poly(st *s, sd_expr *e)
+/* sin and cos of the constant offset of the angle arg (its number and
+ * k*pi terms) as polys in *C, *S; 0 on failure. */
+static int trig_offset(st *s, const poly *arg, poly **C, poly **S)
 {
-    sd_fn fn = (sd_fn)e->fn;
-    poly *arg = sd__to_poly(s, e->u.v.a[0]), *C, *S;
     double roff = 0.0;
     int has_real = 0;
     cf kpi = cf_int(0);
     size_t i;
-    if (!arg) return NULL;
-    /* the constant offset first */
     for (i = 0; i < arg->nt; i++) {
         const term *t = &arg->t[i];
         const fac *f = arg->f + t->off;
@@ -166,11 +164,11 @@ static poly *trig_poly(st *s, sd_expr *e)
     }
     if (has_real) {
         double v = roff + cf_dbl(kpi) * 3.14159265358979323846;
-        C = sd__poly_const(s, cf_realv(cos(v)));
-        S = sd__poly_const(s, cf_realv(sin(v)));
+        *C = sd__poly_const(s, cf_realv(cos(v)));
+        *S = sd__poly_const(s, cf_realv(sin(v)));
     } else if (kpi.real) {
-        C = sd__poly_const(s, cf_realv(cos(kpi.r * 3.14159265358979323846)));
-        S = sd__poly_const(s, cf_realv(sin(kpi.r * 3.14159265358979323846)));
+        *C = sd__poly_const(s, cf_realv(cos(kpi.r * 3.14159265358979323846)));
+        *S = sd__poly_const(s, cf_realv(sin(kpi.r * 3.14159265358979323846)));
     } else {
         /* k*pi, k = n/d: reduce mod 2 */
         int64_t n = kpi.n, d = kpi.d, r;
@@ -179,26 +177,70 @@ static poly *trig_poly(st *s, sd_expr *e)
         r = twod ? n % twod : 0;
         if (r < 0) r += twod;
         if (twod && 6 % d == 0) {
-            if (!pi_sixths(s, r * (6 / d), &C, &S)) return NULL;
+            if (!pi_sixths(s, r * (6 / d), C, S)) return 0;
         } else {
             sd_expr *ang = sd_expr_mul(s->ctx, sd_expr_rational(s->ctx, twod ? r : n, d), s->ctx->pi);
             long is;
             if (!ang) {
                 s->failed = 1;
-                return NULL;
+                return 0;
             }
             is = sd__trig_pair(s, ang);
-            if (is == -2) return NULL;
+            if (is == -2) return 0;
             if (is >= 0) {
-                C = poly_atom1(s, s->atoms[s->atoms[is].partner].node, A_COS);
-                S = poly_atom1(s, s->atoms[is].node, A_SIN);
+                *C = poly_atom1(s, s->atoms[s->atoms[is].partner].node, A_COS);
+                *S = poly_atom1(s, s->atoms[is].node, A_SIN);
             } else {
-                C = sd__to_poly(s, sd_expr_cos(s->ctx, ang));
-                S = sd__to_poly(s, sd_expr_sin(s->ctx, ang));
+                *C = sd__to_poly(s, sd_expr_cos(s->ctx, ang));
+                *S = sd__to_poly(s, sd_expr_sin(s->ctx, ang));
             }
         }
     }
-    if (!C || !S) return NULL;
+    return *C && *S;
+}
+
+/* tan = sin * cos^-1 of the polys S and C of one angle. */
+static poly *tan_poly(st *s, poly *S, poly *C)
+{
+    if (C->nt == 0) {
+        s->failed = 1;
+        sd__fail(s->ctx, SD_EDOMAIN, "tan: cos of the argument is zero");
+        return NULL;
+    }
+    if (C->nt == 1) {
+        const term *t = &C->t[0];
+        poly *inv = sd__poly_new(s);
+        size_t j;
+        if (!inv) return NULL;
+        GROWN(s, s->tmp1, s->ctmp1, t->len + 1);
+        for (j = 0; j < t->len; j++) {
+            s->tmp1[j] = C->f[t->off + j];
+            s->tmp1[j].en = -s->tmp1[j].en;
+        }
+        if (!sd__add_term(s, inv, cf_inv(t->c), s->tmp1, t->len)) return NULL;
+        sd__poly_finish(s, inv);
+        return sd__poly_mul(s, S, inv);
+    }
+    {
+        sd_expr *cn = sd__poly_node(s, C);
+        long a;
+        if (!cn) {
+            s->failed = 1;
+            return NULL;
+        }
+        a = sd__atom_get(s, cn, A_PLAIN);
+        if (a < 0) return NULL;
+        return sd__poly_mul(s, S, sd__poly_mono(s, cf_int(1), (uint32_t)a, -1, 1));
+    }
+}
+
+static poly *trig_poly(st *s, sd_expr *e)
+{
+    sd_fn fn = (sd_fn)e->fn;
+    poly *arg = sd__to_poly(s, e->u.v.a[0]), *C = NULL, *S = NULL;
+    size_t i;
+    if (!arg) return NULL;
+    if (!trig_offset(s, arg, &C, &S)) return NULL;
     /* then every non-offset term as (angle atom, integer multiple) */
     for (i = 0; i < arg->nt && st_ok(s); i++) {
         const term *t = &arg->t[i];
@@ -248,37 +290,7 @@ static poly *trig_poly(st *s, sd_expr *e)
     if (!st_ok(s)) return NULL;
     if (fn == SD_FN_SIN) return S;
     if (fn == SD_FN_COS) return C;
-    /* tan = sin * cos^-1 */
-    if (C->nt == 0) {
-        s->failed = 1;
-        sd__fail(s->ctx, SD_EDOMAIN, "tan: cos of the argument is zero");
-        return NULL;
-    }
-    if (C->nt == 1) {
-        const term *t = &C->t[0];
-        poly *inv = sd__poly_new(s);
-        size_t j;
-        if (!inv) return NULL;
-        GROWN(s, s->tmp1, s->ctmp1, t->len + 1);
-        for (j = 0; j < t->len; j++) {
-            s->tmp1[j] = C->f[t->off + j];
-            s->tmp1[j].en = -s->tmp1[j].en;
-        }
-        if (!sd__add_term(s, inv, cf_inv(t->c), s->tmp1, t->len)) return NULL;
-        sd__poly_finish(s, inv);
-        return sd__poly_mul(s, S, inv);
-    }
-    {
-        sd_expr *cn = sd__poly_node(s, C);
-        long a;
-        if (!cn) {
-            s->failed = 1;
-            return NULL;
-        }
-        a = sd__atom_get(s, cn, A_PLAIN);
-        if (a < 0) return NULL;
-        return sd__poly_mul(s, S, sd__poly_mono(s, cf_int(1), (uint32_t)a, -1, 1));
-    }
+    return tan_poly(s, S, C);
 }
 
 /* base ^ (n/d) for a non-positive-integer exponent */
