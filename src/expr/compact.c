@@ -168,22 +168,12 @@ static int term_is_trigfac(const st *s, const fac *f)
 
 /* A group: terms of P (indices) sharing the same non-trig factors. Returns the
  * node of the group in whichever form has fewer terms. */
-static sd_expr *group_node(st *s, const poly *P, const size_t *ix, size_t n)
+/* The sin atoms of the angles of the group's trig factors into *angs;
+ * how many, or -1 on failure. */
+static long group_angles(st *s, const poly *P, const size_t *ix, size_t n, uint32_t **angs, size_t *cang)
 {
-    size_t i, j, na = 0, maxang = 0;
-    uint32_t *angs = NULL; /* sin atom of each angle */
-    size_t cang = 0;
-    fset A, B;
-    int32_t *zk = NULL, *tmpk = NULL;
-    size_t czk = 0, ctk = 0;
-    sd_expr *r = NULL, **terms = NULL;
-    size_t cterms = 0, nterms = 0;
-    const term *t0 = &P->t[ix[0]];
-    int ok = 1;
-    memset(&A, 0, sizeof A);
-    memset(&B, 0, sizeof B);
-    /* collect the angles */
-    for (i = 0; i < n && ok; i++) {
+    size_t i, j, na = 0;
+    for (i = 0; i < n; i++) {
         const term *t = &P->t[ix[i]];
         for (j = 0; j < t->len; j++) {
             const fac *f = P->f + t->off + j;
@@ -192,91 +182,114 @@ static sd_expr *group_node(st *s, const poly *P, const size_t *ix, size_t n)
             if (!term_is_trigfac(s, f)) continue;
             sa = s->atoms[f->atom].kind == A_SIN ? f->atom : s->atoms[f->atom].partner;
             for (a = 0; a < na; a++)
-                if (angs[a] == sa) break;
+                if ((*angs)[a] == sa) break;
             if (a == na) {
-                void *q = st_grow(s, angs, &cang, na + 1, sizeof(uint32_t));
-                if (!q) {
-                    ok = 0;
-                    break;
-                }
-                angs = q;
-                angs[na++] = sa;
+                void *q = st_grow(s, *angs, cang, na + 1, sizeof(uint32_t));
+                if (!q) return -1;
+                *angs = q;
+                (*angs)[na++] = sa;
             }
         }
     }
-    (void)maxang;
-    if (ok && n > 1 && n <= 2000 && na > 0) {
-        zk = st_grow(s, NULL, &czk, na + 1, sizeof(int32_t));
-        tmpk = st_grow(s, NULL, &ctk, 2 * na + 2, sizeof(int32_t));
-        ok = zk && tmpk;
-    } else {
-        ok = 0;
+    return (long)na;
+}
+
+/* The Fourier form of the group into F: sum over its terms of the
+ * coefficient times the product of its trig factors.  A and B are scratch
+ * sets, zk and tmpk scratch multiples; 0 on failure. */
+static int group_fourier(st *s, const poly *P, const size_t *ix, size_t n, const uint32_t *angs, size_t na,
+                         fset *F, fset *A, fset *B, int32_t *zk, int32_t *tmpk)
+{
+    size_t i, j;
+    int ok = 1;
+    memset(zk, 0, (na + 1) * sizeof(int32_t));
+    for (i = 0; i < n && ok; i++) {
+        const term *t = &P->t[ix[i]];
+        fset *cur = A, *oth = B, *sw;
+        fset_reset(A, na);
+        if (!fset_add(s, A, t->c, 0, zk)) return 0;
+        for (j = 0; j < t->len && ok; j++) {
+            const fac *f = P->f + t->off + j;
+            uint32_t sa;
+            size_t a;
+            int32_t e;
+            if (!term_is_trigfac(s, f)) continue;
+            sa = s->atoms[f->atom].kind == A_SIN ? f->atom : s->atoms[f->atom].partner;
+            for (a = 0; a < na; a++)
+                if (angs[a] == sa) break;
+            for (e = 0; e < f->en && ok; e++) {
+                ok = fset_mul_trig(s, cur, oth, a, s->atoms[f->atom].kind == A_SIN, tmpk);
+                sw = cur;
+                cur = oth;
+                oth = sw;
+            }
+        }
+        for (j = 0; j < cur->n && ok; j++) ok = fset_add(s, F, cur->t[j].c, cur->t[j].issin, cur->t[j].k);
     }
-    if (ok) {
-        fset F;
-        memset(&F, 0, sizeof F);
-        F.na = na;
-        memset(zk, 0, (na + 1) * sizeof(int32_t));
-        /* Fourier form of the group: sum over terms of coef * prod trig factors */
-        for (i = 0; i < n && ok; i++) {
-            const term *t = &P->t[ix[i]];
-            fset *cur = &A, *oth = &B, *sw;
-            fset_reset(&A, na);
-            if (!fset_add(s, &A, t->c, 0, zk)) {
-                ok = 0;
-                break;
-            }
-            for (j = 0; j < t->len && ok; j++) {
-                const fac *f = P->f + t->off + j;
-                uint32_t sa;
-                size_t a;
-                int32_t e;
-                if (!term_is_trigfac(s, f)) continue;
-                sa = s->atoms[f->atom].kind == A_SIN ? f->atom : s->atoms[f->atom].partner;
-                for (a = 0; a < na; a++)
-                    if (angs[a] == sa) break;
-                for (e = 0; e < f->en && ok; e++) {
-                    ok = fset_mul_trig(s, cur, oth, a, s->atoms[f->atom].kind == A_SIN, tmpk);
-                    sw = cur;
-                    cur = oth;
-                    oth = sw;
-                }
-            }
-            for (j = 0; j < cur->n && ok; j++) ok = fset_add(s, &F, cur->t[j].c, cur->t[j].issin, cur->t[j].k);
+    return ok;
+}
+
+/* The node of the Fourier form F times the group's non-trig factors (the
+ * same in every term, taken from t0), or NULL. */
+static sd_expr *fourier_node(st *s, const poly *P, const term *t0, const fset *F, const uint32_t *angs,
+                             size_t na)
+{
+    sd_expr *restn, **terms, *r = NULL;
+    size_t nr = 0, cterms = 0, nterms = 0, i, j;
+    int ok;
+    GROWN(s, s->tmp1, s->ctmp1, t0->len + 1);
+    for (j = 0; j < t0->len; j++)
+        if (!term_is_trigfac(s, P->f + t0->off + j)) s->tmp1[nr++] = P->f[t0->off + j];
+    restn = sd__mono_node(s, cf_int(1), s->tmp1, nr);
+    terms = st_grow(s, NULL, &cterms, F->n + 1, sizeof(*terms));
+    ok = terms && restn;
+    for (i = 0; i < F->n && ok; i++) {
+        sd_expr *ang, **v = NULL, *tr;
+        size_t cv = 0, a, nv = 0;
+        if (cf_is_zero(F->t[i].c)) continue;
+        v = st_grow(s, NULL, &cv, na + 1, sizeof(*v));
+        if (!v) {
+            ok = 0;
+            break;
         }
-        if (ok && fset_live(&F) < n) {
-            /* the rest monomial: the non-trig factors (same for all terms) */
-            sd_expr *restn;
-            size_t nr = 0;
-            GROWN(s, s->tmp1, s->ctmp1, t0->len + 1);
-            for (j = 0; j < t0->len; j++)
-                if (!term_is_trigfac(s, P->f + t0->off + j)) s->tmp1[nr++] = P->f[t0->off + j];
-            restn = sd__mono_node(s, cf_int(1), s->tmp1, nr);
-            terms = st_grow(s, NULL, &cterms, F.n + 1, sizeof(*terms));
-            if (!terms || !restn) ok = 0;
-            for (i = 0; i < F.n && ok; i++) {
-                sd_expr *ang, **v = NULL, *tr;
-                size_t cv = 0, a, nv = 0;
-                if (cf_is_zero(F.t[i].c)) continue;
-                v = st_grow(s, NULL, &cv, na + 1, sizeof(*v));
-                if (!v) {
-                    ok = 0;
-                    break;
-                }
-                for (a = 0; a < na; a++)
-                    if (F.t[i].k[a])
-                        v[nv++] = sd_expr_scale(s->ctx, sd_expr_int(s->ctx, F.t[i].k[a]),
-                                                s->atoms[angs[a]].node->u.v.a[0]);
-                ang = sd_expr_add_n(s->ctx, nv, v);
-                sd_ctx_dealloc(s->ctx, v, cv * sizeof(*v));
-                tr = F.t[i].issin ? sd_expr_sin(s->ctx, ang) : sd_expr_cos(s->ctx, ang);
-                terms[nterms++] = sd_expr_mul(s->ctx, sd__cf_node(s, F.t[i].c), tr);
-            }
-            if (ok) r = sd_expr_mul(s->ctx, restn, sd_expr_add_n(s->ctx, nterms, terms));
-            sd_ctx_dealloc(s->ctx, terms, cterms * sizeof(*terms));
-            terms = NULL;
+        for (a = 0; a < na; a++)
+            if (F->t[i].k[a])
+                v[nv++] = sd_expr_scale(s->ctx, sd_expr_int(s->ctx, F->t[i].k[a]),
+                                        s->atoms[angs[a]].node->u.v.a[0]);
+        ang = sd_expr_add_n(s->ctx, nv, v);
+        sd_ctx_dealloc(s->ctx, v, cv * sizeof(*v));
+        tr = F->t[i].issin ? sd_expr_sin(s->ctx, ang) : sd_expr_cos(s->ctx, ang);
+        terms[nterms++] = sd_expr_mul(s->ctx, sd__cf_node(s, F->t[i].c), tr);
+    }
+    if (ok) r = sd_expr_mul(s->ctx, restn, sd_expr_add_n(s->ctx, nterms, terms));
+    sd_ctx_dealloc(s->ctx, terms, cterms * sizeof(*terms));
+    return r;
+}
+
+/* A group of terms that differ only in their trig factors: its Fourier
+ * form where that has fewer terms, else its normal form. */
+static sd_expr *group_node(st *s, const poly *P, const size_t *ix, size_t n)
+{
+    size_t i, cang = 0, czk = 0, ctk = 0, cterms = 0;
+    uint32_t *angs = NULL; /* sin atom of each angle */
+    fset A, B;
+    int32_t *zk = NULL, *tmpk = NULL;
+    sd_expr *r = NULL, **terms;
+    long na;
+    memset(&A, 0, sizeof A);
+    memset(&B, 0, sizeof B);
+    na = group_angles(s, P, ix, n, &angs, &cang);
+    if (na > 0 && n > 1 && n <= 2000) {
+        zk = st_grow(s, NULL, &czk, (size_t)na + 1, sizeof(int32_t));
+        tmpk = st_grow(s, NULL, &ctk, 2 * (size_t)na + 2, sizeof(int32_t));
+        if (zk && tmpk) {
+            fset F;
+            memset(&F, 0, sizeof F);
+            F.na = (size_t)na;
+            if (group_fourier(s, P, ix, n, angs, (size_t)na, &F, &A, &B, zk, tmpk) && fset_live(&F) < n)
+                r = fourier_node(s, P, &P->t[ix[0]], &F, angs, (size_t)na);
+            fset_free(s, &F);
         }
-        fset_free(s, &F);
     }
     fset_free(s, &A);
     fset_free(s, &B);
@@ -399,17 +412,14 @@ static int exp_lt(int32_t an, int32_t ad, int32_t bn, int32_t bd)
 }
 
 /* Greedy factoring of a sum of terms (a built poly of the expand-mode state). */
-static sd_expr *factor_poly(st *s, const poly *Q, int depth)
+/* The rational content of Q (gcd of the numerators over the lcm of the
+ * denominators, negative when every coefficient is), or -1 / 1 for real
+ * coefficients. */
+static cf poly_content(const poly *Q)
 {
-    size_t i, j, ncand = 0;
+    size_t i;
     cf content = cf_int(1);
     int exact = 1, allneg = 1;
-    poly *R;
-    sd_expr *gm, *body;
-    if (!Q) return NULL;
-    if (Q->nt == 0) return s->ctx->zero;
-    if (Q->nt == 1 || depth > 200) return sd__poly_node(s, Q);
-    /* rational content */
     for (i = 0; i < Q->nt; i++) {
         if (Q->t[i].c.real) exact = 0;
         if (cf_dbl(Q->t[i].c) > 0) allneg = 0;
@@ -426,130 +436,175 @@ static sd_expr *factor_poly(st *s, const poly *Q, int depth)
     } else if (allneg) {
         content = cf_int(-1);
     }
-    /* gcd monomial: atoms in every term, exponents of one sign */
-    GROWN(s, s->tmp3, s->ctmp3, Q->t[0].len + 1);
-    {
-        const term *t0 = &Q->t[0];
-        for (j = 0; j < t0->len; j++) {
-            fac m = Q->f[t0->off + j];
-            int ok = 1;
-            for (i = 1; i < Q->nt && ok; i++) {
-                const term *t = &Q->t[i];
-                size_t a;
-                ok = 0;
-                for (a = 0; a < t->len; a++) {
-                    const fac *f = Q->f + t->off + a;
-                    if (f->atom != m.atom) continue;
-                    if ((f->en > 0) == (m.en > 0)) {
-                        ok = 1;
-                        if (m.en > 0 ? exp_lt(f->en, f->ed, m.en, m.ed) : exp_lt(m.en, m.ed, f->en, f->ed)) {
-                            m.en = f->en;
-                            m.ed = f->ed;
-                        }
-                    }
-                    break;
-                }
-            }
-            if (ok) s->tmp3[ncand++] = m;
-        }
+    return content;
+}
+
+/* The gcd monomial of Q into s->tmp3: the atoms in every term, with
+ * exponents of one sign, at their smallest power.  Its length, or -1. */
+static long gcd_monomial(st *s, const poly *Q)
+{
+    const term *t0 = &Q->t[0];
+    size_t i, j, ncand = 0;
+    if (t0->len + 1 > s->ctmp3) {
+        void *p = st_grow(s, s->tmp3, &s->ctmp3, t0->len + 1, sizeof *s->tmp3);
+        if (!p) return -1;
+        s->tmp3 = p;
     }
-    gm = sd__mono_node(s, content, s->tmp3, ncand);
-    /* R = Q / (content * gm) */
-    R = sd__poly_new(s);
-    if (!R || !gm) return NULL;
-    {
-        fac *inv;
-        size_t cinv = 0;
-        cf ic = cf_inv(content);
-        inv = st_grow(s, NULL, &cinv, ncand + 1, sizeof(fac));
-        if (!inv) return NULL;
-        for (j = 0; j < ncand; j++) {
-            inv[j] = s->tmp3[j];
-            inv[j].en = -inv[j].en;
-        }
-        for (i = 0; i < Q->nt; i++) {
+    for (j = 0; j < t0->len; j++) {
+        fac m = Q->f[t0->off + j];
+        int ok = 1;
+        for (i = 1; i < Q->nt && ok; i++) {
             const term *t = &Q->t[i];
-            long len;
-            GROWN(s, s->tmp1, s->ctmp1, t->len + ncand + 1);
-            len = sd__mono_mul(s, Q->f + t->off, t->len, inv, ncand, s->tmp1);
-            if (len < 0 || !sd__poly_insert(s, R, cf_mul(t->c, ic), s->tmp1, (size_t)len)) {
-                sd_ctx_dealloc(s->ctx, inv, cinv * sizeof(fac));
-                return NULL;
+            size_t a;
+            ok = 0;
+            for (a = 0; a < t->len; a++) {
+                const fac *f = Q->f + t->off + a;
+                if (f->atom != m.atom) continue;
+                if ((f->en > 0) == (m.en > 0)) {
+                    ok = 1;
+                    if (m.en > 0 ? exp_lt(f->en, f->ed, m.en, m.ed) : exp_lt(m.en, m.ed, f->en, f->ed)) {
+                        m.en = f->en;
+                        m.ed = f->ed;
+                    }
+                }
+                break;
             }
         }
-        sd_ctx_dealloc(s->ctx, inv, cinv * sizeof(fac));
-        sd__poly_finish(s, R);
+        if (ok) s->tmp3[ncand++] = m;
     }
-    /* the atom (positive exponent) in most terms of R */
-    {
-        size_t best_cnt = 1, a;
-        long best = -1;
-        int32_t ben = 0, bed = 1;
-        size_t *cnt = sd_ctx_alloc(s->ctx, (s->natoms + 1) * sizeof(size_t));
-        fac *mn = sd_ctx_alloc(s->ctx, (s->natoms + 1) * sizeof(fac));
-        if (!cnt || !mn) {
-            sd_ctx_dealloc(s->ctx, cnt, (s->natoms + 1) * sizeof(size_t));
-            sd_ctx_dealloc(s->ctx, mn, (s->natoms + 1) * sizeof(fac));
-            s->failed = 1;
+    return (long)ncand;
+}
+
+/* Q / (content * the monomial s->tmp3[0..ncand)), or NULL. */
+static poly *divide_out(st *s, const poly *Q, cf content, size_t ncand)
+{
+    poly *R = sd__poly_new(s);
+    fac *inv;
+    size_t cinv = 0, i, j;
+    cf ic = cf_inv(content);
+    if (!R) return NULL;
+    inv = st_grow(s, NULL, &cinv, ncand + 1, sizeof(fac));
+    if (!inv) return NULL;
+    for (j = 0; j < ncand; j++) {
+        inv[j] = s->tmp3[j];
+        inv[j].en = -inv[j].en;
+    }
+    for (i = 0; i < Q->nt; i++) {
+        const term *t = &Q->t[i];
+        long len;
+        GROWN(s, s->tmp1, s->ctmp1, t->len + ncand + 1);
+        len = sd__mono_mul(s, Q->f + t->off, t->len, inv, ncand, s->tmp1);
+        if (len < 0 || !sd__poly_insert(s, R, cf_mul(t->c, ic), s->tmp1, (size_t)len)) {
+            sd_ctx_dealloc(s->ctx, inv, cinv * sizeof(fac));
             return NULL;
         }
-        memset(cnt, 0, (s->natoms + 1) * sizeof(size_t));
-        for (i = 0; i < R->nt; i++) {
-            const term *t = &R->t[i];
-            for (j = 0; j < t->len; j++) {
-                const fac *f = R->f + t->off + j;
-                if (f->en <= 0) continue;
-                if (cnt[f->atom] == 0 || exp_lt(f->en, f->ed, mn[f->atom].en, mn[f->atom].ed)) mn[f->atom] = *f;
-                cnt[f->atom]++;
-            }
-        }
-        for (a = 0; a < s->natoms; a++) {
-            if (cnt[a] < 2) continue;
-            if (best < 0 || cnt[a] > best_cnt ||
-                (cnt[a] == best_cnt &&
-                 (exp_lt(ben, bed, mn[a].en, mn[a].ed) ||
-                  (!exp_lt(mn[a].en, mn[a].ed, ben, bed) &&
-                   sd_expr_cmp(s->atoms[a].node, s->atoms[best].node) < 0)))) {
-                best = (long)a;
-                best_cnt = cnt[a];
-                ben = mn[a].en;
-                bed = mn[a].ed;
-            }
-        }
+    }
+    sd_ctx_dealloc(s->ctx, inv, cinv * sizeof(fac));
+    sd__poly_finish(s, R);
+    return R;
+}
+
+/* The atom with a positive exponent in most terms of R (at least two; ties:
+ * the smaller power, then the smaller atom node), its smallest power in
+ * *ben / *bed; -1 if none, -2 on failure. */
+static long most_common_atom(st *s, const poly *R, int32_t *ben, int32_t *bed)
+{
+    size_t best_cnt = 1, a, i, j;
+    long best = -1;
+    size_t *cnt = sd_ctx_alloc(s->ctx, (s->natoms + 1) * sizeof(size_t));
+    fac *mn = sd_ctx_alloc(s->ctx, (s->natoms + 1) * sizeof(fac));
+    *ben = 0;
+    *bed = 1;
+    if (!cnt || !mn) {
         sd_ctx_dealloc(s->ctx, cnt, (s->natoms + 1) * sizeof(size_t));
         sd_ctx_dealloc(s->ctx, mn, (s->natoms + 1) * sizeof(fac));
-        if (best < 0) {
-            body = sd__poly_node(s, R);
-        } else {
-            poly *W = sd__poly_new(s), *Rest = sd__poly_new(s);
-            fac d;
-            sd_expr *wn, *rn;
-            if (!W || !Rest) return NULL;
-            d.atom = (uint32_t)best;
-            d.en = -ben;
-            d.ed = bed;
-            for (i = 0; i < R->nt; i++) {
-                const term *t = &R->t[i];
-                int has = 0;
-                for (j = 0; j < t->len; j++)
-                    if (R->f[t->off + j].atom == (uint32_t)best && R->f[t->off + j].en > 0) has = 1;
-                if (has) {
-                    long len;
-                    GROWN(s, s->tmp1, s->ctmp1, t->len + 2);
-                    len = sd__mono_mul(s, R->f + t->off, t->len, &d, 1, s->tmp1);
-                    if (len < 0 || !sd__poly_insert(s, W, t->c, s->tmp1, (size_t)len)) return NULL;
-                } else if (!sd__poly_insert(s, Rest, t->c, R->f + t->off, t->len)) {
-                    return NULL;
-                }
-            }
-            sd__poly_finish(s, W);
-            sd__poly_finish(s, Rest);
-            d.en = ben;
-            wn = sd_expr_mul(s->ctx, sd__fac_node(s, &d), factor_poly(s, W, depth + 1));
-            rn = factor_poly(s, Rest, depth + 1);
-            body = sd_expr_add(s->ctx, wn, rn);
+        s->failed = 1;
+        return -2;
+    }
+    memset(cnt, 0, (s->natoms + 1) * sizeof(size_t));
+    for (i = 0; i < R->nt; i++) {
+        const term *t = &R->t[i];
+        for (j = 0; j < t->len; j++) {
+            const fac *f = R->f + t->off + j;
+            if (f->en <= 0) continue;
+            if (cnt[f->atom] == 0 || exp_lt(f->en, f->ed, mn[f->atom].en, mn[f->atom].ed)) mn[f->atom] = *f;
+            cnt[f->atom]++;
         }
     }
+    for (a = 0; a < s->natoms; a++) {
+        if (cnt[a] < 2) continue;
+        if (best < 0 || cnt[a] > best_cnt ||
+            (cnt[a] == best_cnt &&
+             (exp_lt(*ben, *bed, mn[a].en, mn[a].ed) ||
+              (!exp_lt(mn[a].en, mn[a].ed, *ben, *bed) &&
+               sd_expr_cmp(s->atoms[a].node, s->atoms[best].node) < 0)))) {
+            best = (long)a;
+            best_cnt = cnt[a];
+            *ben = mn[a].en;
+            *bed = mn[a].ed;
+        }
+    }
+    sd_ctx_dealloc(s->ctx, cnt, (s->natoms + 1) * sizeof(size_t));
+    sd_ctx_dealloc(s->ctx, mn, (s->natoms + 1) * sizeof(fac));
+    return best;
+}
+
+static sd_expr *factor_poly(st *s, const poly *Q, int depth);
+
+/* R as at^(ben/bed) * (the terms with atom at, divided) + the others,
+ * each factored in turn. */
+static sd_expr *split_on_atom(st *s, const poly *R, uint32_t at, int32_t ben, int32_t bed, int depth)
+{
+    poly *W = sd__poly_new(s), *Rest = sd__poly_new(s);
+    fac d;
+    sd_expr *wn, *rn;
+    size_t i, j;
+    if (!W || !Rest) return NULL;
+    d.atom = at;
+    d.en = -ben;
+    d.ed = bed;
+    for (i = 0; i < R->nt; i++) {
+        const term *t = &R->t[i];
+        int has = 0;
+        for (j = 0; j < t->len; j++)
+            if (R->f[t->off + j].atom == at && R->f[t->off + j].en > 0) has = 1;
+        if (has) {
+            long len;
+            GROWN(s, s->tmp1, s->ctmp1, t->len + 2);
+            len = sd__mono_mul(s, R->f + t->off, t->len, &d, 1, s->tmp1);
+            if (len < 0 || !sd__poly_insert(s, W, t->c, s->tmp1, (size_t)len)) return NULL;
+        } else if (!sd__poly_insert(s, Rest, t->c, R->f + t->off, t->len)) {
+            return NULL;
+        }
+    }
+    sd__poly_finish(s, W);
+    sd__poly_finish(s, Rest);
+    d.en = ben;
+    wn = sd_expr_mul(s->ctx, sd__fac_node(s, &d), factor_poly(s, W, depth + 1));
+    rn = factor_poly(s, Rest, depth + 1);
+    return sd_expr_add(s->ctx, wn, rn);
+}
+
+static sd_expr *factor_poly(st *s, const poly *Q, int depth)
+{
+    cf content;
+    long ncand, best;
+    int32_t ben, bed;
+    poly *R;
+    sd_expr *gm, *body;
+    if (!Q) return NULL;
+    if (Q->nt == 0) return s->ctx->zero;
+    if (Q->nt == 1 || depth > 200) return sd__poly_node(s, Q);
+    content = poly_content(Q);
+    ncand = gcd_monomial(s, Q);
+    if (ncand < 0) return NULL;
+    gm = sd__mono_node(s, content, s->tmp3, (size_t)ncand);
+    if (!gm) return NULL;
+    R = divide_out(s, Q, content, (size_t)ncand);
+    if (!R) return NULL;
+    best = most_common_atom(s, R, &ben, &bed);
+    if (best == -2) return NULL;
+    body = best < 0 ? sd__poly_node(s, R) : split_on_atom(s, R, (uint32_t)best, ben, bed, depth);
     return sd_expr_mul(s->ctx, gm, body);
 }
 
