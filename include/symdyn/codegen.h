@@ -1,6 +1,6 @@
 /*
- * symdyn/codegen.h -- emitters: C headers, LaTeX and plain text of derived
- * dynamics (src/codegen).
+ * symdyn/codegen.h -- the C code generator: a firmware-ready header of
+ * derived dynamics and the operation counts of its functions (src/codegen).
  *
  * Conventions: those of symdyn/expr.h.  Every emitter takes the dynamics
  * first and appends to an sd_buf given last, and returns SD_OK or an error
@@ -15,6 +15,10 @@
 #define SYMDYN_CODEGEN_H
 
 #include "symdyn/model.h"
+/* The text and LaTeX listings (sd_emit_text, sd_emit_latex) have their own
+ * header now; it is included here so that callers of the old one still
+ * compile. */
+#include "symdyn/emit.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -47,14 +51,6 @@ typedef struct sd_function_stats {
 /* Operation counts of each generated function, in the order of the header. */
 SD_API sd_status sd_codegen_stats(const sd_dynamics *d, const sd_codegen_opts *opts,
                                   sd_function_stats stats[SD_CODEGEN_NFUNCS]);
-
-/* `NAME = expr` lines (T, U, L, M[i,j], C[i,j], G[i], D[i], tau[i]) in the
- * syntax of sd_parse, indices from 1. */
-SD_API sd_status sd_emit_text(const sd_dynamics *d, sd_buf *out);
-
-/* The Lagrangian, M, C, G (and D) as bmatrix and each equation of motion, in
- * amsmath LaTeX; standalone != 0 gives a whole document for pdflatex. */
-SD_API sd_status sd_emit_latex(const sd_dynamics *d, int standalone, sd_buf *out);
 
 /* Operations the generator's lowering needs to evaluate these roots together
  * (shared work counted once), with exactly the lowering of the emitted code:

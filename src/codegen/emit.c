@@ -12,7 +12,7 @@
 #include <string.h>
 
 #include "expr/ptrmap.h"
-#include "symdyn/codegen.h"
+#include "symdyn/emit.h"
 
 static sd_expr *pick1(sd_expr *plain, sd_expr *compact)
 {
