@@ -635,48 +635,40 @@ static sd_status cmd_info(sd_dynamics *d, const sd_model *m, sd_buf *b)
 
 /* Returns 0 (OK printed into b), EXIT_INPUT (failure printed), or -1 for a
  * context error still to be reported. */
-static int cmd_check(sd_dynamics *d, const sd_model *m, sd_buf *b)
+static int cmd_check(sd_dynamics *d, sd_buf *b)
 {
-    sd_ctx *ctx = d->ctx;
-    size_t n = d->n, i, j;
-    for (i = 0; i < n; i++) {
-        sd_expr *r = sd_dynamics_el_residual(d, i);
-        sd_expr *diff = sd_expr_normal(ctx, sd_expr_sub(ctx, r, d->tau[i]));
-        if (!diff)
-            return -1;
-        if (!sd_expr_is_zero(diff)) {
-            sd_buf txt;
-            sd_buf_init(&txt, ctx);
-            sd_print_text(&txt, diff);
-            fprintf(stderr,
-                    "symdyn: error: check failed: %s: el_residual - tau of coordinate %s "
-                    "is not 0 but %.400s%s\n",
-                    sd_model_name(m), sd_expr_name(d->q[i]),
-                    txt.data && !txt.failed ? txt.data : "(unprintable)",
-                    txt.len > 400 ? "..." : "");
-            sd_buf_free(&txt);
-            return EXIT_INPUT;
-        }
-    }
-    for (i = 0; i < n; i++)
-        for (j = i + 1; j < n; j++) {
-            sd_expr *a = d->M[i * n + j], *c = d->M[j * n + i];
-            int eq = a == c ? 1 : sd_expr_equal(ctx, a, c);
-            if (eq < 0)
-                return -1;
-            if (!eq) {
-                fprintf(stderr,
-                        "symdyn: error: check failed: %s: M is not symmetric: "
-                        "M[%zu,%zu] != M[%zu,%zu]\n",
-                        sd_model_name(m), i + 1, j + 1, j + 1, i + 1);
-                return EXIT_INPUT;
-            }
-        }
-    sd_buf_printf(b,
-                  "OK: %s: %zu coordinate%s, Euler-Lagrange residual - tau = 0 for each, "
-                  "M symmetric\n",
-                  sd_model_name(m), n, n == 1 ? "" : "s");
-    return sd_ctx_status(ctx) == SD_OK ? 0 : -1;
+    int passed = 0;
+    sd_buf rep;
+    sd_status st;
+    sd_buf_init(&rep, d->ctx);
+    st = sd_dynamics_check(d, &passed, &rep);
+    if (st == SD_OK && !passed)
+        fprintf(stderr, "symdyn: error: %s", rep.data ? rep.data : "check failed\n");
+    else if (st == SD_OK)
+        sd_buf_putn(b, rep.data ? rep.data : "", rep.len);
+    sd_buf_free(&rep);
+    return st != SD_OK ? -1 : passed ? 0 : EXIT_INPUT;
+}
+
+/* 1 (after the error message) when -o names the input itself: the same
+ * file, also through a symbolic or hard link (same st_dev and st_ino; for
+ * "-" the file standard input is redirected from).  `symdyn c m.sdm -o
+ * m.sdm` would otherwise replace the model by the header and exit 0. */
+static int output_is_input(const options *o)
+{
+    struct stat in, out;
+    int have_in;
+    if (!o->output || strcmp(o->output, "-") == 0 || stat(o->output, &out) != 0)
+        return 0; /* a new file cannot be the input */
+    if (strcmp(o->model, "-") == 0)
+        have_in = fstat(STDIN_FILENO, &in) == 0 && S_ISREG(in.st_mode);
+    else
+        have_in = stat(o->model, &in) == 0;
+    if (!have_in || in.st_dev != out.st_dev || in.st_ino != out.st_ino)
+        return 0;
+    error_msg("output file '%s' is the input model '%s': refusing to overwrite it", o->output,
+              strcmp(o->model, "-") == 0 ? "<stdin>" : o->model);
+    return 1;
 }
 
 static int run(const options *o)
@@ -689,6 +681,10 @@ static int run(const options *o)
     int rc = 0, have_err = 0;
     sd_status s = SD_OK;
 
+    if (output_is_input(o)) {
+        sd_ctx_free(ctx);
+        return EXIT_USAGE;
+    }
     if (!ctx) {
         error_msg("out of memory");
         return EXIT_INPUT;
@@ -747,7 +743,7 @@ static int run(const options *o)
         s = cmd_info(d, m, &out);
         break;
     case CMD_CHECK: {
-        int r = cmd_check(d, m, &out);
+        int r = cmd_check(d, &out);
         if (r > 0) {
             rc = r;
             goto done;

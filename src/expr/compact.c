@@ -60,6 +60,7 @@ static int fset_add(st *s, fset *fs, cf c, int issin, const int32_t *k)
     size_t i, j, h, first = fs->na;
     int32_t sign = 1;
     if (cf_is_zero(c)) return 1;
+    if (!st_work(s)) return 0; /* as in sd__poly_insert */
     for (j = 0; j < fs->na; j++)
         if (k[j]) {
             first = j;
@@ -394,7 +395,7 @@ static sd_expr *trig_recombine(st *s, const poly *P)
             if (grp[i] == g) ix[k++] = i;
         parts[g] = group_node(s, P, ix, k);
         if (!parts[g]) {
-            s->failed = 1;
+            if (!s->abandoned) s->failed = 1;
             goto done;
         }
     }
@@ -610,6 +611,12 @@ static sd_expr *factor_poly(st *s, const poly *Q, int depth)
 
 sd_expr *sd_expr_compact(sd_ctx *ctx, sd_expr *e, size_t nstate, sd_expr *const *state)
 {
+    return sd__compact_work(ctx, e, nstate, state, 0, NULL);
+}
+
+sd_expr *sd__compact_work(sd_ctx *ctx, sd_expr *e, size_t nstate, sd_expr *const *state,
+                          size_t max_terms, size_t *work)
+{
     st s1, s2;
     poly *P, *P2;
     sd_expr *n, *rec = NULL, *r = NULL;
@@ -619,18 +626,28 @@ sd_expr *sd_expr_compact(sd_ctx *ctx, sd_expr *e, size_t nstate, sd_expr *const 
     if (!e || sd_ctx_status(ctx) != SD_OK) return NULL;
     for (i = 0; i < nstate; i++)
         if (!state || !state[i]) return sd__fail(ctx, SD_EINVAL, "sd_expr_compact: NULL state symbol");
-    n = sd_expr_normal(ctx, e);
+    n = sd__normal_work(ctx, e, max_terms, work);
     if (!n) return NULL;
+    if (n == e && !(e->flags & SD_F_NORMAL)) return e; /* gave up (a bound) */
+    if (work && *work == 0) return e;
     /* (1) trig recombination on the normal form */
     sd__st_init(&s1, ctx, MODE_NORMAL, 0);
+    s1.max_work = work ? *work : 0;
     sd__st_prime_pi(&s1);
     P = sd__to_poly(&s1, n);
     if (P && st_ok(&s1)) rec = trig_recombine(&s1, P);
+    st_charge(&s1, work);
+    if (s1.abandoned && !s1.failed && sd_ctx_status(ctx) == SD_OK) {
+        sd__st_free(&s1);
+        return e;
+    }
     sd__st_free(&s1);
+    if (work && *work == 0) return e;
     if (!rec) goto fail;
     /* (2) collect by the state-dependent part, (3) factor the coefficients;
      * in expand mode, so that recombined cos(q1 + q2) stays one atom */
     sd__st_init(&s2, ctx, MODE_EXPAND, 0);
+    s2.max_work = work ? *work : 0;
     P2 = sd__to_poly(&s2, rec);
     if (!P2 || !st_ok(&s2)) goto fail2;
     if (nstate > 0) {
@@ -670,12 +687,14 @@ sd_expr *sd_expr_compact(sd_ctx *ctx, sd_expr *e, size_t nstate, sd_expr *const 
             }
             sd__poly_finish(&s2, Q);
             parts[g] = sd_expr_mul(ctx, factor_poly(&s2, Q, 0), sn);
-            if (!parts[g]) s2.failed = 1;
+            if (!parts[g] && !s2.abandoned) s2.failed = 1;
         }
         if (st_ok(&s2)) r = sd_expr_add_n(ctx, (size_t)ng, parts);
         sd_ctx_dealloc(ctx, parts, ((size_t)ng + 1) * sizeof(*parts));
     }
 fail2:
+    st_charge(&s2, work);
+    if (s2.abandoned && !s2.failed && sd_ctx_status(ctx) == SD_OK) r = e;
     if (isst) sd_ctx_dealloc(ctx, isst, s2.natoms + 1);
     if (grp) sd_ctx_dealloc(ctx, grp, (P2 ? P2->nt + 1 : 1) * sizeof(size_t));
     sd__st_free(&s2);

@@ -39,6 +39,7 @@
 #define SYMDYN_EXPR_INTERNAL_H
 
 #include "expr/ptrmap.h"
+#include "expr/workform.h"
 #include "symdyn/expr.h"
 
 #include <stdint.h>
@@ -171,6 +172,8 @@ int sd__is_negated(const sd_expr *e);
  * the order of its pairs; children are not checked), else 0.  Always
  * compiled, so that tests can use it; sd__check_canonical asserts it. */
 int sd__canonical_ok(const sd_expr *e);
+
+/* The work-bounded normal and compact forms: expr/workform.h. */
 
 #ifndef NDEBUG
 void sd__check_canonical(const sd_expr *e);

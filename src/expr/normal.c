@@ -573,7 +573,8 @@ void sd__st_prime_pi(st *s)
     }
 }
 
-static sd_expr *normal_impl(sd_ctx *ctx, sd_expr *e, size_t max_terms)
+/* work: NULL for no bound, else the work left, reduced by what is used. */
+static sd_expr *normal_impl(sd_ctx *ctx, sd_expr *e, size_t max_terms, size_t *work)
 {
     st s;
     poly *p;
@@ -582,10 +583,13 @@ static sd_expr *normal_impl(sd_ctx *ctx, sd_expr *e, size_t max_terms)
     if (e->flags & SD_F_NORMAL) return e;
     m = sd__memo_get(&ctx->normal_memo, e, NULL);
     if (m) return m;
+    if (work && *work == 0) return e;
     sd__st_init(&s, ctx, MODE_NORMAL, max_terms);
+    s.max_work = work ? *work : 0;
     sd__st_prime_pi(&s);
     p = sd__to_poly(&s, e);
     if (p && st_ok(&s)) r = sd__poly_node(&s, p);
+    st_charge(&s, work);
     if (s.abandoned && !s.failed && sd_ctx_status(ctx) == SD_OK) {
         sd__st_free(&s);
         return e;
@@ -602,12 +606,17 @@ static sd_expr *normal_impl(sd_ctx *ctx, sd_expr *e, size_t max_terms)
 
 sd_expr *sd_expr_normal(sd_ctx *ctx, sd_expr *e)
 {
-    return normal_impl(ctx, e, 0);
+    return normal_impl(ctx, e, 0, NULL);
 }
 
 sd_expr *sd_expr_normal_bounded(sd_ctx *ctx, sd_expr *e, size_t max_terms)
 {
-    return normal_impl(ctx, e, max_terms);
+    return normal_impl(ctx, e, max_terms, NULL);
+}
+
+sd_expr *sd__normal_work(sd_ctx *ctx, sd_expr *e, size_t max_terms, size_t *work)
+{
+    return normal_impl(ctx, e, max_terms, work);
 }
 
 int sd_expr_equal(sd_ctx *ctx, sd_expr *a, sd_expr *b)

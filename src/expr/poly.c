@@ -20,6 +20,7 @@ poly *sd__poly_new(st *s)
 {
     poly *p;
     if (!st_ok(s)) return NULL;
+    if (!st_work(s)) return NULL;
     GROWN(s, s->all, s->call, s->nall + 1);
     p = sd_ctx_alloc(s->ctx, sizeof(poly));
     if (!p) {
@@ -71,6 +72,10 @@ int sd__poly_insert(st *s, poly *p, cf c, const fac *f, size_t n)
     term *t;
     if (cf_is_zero(c)) return 1;
     if (!st_ok(s)) return 0;
+    /* Every polynomial operation goes through here, so counting insertions
+     * bounds the time of a normal form whatever the number of terms its
+     * intermediate results keep (cancelling products stay small). */
+    if (!st_work(s)) return 0;
     if (p->icap < 2 * (p->nt + 1) + 8) {
         if (!poly_rehash(s, p, p->icap ? p->icap * 2 : 16)) return 0;
     }

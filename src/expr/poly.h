@@ -184,6 +184,8 @@ typedef struct st {
     sd_ctx *ctx;
     int mode;
     size_t max_terms; /* 0: no bound */
+    size_t max_work;  /* 0: no bound; else the work allowed (sd__normal_work) */
+    size_t work;      /* work so far: term insertions and polynomials made */
     int abandoned;    /* bound exceeded: give up quietly */
     int failed;       /* an error is set in ctx */
     int depth;
@@ -198,6 +200,23 @@ typedef struct st {
     size_t ctmp1, ctmp2, ctmp3, ctmp4;
     int pi_atom; /* index of pi, -1 until seen */
 } st;
+
+/* One unit of work of s (a term insertion or a polynomial made); 0 when
+ * its budget is spent, which abandons the call quietly. */
+static inline int st_work(st *s)
+{
+    if (s->max_work && ++s->work > s->max_work) {
+        s->abandoned = 1;
+        return 0;
+    }
+    return 1;
+}
+
+/* The work of s charged to *work (NULL: unbounded). */
+static inline void st_charge(const st *s, size_t *work)
+{
+    if (work) *work = s->work < *work ? *work - s->work : 0;
+}
 
 static inline int st_ok(const st *s)
 {

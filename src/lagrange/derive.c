@@ -20,7 +20,14 @@
  * normal form where the entries are small enough for that to pay.  Measured
  * (ops of the generated M / C / G / tau): PUMA 560 294 / 978 / 41 / 523,
  * Panda 1318 / 4582 / 201 / 964, iiwa 907 / 3315 / 132 / 753.
+ *
+ * The Newton-Euler forms hold only where masses, centres of mass, inertias,
+ * motor data, rotation axes and gravity are constants (ne_applies); where
+ * one depends on a coordinate, every quantity comes from the Lagrangian
+ * alone: M from the Jacobians, C by Christoffel, V = C qd, G = dU/dq and
+ * tau = M qdd + V + G + D (issue 11, item 1).
  */
+#include "expr/workform.h"
 #include "lagrange/frames.h"
 #include "lagrange/rnea.h"
 #include "lower/lower.h"
@@ -122,7 +129,7 @@ static size_t ops_cost(cands *cs, sd_expr *const *v, size_t limit)
     size_t k;
     if (!cs->dag) {
         int over;
-        sd_status st = sd__count_ops_below(cs->ctx, cs->count, v, limit, &oc, &over);
+        sd_status st = sd__count_ops_below(cs->ctx, cs->count, v, 0, limit, &oc, &over);
         if (st == SD_OK) return oc.add + oc.mul + oc.div;
         if (st == SD_ENOMEM) return (size_t)-1;
         sd_ctx_clear_error(cs->ctx);
@@ -259,6 +266,46 @@ done:
     return sd_ctx_status(ctx);
 }
 
+/* 1 if e depends on a coordinate of m (velocities and accelerations are
+ * refused where the model is built). */
+static int has_coord(const sd_model *m, const sd_expr *e)
+{
+    size_t i;
+    for (i = 0; i < m->coords.n; i++)
+        if (e && sd_expr_has(m->ctx, e, m->coords.v[i].q)) return 1;
+    return 0;
+}
+
+static int any_coord(const sd_model *m, size_t count, sd_expr *const *v)
+{
+    size_t k;
+    for (k = 0; k < count; k++)
+        if (has_coord(m, v[k])) return 1;
+    return 0;
+}
+
+/* The body-frame angular velocity that a rotation L(q) about an axis that
+ * itself moves contributes per unit rate of coordinate j: vee of the
+ * antisymmetric part of L^T dL/dq_j (exactly skew where L is a rotation).
+ * For a fixed axis u this is u d(angle)/dq_j, the shortcut compose_frame
+ * takes otherwise. */
+static void moving_axis_rate(sd_ctx *ctx, sd_expr *const L[9], sd_expr *qj, sd_expr *w[3])
+{
+    static const int rk[3][2] = {{2, 1}, {0, 2}, {1, 0}};
+    sd_expr *dL[9], *half = sd_expr_rational(ctx, 1, 2);
+    int k, r;
+    for (k = 0; k < 9; k++) dL[k] = sd_expr_diff(ctx, L[k], qj);
+    for (r = 0; r < 3; r++) {
+        int a = rk[r][0], b = rk[r][1], mm;
+        sd_expr *t[6];
+        for (mm = 0; mm < 3; mm++) {
+            t[mm] = sd_expr_mul(ctx, L[mm * 3 + a], dL[mm * 3 + b]);
+            t[mm + 3] = sd_expr_neg(ctx, sd_expr_mul(ctx, L[mm * 3 + b], dL[mm * 3 + a]));
+        }
+        w[r] = sd_expr_mul(ctx, half, sd_expr_add_n(ctx, 6, t));
+    }
+}
+
 static sd_status compose_frame(sd_model *m, size_t fi, fstate *fs, const fstate *parent)
 {
     sd_ctx *ctx = m->ctx;
@@ -285,6 +332,7 @@ static sd_status compose_frame(sd_model *m, size_t fi, fstate *fs, const fstate 
                               FRAME_BOUND);
         } else {
             sd_expr *L[9], *axis[3], *R2[9];
+            int moving = x->kind == SD_ROT_AXIS && any_coord(m, 3, x->axis);
             sd__local_rot(ctx, x, L, axis);
             for (r = 0; r < 3; r++)
                 for (k = 0; k < 3; k++) {
@@ -296,12 +344,13 @@ static sd_status compose_frame(sd_model *m, size_t fi, fstate *fs, const fstate 
             memcpy(fs->R, R2, sizeof R2);
             /* Body-frame angular velocity: w' = L^T w + axis * d(angle)/dt. */
             for (j = 0; j < n; j++) {
-                sd_expr *w[3], *da = sd_expr_diff(ctx, x->amount, m->coords.v[j].q);
+                sd_expr *w[3], *rate[3], *da = sd_expr_diff(ctx, x->amount, m->coords.v[j].q);
+                if (moving) moving_axis_rate(ctx, L, m->coords.v[j].q, rate);
                 for (r = 0; r < 3; r++) {
                     sd_expr *t[4];
                     int mm;
                     for (mm = 0; mm < 3; mm++) t[mm] = sd_expr_mul(ctx, L[mm * 3 + r], fs->Jw[3 * j + mm]);
-                    t[3] = sd_expr_mul(ctx, axis[r], da);
+                    t[3] = moving ? rate[r] : sd_expr_mul(ctx, axis[r], da);
                     w[r] = nb(ctx, sd_expr_add_n(ctx, 4, t), FRAME_BOUND);
                 }
                 for (r = 0; r < 3; r++) fs->Jw[3 * j + r] = w[r];
@@ -357,7 +406,7 @@ static void tri_put(size_t n, sd_expr *const *tri, sd_expr **M)
 /* See choose_mass. */
 #define ALT_MAX_RATIO 2
 
-static sd_status choose_mass(sd_model *m, sd_dynamics *d, int simplify, sd_expr **alt)
+static sd_status choose_mass(sd_model *m, sd_dynamics *d, int simplify, int ne, sd_expr **alt)
 {
     sd_ctx *ctx = m->ctx;
     size_t n = d->n, nt = n * (n + 1) / 2, i, j, e;
@@ -370,7 +419,7 @@ static sd_status choose_mass(sd_model *m, sd_dynamics *d, int simplify, sd_expr 
         tri_get(n, d->M, v);
         cands_done(&cs);
     }
-    if ((v = cands_new(&cs)) != NULL && sd__rnea(m, SD__RNEA_ACC, tacc) == SD_OK) {
+    if (ne && (v = cands_new(&cs)) != NULL && sd__rnea(m, SD__RNEA_ACC, tacc) == SD_OK) {
         for (i = 0, e = 0; i < n; i++)
             for (j = 0; j <= i; j++) v[e++] = sd_expr_diff(ctx, tacc[i], d->qdd[j]);
         cands_done(&cs);
@@ -400,23 +449,25 @@ static sd_status choose_mass(sd_model *m, sd_dynamics *d, int simplify, sd_expr 
  * most (DAG size of M) * n node visits: built only below CHR_BUDGET of them
  * (the Panda's M needs ~15000). */
 #define CHR_BUDGET 1000000
-static sd_status choose_coriolis(sd_model *m, sd_dynamics *d, int simplify, sd_expr *half,
+static sd_status choose_coriolis(sd_model *m, sd_dynamics *d, int simplify, int ne, sd_expr *half,
                                  sd_expr *const *altM)
 {
     sd_ctx *ctx = m->ctx;
     size_t n = d->n, nn = n * n, i, j, msize;
     sd_expr **v;
     cands cs;
-    if (sd__rnea(m, SD__RNEA_VEL, d->V) != SD_OK) return sd_ctx_status(ctx);
+    if (ne && sd__rnea(m, SD__RNEA_VEL, d->V) != SD_OK) return sd_ctx_status(ctx);
     cands_init(&cs, ctx, nn, simplify);
-    if ((v = cands_new(&cs)) != NULL) {
+    if (ne && (v = cands_new(&cs)) != NULL) {
         for (i = 0; i < n; i++)
             for (j = 0; j < n; j++)
                 v[i * n + j] = sd_expr_mul(ctx, half, sd_expr_diff(ctx, d->V[i], d->qd[j]));
         cands_done(&cs);
     }
     msize = sd_expr_dag_size_n(ctx, nn, d->M);
-    if (msize * n <= CHR_BUDGET && (v = cands_new(&cs)) != NULL) {
+    /* Without Newton-Euler the Christoffel form is the only one, whatever
+     * its size. */
+    if ((!ne || msize * n <= CHR_BUDGET) && (v = cands_new(&cs)) != NULL) {
         christoffel(ctx, n, d->M, d->q, d->qd, half, v);
         cands_done(&cs);
     }
@@ -430,6 +481,16 @@ static sd_status choose_coriolis(sd_model *m, sd_dynamics *d, int simplify, sd_e
     }
     if (sd_ctx_status(ctx) == SD_OK && cs.nc > 0) memcpy(d->C, cands_best(&cs), nn * sizeof *d->C);
     cands_free(&cs);
+    if (!ne && sd_ctx_status(ctx) == SD_OK) {
+        /* V = C qd, row by row */
+        sd_expr **t = new_vec(ctx, n);
+        if (!t) return sd_ctx_status(ctx);
+        for (i = 0; i < n; i++) {
+            for (j = 0; j < n; j++) t[j] = sd_expr_mul(ctx, d->C[i * n + j], d->qd[j]);
+            d->V[i] = sd_expr_add_n(ctx, n, t);
+        }
+        free_vec(ctx, t, n);
+    }
     return sd_ctx_status(ctx);
 }
 
@@ -451,7 +512,7 @@ static sd_status choose_normal(sd_ctx *ctx, sd_expr **v, size_t count)
 
 /* G: dU/dq (in d->G on entry) and the Newton-Euler tau of gravity and
  * potential terms alone, and their normal forms. */
-static sd_status choose_gravity(sd_model *m, sd_dynamics *d, int simplify)
+static sd_status choose_gravity(sd_model *m, sd_dynamics *d, int simplify, int ne)
 {
     sd_ctx *ctx = m->ctx;
     size_t n = d->n;
@@ -462,7 +523,7 @@ static sd_status choose_gravity(sd_model *m, sd_dynamics *d, int simplify)
         memcpy(v, d->G, n * sizeof *v);
         cands_done(&cs);
     }
-    if ((v = cands_new(&cs)) != NULL && sd__rnea(m, SD__RNEA_STATIC, v) == SD_OK) cands_done(&cs);
+    if (ne && (v = cands_new(&cs)) != NULL && sd__rnea(m, SD__RNEA_STATIC, v) == SD_OK) cands_done(&cs);
     if (simplify) cands_add_normal(&cs, 0);
     if (simplify) cands_add_normal(&cs, 1);
     if (sd_ctx_status(ctx) == SD_OK && cs.nc > 0) memcpy(d->G, cands_best(&cs), n * sizeof *d->G);
@@ -520,6 +581,51 @@ static sd_status check_model(sd_model *m)
     return SD_OK;
 }
 
+/* 1 if the Newton-Euler recursion (rnea.c) gives this model's equations.
+ * It treats masses, centres of mass, inertias, point masses, rotor
+ * inertias, gear ratios, rotation axes and gravity as constants of the
+ * motion: where one depends on a coordinate its time derivative (dm/dt,
+ * dc/dt, ...) is missing from the recursion, and the equations would be
+ * wrong.  Those models get the Euler-Lagrange forms only. */
+static int ne_applies(const sd_model *m)
+{
+    size_t i, k;
+    if (any_coord(m, 3, m->gravity)) return 0;
+    for (i = 0; i < m->points.n; i++)
+        if (has_coord(m, m->points.v[i].mass)) return 0;
+    for (i = 0; i < m->bodies.n; i++) {
+        const sd__body *b = &m->bodies.v[i];
+        if (has_coord(m, b->mass) || any_coord(m, 3, b->com) || any_coord(m, 9, b->inertia))
+            return 0;
+    }
+    for (i = 0; i < m->motors.n; i++)
+        if (has_coord(m, m->motors.v[i].im) || has_coord(m, m->motors.v[i].kr)) return 0;
+    for (i = 0; i < m->frames.n; i++)
+        for (k = 0; k < m->frames.v[i].n; k++)
+            if (m->frames.v[i].x[k].kind == SD_ROT_AXIS &&
+                any_coord(m, 3, m->frames.v[i].x[k].axis))
+                return 0;
+    return 1;
+}
+
+/* tau = M qdd + V + G from the chosen M, V and G (D is added by the
+ * caller): the Euler-Lagrange equation where Newton-Euler does not apply. */
+static sd_status assemble_tau(sd_dynamics *d)
+{
+    sd_ctx *ctx = d->ctx;
+    size_t n = d->n, i, j;
+    sd_expr **t = new_vec(ctx, n + 2);
+    if (!t) return sd_ctx_status(ctx);
+    for (i = 0; i < n; i++) {
+        for (j = 0; j < n; j++) t[j] = sd_expr_mul(ctx, d->M[i * n + j], d->qdd[j]);
+        t[n] = d->V[i];
+        t[n + 1] = d->G[i];
+        d->tau[i] = sd_expr_add_n(ctx, n + 2, t);
+    }
+    free_vec(ctx, t, n + 2);
+    return sd_ctx_status(ctx);
+}
+
 /* Terms past which an entry is not brought to its compact printing form:
  * compacting needs the full normal form, which for a 7-joint arm's entries
  * has tens of thousands of terms and takes seconds per entry, and a
@@ -527,16 +633,48 @@ static sd_status check_model(sd_model *m)
  * entries print in their plain (shared-DAG) form instead. */
 #define COMPACT_BOUND 400
 
-static sd_expr *compact_bounded(sd_ctx *ctx, sd_expr *e, size_t nstate, sd_expr *const *state)
+/* Work (see sd__normal_work) allowed for the compact forms: per entry and
+ * for all of them together.  The number of terms alone does not bound it:
+ * products that cancel stay small while costing the product of their
+ * sizes (a planar chain of 10 rigid links took 28 s and 0.8 GB).  An entry
+ * whose budget is spent prints in its plain form.  The lecture examples
+ * need at most ~2000 per entry. */
+#define COMPACT_WORK_ENTRY 200000
+#define COMPACT_WORK_TOTAL 1000000
+
+static sd_expr *compact_bounded(sd_ctx *ctx, sd_expr *e, size_t nstate, sd_expr *const *state,
+                                size_t *budget)
 {
-    sd_expr *nf = sd_expr_normal_bounded(ctx, e, COMPACT_BOUND);
-    if (!nf) return NULL;
-    if (nf == e && !(sd_expr_kind(e) != SD_ADD && sd_expr_kind(e) != SD_MUL)) {
-        /* normal_bounded gives e back both when e is already normal and when
-         * it gave up: only a small e is worth the unbounded call */
-        if (sd_expr_dag_size(ctx, e) > COMPACT_BOUND) return e;
-    }
-    return sd_expr_compact(ctx, nf, nstate, state);
+    size_t work = *budget < COMPACT_WORK_ENTRY ? *budget : COMPACT_WORK_ENTRY, before = work;
+    sd_expr *nf = sd__normal_work(ctx, e, COMPACT_BOUND, &work), *r = nf;
+    /* the bounded normal form gives e back both when e is already normal
+     * and when it gave up: only a small e is worth compacting then */
+    if (nf && !(nf == e && (sd_expr_kind(e) == SD_ADD || sd_expr_kind(e) == SD_MUL) &&
+                sd_expr_dag_size(ctx, e) > COMPACT_BOUND))
+        r = sd__compact_work(ctx, nf, nstate, state, 0, &work);
+    *budget -= before - work;
+    return r;
+}
+
+/* The forms M, C, G, D, tau, T, U (plain or compact) without 1 - cos^2
+ * cancellations (trig_form.c); a NULL vector is skipped. */
+static sd_status sound_forms(sd_dynamics *d, int compact)
+{
+    size_t n = d->n, k;
+    sd_expr **v[7];
+    size_t len[7] = {n * n, n * n, n, n, n, 1, 1};
+    sd_status st = SD_OK;
+    v[0] = compact ? d->M_compact : d->M;
+    v[1] = compact ? d->C_compact : d->C;
+    v[2] = compact ? d->G_compact : d->G;
+    v[3] = compact ? d->D_compact : d->D;
+    v[4] = compact ? d->tau_compact : d->tau;
+    v[5] = compact ? &d->T_compact : &d->T;
+    v[6] = compact ? &d->U_compact : &d->U;
+    for (k = 0; k < 7 && st == SD_OK; k++)
+        if (v[k]) st = sd__trig_sound_vec(d->ctx, v[k], len[k]);
+    if (st == SD_OK) st = sd__trig_sound_vec(d->ctx, compact ? &d->L_compact : d->V, compact ? 1 : n);
+    return st;
 }
 
 /* ---- The derivation, stage by stage --------------------------------------
@@ -552,6 +690,7 @@ typedef struct dstate {
     sd_dynamics *d;
     size_t n, nn, nf, nitems, nterms_cap;
     int simplify, compact;
+    int ne; /* the Newton-Euler forms apply (ne_applies) */
     sd_expr *z, *half;
     fstate *fs;        /* per frame: world rotation, origin, angular Jacobian */
     sd_expr **jwbuf;   /* storage of the frames' Jw */
@@ -584,6 +723,7 @@ static sd_status ds_init(dstate *s, sd_model *m, const sd_derive_opts *opts)
     s->nitems = m->points.n + m->bodies.n;
     s->simplify = !(opts && opts->simplify == SD_SIMPLIFY_OFF);
     s->compact = opts ? opts->compact : 0;
+    s->ne = ne_applies(m);
     s->z = sd_expr_int(ctx, 0);
     s->half = sd_expr_rational(ctx, 1, 2);
     if (!s->z || !s->half) return ds_fail(s);
@@ -714,7 +854,7 @@ static sd_status stage_mass_matrix(dstate *s)
             d->M[i * n + j] = sd_expr_add_n(ctx, nt, s->terms);
             d->M[j * n + i] = d->M[i * n + j];
         }
-    if (sd_ctx_status(ctx) != SD_OK || choose_mass(m, d, s->simplify, s->altM) != SD_OK)
+    if (sd_ctx_status(ctx) != SD_OK || choose_mass(m, d, s->simplify, s->ne, s->altM) != SD_OK)
         return ds_fail(s);
     return SD_OK;
 }
@@ -795,7 +935,7 @@ static sd_status stage_gravity(dstate *s)
     s->U = sd_expr_add_n(ctx, nt, ut);
     free_vec(ctx, ut, cap);
     for (i = 0; i < s->n; i++) s->d->G[i] = sd_expr_diff(ctx, s->U, s->d->q[i]);
-    return choose_gravity(m, s->d, s->simplify) != SD_OK ? ds_fail(s) : SD_OK;
+    return choose_gravity(m, s->d, s->simplify, s->ne) != SD_OK ? ds_fail(s) : SD_OK;
 }
 
 /* C qd from the Newton-Euler recursion: O(n) nodes where sum_jk
@@ -812,7 +952,7 @@ static sd_status stage_gravity(dstate *s)
  * M. */
 static sd_status stage_coriolis(dstate *s)
 {
-    if (choose_coriolis(s->m, s->d, s->simplify, s->half, s->altM) != SD_OK) return ds_fail(s);
+    if (choose_coriolis(s->m, s->d, s->simplify, s->ne, s->half, s->altM) != SD_OK) return ds_fail(s);
     if (s->simplify && choose_normal(s->ctx, s->d->V, s->n) != SD_OK) return ds_fail(s);
     return SD_OK;
 }
@@ -840,14 +980,20 @@ static sd_status stage_dissipation(dstate *s)
 }
 
 /* tau by symbolic Newton-Euler: for an n-joint arm a DAG of O(n) nodes
- * instead of M qdd + C qd + G assembled from O(n^2) entries.  Then the
- * energies and the Lagrangian. */
+ * instead of M qdd + C qd + G assembled from O(n^2) entries (that only
+ * where Newton-Euler does not apply).  Then the energies, the Lagrangian,
+ * and the forms without 1 - cos^2 cancellations. */
 static sd_status stage_tau_energies(dstate *s)
 {
     sd_ctx *ctx = s->ctx;
     sd_dynamics *d = s->d;
     size_t i;
-    if (sd__rnea(s->m, SD__RNEA_STATIC | SD__RNEA_VEL | SD__RNEA_ACC, d->tau) != SD_OK) return ds_fail(s);
+    if (s->ne) {
+        if (sd__rnea(s->m, SD__RNEA_STATIC | SD__RNEA_VEL | SD__RNEA_ACC, d->tau) != SD_OK)
+            return ds_fail(s);
+    } else if (assemble_tau(d) != SD_OK) {
+        return ds_fail(s);
+    }
     for (i = 0; i < s->n; i++) d->tau[i] = sd_expr_add(ctx, d->tau[i], d->D[i]);
     if (s->simplify && choose_normal(ctx, d->tau, s->n) != SD_OK) return ds_fail(s);
     if (s->simplify) {
@@ -859,6 +1005,7 @@ static sd_status stage_tau_energies(dstate *s)
     d->L = sd_expr_sub(ctx, s->T, s->U);
     if (s->simplify) d->L = simp(ctx, d->L);
     d->R = s->Rt;
+    if (s->simplify && sound_forms(d, 0) != SD_OK) return ds_fail(s);
     return sd_ctx_status(ctx) != SD_OK ? ds_fail(s) : SD_OK;
 }
 
@@ -867,7 +1014,7 @@ static sd_status stage_compact(dstate *s)
 {
     sd_ctx *ctx = s->ctx;
     sd_dynamics *d = s->d;
-    size_t n = s->n, nn = s->nn, i;
+    size_t n = s->n, nn = s->nn, i, budget = COMPACT_WORK_TOTAL;
     sd_expr **state;
     if (!s->compact) return SD_OK;
     state = new_vec(ctx, 2 * n);
@@ -877,23 +1024,24 @@ static sd_status stage_compact(dstate *s)
     d->G_compact = new_vec(ctx, n), d->D_compact = new_vec(ctx, n);
     d->tau_compact = new_vec(ctx, n);
     if (d->M_compact && d->C_compact && d->G_compact && d->D_compact && d->tau_compact) {
-        d->T_compact = compact_bounded(ctx, d->T, 2 * n, state);
-        d->U_compact = compact_bounded(ctx, d->U, 2 * n, state);
-        d->L_compact = compact_bounded(ctx, d->L, 2 * n, state);
+        d->T_compact = compact_bounded(ctx, d->T, 2 * n, state, &budget);
+        d->U_compact = compact_bounded(ctx, d->U, 2 * n, state, &budget);
+        d->L_compact = compact_bounded(ctx, d->L, 2 * n, state, &budget);
         for (i = 0; i < nn; i++) {
             size_t r = i / n, c = i % n;
             d->M_compact[i] = c < r ? d->M_compact[c * n + r]
-                                    : compact_bounded(ctx, d->M[i], 2 * n, state);
-            d->C_compact[i] = compact_bounded(ctx, d->C[i], 2 * n, state);
+                                    : compact_bounded(ctx, d->M[i], 2 * n, state, &budget);
+            d->C_compact[i] = compact_bounded(ctx, d->C[i], 2 * n, state, &budget);
         }
         for (i = 0; i < n; i++) {
-            d->G_compact[i] = compact_bounded(ctx, d->G[i], 2 * n, state);
-            d->D_compact[i] = compact_bounded(ctx, d->D[i], 2 * n, state);
-            d->tau_compact[i] = compact_bounded(ctx, d->tau[i], 2 * n, state);
+            d->G_compact[i] = compact_bounded(ctx, d->G[i], 2 * n, state, &budget);
+            d->D_compact[i] = compact_bounded(ctx, d->D[i], 2 * n, state, &budget);
+            d->tau_compact[i] = compact_bounded(ctx, d->tau[i], 2 * n, state, &budget);
         }
     }
     free_vec(ctx, state, 2 * n);
-    return sd_ctx_status(ctx) != SD_OK ? ds_fail(s) : SD_OK;
+    if (sd_ctx_status(ctx) != SD_OK || sound_forms(d, 1) != SD_OK) return ds_fail(s);
+    return SD_OK;
 }
 
 sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)

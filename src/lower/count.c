@@ -67,7 +67,7 @@ int sd__prog_analyse(ir *r, const outs *os, prog *p, sd_op_counts *ops)
                 p->live[k->a] = 1;
                 p->uses[k->a]++;
             }
-            if (k->b >= 0 && k->op != OP_NEG && k->op != OP_CALL && k->op != OP_CHECK) {
+            if (k->b >= 0 && k->op != OP_NEG && k->op != OP_CALL) {
                 p->live[k->b] = 1;
                 p->uses[k->b]++;
             }
@@ -148,7 +148,7 @@ static int mark_live(ir *r, unsigned char *live, int **stack, size_t *scap, int 
         }
         if (k->op >= OP_ADD) {
             if (k->a >= 0) kids[nk++] = k->a;
-            if (k->b >= 0 && k->op != OP_NEG && k->op != OP_CALL && k->op != OP_CHECK) kids[nk++] = k->b;
+            if (k->b >= 0 && k->op != OP_NEG && k->op != OP_CALL) kids[nk++] = k->b;
         }
         for (j = 0; j < nk; j++) {
             if (live[kids[j]]) continue;
@@ -164,7 +164,7 @@ static int mark_live(ir *r, unsigned char *live, int **stack, size_t *scap, int 
  * with prelower.  Stops (returns 1, *out a lower bound) once the live
  * operations of the roots lowered so far reach climit (adds + muls + divs)
  * or wlimit (op_cost); 0 when done (*out exact), -1 on error. */
-static int count_once(sd_ctx *ctx, size_t n, sd_expr *const *roots, int pre, size_t climit,
+static int count_once(sd_ctx *ctx, int fl, size_t n, sd_expr *const *roots, int pre, size_t climit,
                       double wlimit, sd_op_counts *out)
 {
     ir r;
@@ -178,7 +178,7 @@ static int count_once(sd_ctx *ctx, size_t n, sd_expr *const *roots, int pre, siz
     sd_op_counts part;
     memset(&os, 0, sizeof os);
     memset(&part, 0, sizeof part);
-    sd__ir_init(&r, ctx, NULL, 0, (1 << V_NCLASS) - 1);
+    sd__ir_init(&r, ctx, NULL, fl, 0, (1 << V_NCLASS) - 1);
     r.anysym = 1;
     rs.e = (sd_expr **)roots;
     rs.n = rs.cap = n;
@@ -215,8 +215,8 @@ static int count_once(sd_ctx *ctx, size_t n, sd_expr *const *roots, int pre, siz
  * plain order on a tie) kept.  The prelower order stops as soon as it cannot
  * be cheaper than the plain one; with a limit both stop once they reach it
  * (the result is then >= limit whichever would have been kept). */
-sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, size_t limit,
-                              sd_op_counts *out, int *over)
+sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, int use_float,
+                              size_t limit, sd_op_counts *out, int *over)
 {
     sd_op_counts a, b;
     int ra, rb = 0;
@@ -226,16 +226,16 @@ sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, size
     memset(&a, 0, sizeof a);
     memset(&b, 0, sizeof b);
     *over = 0;
-    ra = count_once(ctx, n, roots, 0, limit, HUGE_VAL, &a);
+    ra = count_once(ctx, use_float, n, roots, 0, limit, HUGE_VAL, &a);
     if (ra == 0) {
         /* b is kept only if sd__op_cost(b) < sd__op_cost(a) */
-        rb = count_once(ctx, n, roots, 1, SIZE_MAX, sd__op_cost(&a), &b);
+        rb = count_once(ctx, use_float, n, roots, 1, SIZE_MAX, sd__op_cost(&a), &b);
         if (rb == 1) b = a, rb = 2; /* b cannot win */
     } else if (ra == 1) {
-        rb = count_once(ctx, n, roots, 1, limit, HUGE_VAL, &b);
+        rb = count_once(ctx, use_float, n, roots, 1, limit, HUGE_VAL, &b);
         /* a >= limit; b too, or b exact: then a (>= its partial) decides */
         if (rb == 0 && !(sd__op_cost(&b) < sd__op_cost(&a)))
-            ra = count_once(ctx, n, roots, 0, SIZE_MAX, HUGE_VAL, &a);
+            ra = count_once(ctx, use_float, n, roots, 0, SIZE_MAX, HUGE_VAL, &a);
     }
     if (ra < 0 || rb < 0) return sd_ctx_status(ctx) ? sd_ctx_status(ctx) : SD_EINVAL;
     if (ra == 1 && rb == 1) {

@@ -41,11 +41,12 @@ static void lin_free(ir *r)
     r->lstampcap = r->lccap = r->lreccap = 0;
 }
 
-void sd__ir_init(ir *r, sd_ctx *ctx, const sd_memo *syms, int libm_trig, int allowed)
+void sd__ir_init(ir *r, sd_ctx *ctx, const sd_memo *syms, int fl, int libm_trig, int allowed)
 {
     memset(r, 0, sizeof *r);
     r->ctx = ctx;
     r->syms = syms;
+    r->fl = fl;
     r->libm_trig = libm_trig;
     r->allowed = allowed;
 }
@@ -224,11 +225,11 @@ int sd__ir_call(ir *r, int fn, int a)
     return sd__ir_intern(r, &k);
 }
 
-int sd__ir_check(ir *r, int a)
+int sd__ir_check(ir *r, int a, int tol)
 {
     irn k;
-    if (a < 0) return -1;
-    k = sd__irn_make(OP_CHECK, a, -1);
+    if (a < 0 || tol < 0) return -1;
+    k = sd__irn_make(OP_CHECK, a, tol);
     return sd__ir_intern(r, &k);
 }
 

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "expr/intpow.h"
 #include "lower/lower.h"
 
 sv sd__lower(ir *r, sd_expr *e);
@@ -15,6 +16,28 @@ sv sd__lower(ir *r, sd_expr *e);
 static int sym_code(const ir *r, sd_expr *e, int *code)
 {
     return r->syms && sd__memo_get_int(r->syms, e, code);
+}
+
+/* base^k for an integer k whose magnitude has no exact literal in the
+ * target precision (beyond 2^53, 2^24 in float): a product of exact
+ * parts, the last one small (intpow.h).  -1 when k has an exact literal. */
+static int lower_big_powi(ir *r, sd_expr *base, int64_t k)
+{
+    uint64_t part[SD__POW_PARTS_MAX], mag = k < 0 ? (uint64_t)0 - (uint64_t)k : (uint64_t)k;
+    int i, n = sd__pow_parts(mag, r->fl, part), b, acc = -1;
+    if (n < 2) return -1;
+    b = sd__ir_mat(r, sd__lower(r, base));
+    for (i = 0; i < n && !r->failed; i++) {
+        int f;
+        if (part[i] <= 64) {
+            f = sd__ir_powi(r, b, (int64_t)part[i]);
+        } else {
+            irn x = sd__irn_make(OP_POW, b, sd__ir_mat(r, sd__sv_number(r, sd_expr_int(r->ctx, (int64_t)part[i]))));
+            f = x.a >= 0 && x.b >= 0 ? sd__ir_intern(r, &x) : -1;
+        }
+        acc = i == 0 ? f : (f < 0 || acc < 0 ? -1 : sd__ir_bin(r, OP_MUL, acc, f));
+    }
+    return acc;
 }
 
 static sv lower_mul(ir *r, sd_expr *e)
@@ -36,6 +59,9 @@ static sv lower_mul(ir *r, sd_expr *e)
             int64_t k = xn < 0 ? -xn : xn;
             int s = sd__ir_call(r, SD_FN_SQRT, sd__ir_mat(r, sd__lower(r, base)));
             f = sd__sv_make(sd__ir_powi(r, s, k), 0);
+            inv = xn < 0;
+        } else if (xd == 1 && (f.v = lower_big_powi(r, base, xn)) >= 0) {
+            f.neg = 0;
             inv = xn < 0;
         } else {
             irn k = sd__irn_make(OP_POW, sd__ir_mat(r, sd__lower(r, base)), sd__ir_mat(r, sd__sv_number(r, x)));

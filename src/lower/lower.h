@@ -43,6 +43,7 @@ typedef struct ir {
     sd_ctx *ctx;
     const sd_memo *syms; /* symbol -> class << 24 | index (the caller's) */
     int libm_trig; /* 0: sin and cos of one coordinate are one sincos call */
+    int fl;        /* the target precision is float (exact literals end at 2^24) */
     irn *nd;
     size_t n, cap;
     int *ht; /* node id + 1, open addressing */
@@ -112,7 +113,7 @@ typedef struct prog {
 
 /* ---- building (ir.c) ---- */
 
-void sd__ir_init(ir *r, sd_ctx *ctx, const sd_memo *syms, int libm_trig, int allowed);
+void sd__ir_init(ir *r, sd_ctx *ctx, const sd_memo *syms, int fl, int libm_trig, int allowed);
 void sd__ir_free(ir *r);
 /* Marks r failed and sets the context's error if none is set; returns -1. */
 int sd__ir_fail(ir *r, sd_status st, const char *msg, const char *arg);
@@ -126,7 +127,8 @@ int sd__ir_var(ir *r, int vc, int vi);
 int sd__ir_neg(ir *r, int a);
 int sd__ir_bin(ir *r, int op, int a, int b);
 int sd__ir_call(ir *r, int fn, int a);
-int sd__ir_check(ir *r, int a);
+/* forward_dynamics' test of pivot a against tolerance tol */
+int sd__ir_check(ir *r, int a, int tol);
 int sd__ir_powi(ir *r, int x, int64_t k);
 /* The node of a signed value (a negation only where the sign is pending). */
 int sd__ir_mat(ir *r, sv x);
@@ -182,8 +184,9 @@ double sd__op_cost(const sd_op_counts *o);
  * least `limit` operations (adds + muls + divs): then *over = 1 and *out
  * holds counts whose adds + muls + divs are >= limit (a lower bound of the
  * real figures).  Otherwise *over = 0 and *out is exact.  limit = SIZE_MAX
- * never stops early. */
-sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, size_t limit,
-                              sd_op_counts *out, int *over);
+ * never stops early.  use_float: the target precision, which decides how
+ * integer powers beyond the exact literals are split (expr/intpow.h). */
+sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, int use_float,
+                              size_t limit, sd_op_counts *out, int *over);
 
 #endif

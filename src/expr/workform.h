@@ -1,0 +1,24 @@
+/*
+ * src/expr/workform.h -- the normal and compact forms bounded by work, for
+ * the layers above the core (derivation's compact forms, the self-check).
+ */
+#ifndef SYMDYN_EXPR_WORKFORM_H
+#define SYMDYN_EXPR_WORKFORM_H
+
+#include <stddef.h>
+
+#include "symdyn/expr.h"
+
+/* Work-bounded forms of sd_expr_normal_bounded and sd_expr_compact
+ * (normal.c, compact.c).  *work is a budget shared by any number of calls: the
+ * polynomials made and the term insertions of their arithmetic, which
+ * their time and memory are proportional to (about a microsecond each);
+ * each call subtracts what it used.  work NULL: no bound.  When the budget
+ * is spent they give e back unchanged, with no error, so that the callers
+ * print or compare the unsimplified form instead.  max_terms as in
+ * sd_expr_normal_bounded (0: none). */
+sd_expr *sd__normal_work(sd_ctx *ctx, sd_expr *e, size_t max_terms, size_t *work);
+sd_expr *sd__compact_work(sd_ctx *ctx, sd_expr *e, size_t nstate, sd_expr *const *state,
+                          size_t max_terms, size_t *work);
+
+#endif
