@@ -324,11 +324,11 @@ TEST(latex_listing)
  * The power is a product of exact parts, the odd one last. */
 TEST(huge_integer_exponent)
 {
-    fixture f;
+    test_fixture f;
     int fl;
     for (fl = 0; fl < 2; fl++) {
         sd_codegen_opts o = {NULL, fl, NULL, 0};
-        CHECK(fx_open(&f, "coord q\npotential q^9007199254740994\n", 0));
+        CHECK(test_fixture_open(&f, "test.sdm", "coord q\npotential q^9007199254740994\n", 0));
         if (f.d && sd_codegen_c(f.d, &o, &f.b) == SD_OK && f.b.data) {
             const char *t = f.b.data;
             CHECK(strstr(t, fl ? "powf(q[0], 9007199254740992.0f);" : "pow(q[0], 9007199254740992.0);"));
@@ -337,7 +337,7 @@ TEST(huge_integer_exponent)
         } else {
             CHECK(0);
         }
-        fx_close(&f);
+        test_fixture_close(&f);
     }
 }
 
