@@ -10,8 +10,9 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include "expr/numfmt.h"
 #include "symdyn/symdyn.h"
-#include "test.h"
+#include "fixture.h"
 
 /* number.c: floor(p/q) of a rational exponent computed -p + q - 1, which
  * overflows (UB) for p near INT64_MIN or large q; with wrapping arithmetic
@@ -108,43 +109,15 @@ TEST(model_file_out_of_memory)
     }
 }
 
-/* Sets a locale whose decimal point is ',' (compiling one with localedef
- * into dir if none is installed); 1 when done. */
-static int comma_locale(const char *dir)
-{
-    static const char *const names[] = {"de_DE.UTF-8", "de_DE.utf8", "fr_FR.UTF-8", "nl_NL.UTF-8",
-                                        "ru_RU.UTF-8", "de_DE"};
-    for (int pass = 0; pass < 2; pass++) {
-        for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
-            if (setlocale(LC_NUMERIC, names[i])) {
-                char buf[16];
-                snprintf(buf, sizeof buf, "%.1f", 1.5);
-                if (strcmp(buf, "1,5") == 0) return 1;
-                setlocale(LC_NUMERIC, "C");
-            }
-        }
-        if (pass == 0) {
-            char cmd[600];
-            snprintf(cmd, sizeof cmd,
-                     "localedef -i de_DE -f UTF-8 '%s/de_DE.UTF-8' >/dev/null 2>&1", dir);
-            if (system(cmd) != 0) return 0;
-            setenv("LOCPATH", dir, 1);
-        }
-    }
-    return 0;
-}
-
 /* The library's messages used printf's %g, which follows LC_NUMERIC: a
  * program that sets a German locale got "(-2,5)".  Numbers in messages must
  * always have a '.'. */
 TEST(messages_locale_independent)
 {
-    char dir[] = "/tmp/symdyn_locale_XXXXXX";
-    if (!mkdtemp(dir)) {
-        CHECK_MSG(0, "mkdtemp failed");
-        return;
-    }
-    if (!comma_locale(dir)) {
+    static const char *const comma[] = {"de_DE.UTF-8", "de_DE.utf8", "fr_FR.UTF-8", "nl_NL.UTF-8",
+                                        "ru_RU.UTF-8", "de_DE"};
+    test_locale loc;
+    if (!test_locale_begin(&loc, comma, sizeof comma / sizeof comma[0], "de_DE")) {
         printf("no decimal-comma locale available: locale part skipped\n");
     } else {
         static const char text[] = "model npd\ncoord q\nframe f : rotz(q)\n"
@@ -168,11 +141,8 @@ TEST(messages_locale_independent)
                       sd_ctx_errmsg(ctx));
             sd_ctx_free(ctx);
         }
-        setlocale(LC_NUMERIC, "C");
     }
-    char cmd[600];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    CHECK(system(cmd) == 0);
+    test_locale_end(&loc);
 }
 
 /* model_file.c: a DH key without a value ("a = 1 alpha") was reported as
@@ -259,6 +229,75 @@ TEST(power_expansion_bounded)
     }
 }
 
+/* codegen_c.c: the generator rewrote each byte of the locale's decimal point
+ * to '.', so with a two-byte point (LC_NUMERIC=ps_AF.UTF-8) it emitted
+ * `p->k = 0..1234567`, which is not C.  Numbers go through the library's
+ * one locale-proof formatter now.  The formatter's rewriting is checked on
+ * a printf result with a two-byte point everywhere; the whole generator
+ * under the real locale where localedef can build it. */
+TEST(codegen_multibyte_decimal_point)
+{
+    char out[SD__FMT_DOUBLE_MAX];
+    int has_point = 0;
+    size_t n = sd__c_locale_number("0\xd9\xab" "1234567", out, sizeof out, &has_point);
+    CHECK_MSG(strcmp(out, "0.1234567") == 0, "%s", out);
+    CHECK_EQ_INT((int)n, 9);
+    CHECK(has_point);
+    sd__c_locale_number("-1\xd9\xab" "5e-07", out, sizeof out, &has_point);
+    CHECK_MSG(strcmp(out, "-1.5e-07") == 0, "%s", out);
+
+    /* ps_AF's decimal point is U+066B, two bytes in UTF-8 */
+    static const char *const multibyte[] = {"ps_AF.UTF-8", "ps_AF.utf8"};
+    test_locale loc;
+    if (!test_locale_begin(&loc, multibyte, 2, "ps_AF")) {
+        printf("no multi-byte decimal point locale: generator part not run\n");
+    } else {
+        static const char text[] = "model mb\ncoord q\nparam k = 0.1234567, h = 0.375\n"
+                                   "point p mass k at h*cos(q), 0.3*sin(q), 0\n";
+        sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+        sd_model *m = ctx ? sd_model_read(ctx, "mb.sdm", text, sizeof text - 1) : NULL;
+        sd_dynamics *d = m ? sd_model_derive(m, NULL) : NULL;
+        CHECK_MSG(d != NULL, "%s", ctx ? sd_ctx_errmsg(ctx) : "no context");
+        if (d) {
+            sd_buf b;
+            sd_buf_init(&b, ctx);
+            CHECK_EQ_INT(sd_codegen_c(d, NULL, &b), SD_OK);
+            CHECK_MSG(b.data && strstr(b.data, "0.1234567") != NULL, "no 0.1234567 in the header");
+            CHECK_MSG(b.data && strstr(b.data, "..") == NULL, "'..' in the header");
+            CHECK_MSG(b.data && strstr(b.data, "\xd9\xab") == NULL, "the locale's point in the header");
+            sd_buf_free(&b);
+        }
+        sd_dynamics_free(d);
+        sd_model_free(m);
+        sd_ctx_free(ctx);
+    }
+    test_locale_end(&loc);
+}
+
+/* urdf.c: sd_model_read_urdf opened "-" as a file of that name although
+ * model.h promises standard input, as for sd_model_read.  Both readers
+ * share the library's one file reader now. */
+TEST(urdf_dash_is_stdin)
+{
+    const char *path = "examples/robots/cartpole.urdf";
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    sd_model *want = ctx ? sd_model_read_urdf(ctx, path, NULL, 0) : NULL;
+    CHECK_MSG(want != NULL, "%s", ctx ? sd_ctx_errmsg(ctx) : "no context");
+    if (!freopen(path, "rb", stdin)) {
+        CHECK_MSG(0, "cannot reopen stdin on %s", path);
+    } else {
+        sd_model *m = sd_model_read_urdf(ctx, "-", NULL, 0);
+        CHECK_MSG(m != NULL, "%s", sd_ctx_errmsg(ctx));
+        if (m && want) {
+            CHECK_EQ_INT((int)sd_model_ncoords(m), (int)sd_model_ncoords(want));
+            CHECK_EQ_INT((int)sd_model_nparams(m), (int)sd_model_nparams(want));
+        }
+        sd_model_free(m);
+    }
+    sd_model_free(want);
+    sd_ctx_free(ctx);
+}
+
 int main(void)
 {
     RUN(rational_exponent_floor);
@@ -266,5 +305,7 @@ int main(void)
     RUN(messages_locale_independent);
     RUN(dh_key_without_value);
     RUN(power_expansion_bounded);
+    RUN(codegen_multibyte_decimal_point);
+    RUN(urdf_dash_is_stdin);
     return TEST_REPORT();
 }

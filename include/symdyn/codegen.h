@@ -1,9 +1,12 @@
 /*
- * symdyn/codegen.h -- emitters: C headers, LaTeX and plain text of derived
- * dynamics (src/codegen).
+ * symdyn/codegen.h -- the C code generator: a firmware-ready header of
+ * derived dynamics and the operation counts of its functions (src/codegen).
  *
- * Every emitter appends to an sd_buf (symdyn/expr.h) and returns SD_OK or an
- * error status with the message in the context.  On error the buffer's
+ * Conventions: those of symdyn/expr.h.  Every emitter takes the dynamics
+ * first and appends to an sd_buf given last, and returns SD_OK or an error
+ * status with the message in the dynamics' context; NULL or zeroed options
+ * are the defaults.  The dynamics (and so its model) must stay alive for
+ * the call; nothing is kept after it.  On error the buffer's
  * contents are unspecified: callers write files only after SD_OK, so no
  * partial output ever reaches a user.  Output is deterministic: the same
  * dynamics give byte-identical text on every run, machine and locale.
@@ -12,6 +15,10 @@
 #define SYMDYN_CODEGEN_H
 
 #include "symdyn/model.h"
+/* The text and LaTeX listings (sd_emit_text, sd_emit_latex) have their own
+ * header now; it is included here so that callers of the old one still
+ * compile. */
+#include "symdyn/emit.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -33,14 +40,8 @@ typedef struct sd_codegen_opts {
  * NAME_default_params (see docs/generated-code.md). */
 SD_API sd_status sd_codegen_c(const sd_dynamics *d, const sd_codegen_opts *opts, sd_buf *out);
 
-/* Operation counts of one generated function. */
-typedef struct sd_op_counts {
-    size_t add;  /* additions and subtractions */
-    size_t mul;  /* multiplications (including negations by -1 folded away: not counted) */
-    size_t div;  /* divisions */
-    size_t call; /* calls to math.h functions (sin, cos, sqrt, ...) */
-} sd_op_counts;
-
+/* sd_op_counts (operation counts of one generated function) is declared in
+ * symdyn/expr.h, next to the expressions it counts. */
 typedef struct sd_function_stats {
     const char *name; /* e.g. "mass_matrix" (static string) */
     sd_op_counts ops;
@@ -50,14 +51,6 @@ typedef struct sd_function_stats {
 /* Operation counts of each generated function, in the order of the header. */
 SD_API sd_status sd_codegen_stats(const sd_dynamics *d, const sd_codegen_opts *opts,
                                   sd_function_stats stats[SD_CODEGEN_NFUNCS]);
-
-/* `NAME = expr` lines (T, U, L, M[i,j], C[i,j], G[i], D[i], tau[i]) in the
- * syntax of sd_parse, indices from 1. */
-SD_API sd_status sd_emit_text(const sd_dynamics *d, sd_buf *out);
-
-/* The Lagrangian, M, C, G (and D) as bmatrix and each equation of motion, in
- * amsmath LaTeX; standalone != 0 gives a whole document for pdflatex. */
-SD_API sd_status sd_emit_latex(const sd_dynamics *d, int standalone, sd_buf *out);
 
 /* Operations the generator's lowering needs to evaluate these roots together
  * (shared work counted once), with exactly the lowering of the emitted code:

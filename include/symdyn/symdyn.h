@@ -5,6 +5,7 @@
 #include "symdyn/expr.h"
 #include "symdyn/model.h"
 #include "symdyn/codegen.h"
+#include "symdyn/emit.h"
 #include "symdyn/sim.h"
 #include "symdyn/teach.h"
 #endif

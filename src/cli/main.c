@@ -29,8 +29,8 @@
 #include <sys/types.h>
 #include <unistd.h>
 
-#include "cli/cli.h"
-#include "cli/cmd_teach.h"
+#include "cli.h"
+#include "cmd_teach.h"
 
 /* Largest model accepted on standard input (files go through the reader,
  * which has its own limits). */

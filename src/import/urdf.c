@@ -58,8 +58,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "expr/diag.h"
+#include "expr/readfile.h"
 #include "import/xml.h"
-#include "lagrange/model_internal.h"
+#include "lagrange/model_build.h"
 
 #define UNONE ((size_t)-1)
 
@@ -111,12 +113,11 @@ static sd_status uerr_at(urdf *u, sd_status st, int line, int col, const char *f
     ;
 static sd_status uerr_at(urdf *u, sd_status st, int line, int col, const char *fmt, ...)
 {
-    char msg[400];
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
+    st = sd__verror_at_path(u->ctx, st, u->path, line, col, fmt, ap);
     va_end(ap);
-    return sd__xml_error(u->ctx, st, u->path, line, col, "%s", msg);
+    return st;
 }
 
 #define EL(u, e) (&(u)->doc.elems[(e)])
@@ -891,50 +892,6 @@ static void cleanup(urdf *u)
     sd__xml_free(&u->doc);
 }
 
-/* Reads the whole file into context memory; NULL with SD_EIO on failure. */
-static char *slurp(sd_ctx *ctx, const char *path, size_t *len, size_t *cap)
-{
-    FILE *f;
-    char *buf = NULL;
-    size_t n = 0, c = 0;
-    errno = 0;
-    f = fopen(path, "rb");
-    /* the same message as the model reader's, with the reason */
-    if (!f) {
-        int e = errno;
-        sd_ctx_error_at(ctx, SD_EIO, 1, 1, "%s:1:1: error: cannot read the file: %s", path,
-                        e ? strerror(e) : "open failed");
-        return NULL;
-    }
-    for (;;) {
-        size_t got;
-        if (n == c) {
-            size_t nc = c ? c * 2 : 65536;
-            char *nb;
-            if (c > SD_XML_MAX_SIZE) break; /* the reader reports the size */
-            nb = sd_ctx_realloc(ctx, buf, c, nc);
-            if (!nb) { fclose(f); sd_ctx_dealloc(ctx, buf, c); return NULL; }
-            buf = nb;
-            c = nc;
-        }
-        got = fread(buf + n, 1, c - n, f);
-        n += got;
-        if (got == 0) break;
-    }
-    if (ferror(f)) {
-        int e = errno; /* before fclose can change it */
-        fclose(f);
-        sd_ctx_dealloc(ctx, buf, c);
-        sd_ctx_error_at(ctx, SD_EIO, 1, 1, "%s:1:1: error: cannot read the file: %s", path,
-                        e ? strerror(e) : "read error");
-        return NULL;
-    }
-    fclose(f);
-    *len = n;
-    *cap = c;
-    return buf;
-}
-
 sd_model *sd_model_read_urdf(sd_ctx *ctx, const char *path, const char *text, size_t len)
 {
     urdf u;
@@ -945,8 +902,9 @@ sd_model *sd_model_read_urdf(sd_ctx *ctx, const char *path, const char *text, si
     if (sd_ctx_status(ctx) != SD_OK) return NULL;
     if (!path) path = "-";
     if (!text) {
-        owned = slurp(ctx, path, &len, &cap);
+        owned = sd__read_file(ctx, path, SD_XML_MAX_SIZE, &len);
         if (!owned) return NULL;
+        cap = len + 1;
         text = owned;
     }
     memset(&u, 0, sizeof u);

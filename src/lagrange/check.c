@@ -28,7 +28,7 @@
  * [-1.5, 1.5] from a fixed seed (the check is deterministic); parameters
  * take their defaults, those without a default a value in [0.5, 1.5].
  */
-#include "expr/expr_internal.h"
+#include "expr/workform.h"
 #include "symdyn/model.h"
 
 #include <math.h>

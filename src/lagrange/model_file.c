@@ -32,6 +32,8 @@
  * nothing recurses except sd_parse (depth bounded), and every failure is a
  * message "path:line:col: error: ..." in the context.
  */
+#include "expr/diag.h"
+#include "expr/readfile.h"
 #include "lagrange/model_internal.h"
 
 #include <errno.h>
@@ -66,15 +68,11 @@ static int rd_err(reader *rd, sd_status st, size_t off, const char *fmt, ...)
 
 static int rd_err(reader *rd, sd_status st, size_t off, const char *fmt, ...)
 {
-    char msg[400];
     va_list ap;
-    int col = (int)off + 1;
-    va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
-    va_end(ap);
     sd_ctx_clear_error(rd->ctx);
-    sd_ctx_error_at(rd->ctx, st, rd->line, col, "%s:%d:%d: error: %s", rd->path, rd->line, col,
-                    msg);
+    va_start(ap, fmt);
+    sd__verror_at_path(rd->ctx, st, rd->path, rd->line, (int)off + 1, fmt, ap);
+    va_end(ap);
     return -1;
 }
 
@@ -911,61 +909,6 @@ static void default_name(const char *path, char *out, size_t cap)
         snprintf(out, cap, "model");
 }
 
-/* Reads the whole file into an exact-size, NUL-terminated block of context
- * memory (the caller frees it knowing only the length).  NULL on failure,
- * with *why: SD_EIO (cannot open or read), SD_ENOMEM (the context's status
- * is set) or SD_EINVAL (larger than MAX_FILE). */
-static char *read_all(sd_ctx *ctx, const char *path, size_t *len, sd_status *why, int *errnum)
-{
-    FILE *f;
-    char *buf = NULL, *exact;
-    size_t cap = 0, n = 0;
-    errno = 0;
-    f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
-    *why = SD_EIO;
-    *errnum = errno;
-    if (!f) return NULL;
-    for (;;) {
-        size_t got;
-        if (n == cap) {
-            size_t ncap = cap ? cap * 2 : 4096;
-            char *nb;
-            if (cap >= MAX_FILE) {
-                /* full: exactly MAX_FILE bytes is fine, one more is not */
-                char extra;
-                if (fread(&extra, 1, 1, f) == 1) *why = SD_EINVAL;
-                break;
-            }
-            nb = sd_ctx_realloc(ctx, buf, cap, ncap);
-            if (!nb) {
-                *why = SD_ENOMEM;
-                break;
-            }
-            buf = nb, cap = ncap;
-        }
-        got = fread(buf + n, 1, cap - n, f);
-        n += got;
-        if (got == 0) break;
-    }
-    if (*why == SD_EIO && !ferror(f)) *why = SD_OK;
-    *errnum = errno; /* why fread failed (EISDIR for a directory) */
-    if (f != stdin) fclose(f);
-    if (*why == SD_OK) {
-        exact = sd_ctx_alloc(ctx, n + 1);
-        if (exact) {
-            if (n) memcpy(exact, buf, n);
-            exact[n] = '\0';
-            *len = n;
-        } else {
-            *why = SD_ENOMEM;
-        }
-    } else {
-        exact = NULL;
-    }
-    sd_ctx_dealloc(ctx, buf, cap);
-    return exact;
-}
-
 /* The length of the line at ls (n bytes left) and, in *adv, the bytes up to
  * the next line: LF, CR and CRLF each end a line.  A file saved with
  * CR-only line ends (classic Mac OS, some editors) must not be read as one
@@ -1066,28 +1009,12 @@ static sd_model *read_source(sd_ctx *ctx, sd_model *into, const char *path, cons
     sd_model *m;
     char *buf = NULL;
     if (!text) {
-        sd_status why;
-        int errnum = 0;
-        buf = read_all(ctx, path, &len, &why, &errnum);
-        if (!buf) {
-            /* out of memory is the context's error already (its message is
-             * fixed: formatting might need memory) */
-            if (why == SD_ENOMEM) {
-                if (sd_ctx_status(ctx) == SD_OK) sd_ctx_error(ctx, SD_ENOMEM, NULL);
-            } else if (why == SD_EINVAL) {
-                sd_ctx_error_at(ctx, SD_EINVAL, 1, 1, "%s:1:1: error: file larger than %zu bytes",
-                                path, (size_t)MAX_FILE);
-            } else {
-                sd_ctx_error_at(ctx, SD_EIO, 1, 1, "%s:1:1: error: cannot read the file: %s", path,
-                                errnum ? strerror(errnum) : "read error");
-            }
-            return NULL;
-        }
+        buf = sd__read_file(ctx, path, MAX_FILE, &len);
+        if (!buf) return NULL;
         text = buf;
     }
     if (len > MAX_FILE) {
-        sd_ctx_error_at(ctx, SD_EINVAL, 1, 1, "%s:1:1: error: file larger than %zu bytes", path,
-                        (size_t)MAX_FILE);
+        sd__error_at_path(ctx, SD_EINVAL, path, 1, 1, "file larger than %zu bytes", (size_t)MAX_FILE);
         m = NULL;
     } else {
         m = read_text(ctx, into, path, text, len);

@@ -9,7 +9,7 @@
  */
 #include "sim/tape.h"
 
-#include "expr/expr_internal.h" /* sd_memo, the core's pointer-keyed table */
+#include "expr/ptrmap.h" /* sd_memo, the core's pointer-keyed table */
 
 #include <math.h>
 #include <stdint.h>
