@@ -5,4 +5,5 @@
 #include "symdyn/expr.h"
 #include "symdyn/model.h"
 #include "symdyn/codegen.h"
+#include "symdyn/ident.h"
 #endif

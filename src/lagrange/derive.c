@@ -23,6 +23,7 @@
  */
 #include "codegen/codegen_internal.h"
 #include "lagrange/rnea.h"
+#include "lagrange/frame_pose.h"
 #include "symdyn/codegen.h"
 
 #include <stdint.h>
@@ -889,4 +890,24 @@ sd_expr *sd_dynamics_el_residual(sd_dynamics *d, size_t i)
     dldqd = sd_expr_diff(ctx, d->L, d->qd[i]);
     return sd_expr_add(ctx, sd_expr_sub(ctx, sd_expr_dt(ctx, dldqd), sd_expr_diff(ctx, d->L, d->q[i])),
                        d->D[i]);
+}
+
+/* See lagrange/frame_pose.h. */
+size_t sd__model_nframes(const sd_model *m) { return m ? m->frames.n : 0; }
+
+sd_status sd__model_frame_poses(sd_model *m, sd_expr **R, sd_expr **p, sd_expr **Jw)
+{
+    sd_ctx *ctx = m->ctx;
+    size_t nf = m->frames.n, n = m->coords.n, i;
+    fstate *fs = sd_ctx_alloc(ctx, (nf ? nf : 1) * sizeof(fstate));
+    if (!fs) return sd_ctx_status(ctx);
+    for (i = 0; i < nf; i++) {
+        int par = m->frames.v[i].parent;
+        fs[i].Jw = Jw + i * 3 * n;
+        if (compose_frame(m, i, &fs[i], par >= 0 ? &fs[par] : NULL) != SD_OK) break;
+        memcpy(R + 9 * i, fs[i].R, sizeof fs[i].R);
+        memcpy(p + 3 * i, fs[i].p, sizeof fs[i].p);
+    }
+    sd_ctx_dealloc(ctx, fs, (nf ? nf : 1) * sizeof(fstate));
+    return sd_ctx_status(ctx);
 }
