@@ -118,6 +118,8 @@ typedef struct sd_table {
     char **names;   /* ncols */
     double *v;      /* nrows x ncols, row-major */
     int *line;      /* nrows: the 1-based line each row came from */
+    int header_line;
+    size_t cap;     /* rows allocated (internal) */
 } sd_table;
 
 /* Parses text[0..len).  Errors: "path:line:col: error: ..." (SD_EPARSE;

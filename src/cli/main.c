@@ -28,6 +28,7 @@
 #include <sys/types.h>
 #include <unistd.h>
 
+#include "cli/cmd_ident.h"
 #include "symdyn/symdyn.h"
 
 enum { EXIT_INPUT = 1, EXIT_USAGE = 2 };
@@ -36,7 +37,7 @@ enum { EXIT_INPUT = 1, EXIT_USAGE = 2 };
  * which has its own limits). */
 #define STDIN_MAX ((size_t)64 << 20)
 
-typedef enum cmd_id { CMD_TEXT, CMD_LATEX, CMD_C, CMD_INFO, CMD_CHECK } cmd_id;
+typedef enum cmd_id { CMD_TEXT, CMD_LATEX, CMD_C, CMD_INFO, CMD_CHECK, CMD_BASE, CMD_IDENTIFY } cmd_id;
 
 typedef struct command {
     const char *name;
@@ -62,6 +63,9 @@ static const command commands[] = {
      ""},
     {"check", CMD_CHECK,
      "self-check: Euler-Lagrange residual - tau is 0 and M is symmetric", ""},
+    /* parsed and run by cmd_ident.c (dispatched in main) */
+    {"base", CMD_BASE, "standard and base inertial parameters (beta = K pi)", ""},
+    {"identify", CMD_IDENTIFY, "least-squares base parameters from measured motion (CSV)", ""},
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])
 
@@ -757,6 +761,9 @@ static int run(const options *o)
             s = SD_EINVAL;
         break;
     }
+    case CMD_BASE:
+    case CMD_IDENTIFY: /* never here: main() dispatches them */
+        break;
     }
     if (s == SD_OK && (out.failed || err.failed || sd_ctx_status(ctx) != SD_OK))
         s = sd_ctx_status(ctx) != SD_OK ? sd_ctx_status(ctx) : SD_ENOMEM;
@@ -785,8 +792,12 @@ done:
 int main(int argc, char **argv)
 {
     options o;
-    int rc = parse_args(argc, argv, &o);
-    if (rc < 0)
+    int rc;
+    if (argc > 1 && strcmp(argv[1], "base") == 0)
+        rc = sd__cli_base(argc, argv);
+    else if (argc > 1 && strcmp(argv[1], "identify") == 0)
+        rc = sd__cli_identify(argc, argv);
+    else if ((rc = parse_args(argc, argv, &o)) < 0)
         rc = run(&o);
     /* A full disk or closed pipe on stdout must not pass for success. */
     if (fflush(stdout) != 0 || ferror(stdout)) {

@@ -247,6 +247,7 @@ static sd_status recover(job *jb, size_t nbase, const size_t *keep, const int *k
     sd_ctx *ctx = jb->ctx;
     const sd_model *m = jb->reg->model;
     size_t nstd = jb->nstd, np = jb->np, ng = 0, i, j, k, nmon, P, pt, a;
+    size_t S0 = jb->S, rows0 = jb->rows;
     size_t *gi = xalloc(jb, (np ? np : 1) * sizeof *gi);
     sd_expr **G = sd__ident_vec(ctx, np);
     double *W = xalloc(jb, jb->rows * nstd * sizeof *W), *Kx = xalloc(jb, nbase * nstd * sizeof *Kx);
@@ -272,17 +273,23 @@ static sd_status recover(job *jb, size_t nbase, const size_t *keep, const int *k
             }
     } else if (nmon <= MAX_MONOMIALS) {
         /* K at P points of G, fitted per entry over the monomials */
-        P = 2 * nmon + 4;
+        P = nmon + 8;
         F = xalloc(jb, P * nmon * sizeof *F), Kp = xalloc(jb, P * nbase * nstd * sizeof *Kp);
         mv = xalloc(jb, nmon * sizeof *mv), gv = xalloc(jb, ng * sizeof *gv);
         coef = xalloc(jb, nmon * sizeof *coef);
         if (!F || !Kp || !mv || !gv || !coef) goto oom;
+        /* fewer states per point than for the rank: the fit averages over
+         * the points, and the exact candidates are verified on full stacks */
+        jb->S = (2 * nstd + jb->n - 1) / jb->n + 4;
+        if (jb->S * jb->n > jb->rows) jb->S = jb->rows / jb->n;
+        jb->rows = jb->S * jb->n;
         for (pt = 0; pt < P && st == SD_OK; pt++) {
             for (a = 0; a < ng; a++) jb->params[gi[a]] = gv[a] = 0.5 + 1.5 * urand(&jb->rnd);
             monomial_values(ng, gv, F + pt * nmon);
             st = stack(jb, W);
             if (st == SD_OK) st = relation(jb, W, nbase, keep, kind, Kp + pt * nbase * nstd);
         }
+        jb->S = S0, jb->rows = rows0;
         for (j = 0; j < nbase && st == SD_OK; j++)
             for (k = 0; k < nstd; k++) {
                 double *Fa, *b, big = 0;
@@ -345,13 +352,14 @@ static sd_status recover(job *jb, size_t nbase, const size_t *keep, const int *k
 oom:
     st = sd_ctx_status(ctx) != SD_OK ? sd_ctx_status(ctx) : sd_ctx_error(ctx, SD_ENOMEM, "out of memory");
 done:
+    jb->S = S0, jb->rows = rows0;
     if (saved && st == SD_OK) memcpy(jb->params, saved, np * sizeof *saved);
     xfree(jb, gi, (np ? np : 1) * sizeof *gi);
     sd__ident_vec_free(ctx, G, np);
     xfree(jb, W, jb->rows * nstd * sizeof *W), xfree(jb, Kx, nbase * nstd * sizeof *Kx);
     xfree(jb, saved, (np ? np : 1) * sizeof *saved);
     if (F) {
-        size_t P2 = 2 * nmon + 4;
+        size_t P2 = nmon + 8;
         xfree(jb, F, P2 * nmon * sizeof *F), xfree(jb, Kp, P2 * nbase * nstd * sizeof *Kp);
         xfree(jb, mv, nmon * sizeof *mv), xfree(jb, gv, ng * sizeof *gv);
         xfree(jb, coef, nmon * sizeof *coef);

@@ -1,0 +1,441 @@
+/*
+ * src/cli/cmd_ident.c -- `symdyn base` and `symdyn identify` (symdyn/ident.h).
+ *
+ *   symdyn base [--latex] MODEL
+ *   symdyn identify [--weights W1,...,Wn] [--filter H] MODEL DATA.csv
+ *
+ * As the rest of the tool: the whole output is built first and written only
+ * when everything succeeded; errors go to stderr as "file:line: error: ..."
+ * where there is a line; exit 0 success, 1 bad input, unidentifiable data
+ * or failed output, 2 usage error.
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/cmd_ident.h"
+#include "symdyn/symdyn.h"
+
+enum { EXIT_INPUT = 1, EXIT_USAGE = 2 };
+
+static void report(sd_ctx *ctx, const char *what)
+{
+    const char *msg = ctx ? sd_ctx_errmsg(ctx) : "";
+    if (!msg || !*msg) msg = "out of memory";
+    if (strstr(msg, ": error: ")) fprintf(stderr, "%s\n", msg);
+    else fprintf(stderr, "symdyn: error: %s%s%s\n", what ? what : "", what ? ": " : "", msg);
+}
+
+static int usage(const char *cmd, const char *msg, const char *arg)
+{
+    fprintf(stderr, "symdyn %s: %s", cmd, msg);
+    if (arg) fprintf(stderr, " '%s'", arg);
+    fprintf(stderr, "\nsee `symdyn %s --help`\n", cmd);
+    return EXIT_USAGE;
+}
+
+/* A coefficient of K: exact decimals where the rational is one. */
+static void put_coef(sd_buf *b, sd_expr *c)
+{
+    if (sd_expr_kind(c) == SD_NUM) {
+        int64_t num, den, d2;
+        int digits = 0;
+        sd_expr_num_value(c, &num, &den);
+        d2 = den;
+        while (d2 % 10 == 0) d2 /= 10, digits++;
+        while (d2 % 2 == 0 && digits < 18) d2 /= 2, digits++;
+        while (d2 % 5 == 0 && digits < 18) d2 /= 5, digits++;
+        if (d2 == 1 && den > 1 && digits <= 18) {
+            /* num/den = num * (10^digits/den) / 10^digits, exactly */
+            int64_t scale = 1, ip, fp;
+            int i;
+            char frac[32];
+            for (i = 0; i < digits; i++) scale *= 10;
+            if (scale / den <= INT64_MAX / (num < 0 ? -num : num)) {
+                int64_t v = num * (scale / den), a = v < 0 ? -v : v;
+                ip = a / scale, fp = a % scale;
+                snprintf(frac, sizeof frac, "%0*lld", digits, (long long)fp);
+                for (i = digits; i > 1 && frac[i - 1] == '0'; i--) frac[i - 1] = 0;
+                sd_buf_printf(b, "%s%lld.%s", v < 0 ? "-" : "", (long long)ip, frac);
+                return;
+            }
+        }
+        sd_print_text(b, c);
+        return;
+    }
+    if (sd_expr_kind(c) == SD_ADD) {
+        sd_buf_puts(b, "(");
+        sd_print_text(b, c);
+        sd_buf_puts(b, ")");
+        return;
+    }
+    sd_print_text(b, c);
+}
+
+static void put_beta_text(sd_buf *out, const sd_base *B, size_t j)
+{
+    const sd_regressor *r = B->reg;
+    size_t k, nt = 0;
+    for (k = 0; k < B->nstd; k++) {
+        sd_expr *c = B->K[j * B->nstd + k];
+        int neg;
+        if (sd_expr_is_zero(c)) continue;
+        neg = sd_expr_is_negative_number(c);
+        if (neg) c = sd_expr_neg(r->ctx, c);
+        sd_buf_puts(out, nt ? (neg ? " - " : " + ") : (neg ? "-" : ""));
+        if (!sd_expr_is_one(c)) {
+            put_coef(out, c);
+            sd_buf_puts(out, "*");
+        }
+        sd_buf_puts(out, r->names[k]);
+        nt++;
+    }
+}
+
+static sd_model *load(sd_ctx *ctx, const char *path)
+{
+    sd_model *m = sd_model_load(ctx, path);
+    size_t w;
+    if (!m) {
+        report(ctx, path);
+        return NULL;
+    }
+    for (w = 0; w < sd_model_nwarnings(m); w++) fprintf(stderr, "%s\n", sd_model_warning(m, w));
+    return m;
+}
+
+static int write_out(const sd_buf *b)
+{
+    if (b->failed) {
+        fprintf(stderr, "symdyn: error: out of memory\n");
+        return EXIT_INPUT;
+    }
+    if (b->len && fwrite(b->data, 1, b->len, stdout) != b->len) {
+        fprintf(stderr, "symdyn: error: cannot write standard output: %s\n", strerror(errno));
+        return EXIT_INPUT;
+    }
+    return 0;
+}
+
+static const char base_help[] =
+    "usage: symdyn base [--latex] MODEL\n\n"
+    "The standard inertial parameters pi of the model (per body about its frame\n"
+    "origin: m, mx, my, mz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz; per coordinate Ia, Fv, Fc)\n"
+    "and its base parameters beta = K pi, the combinations the dynamics can see,\n"
+    "with their groupings and values at the parameters' defaults.\n\n"
+    "options:\n"
+    "  --latex          LaTeX (amsmath) instead of text\n"
+    "  --max-nodes N    node budget of the expression context (0: no limit)\n"
+    "  -h, --help       this help\n";
+
+static const char identify_help[] =
+    "usage: symdyn identify [options] MODEL DATA.csv\n\n"
+    "Weighted least-squares estimate of the base parameters (see `symdyn base`)\n"
+    "from measured motion.  DATA.csv has a header row naming the columns; per\n"
+    "coordinate q: q, q_dot, q_ddot and tau_q (the torque or force of q's\n"
+    "equation); other columns are ignored.  Prints each beta with its standard\n"
+    "deviation, the relative residual and the condition number of the stacked\n"
+    "regressor; data that do not excite every beta are an error (exit 1), never\n"
+    "an estimate.\n\n"
+    "options:\n"
+    "  --weights W1,...,Wn  weight of each coordinate's equation (default 1)\n"
+    "  --filter H       only t, q and tau_q are needed: q and tau are smoothed by a\n"
+    "                   zero-phase (forward-backward) moving average of H+1\n"
+    "                   samples, q_dot and q_ddot are central differences; t\n"
+    "                   must be uniformly spaced; H+1 rows at each end are dropped\n"
+    "  --max-nodes N    node budget of the expression context (0: no limit)\n"
+    "  -h, --help       this help\n";
+
+static int parse_size(const char *s, size_t *out)
+{
+    char *end;
+    unsigned long long v;
+    if (!s || !*s || *s == '-') return -1;
+    errno = 0;
+    v = strtoull(s, &end, 10);
+    if (errno || *end) return -1;
+    *out = (size_t)v;
+    return 0;
+}
+
+int sd__cli_base(int argc, char **argv)
+{
+    const char *model = NULL;
+    int latex = 0, i, rc = 0, has_budget = 0;
+    size_t budget = 0, j, k;
+    sd_ctx *ctx;
+    sd_model *m = NULL;
+    sd_regressor *r = NULL;
+    sd_base *B = NULL;
+    sd_buf out;
+    for (i = 2; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+            fputs(base_help, stdout);
+            return 0;
+        } else if (!strcmp(a, "--latex")) {
+            latex = 1;
+        } else if (!strcmp(a, "--max-nodes")) {
+            if (++i >= argc || parse_size(argv[i], &budget)) return usage("base", "--max-nodes needs a number", NULL);
+            has_budget = 1;
+        } else if (a[0] == '-' && a[1]) {
+            return usage("base", "unknown option", a);
+        } else if (model) {
+            return usage("base", "more than one model:", a);
+        } else {
+            model = a;
+        }
+    }
+    if (!model) return usage("base", "no model given", NULL);
+    ctx = sd_ctx_new(NULL, NULL);
+    if (!ctx) return EXIT_INPUT;
+    if (has_budget) sd_ctx_set_node_budget(ctx, budget);
+    sd_buf_init(&out, ctx);
+    if (!(m = load(ctx, model))) {
+        rc = EXIT_INPUT;
+        goto done;
+    }
+    r = sd_model_regressor(m, NULL);
+    B = r ? sd_regressor_base(r, NULL) : NULL;
+    if (!B) {
+        report(ctx, model);
+        rc = EXIT_INPUT;
+        goto done;
+    }
+    if (latex) {
+        sd_buf_printf(&out, "%% %s: %zu standard, %zu base parameters\n", sd_model_name(m), r->nstd,
+                      B->nbase);
+        sd_buf_puts(&out, "\\begin{align*}\n");
+        for (j = 0; j < B->nbase; j++) {
+            sd_buf_printf(&out, "\\beta_{%zu} &= ", j + 1);
+            sd_print_latex(&out, B->beta[j]);
+            sd_buf_puts(&out, j + 1 < B->nbase ? " \\\\\n" : "\n");
+        }
+        sd_buf_puts(&out, "\\end{align*}\n");
+    } else {
+        size_t unseen = 0;
+        sd_buf_printf(&out,
+                      "model %s: %zu coordinates, %zu standard parameters, %zu base parameters\n"
+                      "(numerical rank of Y stacked over random states: %zu)\n\n",
+                      sd_model_name(m), r->n, r->nstd, B->nbase, B->rank);
+        sd_buf_puts(&out, "standard parameters pi (bodies: about the frame origin, in frame axes):\n");
+        for (k = 0; k < r->nstd; k++) {
+            sd_buf_printf(&out, "  %-16s = ", r->names[k]);
+            sd_print_text(&out, r->pi[k]);
+            sd_buf_puts(&out, "\n");
+        }
+        sd_buf_puts(&out, "\nbase parameters beta = K pi (tau = Y_b beta + tau0):\n");
+        for (j = 0; j < B->nbase; j++) {
+            sd_buf_printf(&out, "  b%-3zu = ", j + 1);
+            put_beta_text(&out, B, j);
+            if (!isnan(B->values[j])) {
+                sd_buf_puts(&out, "  = ");
+                sd_buf_printf(&out, "%.10g", B->values[j]);
+            }
+            if (!B->exact[j]) sd_buf_puts(&out, "  (coefficients numeric)");
+            sd_buf_puts(&out, "\n");
+        }
+        for (k = 0; k < r->nstd; k++) {
+            int seen = 0;
+            for (j = 0; j < B->nbase && !seen; j++) seen = !sd_expr_is_zero(B->K[j * r->nstd + k]);
+            if (!seen) {
+                sd_buf_puts(&out, unseen++ ? ", " : "\nnot in the dynamics: ");
+                sd_buf_puts(&out, r->names[k]);
+            }
+        }
+        if (unseen) sd_buf_puts(&out, "\n");
+    }
+    if (sd_ctx_status(ctx) != SD_OK) {
+        report(ctx, model);
+        rc = EXIT_INPUT;
+        goto done;
+    }
+    rc = write_out(&out);
+done:
+    sd_buf_free(&out);
+    sd_base_free(B);
+    sd_regressor_free(r);
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+    return rc;
+}
+
+/* The whole file, at most SD_CSV_MAX_BYTES (+1 to detect more). */
+static char *read_all(const char *path, size_t *len, int *too_big)
+{
+    FILE *f = fopen(path, "rb");
+    size_t cap = 1 << 16, n = 0;
+    char *buf;
+    *too_big = 0;
+    if (!f) return NULL;
+    buf = malloc(cap);
+    while (buf) {
+        n += fread(buf + n, 1, cap - n, f);
+        if (n < cap) break;
+        if (cap > SD_CSV_MAX_BYTES) {
+            *too_big = 1;
+            break;
+        }
+        {
+            char *g = realloc(buf, 2 * cap);
+            if (!g) {
+                free(buf);
+                buf = NULL;
+                break;
+            }
+            buf = g, cap *= 2;
+        }
+    }
+    if (ferror(f)) {
+        free(buf);
+        buf = NULL;
+    }
+    fclose(f);
+    *len = n;
+    return buf;
+}
+
+int sd__cli_identify(int argc, char **argv)
+{
+    const char *model = NULL, *data = NULL, *weights = NULL;
+    int i, rc = 0, has_budget = 0, too_big = 0;
+    size_t budget = 0, filter = 0, j, len = 0, n;
+    sd_ctx *ctx;
+    sd_model *m = NULL;
+    sd_regressor *r = NULL;
+    sd_base *B = NULL;
+    sd_table *t = NULL;
+    sd_identify_result *res = NULL;
+    sd_identify_opts io;
+    double *w = NULL;
+    char *text = NULL;
+    sd_buf out;
+    for (i = 2; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+            fputs(identify_help, stdout);
+            return 0;
+        } else if (!strcmp(a, "--weights")) {
+            if (++i >= argc) return usage("identify", "--weights needs a list", NULL);
+            weights = argv[i];
+        } else if (!strcmp(a, "--filter")) {
+            if (++i >= argc || parse_size(argv[i], &filter) || filter == 0 || filter > 100000)
+                return usage("identify", "--filter needs a half width 1..100000", NULL);
+        } else if (!strcmp(a, "--max-nodes")) {
+            if (++i >= argc || parse_size(argv[i], &budget))
+                return usage("identify", "--max-nodes needs a number", NULL);
+            has_budget = 1;
+        } else if (a[0] == '-' && a[1]) {
+            return usage("identify", "unknown option", a);
+        } else if (!model) {
+            model = a;
+        } else if (!data) {
+            data = a;
+        } else {
+            return usage("identify", "unexpected argument", a);
+        }
+    }
+    if (!model || !data) return usage("identify", "needs MODEL and DATA.csv", NULL);
+    ctx = sd_ctx_new(NULL, NULL);
+    if (!ctx) return EXIT_INPUT;
+    if (has_budget) sd_ctx_set_node_budget(ctx, budget);
+    sd_buf_init(&out, ctx);
+    memset(&io, 0, sizeof io);
+    if (!(m = load(ctx, model))) {
+        rc = EXIT_INPUT;
+        goto done;
+    }
+    n = sd_model_ncoords(m);
+    if (weights) {
+        const char *s = weights;
+        w = malloc((n ? n : 1) * sizeof *w);
+        for (j = 0; w && j < n; j++) {
+            char *end;
+            errno = 0;
+            w[j] = strtod(s, &end);
+            if (end == s || errno || !(w[j] > 0) || !isfinite(w[j]) ||
+                (j + 1 < n ? *end != ',' : *end != 0)) {
+                rc = usage("identify", "--weights needs one positive number per coordinate, comma separated", NULL);
+                fprintf(stderr, "(the model has %zu coordinates)\n", n);
+                goto done;
+            }
+            s = end + 1;
+        }
+        io.weights = w;
+    }
+    io.filter = filter;
+    text = read_all(data, &len, &too_big);
+    if (!text) {
+        fprintf(stderr, "%s: error: cannot read: %s\n", data, strerror(errno));
+        rc = EXIT_INPUT;
+        goto done;
+    }
+    if (too_big) {
+        fprintf(stderr, "%s:1: error: file too large (limit 256 MiB)\n", data);
+        rc = EXIT_INPUT;
+        goto done;
+    }
+    t = sd_table_read(ctx, data, text, len);
+    r = t ? sd_model_regressor(m, NULL) : NULL;
+    B = r ? sd_regressor_base(r, NULL) : NULL;
+    res = B ? sd_identify(B, NULL, t, data, &io) : NULL;
+    if (!res) {
+        report(ctx, data);
+        rc = EXIT_INPUT;
+        goto done;
+    }
+    if (res->rank < res->nbase) {
+        fprintf(stderr,
+                "%s: error: the data do not excite every base parameter (rank %zu of %zu); "
+                "not identifiable:", data, res->rank, res->nbase);
+        for (j = 0; j < res->nbase; j++)
+            if (!res->identifiable[j]) fprintf(stderr, " b%zu (%s)", j + 1, r->names[B->cols[j]]);
+        fprintf(stderr, "\nno estimate printed: use a trajectory that moves every joint "
+                        "(see docs/identification.md)\n");
+        rc = EXIT_INPUT;
+        goto done;
+    }
+    sd_buf_printf(&out, "identified %s from %s: %zu samples, %zu equations, %zu base parameters\n",
+                  sd_model_name(m), data, res->nsamples, res->nsamples * n, res->nbase);
+    sd_buf_printf(&out, "condition number %.4g, relative residual %.4g\n\n", res->cond,
+                  res->rel_residual);
+    sd_buf_printf(&out, "  %-5s %-16s %16s %12s %9s\n", "beta", "named after", "estimate", "std. dev.",
+                  "rel.");
+    for (j = 0; j < res->nbase; j++) {
+        double rel = res->beta[j] != 0 ? fabs(res->sigma[j] / res->beta[j]) : INFINITY;
+        sd_buf_printf(&out, "  b%-4zu %-16s %16.9g %12.3g %8.2g%%\n", j + 1, r->names[B->cols[j]],
+                      res->beta[j], res->sigma[j], 100 * rel);
+    }
+    if (sd_ctx_status(ctx) != SD_OK) {
+        report(ctx, data);
+        rc = EXIT_INPUT;
+        goto done;
+    }
+    rc = write_out(&out);
+    if (rc == 0) {
+        /* advice, after the result: a poorly conditioned regressor or a beta
+         * whose deviation exceeds its value is excited too weakly */
+        if (res->cond > 1e4)
+            fprintf(stderr, "%s: warning: condition number %.3g: the trajectory excites some "
+                            "parameters weakly\n", data, res->cond);
+        for (j = 0; j < res->nbase; j++)
+            if (!(fabs(res->beta[j]) > res->sigma[j]))
+                fprintf(stderr, "%s: warning: b%zu (%s) is not significant: |estimate| <= std. dev.\n",
+                        data, j + 1, r->names[B->cols[j]]);
+    }
+done:
+    sd_buf_free(&out);
+    sd_identify_result_free(ctx, res);
+    sd_table_free(t);
+    sd_base_free(B);
+    sd_regressor_free(r);
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+    free(text);
+    free(w);
+    return rc;
+}
