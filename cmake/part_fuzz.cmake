@@ -32,7 +32,7 @@ if(SYMDYN_FUZZ)
     target_link_options(symdyn_shared PRIVATE -fsanitize=address,undefined)
   endif()
 
-  set(_fuzz_harnesses parse model urdf roundtrip dh pipeline)
+  set(_fuzz_harnesses parse model urdf roundtrip dh pipeline csv)
   add_custom_target(fuzz_all)
   foreach(h ${_fuzz_harnesses})
     add_executable(fuzz_${h} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_${h}.c)

@@ -285,4 +285,49 @@ static inline int fuzz_pipeline_one(const uint8_t *data, size_t size)
     return bad;
 }
 
+/* The measured-data reader (sd_table_read): an error must say
+ * "fuzz.csv:LINE..." and a table must hold only finite numbers; a table
+ * with a pendulum's columns (q, q_dot, q_ddot, tau_q) also goes through
+ * sd_identify, which must give an estimate or a clean error. */
+static inline int fuzz_csv_one(const uint8_t *data, size_t size)
+{
+    static const char pend[] = "coord q revolute\ngravity 0, -981/100, 0\n"
+                               "point bob mass 2 at sin(q), -cos(q), 0\nfriction q viscous 1/10\n";
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    sd_table *t;
+    int bad = 0;
+    size_t k;
+    if (!ctx) return 0;
+    sd_ctx_set_node_budget(ctx, FUZZ_NODE_BUDGET);
+    t = sd_table_read(ctx, "fuzz.csv", (const char *)data, size);
+    if (!t) {
+        const char *msg = sd_ctx_errmsg(ctx);
+        if (sd_ctx_status(ctx) != SD_ENOMEM && strncmp(msg, "fuzz.csv:", 9) != 0) {
+            fprintf(stderr, "sd_table_read: error without a position: %s\n", msg);
+            bad = 1;
+        }
+    } else {
+        for (k = 0; k < t->nrows * t->ncols && !bad; k++)
+            if (!(t->v[k] - t->v[k] == 0)) bad = 1; /* NaN or infinite */
+        if (bad) fprintf(stderr, "sd_table_read: non-finite value\n");
+        if (!bad && sd_table_find(t, "q") >= 0) {
+            sd_model *m = sd_model_read(ctx, "pend.sdm", pend, sizeof pend - 1);
+            sd_regressor *r = m ? sd_model_regressor(m, NULL) : NULL;
+            sd_base *b = r ? sd_regressor_base(r, NULL) : NULL;
+            sd_identify_result *res = b ? sd_identify(b, NULL, t, "fuzz.csv", NULL) : NULL;
+            if (!res && sd_ctx_errmsg(ctx)[0] == 0) {
+                fprintf(stderr, "sd_identify: failed without a message\n");
+                bad = 1;
+            }
+            sd_identify_result_free(ctx, res);
+            sd_base_free(b);
+            sd_regressor_free(r);
+            sd_model_free(m);
+        }
+    }
+    sd_table_free(t);
+    sd_ctx_free(ctx);
+    return bad;
+}
+
 #endif

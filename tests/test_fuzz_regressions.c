@@ -30,6 +30,7 @@ static const struct harness {
     {"dh", fuzz_dh_one, {"dh"}},
     {"urdf", fuzz_urdf_one, {"urdf"}},
     {"pipeline", fuzz_pipeline_one, {"model", "dh", "urdf"}},
+    {"csv", fuzz_csv_one, {"csv"}},
 };
 
 static int files_replayed, files_open, run_open;

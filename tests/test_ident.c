@@ -1,6 +1,8 @@
 /* tests/test_ident.c -- the regressor (tau = Y pi + tau0), base parameters
  * and identification (src/ident). */
+#define _POSIX_C_SOURCE 200809L
 #include <stdint.h>
+#include <sys/wait.h>
 
 #include "oracle.h"
 #include "symdyn/symdyn.h"
@@ -271,11 +273,385 @@ TEST(test_base_robots)
     base_file("../shared/robots/ur5.urdf", 0);
 }
 
+/* Seeded random DH chains through the C API: revolute and prismatic
+ * joints, twists of 0, +-pi/2 or an arbitrary angle, rational lengths,
+ * random inertial data and friction: count = stacked rank, Y_b beta = Y pi. */
+TEST(test_base_random_chains)
+{
+    for (int trial = 0; trial < 4; trial++) {
+        sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+        sd_model *m = sd_model_new(ctx, "chain");
+        int nb = 3 + trial, parent = -1;
+        sd_expr *g[3] = {sd_expr_int(ctx, 0), sd_expr_int(ctx, 0), sd_expr_rational(ctx, -981, 100)};
+        sd_model_set_gravity(m, g);
+        for (int i = 0; i < nb; i++) {
+            char name[32];
+            int prism = urand() < 0.25;
+            snprintf(name, sizeof name, "q%d", i + 1);
+            int c = sd_model_add_coord(m, name, prism ? SD_PRISMATIC : SD_REVOLUTE);
+            double u = urand();
+            sd_expr *alpha = u < 0.3 ? sd_expr_int(ctx, 0)
+                             : u < 0.8 ? sd_expr_mul(ctx, sd_expr_rational(ctx, urand() < 0.5 ? 1 : -1, 2), sd_expr_pi(ctx))
+                                       : sd_expr_rational(ctx, (int64_t)(urand() * 300) + 1, 100);
+            sd_expr *a = sd_expr_rational(ctx, (int64_t)(urand() * 50), 100);
+            sd_expr *d = sd_expr_rational(ctx, (int64_t)(urand() * 50), 100);
+            snprintf(name, sizeof name, "L%d", i + 1);
+            parent = sd_model_add_dh_frame(m, name, parent, SD_DH_STANDARD, (size_t)c, a, alpha,
+                                           prism ? sd_expr_int(ctx, 0) : d,
+                                           prism ? sd_expr_rational(ctx, (int64_t)(urand() * 300), 100) : sd_expr_int(ctx, 0),
+                                           sd_expr_int(ctx, 0));
+            sd_expr *com[3], *I[9];
+            for (int k = 0; k < 3; k++) com[k] = sd_expr_rational(ctx, (int64_t)(srand1(30)), 100);
+            for (int k = 0; k < 9; k++) I[k] = sd_expr_int(ctx, 0);
+            I[0] = sd_expr_rational(ctx, 10 + (int64_t)(urand() * 10), 100);
+            I[4] = sd_expr_rational(ctx, 10 + (int64_t)(urand() * 10), 100);
+            I[8] = sd_expr_rational(ctx, 10 + (int64_t)(urand() * 10), 100);
+            I[1] = I[3] = sd_expr_rational(ctx, 1, 100);
+            snprintf(name, sizeof name, "B%d", i + 1);
+            CHECK(sd_model_add_body(m, name, parent, sd_expr_rational(ctx, 1 + (int64_t)(urand() * 5), 2), com, I) == SD_OK);
+            if (urand() < 0.5) CHECK(sd_model_add_viscous(m, (size_t)c, sd_expr_rational(ctx, 1, 10)) == SD_OK);
+            if (urand() < 0.3) CHECK(sd_model_add_coulomb(m, (size_t)c, sd_expr_rational(ctx, 1, 5)) == SD_OK);
+            if (urand() < 0.3) CHECK(sd_model_add_motor(m, (size_t)c, sd_expr_rational(ctx, 1, 1000), sd_expr_int(ctx, 50)) == SD_OK);
+        }
+        char what[64];
+        snprintf(what, sizeof what, "random chain %d (%d joints)", trial, nb);
+        sd_regressor *r = NULL;
+        sd_base *b = check_base(ctx, m, what, &r);
+        sd_base_free(b);
+        sd_regressor_free(r);
+        sd_model_free(m);
+        sd_ctx_free(ctx);
+    }
+}
+
+/* ---- identification from simulated data ------------------------------- */
+
+static double gauss(void)
+{
+    double u = urand() + 1e-300, v = urand();
+    return sqrt(-2 * log(u)) * cos(2 * OR_PI * v);
+}
+
+/* A Swevers-style exciting trajectory: per joint a finite Fourier series
+ * of base frequency wf with 5 harmonics, so q, qd and qdd are exact; joints
+ * in `still` (bit mask) do not move.  CSV text with columns t, q, q_dot,
+ * q_ddot, tau_q; tau from the oracle plus Gaussian noise of std noise. */
+static char *simulate(const or_robot *o, size_t N, double dt, unsigned still, double noise,
+                      int with_derivatives)
+{
+    size_t n = o->ncoords, cap = 1 << 20, len = 0;
+    char *buf = malloc(cap);
+    double a[OR_MAX][5], b[OR_MAX][5], q0[OR_MAX], wf = 2 * OR_PI * 0.1;
+    for (size_t i = 0; i < n; i++) {
+        q0[i] = srand1(0.5);
+        for (int l = 0; l < 5; l++) a[i][l] = srand1(0.5), b[i][l] = srand1(0.5);
+    }
+#define PUT(...) do { if (cap - len < 4096) buf = realloc(buf, cap *= 2); len += (size_t)snprintf(buf + len, cap - len, __VA_ARGS__); } while (0)
+    PUT("t");
+    for (size_t i = 0; i < n; i++) {
+        if (with_derivatives) PUT(",%s,%s_dot,%s_ddot", o->coord_name[i], o->coord_name[i], o->coord_name[i]);
+        else PUT(",%s", o->coord_name[i]);
+    }
+    for (size_t i = 0; i < n; i++) PUT(",tau_%s", o->coord_name[i]);
+    PUT("\n");
+    for (size_t s = 0; s < N; s++) {
+        double t = (double)s * dt, q[OR_MAX], qd[OR_MAX], qdd[OR_MAX], tau[OR_MAX], D[OR_MAX];
+        for (size_t i = 0; i < n; i++) {
+            q[i] = q0[i], qd[i] = 0, qdd[i] = 0;
+            if (still >> i & 1) continue;
+            for (int l = 1; l <= 5; l++) {
+                double w = wf * l, sn = sin(w * t), cs = cos(w * t), A = a[i][l - 1], B = b[i][l - 1];
+                q[i] += A / w * sn - B / w * cs;
+                qd[i] += A * cs + B * sn;
+                qdd[i] += -A * w * sn + B * w * cs;
+            }
+        }
+        or_rnea(o, q, qd, qdd, 1, tau);
+        or_friction(o, qd, D);
+        PUT("%.17g", t);
+        for (size_t i = 0; i < n; i++) {
+            if (with_derivatives) PUT(",%.17g,%.17g,%.17g", q[i], qd[i], qdd[i]);
+            else PUT(",%.17g", q[i]);
+        }
+        for (size_t i = 0; i < n; i++) PUT(",%.17g", tau[i] + D[i] + noise * gauss());
+        PUT("\n");
+    }
+#undef PUT
+    return buf;
+}
+
+typedef struct ident_case {
+    sd_ctx *ctx;
+    sd_model *m;
+    sd_regressor *r;
+    sd_base *b;
+} ident_case;
+
+static int ident_open(ident_case *c, const char *path)
+{
+    c->ctx = sd_ctx_new(NULL, NULL);
+    c->m = sd_model_load(c->ctx, path);
+    c->r = c->m ? sd_model_regressor(c->m, NULL) : NULL;
+    c->b = c->r ? sd_regressor_base(c->r, NULL) : NULL;
+    CHECK_MSG(c->b != NULL, "%s: %s", path, sd_ctx_errmsg(c->ctx));
+    return c->b != NULL;
+}
+
+static void ident_close(ident_case *c)
+{
+    sd_base_free(c->b);
+    sd_regressor_free(c->r);
+    sd_model_free(c->m);
+    sd_ctx_free(c->ctx);
+}
+
+static sd_identify_result *ident_text(ident_case *c, const char *text, size_t filter)
+{
+    sd_table *t = sd_table_read(c->ctx, "sim.csv", text, strlen(text));
+    sd_identify_opts io = {0};
+    io.filter = filter;
+    CHECK_MSG(t != NULL, "%s", sd_ctx_errmsg(c->ctx));
+    sd_identify_result *res = t ? sd_identify(c->b, NULL, t, "sim.csv", &io) : NULL;
+    CHECK_MSG(res != NULL, "%s", sd_ctx_errmsg(c->ctx));
+    sd_table_free(t);
+    return res;
+}
+
+/* Clean data: beta to 1e-9; noisy data: every beta within 4.5 of its
+ * reported deviations, and the deviations honest (mean squared normalised
+ * error near 1). */
+TEST(test_identify_puma)
+{
+    ident_case c;
+    or_robot *o = malloc(sizeof *o);
+    or_robot_puma560(o);
+    if (ident_open(&c, "examples/robots/puma560.sdm")) {
+        size_t nb = c.b->nbase;
+        char *clean = simulate(o, 400, 0.025, 0, 0, 1);
+        sd_identify_result *res = ident_text(&c, clean, 0);
+        double worst = 0;
+        if (res) {
+            CHECK_EQ_INT(res->rank, nb);
+            for (size_t j = 0; j < nb; j++)
+                worst = fmax(worst, fabs(res->beta[j] - c.b->values[j]) / fmax(1, fabs(c.b->values[j])));
+            CHECK_MSG(worst < 1e-9, "clean data: beta off by %g", worst);
+            CHECK(res->rel_residual < 1e-12);
+            CHECK(res->cond > 1 && res->cond < 1e6);
+            printf("puma560 clean: worst beta error %.1e, cond %.1f\n", worst, res->cond);
+        }
+        sd_identify_result_free(c.ctx, res);
+        free(clean);
+
+        char *noisy = simulate(o, 1000, 0.01, 0, 0.05, 1);
+        res = ident_text(&c, noisy, 0);
+        if (res) {
+            double chi = 0, zmax = 0;
+            for (size_t j = 0; j < nb; j++) {
+                double z = (res->beta[j] - c.b->values[j]) / res->sigma[j];
+                CHECK_MSG(fabs(z) < 4.5, "noisy: b%zu off by %.1f deviations", j + 1, z);
+                chi += z * z;
+                zmax = fmax(zmax, fabs(z));
+            }
+            chi /= (double)nb;
+            CHECK_MSG(chi > 0.3 && chi < 3, "noisy: mean squared normalised error %g", chi);
+            CHECK(res->rel_residual > 1e-4 && res->rel_residual < 0.5);
+            printf("puma560 noisy (0.05 N m): max |error|/sigma %.2f, mean z^2 %.2f, residual %.2e\n",
+                   zmax, chi, res->rel_residual);
+        }
+        sd_identify_result_free(c.ctx, res);
+        free(noisy);
+
+        /* joint 1 held still: its inertia about the vertical cannot show */
+        char *still = simulate(o, 300, 0.02, 1u, 0, 1);
+        res = ident_text(&c, still, 0);
+        if (res) {
+            size_t nid = 0;
+            CHECK(res->rank < nb);
+            for (size_t j = 0; j < nb; j++) {
+                nid += !res->identifiable[j];
+                CHECK(res->identifiable[j] || isnan(res->beta[j]));
+            }
+            CHECK(nid == nb - res->rank);
+            for (size_t j = 0; j < nb; j++) CHECK(isnan(res->beta[j]));
+        }
+        sd_identify_result_free(c.ctx, res);
+        free(still);
+    }
+    ident_close(&c);
+    free(o);
+}
+
+/* q and tau only: the zero-phase filter's derivatives recover the large
+ * beta to 1 % (its smoothing bias is that small at 500 Hz sampling). */
+TEST(test_identify_filter)
+{
+    ident_case c;
+    or_robot *o = malloc(sizeof *o);
+    or_robot_puma560(o);
+    if (ident_open(&c, "examples/robots/puma560.sdm")) {
+        char *data = simulate(o, 1000, 0.005, 0, 0, 0);
+        sd_identify_result *res = ident_text(&c, data, 1);
+        if (res) {
+            CHECK_EQ_INT(res->rank, c.b->nbase);
+            for (size_t j = 0; j < c.b->nbase; j++)
+                if (fabs(c.b->values[j]) > 0.1)
+                    CHECK_MSG(fabs(res->beta[j] / c.b->values[j] - 1) < 0.01, "filter: b%zu %g vs %g", j + 1,
+                              res->beta[j], c.b->values[j]);
+        }
+        sd_identify_result_free(c.ctx, res);
+        free(data);
+    }
+    ident_close(&c);
+    free(o);
+}
+
+/* Hostile CSV: every error is "file:line[:col]: error: ..." and gives no table. */
+TEST(test_csv_hostile)
+{
+    static const struct { const char *text, *msg; } bad[] = {
+        {"", "sim.csv:1: error: empty file"},
+        {"# only a comment\n\n", "sim.csv:2: error: empty file"},
+        {"a,b\n", "sim.csv:1: error: no data rows"},
+        {"a,b\n1,2\n3\n", "sim.csv:3:2: error: missing field for column b"},
+        {"a,b\n1,2,3\n", "sim.csv:2:5: error: more fields"},
+        {"a,b\n1,x\n", "sim.csv:2:3: error: not a number in column b"},
+        {"a,b\n1,nan\n", "sim.csv:2:3: error: not a number"},
+        {"a,b\n1,0x10\n", "sim.csv:2:3: error: not a number"},
+        {"a,b\n1,1e999\n", "sim.csv:2:3: error: number out of range"},
+        {"a,b\n1,\n", "sim.csv:2:3: error: empty field"},
+        {"a,a\n1,2\n", "sim.csv:1:3: error: duplicate column a"},
+        {"a,2b\n1,2\n", "sim.csv:1:3: error: a column name must be an identifier"},
+        {"a,,b\n1,2,3\n", "sim.csv:1:3: error: empty column name"},
+        {"a\n1\r2\n", "sim.csv:2:2: error: invalid character"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
+        sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+        sd_table *t = sd_table_read(ctx, "sim.csv", bad[i].text, strlen(bad[i].text));
+        CHECK_MSG(t == NULL, "case %zu accepted", i);
+        CHECK_MSG(strncmp(sd_ctx_errmsg(ctx), bad[i].msg, strlen(bad[i].msg)) == 0, "case %zu: '%s', expected '%s'",
+                  i, sd_ctx_errmsg(ctx), bad[i].msg);
+        sd_table_free(t);
+        sd_ctx_free(ctx);
+    }
+    /* embedded NUL, too many columns */
+    {
+        sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+        static const char nul[] = "a\n1\0\n";
+        sd_table *t = sd_table_read(ctx, "sim.csv", nul, sizeof nul - 1);
+        CHECK(t == NULL && strstr(sd_ctx_errmsg(ctx), "sim.csv:2:2: error: invalid character"));
+        sd_table_free(t);
+        sd_ctx_clear_error(ctx);
+        char *wide = malloc(8 * 2000);
+        size_t len = 0;
+        for (int k = 0; k < 1100; k++) len += (size_t)sprintf(wide + len, "%sc%d", k ? "," : "", k);
+        len += (size_t)sprintf(wide + len, "\n");
+        t = sd_table_read(ctx, "sim.csv", wide, len);
+        CHECK(t == NULL && strstr(sd_ctx_errmsg(ctx), "sim.csv:1: error: too many columns"));
+        free(wide);
+        sd_ctx_free(ctx);
+    }
+    /* a good one: comments, CR LF, spaces, signs, exponents */
+    {
+        sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+        const char *ok = "# data\r\n t , x\r\n\r\n0, +1.5e2\r\n1 ,-.25\r\n";
+        sd_table *t = sd_table_read(ctx, "sim.csv", ok, strlen(ok));
+        CHECK_MSG(t != NULL, "%s", sd_ctx_errmsg(ctx));
+        if (t) {
+            CHECK_EQ_INT(t->ncols, 2);
+            CHECK_EQ_INT(t->nrows, 2);
+            CHECK(sd_table_find(t, "x") == 1 && sd_table_find(t, "y") == -1);
+            CHECK(t->v[1] == 150 && t->v[3] == -0.25 && t->line[1] == 5 && t->header_line == 2);
+        }
+        sd_table_free(t);
+        sd_ctx_free(ctx);
+    }
+}
+
+/* The CLI: output on success, file:line errors and no stdout otherwise. */
+static int run_cli(const char *args, char *out, size_t cap)
+{
+    const char *cli = getenv("SYMDYN_CLI");
+    char cmd[2048];
+    if (!cli) return -1;
+    snprintf(cmd, sizeof cmd, "%s %s 2>/tmp/test_ident_err.txt", cli, args);
+    FILE *p = popen(cmd, "r");
+    size_t n = 0;
+    if (!p) return -1;
+    n = fread(out, 1, cap - 1, p);
+    out[n] = 0;
+    int st = pclose(p);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static void write_text(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "wb");
+    if (f) fputs(text, f), fclose(f);
+}
+
+TEST(test_identify_cli)
+{
+    static char out[1 << 16];
+    char *err;
+    or_robot *o = malloc(sizeof *o);
+    or_robot_puma560(o);
+    char *clean = simulate(o, 200, 0.05, 0, 0, 1);
+    const char *dir = getenv("SYMDYN_BUILD_DIR") ? getenv("SYMDYN_BUILD_DIR") : "/tmp";
+    char good[512], badf[512], args[1600];
+    snprintf(good, sizeof good, "%s/test_ident_good.csv", dir);
+    snprintf(badf, sizeof badf, "%s/test_ident_bad.csv", dir);
+    write_text(good, clean);
+    snprintf(args, sizeof args, "identify examples/robots/puma560.sdm %s", good);
+    CHECK_EQ_INT(run_cli(args, out, sizeof out), 0);
+    CHECK(strstr(out, "36 base parameters") && strstr(out, "condition number") && strstr(out, "b36"));
+    /* a missing column */
+    write_text(badf, "t,q1,q1_dot\n0,1,2\n");
+    snprintf(args, sizeof args, "identify examples/robots/puma560.sdm %s", badf);
+    CHECK_EQ_INT(run_cli(args, out, sizeof out), 1);
+    CHECK(out[0] == 0);
+    err = test_read_file("/tmp/test_ident_err.txt", NULL);
+    CHECK(err && strstr(err, "test_ident_bad.csv:1: error: missing column 'q1_ddot'"));
+    free(err);
+    /* a ragged row */
+    write_text(badf, "a,b\n1,2\n3,4,5\n");
+    CHECK_EQ_INT(run_cli(args, out, sizeof out), 1);
+    CHECK(out[0] == 0);
+    err = test_read_file("/tmp/test_ident_err.txt", NULL);
+    CHECK(err && strstr(err, "test_ident_bad.csv:3:5: error: more fields than the header has"));
+    free(err);
+    /* joint 1 still: unidentifiable, no estimate */
+    char *still = simulate(o, 200, 0.05, 1u, 0, 1);
+    write_text(badf, still);
+    CHECK_EQ_INT(run_cli(args, out, sizeof out), 1);
+    CHECK(out[0] == 0);
+    err = test_read_file("/tmp/test_ident_err.txt", NULL);
+    CHECK(err && strstr(err, "not identifiable:") && strstr(err, "no estimate printed"));
+    free(err);
+    /* usage errors */
+    CHECK_EQ_INT(run_cli("identify examples/robots/puma560.sdm", out, sizeof out), 2);
+    snprintf(args, sizeof args, "identify --weights 1,2 examples/robots/puma560.sdm %s", good);
+    CHECK_EQ_INT(run_cli(args, out, sizeof out), 2);
+    /* base */
+    CHECK_EQ_INT(run_cli("base examples/lecture/planar2.sdm", out, sizeof out), 0);
+    CHECK(strstr(out, "6 base parameters"));
+    CHECK_EQ_INT(run_cli("base --latex examples/lecture/planar2.sdm", out, sizeof out), 0);
+    CHECK(strstr(out, "\\beta_{6}"));
+    remove(good), remove(badf);
+    free(clean), free(still), free(o);
+}
+
+#include <time.h>
+#define TRUN(name) do { clock_t c0_ = clock(); RUN(name); printf("  %-34s %.2f s cpu\n", #name, (double)(clock() - c0_) / CLOCKS_PER_SEC); } while (0)
 int main(void)
 {
-    RUN(test_regressor_lecture_symbolic);
-    RUN(test_regressor_robots_oracle);
-    RUN(test_base_examples);
-    RUN(test_base_robots);
+    TRUN(test_regressor_lecture_symbolic);
+    TRUN(test_regressor_robots_oracle);
+    TRUN(test_base_examples);
+    TRUN(test_base_robots);
+    TRUN(test_base_random_chains);
+    TRUN(test_identify_puma);
+    TRUN(test_identify_filter);
+    TRUN(test_csv_hostile);
+    TRUN(test_identify_cli);
     return TEST_REPORT();
 }

@@ -389,7 +389,7 @@ sd_base *sd_regressor_base(sd_regressor *reg, const sd_base_opts *opts)
     jb.rnd.s = opts && opts->seed ? opts->seed : 0x9e3779b97f4a7c15ULL;
     /* enough rows for the averaging of step 5, at least 4 per column */
     jb.S = (4 * nstd + n - 1) / n + 8;
-    if (jb.S * n < 600) jb.S = (600 + n - 1) / n;
+    if (jb.S * n < 360) jb.S = (360 + n - 1) / n;
     jb.rows = rows = jb.S * n;
     jb.params = xalloc(&jb, (jb.np ? jb.np : 1) * sizeof *jb.params);
     W = xalloc(&jb, rows * nstd * sizeof *W), Ws = xalloc(&jb, rows * nstd * sizeof *Ws);
