@@ -34,7 +34,8 @@ file(GLOB SYMDYN_LIB_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/lagrange/*.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/codegen/*.c
   ${CMAKE_CURRENT_SOURCE_DIR}/src/import/*.c
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/ident/*.c)
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/ident/*.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/kinematics/*.c)
 
 # The sources are compiled once (position independent, hidden visibility so
 # that only SD_API symbols are exported) and archived into the static library

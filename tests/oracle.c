@@ -205,18 +205,35 @@ static double joint_value(const or_body *b, const double *q)
     return b->coord >= 0 ? b->mult * q[b->coord] + b->offset : 0.0;
 }
 
-/* Body transform from the parent and motion subspace S in body coordinates. */
-static void body_xf(const or_body *b, const double *q, xf *x, double S[6])
+/* Pose of body b in its parent's frame: pre * motion(q) * post. */
+static void body_pose(const or_body *b, const double *q, or_pose *t)
 {
-    or_pose t, m;
+    or_pose m;
     double qv = joint_value(b, q);
-    xf post;
     if (b->type == OR_REVOLUTE) or_pose_rot(&m, b->axis, qv);
     else if (b->type == OR_PRISMATIC)
         or_pose_trans(&m, b->axis[0] * qv, b->axis[1] * qv, b->axis[2] * qv);
     else or_pose_identity(&m);
-    or_pose_mul(&b->pre, &m, &t);
-    or_pose_then(&t, &b->post);
+    or_pose_mul(&b->pre, &m, t);
+    or_pose_then(t, &b->post);
+}
+
+void or_fk(const or_robot *r, const double *q, or_pose *world)
+{
+    for (size_t i = 0; i < r->nb; i++) {
+        or_pose t;
+        body_pose(&r->b[i], q, &t);
+        if (r->b[i].parent >= 0) or_pose_mul(&world[r->b[i].parent], &t, &world[i]);
+        else world[i] = t;
+    }
+}
+
+/* Body transform from the parent and motion subspace S in body coordinates. */
+static void body_xf(const or_body *b, const double *q, xf *x, double S[6])
+{
+    or_pose t;
+    xf post;
+    body_pose(b, q, &t);
     xf_from_pose(&t, x);
     /* the joint's motion [a; 0] or [0; a] in the frame after the motion,
      * carried through `post` into body coordinates */

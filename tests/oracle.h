@@ -82,6 +82,8 @@ void or_rnea(const or_robot *r, const double *q, const double *qd, const double 
              int with_gravity, double *tau);
 /* The mass matrix M[ncoords*ncoords] by the composite-rigid-body algorithm. */
 void or_crba(const or_robot *r, const double *q, double *M);
+/* Forward kinematics: world[i] = world <- body i frame, for every body. */
+void or_fk(const or_robot *r, const double *q, or_pose *world);
 /* Friction forces D[ncoords] at velocity qd. */
 void or_friction(const or_robot *r, const double *qd, double *D);
 

@@ -6,4 +6,5 @@
 #include "symdyn/model.h"
 #include "symdyn/codegen.h"
 #include "symdyn/ident.h"
+#include "symdyn/kinematics.h"
 #endif

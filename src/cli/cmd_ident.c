@@ -439,3 +439,26 @@ done:
     free(w);
     return rc;
 }
+
+sd_status sd__cli_frames(sd_model *m, const char *names, int latex, sd_buf *out)
+{
+    static const char end_doc[] = "\\end{document}\n";
+    sd_kinematics *k = sd_model_kinematics(m, NULL);
+    size_t el = sizeof end_doc - 1;
+    int standalone = latex && out->len >= el && strcmp(out->data + out->len - el, end_doc) == 0;
+    sd_status s;
+    if (!k) return sd_ctx_status(sd_model_ctx(m));
+    if (standalone) out->len -= el, out->data[out->len] = 0;
+    sd_buf_puts(out, "\n");
+    s = sd_kinematics_emit(k, names, latex, out);
+    if (standalone) sd_buf_puts(out, end_doc);
+    sd_kinematics_free(k);
+    return s;
+}
+
+void sd__cli_info_frames(const sd_model *m, sd_buf *b)
+{
+    size_t i, nf = sd_model_nframes(m);
+    sd_buf_printf(b, "frames (%zu):\n", nf);
+    for (i = 0; i < nf; i++) sd_buf_printf(b, "  %s\n", sd_model_frame_name(m, i));
+}

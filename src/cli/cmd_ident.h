@@ -5,4 +5,10 @@
 #define SYMDYN_CLI_CMD_IDENT_H
 int sd__cli_base(int argc, char **argv);
 int sd__cli_identify(int argc, char **argv);
+/* `text/latex --frames A,B`: appends the frames' kinematics to out (for
+ * LaTeX inside a standalone document's body). */
+#include "symdyn/symdyn.h"
+sd_status sd__cli_frames(sd_model *m, const char *names, int latex, sd_buf *out);
+/* `info`: the "frames (N):" list. */
+void sd__cli_info_frames(const sd_model *m, sd_buf *b);
 #endif

@@ -48,9 +48,10 @@ typedef struct command {
 
 static const command commands[] = {
     {"text", CMD_TEXT, "the energies, M, C, G, D and the equations as plain text",
-     ""},
+     "  --frames A,B,... also the pose, Jacobian and Jdot qd of these frames\n"},
     {"latex", CMD_LATEX, "the Lagrangian, M, C, G, D and the equations in LaTeX",
-     "  --standalone     a whole document for pdflatex instead of a fragment\n"},
+     "  --standalone     a whole document for pdflatex instead of a fragment\n"
+     "  --frames A,B,... also the pose, Jacobian and Jdot qd of these frames\n"},
     {"c", CMD_C, "a self-contained C99 header with the dynamics functions",
      "  -o, --output FILE  write the header to FILE (atomically) instead of stdout\n"
      "  --float          use float instead of double (literals with f suffix)\n"
@@ -74,6 +75,7 @@ typedef struct options {
     const char *model;
     const char *output;
     const char *prefix;
+    const char *frames; /* --frames of text/latex */
     int standalone, use_float, libm_trig, stats;
     int has_max_nodes;
     size_t max_nodes;
@@ -298,6 +300,15 @@ static int parse_args(int argc, char **argv, options *o)
                 return EXIT_USAGE;
             }
             o->has_max_nodes = 1;
+            continue;
+        }
+        if ((c->id == CMD_TEXT || c->id == CMD_LATEX) &&
+            (r = option_value(a, "--frames", argc, argv, &i, &val)) != 0) {
+            if (r < 0 || !*val) {
+                usage_error(c, "--frames needs a comma-separated list of frame names");
+                return EXIT_USAGE;
+            }
+            o->frames = val;
             continue;
         }
         if (c->id == CMD_LATEX && strcmp(a, "--standalone") == 0) {
@@ -598,6 +609,7 @@ static sd_status cmd_info(sd_dynamics *d, const sd_model *m, sd_buf *b)
         sd_buf_puts(b, "\n");
     }
 
+    sd__cli_info_frames(m, b);
     sd_buf_puts(b, "warnings:\n");
     for (i = 0; i < sd_model_nwarnings(m); i++) {
         sd_buf_printf(b, "  %s\n", sd_model_warning(m, i));
@@ -724,9 +736,13 @@ static int run(const options *o)
     switch (o->cmd->id) {
     case CMD_TEXT:
         s = sd_emit_text(d, &out);
+        if (s == SD_OK && o->frames)
+            s = sd__cli_frames(m, o->frames, 0, &out);
         break;
     case CMD_LATEX:
         s = sd_emit_latex(d, o->standalone, &out);
+        if (s == SD_OK && o->frames)
+            s = sd__cli_frames(m, o->frames, 1, &out);
         break;
     case CMD_C: {
         sd_codegen_opts copts;
