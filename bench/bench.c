@@ -580,6 +580,53 @@ static void do_row(bench_state *bs, row_spec *spec)
     }
 }
 
+/* Identification rows (issue 15): time to build the regressor and the base
+ * parameters, their sizes (distinct nodes of Y and of Y_b's columns), and
+ * ns per numeric evaluation of Y_b through sd_base_eval (the interpreter,
+ * not generated code: the header's regressor functions are not there
+ * yet).  Printed after the main table, never part of a timed test. */
+static void bench_ident(const options *opt)
+{
+    static const char *const files[] = {"examples/robots/puma560.sdm", "examples/robots/kuka_iiwa.urdf"};
+    if (opt->csv) return;
+    printf("\n%-26s %3s %5s %5s %10s %10s %9s %9s %12s\n", "identification", "n", "nstd", "nbase",
+           "regressor", "base", "Y nodes", "Yb nodes", "Yb eval ns");
+    for (size_t f = 0; f < sizeof files / sizeof *files; f++) {
+        char path[1200];
+        snprintf(path, sizeof path, "%s/%s", opt->root, files[f]);
+        sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+        double t0 = timer_s();
+        sd_model *m = sd_model_load(ctx, path);
+        sd_regressor *r = m ? sd_model_regressor(m, NULL) : NULL;
+        double t1 = timer_s();
+        sd_base *b = r ? sd_regressor_base(r, NULL) : NULL;
+        double t2 = timer_s();
+        if (b) {
+            size_t n = r->n, nb = b->nbase, ny = 0, nyb;
+            sd_expr **cols = malloc(n * nb * sizeof *cols);
+            double q[64], qd[64], qdd[64], *Yb = malloc(n * nb * sizeof *Yb), t3, t4;
+            int reps = 200;
+            for (size_t i = 0; i < n; i++)
+                for (size_t j = 0; j < nb; j++) cols[i * nb + j] = r->Y[i * r->nstd + b->cols[j]];
+            ny = sd_expr_dag_size_n(ctx, n * r->nstd, r->Y);
+            nyb = sd_expr_dag_size_n(ctx, n * nb, cols);
+            for (size_t i = 0; i < n; i++) q[i] = 0.1 * (double)i, qd[i] = 0.2, qdd[i] = -0.3;
+            t3 = timer_s();
+            for (int k = 0; k < reps; k++) sd_base_eval(b, NULL, q, qd, qdd, Yb, NULL);
+            t4 = timer_s();
+            printf("%-26s %3zu %5zu %5zu %8.3f s %8.3f s %9zu %9zu %12.0f\n", base_name(files[f]), n,
+                   r->nstd, nb, t1 - t0, t2 - t1, ny, nyb, (t4 - t3) / reps * 1e9);
+            free(cols), free(Yb);
+        } else {
+            printf("%-26s     %s\n", base_name(files[f]), sd_ctx_errmsg(ctx));
+        }
+        sd_base_free(b);
+        sd_regressor_free(r);
+        sd_model_free(m);
+        sd_ctx_free(ctx);
+    }
+}
+
 int main(int argc, char **argv)
 {
     options opt = {3, 20, 6, 50, 0, 0, NULL};
@@ -689,6 +736,7 @@ int main(int argc, char **argv)
         }
         do_row(&bs, &spec);
     }
+    bench_ident(&opt);
     if (!opt.csv)
         printf("\ntotal %.1f s; times: derive = sd_model_derive without simplification, "
                "+simplify = with it,\ncodegen = sd_codegen_c of the simplified dynamics; ops "

@@ -84,7 +84,10 @@ static void put_beta_text(sd_buf *out, const sd_base *B, size_t j)
         sd_expr *c = B->K[j * B->nstd + k];
         int neg;
         if (sd_expr_is_zero(c)) continue;
-        neg = sd_expr_is_negative_number(c);
+        /* a negative number or a product with a negative coefficient
+         * prints as " - " and its negation */
+        neg = sd_expr_is_negative_number(c) ||
+              (sd_expr_kind(c) == SD_MUL && sd_expr_is_negative_number(sd_expr_coef(c)));
         if (neg) c = sd_expr_neg(r->ctx, c);
         sd_buf_puts(out, nt ? (neg ? " - " : " + ") : (neg ? "-" : ""));
         if (!sd_expr_is_one(c)) {

@@ -24,6 +24,7 @@
 #include "ident/ident_internal.h"
 #include "lagrange/frame_pose.h"
 #include "lagrange/model_internal.h"
+#include "lagrange/rnea.h" /* sd__dot3, sd__cross3 */
 
 #include <stdio.h>
 #include <string.h>
@@ -54,24 +55,8 @@ static sd_expr *simplify_entry(sd_ctx *ctx, sd_expr *e)
     return sd_expr_dag_size(ctx, r) <= sd_expr_dag_size(ctx, e) ? r : e;
 }
 
-static sd_expr *dot3(sd_ctx *ctx, sd_expr *const *a, sd_expr *const *b)
-{
-    sd_expr *t[3];
-    int k;
-    for (k = 0; k < 3; k++) t[k] = sd_expr_mul(ctx, a[k], b[k]);
-    return sd_expr_add_n(ctx, 3, t);
-}
-
-static void cross3(sd_ctx *ctx, sd_expr *const *a, sd_expr *const *b, sd_expr **out)
-{
-    sd_expr *r[3];
-    int k;
-    for (k = 0; k < 3; k++) {
-        int i1 = (k + 1) % 3, i2 = (k + 2) % 3;
-        r[k] = sd_expr_sub(ctx, sd_expr_mul(ctx, a[i1], b[i2]), sd_expr_mul(ctx, a[i2], b[i1]));
-    }
-    memcpy(out, r, sizeof r);
-}
+#define dot3 sd__dot3
+#define cross3 sd__cross3
 
 /* R^T v for a row-major R. */
 static void rt_mul(sd_ctx *ctx, sd_expr *const *R, sd_expr *const *v, sd_expr **out)

@@ -50,7 +50,7 @@ typedef struct rctx {
     sd_expr *zero;
 } rctx;
 
-static sd_expr *dot3(sd_ctx *ctx, sd_expr *const *a, sd_expr *const *b)
+sd_expr *sd__dot3(sd_ctx *ctx, sd_expr *const *a, sd_expr *const *b)
 {
     sd_expr *t[3];
     int k;
@@ -58,7 +58,7 @@ static sd_expr *dot3(sd_ctx *ctx, sd_expr *const *a, sd_expr *const *b)
     return sd_expr_add_n(ctx, 3, t);
 }
 
-static void cross3(sd_ctx *ctx, sd_expr *const *a, sd_expr *const *b, sd_expr **out)
+void sd__cross3(sd_ctx *ctx, sd_expr *const *a, sd_expr *const *b, sd_expr **out)
 {
     sd_expr *r[3];
     r[0] = sd_expr_sub(ctx, sd_expr_mul(ctx, a[1], b[2]), sd_expr_mul(ctx, a[2], b[1]));
@@ -153,7 +153,7 @@ static void forward_xform(rctx *r, const sd_xform *x, rstate *s, sd_expr **dth)
         if (!sd_expr_is_zero(rate)) {
             sd_expr *ur[3];
             scale3(ctx, rate, u, ur);
-            cross3(ctx, s->w, ur, t); /* uses L^T w, before adding u rate */
+            sd__cross3(ctx, s->w, ur, t); /* uses L^T w, before adding u rate */
             add3(ctx, s->aw, t);
             add3(ctx, s->w, ur);
         }
@@ -164,15 +164,15 @@ static void forward_xform(rctx *r, const sd_xform *x, rstate *s, sd_expr **dth)
     } else {
         sd_expr *us[3];
         scale3(ctx, x->amount, u, us);
-        cross3(ctx, s->aw, us, t);
+        sd__cross3(ctx, s->aw, us, t);
         add3(ctx, s->a, t);
-        cross3(ctx, s->w, us, t);
-        cross3(ctx, s->w, t, t2);
+        sd__cross3(ctx, s->w, us, t);
+        sd__cross3(ctx, s->w, t, t2);
         add3(ctx, s->a, t2);
         if (!sd_expr_is_zero(rate)) {
             sd_expr *ur[3];
             scale3(ctx, sd_expr_mul(ctx, sd_expr_int(ctx, 2), rate), u, ur);
-            cross3(ctx, s->w, ur, t);
+            sd__cross3(ctx, s->w, ur, t);
             add3(ctx, s->a, t);
         }
         if (!sd_expr_is_zero(accel)) {
@@ -190,7 +190,7 @@ static void backward_xform(rctx *r, const sd_xform *x, sd_expr **f, sd_expr **nm
     sd_expr *u[3], *proj;
     size_t j;
     unit_axis(r, x, u);
-    proj = is_rotation(x) ? dot3(ctx, u, nm) : dot3(ctx, u, f);
+    proj = is_rotation(x) ? sd__dot3(ctx, u, nm) : sd__dot3(ctx, u, f);
     for (j = 0; j < r->n; j++) {
         sd_expr *d = sd_expr_diff(ctx, x->amount, r->m->coords.v[j].q);
         if (!sd_expr_is_zero(d)) tau[j] = sd_expr_add(ctx, tau[j], sd_expr_mul(ctx, d, proj));
@@ -203,7 +203,7 @@ static void backward_xform(rctx *r, const sd_xform *x, sd_expr **f, sd_expr **nm
     } else {
         sd_expr *us[3], *t[3];
         scale3(ctx, x->amount, u, us);
-        cross3(ctx, us, f, t);
+        sd__cross3(ctx, us, f, t);
         add3(ctx, nm, t);
     }
 }
@@ -214,19 +214,19 @@ static void body_wrench(rctx *r, const sd__body *b, const rstate *s, sd_expr **f
     sd_ctx *ctx = r->ctx;
     sd_expr *ac[3], *t[3], *t2[3], *Iw[3], *F[3];
     memcpy(ac, s->a, sizeof ac);
-    cross3(ctx, s->aw, b->com, t);
+    sd__cross3(ctx, s->aw, b->com, t);
     add3(ctx, ac, t);
-    cross3(ctx, s->w, b->com, t);
-    cross3(ctx, s->w, t, t2);
+    sd__cross3(ctx, s->w, b->com, t);
+    sd__cross3(ctx, s->w, t, t2);
     add3(ctx, ac, t2);
     scale3(ctx, b->mass, ac, F);
     add3(ctx, f, F);
     mat3_apply(ctx, b->inertia, 0, s->aw, t);
     add3(ctx, nm, t);
     mat3_apply(ctx, b->inertia, 0, s->w, Iw);
-    cross3(ctx, s->w, Iw, t);
+    sd__cross3(ctx, s->w, Iw, t);
     add3(ctx, nm, t);
-    cross3(ctx, b->com, F, t);
+    sd__cross3(ctx, b->com, F, t);
     add3(ctx, nm, t);
 }
 
@@ -247,7 +247,7 @@ static void other_terms(rctx *r, sd_expr **tau, sd_expr **dth)
         for (j = 0; j < n; j++) {
             sd_expr *J[3];
             for (k = 0; k < 3; k++) J[k] = sd_expr_diff(ctx, pt->pos[k], m->coords.v[j].q);
-            tau[j] = sd_expr_add(ctx, tau[j], sd_expr_mul(ctx, pt->mass, dot3(ctx, acc, J)));
+            tau[j] = sd_expr_add(ctx, tau[j], sd_expr_mul(ctx, pt->mass, sd__dot3(ctx, acc, J)));
         }
     }
     if (r->parts & SD__RNEA_STATIC)

@@ -22,4 +22,9 @@ sd_status sd__rnea(sd_model *m, unsigned parts, sd_expr **tau);
  * coordinates) and unit axis of an elementary rotation. */
 void sd__local_rot(sd_ctx *ctx, const sd_xform *x, sd_expr *L[9], sd_expr *axis[3]);
 
+/* a . b and a x b of 3-vectors of expressions (out may alias a or b);
+ * shared with src/ident. */
+sd_expr *sd__dot3(sd_ctx *ctx, sd_expr *const *a, sd_expr *const *b);
+void sd__cross3(sd_ctx *ctx, sd_expr *const *a, sd_expr *const *b, sd_expr **out);
+
 #endif
