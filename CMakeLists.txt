@@ -40,6 +40,7 @@ endif()
 # depending only on the ones before it:
 #
 #   expr -> lower -> lagrange -> import -> codegen -> sim -> control -> teach
+#        -> ident -> kinematics
 #   (-> cli, outside the library)
 #
 # Each layer is one object library whose include path holds the public
@@ -48,7 +49,7 @@ endif()
 # layer's header, or of a lower layer's private one, does not compile.  The
 # include paths are made of links in the build tree, so sources keep writing
 # #include "expr/ptrmap.h".
-set(SYMDYN_LAYERS expr lower lagrange import codegen sim control teach)
+set(SYMDYN_LAYERS expr lower lagrange import codegen sim control teach ident kinematics)
 set(SYMDYN_EXPORTS_expr ptrmap.h numfmt.h readfile.h diag.h rational.h intpow.h workform.h)
 set(SYMDYN_EXPORTS_lower lower.h)
 set(SYMDYN_EXPORTS_lagrange model_build.h)
@@ -57,6 +58,13 @@ set(SYMDYN_EXPORTS_codegen)
 set(SYMDYN_EXPORTS_sim tape.h values.h)
 set(SYMDYN_EXPORTS_control)
 set(SYMDYN_EXPORTS_teach)
+set(SYMDYN_EXPORTS_ident ident_internal.h)
+set(SYMDYN_EXPORTS_kinematics)
+# The regressor and the kinematics are derivations over the model's layout
+# and its frame poses, like derive.c, so these two layers alone also see
+# lagrange's private headers (docs/architecture.md, "Friends").
+set(SYMDYN_FRIENDS_ident lagrange/model_internal.h lagrange/frame_pose.h lagrange/frames.h)
+set(SYMDYN_FRIENDS_kinematics lagrange/model_internal.h lagrange/frame_pose.h)
 
 set(SYMDYN_LIB_SOURCES)
 set(SYMDYN_LAYER_TARGETS)
@@ -72,6 +80,11 @@ foreach(layer ${SYMDYN_LAYERS})
       file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/src/${lower}/${h} ${_inc}/${lower}/${h}
         SYMBOLIC COPY_ON_ERROR)
     endforeach()
+  endforeach()
+  foreach(h ${SYMDYN_FRIENDS_${layer}})
+    get_filename_component(_dir ${h} DIRECTORY)
+    file(MAKE_DIRECTORY ${_inc}/${_dir})
+    file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/src/${h} ${_inc}/${h} SYMBOLIC COPY_ON_ERROR)
   endforeach()
   file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${layer}/*.c)
   list(APPEND SYMDYN_LIB_SOURCES ${_src})

@@ -31,6 +31,7 @@ static const struct harness {
     {"urdf", fuzz_urdf_one, {"urdf"}},
     {"pipeline", fuzz_pipeline_one, {"model", "dh", "urdf"}},
     {"verify", fuzz_verify_one, {"verify"}},
+    {"csv", fuzz_csv_one, {"csv"}},
 };
 
 static int files_replayed, files_open, run_open;

@@ -8,4 +8,6 @@
 #include "symdyn/emit.h"
 #include "symdyn/sim.h"
 #include "symdyn/teach.h"
+#include "symdyn/ident.h"
+#include "symdyn/kinematics.h"
 #endif

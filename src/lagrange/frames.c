@@ -4,6 +4,8 @@
  */
 #include "lagrange/frames.h"
 
+#include <string.h>
+
 void sd__local_rot(sd_ctx *ctx, const sd_xform *x, sd_expr *L[9], sd_expr *axis[3])
 {
     sd_expr *c = sd_expr_cos(ctx, x->amount), *s = sd_expr_sin(ctx, x->amount);
@@ -50,4 +52,13 @@ sd_expr *sd__dot3(sd_ctx *ctx, sd_expr *const *a, sd_expr *const *b)
     int k;
     for (k = 0; k < 3; k++) t[k] = sd_expr_mul(ctx, a[k], b[k]);
     return sd_expr_add_n(ctx, 3, t);
+}
+
+void sd__cross3(sd_ctx *ctx, sd_expr *const *a, sd_expr *const *b, sd_expr **out)
+{
+    sd_expr *r[3];
+    r[0] = sd_expr_sub(ctx, sd_expr_mul(ctx, a[1], b[2]), sd_expr_mul(ctx, a[2], b[1]));
+    r[1] = sd_expr_sub(ctx, sd_expr_mul(ctx, a[2], b[0]), sd_expr_mul(ctx, a[0], b[2]));
+    r[2] = sd_expr_sub(ctx, sd_expr_mul(ctx, a[0], b[1]), sd_expr_mul(ctx, a[1], b[0]));
+    memcpy(out, r, sizeof r);
 }
