@@ -38,6 +38,7 @@
 #define or_rnea or_ld_rnea
 #define or_crba or_ld_crba
 #define or_friction or_ld_friction
+#define or_fk or_ld_fk
 #define or_robot_puma560 or_ld_robot_puma560
 #define or_robot_panda or_ld_robot_panda
 
