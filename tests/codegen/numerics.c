@@ -506,7 +506,7 @@ static size_t make_states(state *out, size_t cap, const int *revolute)
 }
 
 /* the state and parameters as the reference's long double symbol values */
-static void to_vals(const ref *r, const state *s, const R *par, LD *vals)
+static void to_vals(const ref *r, const state *s, const R *par, size_t np, LD *vals)
 {
     size_t i;
     for (i = 0; i < (size_t)N; i++) {
@@ -514,7 +514,7 @@ static void to_vals(const ref *r, const state *s, const R *par, LD *vals)
         vals[N + i] = (LD)s->qd[i];
         vals[2 * N + i] = (LD)s->qdd[i];
     }
-    for (i = 3 * N; i < r->nsyms; i++) vals[i] = (LD)par[i - 3 * N];
+    for (i = 0; i < np && 3 * N + i < r->nsyms; i++) vals[3 * N + i] = (LD)par[i];
 }
 
 static void eval_header(const F(params) *p, const state *s, R *out)
@@ -541,8 +541,13 @@ static int reference(ref *r, int which, const LD *vals, LD *out)
 TEST(near_equilibria_and_grid)
 {
     ref r;
-    F(params) p;
-    R *par = (R *)(void *)&p, got[NV];
+    /* the struct holds only R members (or one char placeholder): its
+     * parameters as an array, in declaration order */
+    union {
+        F(params) s;
+        R a[sizeof(F(params)) / sizeof(R) + 1];
+    } pu;
+    R *par = pu.a, got[NV];
     LD *vals, *wants;
     state *states = malloc(MAX_STATES * sizeof *states);
     stats st[2];
@@ -562,15 +567,16 @@ TEST(near_equilibria_and_grid)
     nref = r.robot && r.robot->ncoords == (size_t)N ? 2 : 1;
 #endif
     np = sd_model_nparams(r.m);
-    CHECK_MSG(np == 0 || sizeof p == np * sizeof(R),
-              "params struct of %zu bytes for %zu parameters", sizeof p, np);
-    F(default_params)(&p);
-    for (i = 0; i < np && sizeof p == np * sizeof(R); i++) {
+    CHECK_MSG(np == 0 || sizeof pu.s == np * sizeof(R),
+              "params struct of %zu bytes for %zu parameters", sizeof pu.s, np);
+    if (np > 0 && sizeof pu.s != np * sizeof(R)) np = 0;
+    F(default_params)(&pu.s);
+    for (i = 0; i < np; i++) {
         double dv;
         if (!sd_model_param_default(r.m, i, &dv)) par[i] = (R)(0.5 + 0.0731 * (double)(i % 13));
     }
     for (k = 0; k < N; k++) revolute[k] = sd_model_coord_kind(r.m, (size_t)k) == SD_REVOLUTE;
-    vals = malloc((r.nsyms ? r.nsyms : 1) * sizeof *vals);
+    vals = calloc(r.nsyms ? r.nsyms : 1, sizeof *vals);
     CHECK(vals != NULL);
     ns = make_states(states, MAX_STATES, revolute);
     /* the references first: the floor needs the grid's largest norms */
@@ -579,7 +585,7 @@ TEST(near_equilibria_and_grid)
     memset(scale, 0, sizeof scale);
     for (i = 0; vals && wants && i < ns; i++) {
         int rr, kq, e;
-        to_vals(&r, &states[i], par, vals);
+        to_vals(&r, &states[i], par, np, vals);
         for (rr = 0; rr < nref; rr++) {
             LD *want = wants + (i * (size_t)nref + (size_t)rr) * NV;
             CHECK(reference(&r, rr, vals, want) == 0);
@@ -591,7 +597,7 @@ TEST(near_equilibria_and_grid)
     }
     for (i = 0; vals && wants && i < ns; i++) {
         int rr;
-        eval_header(&p, &states[i], got);
+        eval_header(&pu.s, &states[i], got);
         for (rr = 0; rr < nref; rr++)
             judge(&st[rr], rr ? "oracle" : "el", &states[i], got,
                   wants + (i * (size_t)nref + (size_t)rr) * NV, scale[rr]);
