@@ -4,6 +4,8 @@
 #
 # Uses the headers tests/codegen.cmake generates (examples/*.sdm,
 # examples/lecture/*.sdm, examples/robots/*; double and float) and adds
+# examples/control and examples/firmware (prefixes control_NAME,
+# firmware_NAME: the cart-pole's upright rest point, the firmware arm) and
 # tests/numerics/*.sdm (the spherical pendulum of issue 11, item 6), whose
 # headers also get codegen.cmake's contract checks.  Per header prefix p:
 #   codegen_numerics_<p>  tests/codegen/numerics.c against the library's
@@ -25,6 +27,8 @@ file(GLOB _nm_models CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/examples/lecture/*.sdm
   ${CMAKE_CURRENT_SOURCE_DIR}/examples/robots/*.sdm
   ${CMAKE_CURRENT_SOURCE_DIR}/examples/robots/*.urdf
+  ${CMAKE_CURRENT_SOURCE_DIR}/examples/control/*.sdm
+  ${CMAKE_CURRENT_SOURCE_DIR}/examples/firmware/*.sdm
   ${CMAKE_CURRENT_SOURCE_DIR}/tests/numerics/*.sdm)
 set(_nm_headers "")
 foreach(model ${_nm_models})
@@ -38,6 +42,8 @@ foreach(model ${_nm_models})
     get_filename_component(_name ${model} NAME)
     string(REPLACE "." "_" _name "${_name}")
     set(_oracle ON)
+  elseif(_dir STREQUAL "control" OR _dir STREQUAL "firmware")
+    set(_name ${_dir}_${_name}) # firmware/arm.sdm is no lecture arm
   endif()
   string(MAKE_C_IDENTIFIER "${_name}" _name)
   string(TOLOWER "${_name}" _name)

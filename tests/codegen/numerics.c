@@ -452,7 +452,7 @@ static void judge(stats *st, const char *refname, const state *s, const R *got, 
         }
 }
 
-static size_t make_states(state *out, size_t cap, const int *revolute)
+static size_t make_states(state *out, size_t cap, const int *revolute, const char *const *names)
 {
     static const double deltas[] = {0, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9};
     size_t ns = 0;
@@ -482,8 +482,8 @@ static size_t make_states(state *out, size_t cap, const int *revolute)
                     snprintf(s->label, sizeof s->label, "rest %s, delta %g, pattern %d",
                              b == 0 ? "q = 0" : "all revolute at pi", dl, sg);
                 else
-                    snprintf(s->label, sizeof s->label, "rest q%d at pi, delta %g, pattern %d",
-                             b - 1, dl, sg);
+                    snprintf(s->label, sizeof s->label, "rest %.40s at pi, delta %g, pattern %d",
+                             names[b - 1], dl, sg);
                 if (dl == 0 && sg) ns--; /* the two patterns coincide at delta 0 */
             }
     }
@@ -554,6 +554,7 @@ TEST(near_equilibria_and_grid)
     double scale[2][NQ];
     size_t ns, i, np;
     int revolute[N], k, nref = 1;
+    const char *names[N];
     memset(st, 0, sizeof st);
     CHECK(states != NULL);
     CHECK(ref_init(&r) == 0);
@@ -575,10 +576,13 @@ TEST(near_equilibria_and_grid)
         double dv;
         if (!sd_model_param_default(r.m, i, &dv)) par[i] = (R)(0.5 + 0.0731 * (double)(i % 13));
     }
-    for (k = 0; k < N; k++) revolute[k] = sd_model_coord_kind(r.m, (size_t)k) == SD_REVOLUTE;
+    for (k = 0; k < N; k++) {
+        revolute[k] = sd_model_coord_kind(r.m, (size_t)k) == SD_REVOLUTE;
+        names[k] = sd_expr_name(r.d->q[k]);
+    }
     vals = calloc(r.nsyms ? r.nsyms : 1, sizeof *vals);
     CHECK(vals != NULL);
-    ns = make_states(states, MAX_STATES, revolute);
+    ns = make_states(states, MAX_STATES, revolute, names);
     /* the references first: the floor needs the grid's largest norms */
     wants = malloc((ns ? ns : 1) * (size_t)nref * NV * sizeof *wants);
     CHECK(wants != NULL);
@@ -618,8 +622,27 @@ TEST(near_equilibria_and_grid)
     ref_free(&r);
 }
 
+/* The entrywise bar is sharp enough to see issue 11, item 6: the
+ * cancelling form 1 - cos(x)^2 of sin(x)^2, evaluated in R at the offsets
+ * of the near-rest states, misses it at the smaller ones (and the sound
+ * form does not). */
+TEST(bar_sees_cancellation)
+{
+    static const double deltas[] = {1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9};
+    int k, caught = 0;
+    for (k = 0; k < (int)(sizeof deltas / sizeof deltas[0]); k++) {
+        volatile R x = (R)deltas[k]; /* no constant folding in long double */
+        R c = (R)cos((double)x), s = (R)sin((double)x), bad = (R)1 - c * c, good = s * s;
+        LD want = sinl((LD)x) * sinl((LD)x);
+        if (!(fabsl((LD)bad - want) <= (LD)tol() * want)) caught++;
+        CHECK(fabsl((LD)good - want) <= (LD)tol() * want);
+    }
+    CHECK_MSG(caught >= 4, "1 - cos^2 caught at %d of 6 offsets", caught);
+}
+
 int main(void)
 {
+    RUN(bar_sees_cancellation);
     RUN(near_equilibria_and_grid);
     return TEST_REPORT();
 }
