@@ -183,12 +183,12 @@ static inline int fuzz_derive_emit(sd_ctx *ctx, sd_model *m)
     sd_buf_free(&b);
     /* The text and LaTeX emitters print the DAG as a tree: for an unsimplified
      * 7-DOF arm that is hundreds of MB (reported), so only small models. */
-    if (sd_ctx_status(ctx) == SD_OK && o.simplify) {
+    if (sd_ctx_status(ctx) == SD_OK && o.simplify != SD_SIMPLIFY_OFF) {
         sd_buf_init(&b, ctx);
         if (sd_emit_text(d, &b) != SD_OK) bad |= fuzz_check_error(ctx, "sd_emit_text");
         sd_buf_free(&b);
     }
-    if (sd_ctx_status(ctx) == SD_OK && o.simplify) {
+    if (sd_ctx_status(ctx) == SD_OK && o.simplify != SD_SIMPLIFY_OFF) {
         sd_buf_init(&b, ctx);
         if (sd_emit_latex(d, 1, &b) != SD_OK) bad |= fuzz_check_error(ctx, "sd_emit_latex");
         sd_buf_free(&b);

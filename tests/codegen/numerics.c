@@ -236,7 +236,7 @@ static int ref_init(ref *r)
         return -1;
     }
     {
-        sd_derive_opts o = {0, 0}; /* the plain derivation, no normal forms */
+        sd_derive_opts o = {SD_SIMPLIFY_OFF, 0}; /* the plain derivation, no normal forms */
         r->d = sd_model_derive(r->m, &o);
     }
     if (!r->d || r->d->n != (size_t)N) {
