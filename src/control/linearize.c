@@ -159,6 +159,172 @@ static sd_status read_vector(const sd_dynamics *d, size_t np, const sd_named_val
     return sd_ctx_status(ctx);
 }
 
+/* The numeric linearization: M, K, Kd and the residual evaluated at the
+ * parameter values, the equilibrium checked up to rounding, A and B from the
+ * inverse of M.  0, or -1 with the error in the context (or none: out of
+ * memory). */
+static int linearize_numeric(const sd_dynamics *d, sd_linearization *lin, sd_expr **Ms,
+                             sd_expr **K, sd_expr **Kd, sd_expr **res, const double *pvals,
+                             double *num)
+{
+    sd_ctx *ctx = d->ctx;
+    const sd_model *m = d->model;
+    size_t n = d->n, nn = n * n, np = sd_model_nparams(m), i, j, k;
+    double *Mn = num, *Minv = num + nn, *Kn = num + 2 * nn, *Kdn = num + 3 * nn,
+           *rn = num + 4 * nn, scale = 0, rmax = 0;
+    sd_expr **psyms = sd__zalloc(ctx, np, sizeof *psyms);
+    sd_status s;
+    if (!psyms)
+        return -1;
+    for (i = 0; i < np; i++)
+        psyms[i] = sd_model_param(m, i);
+    s = sd_expr_eval_n(ctx, nn, Ms, np, psyms, pvals, Mn);
+    if (s == SD_OK)
+        s = sd_expr_eval_n(ctx, nn, K, np, psyms, pvals, Kn);
+    if (s == SD_OK)
+        s = sd_expr_eval_n(ctx, nn, Kd, np, psyms, pvals, Kdn);
+    if (s == SD_OK)
+        s = sd_expr_eval_n(ctx, n, res, np, psyms, pvals, rn);
+    sd__zfree(ctx, psyms, np, sizeof *psyms);
+    if (s != SD_OK) {
+        sd_ctx_error(ctx, s, "linearize: %s", sd_expr_eval_errmsg(ctx));
+        return -1;
+    }
+    /* Equilibrium up to rounding, relative to the size of the terms. */
+    for (i = 0; i < nn; i++)
+        scale = fmax(scale, fabs(Kn[i]));
+    for (i = 0; i < n; i++)
+        rmax = fmax(rmax, fabs(rn[i]));
+    if (!(rmax <= 1e-9 * (scale + 1))) {
+        sd_buf b;
+        sd_buf_init(&b, ctx);
+        for (i = 0; i < n; i++)
+            sd_buf_printf(&b, "%s%s: %.17g", i ? ", " : "", sd_expr_name(d->q[i]), rn[i]);
+        sd_ctx_error(ctx, SD_EINVAL,
+                     "not an equilibrium: G(q*) + D(q*, 0) - tau* = (%s); tau* must "
+                     "balance G + D there",
+                     b.data && !b.failed ? b.data : "?");
+        sd_buf_free(&b);
+        return -1;
+    }
+    if (invert(Mn, Minv, n) != 0) {
+        sd_ctx_error(ctx, SD_EDOMAIN, "M(q*) is singular: no linearization");
+        return -1;
+    }
+    lin->Anum = sd__zalloc(ctx, 4 * nn, sizeof *lin->Anum);
+    lin->Bnum = sd__zalloc(ctx, 2 * nn, sizeof *lin->Bnum);
+    if (!lin->Anum || !lin->Bnum)
+        return -1;
+    for (i = 0; i < n; i++) {
+        lin->Anum[i * 2 * n + n + i] = 1;
+        for (j = 0; j < n; j++) {
+            double a = 0, b = 0;
+            for (k = 0; k < n; k++) {
+                a += Minv[i * n + k] * Kn[k * n + j];
+                b += Minv[i * n + k] * Kdn[k * n + j];
+            }
+            lin->Anum[(n + i) * 2 * n + j] = -a;
+            lin->Anum[(n + i) * 2 * n + n + j] = -b;
+            lin->Bnum[(n + i) * n + j] = lin->is_input[j] ? Minv[i * n + j] : 0;
+        }
+    }
+    lin->symbolic = 0;
+    return 0;
+}
+
+/* Symbolic: the exact residual of the equilibrium condition must be zero.
+ * 0, or -1 with the error in the context. */
+static int check_equilibrium(const sd_dynamics *d, sd_expr **res)
+{
+    sd_ctx *ctx = d->ctx;
+    size_t n = d->n, i;
+    sd_buf b;
+    int bad = 0;
+    sd_buf_init(&b, ctx);
+    for (i = 0; i < n; i++) {
+        sd_expr *r = sd_expr_normal(ctx, res[i]);
+        if (!r)
+            break;
+        if (!sd_expr_is_zero(r))
+            bad = 1;
+        sd_buf_printf(&b, "%s%s: ", i ? ", " : "", sd_expr_name(d->q[i]));
+        sd_print_text(&b, sd_expr_compact(ctx, r, 0, NULL));
+    }
+    if (bad && sd_ctx_status(ctx) == SD_OK)
+        sd_ctx_error(ctx, SD_EINVAL,
+                     "not an equilibrium: G(q*) + D(q*, 0) - tau* = (%.2000s); tau* must "
+                     "balance G + D there",
+                     b.data && !b.failed ? b.data : "?");
+    sd_buf_free(&b);
+    return bad || sd_ctx_status(ctx) != SD_OK ? -1 : 0;
+}
+
+/* Symbolic: A and B through the cofactor inverse of M(q*).  0, or -1 with
+ * the error in the context (or none: out of memory). */
+static int linearize_symbolic(const sd_dynamics *d, sd_linearization *lin, sd_expr **Ms,
+                              sd_expr **K, sd_expr **Kd)
+{
+    sd_ctx *ctx = d->ctx;
+    size_t n = d->n, nn = n * n, i, j, k;
+    size_t idx[SD_LIN_SYMBOLIC_MAX], rows[SD_LIN_SYMBOLIC_MAX], cols[SD_LIN_SYMBOLIC_MAX];
+    sd_expr *adj[SD_LIN_SYMBOLIC_MAX * SD_LIN_SYMBOLIC_MAX], *det, *zero, *one;
+    for (i = 0; i < nn; i++)
+        Ms[i] = sd_expr_normal(ctx, Ms[i]);
+    for (i = 0; i < n; i++)
+        idx[i] = i;
+    det = sd_expr_normal(ctx, det_sub(ctx, Ms, n, idx, idx, n));
+    if (!det)
+        return -1;
+    if (sd_expr_is_zero(det)) {
+        sd_ctx_error(ctx, SD_EDOMAIN, "M(q*) is singular: no linearization");
+        return -1;
+    }
+    /* adj[i][j] = (-1)^(i+j) * minor(j, i). */
+    for (i = 0; i < n; i++)
+        for (j = 0; j < n; j++) {
+            size_t r = 0, c = 0;
+            sd_expr *mi;
+            for (k = 0; k < n; k++) {
+                if (k != j)
+                    rows[r++] = k;
+                if (k != i)
+                    cols[c++] = k;
+            }
+            mi = n == 1 ? sd_expr_int(ctx, 1) : det_sub(ctx, Ms, n, rows, cols, n - 1);
+            adj[i * n + j] = ((i + j) & 1) ? sd_expr_neg(ctx, mi) : mi;
+        }
+    lin->A = sd__zalloc(ctx, 4 * nn, sizeof *lin->A);
+    lin->B = sd__zalloc(ctx, 2 * nn, sizeof *lin->B);
+    if (!lin->A || !lin->B)
+        return -1;
+    zero = sd_expr_int(ctx, 0);
+    one = sd_expr_int(ctx, 1);
+    for (i = 0; i < 4 * nn; i++)
+        lin->A[i] = zero;
+    for (i = 0; i < 2 * nn; i++)
+        lin->B[i] = zero;
+    for (i = 0; i < n; i++) {
+        lin->A[i * 2 * n + n + i] = one;
+        for (j = 0; j < n; j++) {
+            sd_expr *ta[SD_LIN_SYMBOLIC_MAX], *tb[SD_LIN_SYMBOLIC_MAX];
+            for (k = 0; k < n; k++) {
+                ta[k] = sd_expr_mul(ctx, adj[i * n + k], K[k * n + j]);
+                tb[k] = sd_expr_mul(ctx, adj[i * n + k], Kd[k * n + j]);
+            }
+            lin->A[(n + i) * 2 * n + j] =
+                simplified_quotient(ctx, sd_expr_neg(ctx, sd_expr_add_n(ctx, n, ta)), det);
+            lin->A[(n + i) * 2 * n + n + j] =
+                simplified_quotient(ctx, sd_expr_neg(ctx, sd_expr_add_n(ctx, n, tb)), det);
+            if (lin->is_input[j])
+                lin->B[(n + i) * n + j] = simplified_quotient(ctx, adj[i * n + j], det);
+        }
+    }
+    if (sd_ctx_status(ctx) != SD_OK)
+        return -1;
+    lin->symbolic = 1;
+    return 0;
+}
+
 sd_linearization *sd_linearize(const sd_dynamics *d, const sd_lin_opts *opts)
 {
     sd_lin_opts none;
@@ -248,151 +414,12 @@ sd_linearization *sd_linearize(const sd_dynamics *d, const sd_lin_opts *opts)
         goto done;
 
     if (numeric) {
-        double *Mn = num, *Minv = num + nn, *Kn = num + 2 * nn, *Kdn = num + 3 * nn,
-               *rn = num + 4 * nn, scale = 0, rmax = 0;
-        sd_expr **psyms = sd__zalloc(ctx, np, sizeof *psyms);
-        sd_status s;
-        if (!psyms)
-            goto done;
-        for (i = 0; i < np; i++)
-            psyms[i] = sd_model_param(m, i);
-        s = sd_expr_eval_n(ctx, nn, Ms, np, psyms, pvals, Mn);
-        if (s == SD_OK)
-            s = sd_expr_eval_n(ctx, nn, K, np, psyms, pvals, Kn);
-        if (s == SD_OK)
-            s = sd_expr_eval_n(ctx, nn, Kd, np, psyms, pvals, Kdn);
-        if (s == SD_OK)
-            s = sd_expr_eval_n(ctx, n, res, np, psyms, pvals, rn);
-        sd__zfree(ctx, psyms, np, sizeof *psyms);
-        if (s != SD_OK) {
-            sd_ctx_error(ctx, s, "linearize: %s", sd_expr_eval_errmsg(ctx));
-            goto done;
-        }
-        /* Equilibrium up to rounding, relative to the size of the terms. */
-        for (i = 0; i < nn; i++)
-            scale = fmax(scale, fabs(Kn[i]));
-        for (i = 0; i < n; i++)
-            rmax = fmax(rmax, fabs(rn[i]));
-        if (!(rmax <= 1e-9 * (scale + 1))) {
-            sd_buf b;
-            sd_buf_init(&b, ctx);
-            for (i = 0; i < n; i++)
-                sd_buf_printf(&b, "%s%s: %.17g", i ? ", " : "", sd_expr_name(d->q[i]), rn[i]);
-            sd_ctx_error(ctx, SD_EINVAL,
-                         "not an equilibrium: G(q*) + D(q*, 0) - tau* = (%s); tau* must "
-                         "balance G + D there",
-                         b.data && !b.failed ? b.data : "?");
-            sd_buf_free(&b);
-            goto done;
-        }
-        if (invert(Mn, Minv, n) != 0) {
-            sd_ctx_error(ctx, SD_EDOMAIN, "M(q*) is singular: no linearization");
-            goto done;
-        }
-        lin->Anum = sd__zalloc(ctx, 4 * nn, sizeof *lin->Anum);
-        lin->Bnum = sd__zalloc(ctx, 2 * nn, sizeof *lin->Bnum);
-        if (!lin->Anum || !lin->Bnum)
-            goto done;
-        for (i = 0; i < n; i++) {
-            lin->Anum[i * 2 * n + n + i] = 1;
-            for (j = 0; j < n; j++) {
-                double a = 0, b = 0;
-                for (k = 0; k < n; k++) {
-                    a += Minv[i * n + k] * Kn[k * n + j];
-                    b += Minv[i * n + k] * Kdn[k * n + j];
-                }
-                lin->Anum[(n + i) * 2 * n + j] = -a;
-                lin->Anum[(n + i) * 2 * n + n + j] = -b;
-                lin->Bnum[(n + i) * n + j] = lin->is_input[j] ? Minv[i * n + j] : 0;
-            }
-        }
-        lin->symbolic = 0;
-        ok = 1;
+        if (linearize_numeric(d, lin, Ms, K, Kd, res, pvals, num) == 0)
+            ok = 1;
         goto done;
     }
-
-    /* Symbolic: exact residual, cofactor inverse. */
-    {
-        sd_buf b;
-        int bad = 0;
-        sd_buf_init(&b, ctx);
-        for (i = 0; i < n; i++) {
-            sd_expr *r = sd_expr_normal(ctx, res[i]);
-            if (!r)
-                break;
-            if (!sd_expr_is_zero(r))
-                bad = 1;
-            sd_buf_printf(&b, "%s%s: ", i ? ", " : "", sd_expr_name(d->q[i]));
-            sd_print_text(&b, sd_expr_compact(ctx, r, 0, NULL));
-        }
-        if (bad && sd_ctx_status(ctx) == SD_OK)
-            sd_ctx_error(ctx, SD_EINVAL,
-                         "not an equilibrium: G(q*) + D(q*, 0) - tau* = (%.2000s); tau* must "
-                         "balance G + D there",
-                         b.data && !b.failed ? b.data : "?");
-        sd_buf_free(&b);
-        if (bad || sd_ctx_status(ctx) != SD_OK)
-            goto done;
-    }
-    {
-        size_t idx[SD_LIN_SYMBOLIC_MAX], rows[SD_LIN_SYMBOLIC_MAX], cols[SD_LIN_SYMBOLIC_MAX];
-        sd_expr *adj[SD_LIN_SYMBOLIC_MAX * SD_LIN_SYMBOLIC_MAX], *det, *zero, *one;
-        for (i = 0; i < nn; i++)
-            Ms[i] = sd_expr_normal(ctx, Ms[i]);
-        for (i = 0; i < n; i++)
-            idx[i] = i;
-        det = sd_expr_normal(ctx, det_sub(ctx, Ms, n, idx, idx, n));
-        if (!det)
-            goto done;
-        if (sd_expr_is_zero(det)) {
-            sd_ctx_error(ctx, SD_EDOMAIN, "M(q*) is singular: no linearization");
-            goto done;
-        }
-        /* adj[i][j] = (-1)^(i+j) * minor(j, i). */
-        for (i = 0; i < n; i++)
-            for (j = 0; j < n; j++) {
-                size_t r = 0, c = 0;
-                sd_expr *mi;
-                for (k = 0; k < n; k++) {
-                    if (k != j)
-                        rows[r++] = k;
-                    if (k != i)
-                        cols[c++] = k;
-                }
-                mi = n == 1 ? sd_expr_int(ctx, 1) : det_sub(ctx, Ms, n, rows, cols, n - 1);
-                adj[i * n + j] = ((i + j) & 1) ? sd_expr_neg(ctx, mi) : mi;
-            }
-        lin->A = sd__zalloc(ctx, 4 * nn, sizeof *lin->A);
-        lin->B = sd__zalloc(ctx, 2 * nn, sizeof *lin->B);
-        if (!lin->A || !lin->B)
-            goto done;
-        zero = sd_expr_int(ctx, 0);
-        one = sd_expr_int(ctx, 1);
-        for (i = 0; i < 4 * nn; i++)
-            lin->A[i] = zero;
-        for (i = 0; i < 2 * nn; i++)
-            lin->B[i] = zero;
-        for (i = 0; i < n; i++) {
-            lin->A[i * 2 * n + n + i] = one;
-            for (j = 0; j < n; j++) {
-                sd_expr *ta[SD_LIN_SYMBOLIC_MAX], *tb[SD_LIN_SYMBOLIC_MAX];
-                for (k = 0; k < n; k++) {
-                    ta[k] = sd_expr_mul(ctx, adj[i * n + k], K[k * n + j]);
-                    tb[k] = sd_expr_mul(ctx, adj[i * n + k], Kd[k * n + j]);
-                }
-                lin->A[(n + i) * 2 * n + j] =
-                    simplified_quotient(ctx, sd_expr_neg(ctx, sd_expr_add_n(ctx, n, ta)), det);
-                lin->A[(n + i) * 2 * n + n + j] =
-                    simplified_quotient(ctx, sd_expr_neg(ctx, sd_expr_add_n(ctx, n, tb)), det);
-                if (lin->is_input[j])
-                    lin->B[(n + i) * n + j] = simplified_quotient(ctx, adj[i * n + j], det);
-            }
-        }
-        if (sd_ctx_status(ctx) != SD_OK)
-            goto done;
-        lin->symbolic = 1;
+    if (check_equilibrium(d, res) == 0 && linearize_symbolic(d, lin, Ms, K, Kd) == 0)
         ok = 1;
-    }
 done:
     sd__zfree(ctx, from, 2 * n, sizeof *from);
     sd__zfree(ctx, to, 2 * n, sizeof *to);
