@@ -366,17 +366,165 @@ static const double DP_D[7] = {-12715105075.0 / 11282082432.0, 0,
 static const double DP_E[7] = {71.0 / 57600,      0, -71.0 / 16695, 71.0 / 1920,
                                -17253.0 / 339200, 22.0 / 525, -1.0 / 40};
 
+/* RK4 with the fixed step h, one step per output point.  w: the scratch of
+ * sd_simulate, y (the state at t = 0, recorded) at its start. */
+static sd_status integrate_rk4(sd_system *s, const sd_sim_opts *o, sd_trajectory *tr,
+                               size_t nsteps_out, double *w)
+{
+    sd_ctx *ctx = s->ctx;
+    size_t n = s->n, N = 2 * n + 2, i;
+    double *y = w, *tmp = w + 2 * N, *kk[7], t = 0;
+    sd_status st = SD_OK;
+    size_t k;
+    for (i = 0; i < 7; i++)
+        kk[i] = w + (3 + i) * N;
+    for (k = 1; k <= nsteps_out; k++) {
+        double t1 = k == nsteps_out ? o->t_end : (double)k * o->h, h = t1 - t;
+        size_t j;
+        if ((st = rhs(s, t, y, kk[0], NULL, NULL)) != SD_OK)
+            return st;
+        for (j = 0; j < N; j++)
+            tmp[j] = y[j] + 0.5 * h * kk[0][j];
+        if ((st = rhs(s, t + 0.5 * h, tmp, kk[1], NULL, NULL)) != SD_OK)
+            return st;
+        for (j = 0; j < N; j++)
+            tmp[j] = y[j] + 0.5 * h * kk[1][j];
+        if ((st = rhs(s, t + 0.5 * h, tmp, kk[2], NULL, NULL)) != SD_OK)
+            return st;
+        for (j = 0; j < N; j++)
+            tmp[j] = y[j] + h * kk[2][j];
+        if ((st = rhs(s, t1, tmp, kk[3], NULL, NULL)) != SD_OK)
+            return st;
+        for (j = 0; j < N; j++)
+            y[j] += h / 6 * (kk[0][j] + 2 * kk[1][j] + 2 * kk[2][j] + kk[3][j]);
+        t = t1;
+        tr->nsteps++;
+        if ((st = record(s, tr, k, t, y)) != SD_OK)
+            return st;
+        if (o->progress && (k & 255) == 0 && o->progress(o->progress_ud, t, o->t_end)) {
+            st = sd_ctx_error(ctx, SD_EINVAL, "interrupted at t = %.9g", t);
+            return st;
+        }
+    }
+    return SD_OK;
+}
+
+/* Dormand-Prince 5(4) with error control and dense output at the output
+ * points.  w: the scratch of sd_simulate, y (the state at t = 0, recorded) at
+ * its start. */
+static sd_status integrate_dopri5(sd_system *s, const sd_sim_opts *o, sd_trajectory *tr,
+                                  size_t nsteps_out, double *w)
+{
+    sd_ctx *ctx = s->ctx;
+    size_t n = s->n, N = 2 * n + 2, i;
+    double *y = w, *yn = w + N, *tmp = w + 2 * N, *kk[7], t = 0;
+    sd_status st = SD_OK;
+    unsigned long long steps = 0;
+    const unsigned long long max_steps = 100000000ull;
+    for (i = 0; i < 7; i++)
+        kk[i] = w + (3 + i) * N;
+    /* Steps are chosen by the error control alone; output points inside
+     * an accepted step come from the method's dense output (Hairer's
+     * continuous extension of order 4, dopri5.f). */
+    double h = fmin(o->h, o->t_end) * 0.1;
+    size_t kout = 1;
+    while (kout <= nsteps_out) {
+        double hs = h, err = 0, fac, tnew;
+        int last = 0;
+        size_t st_i, j;
+        if (hs >= o->t_end - t) {
+            hs = o->t_end - t;
+            last = 1;
+        }
+        if (hs < 1e-12 * fmax(o->t_end, fabs(t))) {
+            st = state_error(s, SD_EDOMAIN, "step size underflow", t, y, y + n);
+            return st;
+        }
+        if (++steps > max_steps) {
+            st = state_error(s, SD_EDOMAIN, "more than 10^8 integration steps", t, y, y + n);
+            return st;
+        }
+        if (steps == 1 && (st = rhs(s, t, y, kk[0], NULL, NULL)) != SD_OK)
+            return st;
+        for (st_i = 1; st_i < 7; st_i++) {
+            for (j = 0; j < N; j++) {
+                double v = y[j];
+                size_t mm;
+                for (mm = 0; mm < st_i; mm++)
+                    v += hs * DP_A[st_i][mm] * kk[mm][j];
+                (st_i == 6 ? yn : tmp)[j] = v;
+            }
+            if ((st = rhs(s, t + DP_C[st_i] * hs, st_i == 6 ? yn : tmp, kk[st_i], NULL,
+                          NULL)) != SD_OK)
+                return st;
+        }
+        for (j = 0; j < N; j++) {
+            double e = 0, sc;
+            for (st_i = 0; st_i < 7; st_i++)
+                e += DP_E[st_i] * kk[st_i][j];
+            e *= hs;
+            sc = o->atol + o->rtol * fmax(fabs(y[j]), fabs(yn[j]));
+            err += (e / sc) * (e / sc);
+        }
+        err = sqrt(err / (double)N);
+        if (!isfinite(err)) {
+            st = state_error(s, SD_EOVERFLOW, "non-finite error estimate", t, y, y + n);
+            return st;
+        }
+        fac = err > 0 ? 0.9 * pow(err, -0.2) : 5;
+        fac = fac > 5 ? 5 : fac < 0.2 ? 0.2 : fac;
+        if (err > 1) {
+            tr->nrejected++;
+            h = hs * fac;
+            continue;
+        }
+        tnew = last ? o->t_end : t + hs;
+        /* Outputs in (t, tnew]. */
+        while (kout <= nsteps_out) {
+            double tout = kout == nsteps_out ? o->t_end : (double)kout * o->h;
+            double th, th1;
+            if (tout > tnew)
+                break;
+            th = (tout - t) / hs;
+            th1 = 1 - th;
+            for (j = 0; j < N; j++) {
+                double ydiff = yn[j] - y[j], bspl = hs * kk[0][j] - ydiff;
+                double r5 = hs * (DP_D[0] * kk[0][j] + DP_D[2] * kk[2][j] +
+                                  DP_D[3] * kk[3][j] + DP_D[4] * kk[4][j] +
+                                  DP_D[5] * kk[5][j] + DP_D[6] * kk[6][j]);
+                tmp[j] = kout == nsteps_out && last
+                             ? yn[j]
+                             : y[j] + th * (ydiff + th1 * (bspl + th * (ydiff - hs * kk[6][j] -
+                                                                     bspl + th1 * r5)));
+            }
+            if ((st = record(s, tr, kout, tout, tmp)) != SD_OK)
+                return st;
+            if (o->progress && (kout & 63) == 0 && o->progress(o->progress_ud, tout, o->t_end)) {
+                st = sd_ctx_error(ctx, SD_EINVAL, "interrupted at t = %.9g", tout);
+                return st;
+            }
+            kout++;
+        }
+        memcpy(y, yn, N * sizeof *y);
+        memcpy(kk[0], kk[6], N * sizeof *y); /* first same as last */
+        t = tnew;
+        tr->nsteps++;
+        h = hs * fac;
+        if (last)
+            break;
+    }
+    return SD_OK;
+}
+
 sd_status sd_simulate(sd_system *s, const sd_sim_opts *opts, const double *q0,
                       const double *qd0, sd_trajectory **out)
 {
     sd_sim_opts o;
     sd_ctx *ctx;
     sd_trajectory *tr = NULL;
-    size_t n, N, np, k, i, nsteps_out;
-    double *w = NULL, *y, *yn, *kk[7], *tmp, t;
+    size_t n, N, np, i, nsteps_out;
+    double *w = NULL, *y;
     sd_status st = SD_OK;
-    unsigned long long steps = 0;
-    const unsigned long long max_steps = 100000000ull;
 
     if (out)
         *out = NULL;
@@ -432,10 +580,6 @@ sd_status sd_simulate(sd_system *s, const sd_sim_opts *opts, const double *q0,
         goto done;
     }
     y = w;
-    yn = w + N;
-    tmp = w + 2 * N;
-    for (i = 0; i < 7; i++)
-        kk[i] = w + (3 + i) * N;
     for (i = 0; i < n; i++) {
         y[i] = q0 ? q0[i] : 0;
         y[n + i] = qd0 ? qd0[i] : 0;
@@ -444,131 +588,13 @@ sd_status sd_simulate(sd_system *s, const sd_sim_opts *opts, const double *q0,
             goto done;
         }
     }
-    t = 0;
     if ((st = record(s, tr, 0, 0, y)) != SD_OK)
         goto done;
 
-    if (o.method == SD_SIM_RK4) {
-        for (k = 1; k <= nsteps_out; k++) {
-            double t1 = k == nsteps_out ? o.t_end : (double)k * o.h, h = t1 - t;
-            size_t j;
-            if ((st = rhs(s, t, y, kk[0], NULL, NULL)) != SD_OK)
-                goto done;
-            for (j = 0; j < N; j++)
-                tmp[j] = y[j] + 0.5 * h * kk[0][j];
-            if ((st = rhs(s, t + 0.5 * h, tmp, kk[1], NULL, NULL)) != SD_OK)
-                goto done;
-            for (j = 0; j < N; j++)
-                tmp[j] = y[j] + 0.5 * h * kk[1][j];
-            if ((st = rhs(s, t + 0.5 * h, tmp, kk[2], NULL, NULL)) != SD_OK)
-                goto done;
-            for (j = 0; j < N; j++)
-                tmp[j] = y[j] + h * kk[2][j];
-            if ((st = rhs(s, t1, tmp, kk[3], NULL, NULL)) != SD_OK)
-                goto done;
-            for (j = 0; j < N; j++)
-                y[j] += h / 6 * (kk[0][j] + 2 * kk[1][j] + 2 * kk[2][j] + kk[3][j]);
-            t = t1;
-            tr->nsteps++;
-            if ((st = record(s, tr, k, t, y)) != SD_OK)
-                goto done;
-            if (o.progress && (k & 255) == 0 && o.progress(o.progress_ud, t, o.t_end)) {
-                st = sd_ctx_error(ctx, SD_EINVAL, "interrupted at t = %.9g", t);
-                goto done;
-            }
-        }
-    } else {
-        /* Steps are chosen by the error control alone; output points inside
-         * an accepted step come from the method's dense output (Hairer's
-         * continuous extension of order 4, dopri5.f). */
-        double h = fmin(o.h, o.t_end) * 0.1;
-        size_t kout = 1;
-        while (kout <= nsteps_out) {
-            double hs = h, err = 0, fac, tnew;
-            int last = 0;
-            size_t st_i, j;
-            if (hs >= o.t_end - t) {
-                hs = o.t_end - t;
-                last = 1;
-            }
-            if (hs < 1e-12 * fmax(o.t_end, fabs(t))) {
-                st = state_error(s, SD_EDOMAIN, "step size underflow", t, y, y + n);
-                goto done;
-            }
-            if (++steps > max_steps) {
-                st = state_error(s, SD_EDOMAIN, "more than 10^8 integration steps", t, y, y + n);
-                goto done;
-            }
-            if (steps == 1 && (st = rhs(s, t, y, kk[0], NULL, NULL)) != SD_OK)
-                goto done;
-            for (st_i = 1; st_i < 7; st_i++) {
-                for (j = 0; j < N; j++) {
-                    double v = y[j];
-                    size_t mm;
-                    for (mm = 0; mm < st_i; mm++)
-                        v += hs * DP_A[st_i][mm] * kk[mm][j];
-                    (st_i == 6 ? yn : tmp)[j] = v;
-                }
-                if ((st = rhs(s, t + DP_C[st_i] * hs, st_i == 6 ? yn : tmp, kk[st_i], NULL,
-                              NULL)) != SD_OK)
-                    goto done;
-            }
-            for (j = 0; j < N; j++) {
-                double e = 0, sc;
-                for (st_i = 0; st_i < 7; st_i++)
-                    e += DP_E[st_i] * kk[st_i][j];
-                e *= hs;
-                sc = o.atol + o.rtol * fmax(fabs(y[j]), fabs(yn[j]));
-                err += (e / sc) * (e / sc);
-            }
-            err = sqrt(err / (double)N);
-            if (!isfinite(err)) {
-                st = state_error(s, SD_EOVERFLOW, "non-finite error estimate", t, y, y + n);
-                goto done;
-            }
-            fac = err > 0 ? 0.9 * pow(err, -0.2) : 5;
-            fac = fac > 5 ? 5 : fac < 0.2 ? 0.2 : fac;
-            if (err > 1) {
-                tr->nrejected++;
-                h = hs * fac;
-                continue;
-            }
-            tnew = last ? o.t_end : t + hs;
-            /* Outputs in (t, tnew]. */
-            while (kout <= nsteps_out) {
-                double tout = kout == nsteps_out ? o.t_end : (double)kout * o.h;
-                double th, th1;
-                if (tout > tnew)
-                    break;
-                th = (tout - t) / hs;
-                th1 = 1 - th;
-                for (j = 0; j < N; j++) {
-                    double ydiff = yn[j] - y[j], bspl = hs * kk[0][j] - ydiff;
-                    double r5 = hs * (DP_D[0] * kk[0][j] + DP_D[2] * kk[2][j] +
-                                      DP_D[3] * kk[3][j] + DP_D[4] * kk[4][j] +
-                                      DP_D[5] * kk[5][j] + DP_D[6] * kk[6][j]);
-                    tmp[j] = kout == nsteps_out && last
-                                 ? yn[j]
-                                 : y[j] + th * (ydiff + th1 * (bspl + th * (ydiff - hs * kk[6][j] -
-                                                                         bspl + th1 * r5)));
-                }
-                if ((st = record(s, tr, kout, tout, tmp)) != SD_OK)
-                    goto done;
-                if (o.progress && (kout & 63) == 0 && o.progress(o.progress_ud, tout, o.t_end)) {
-                    st = sd_ctx_error(ctx, SD_EINVAL, "interrupted at t = %.9g", tout);
-                    goto done;
-                }
-                kout++;
-            }
-            memcpy(y, yn, N * sizeof *y);
-            memcpy(kk[0], kk[6], N * sizeof *y); /* first same as last */
-            t = tnew;
-            tr->nsteps++;
-            h = hs * fac;
-            if (last)
-                break;
-        }
-    }
+    if (o.method == SD_SIM_RK4)
+        st = integrate_rk4(s, &o, tr, nsteps_out, w);
+    else
+        st = integrate_dopri5(s, &o, tr, nsteps_out, w);
 done:
     sd__zfree(ctx, w, 10 * N, sizeof(double));
     if (st != SD_OK) {
