@@ -64,27 +64,16 @@ static void smooth(const double *x, size_t stride, size_t N, size_t h, double *f
     }
 }
 
-sd_identify_result *sd_identify(const sd_base *b, const double *params, const sd_table *t,
-                                const char *path, const sd_identify_opts *opts)
+/* The table's columns for coordinate i: q, q_dot, q_ddot, tau_q in cq[i],
+ * cq[n + i], cq[2n + i], cq[3n + i] (velocities and accelerations only
+ * without the filter), the time column in *ct with the filter, and the
+ * samples that give equations: *ns from row *first.  0, or -1 with the
+ * error in the context. */
+static int data_columns(sd_ctx *ctx, const sd_model *m, size_t n, const sd_table *t, const char *p,
+                        size_t h, size_t nb, int *cq, int *ct, size_t *first, size_t *ns)
 {
-    sd_ctx *ctx;
-    const sd_model *m;
-    sd_identify_result *res = NULL;
-    size_t n, nb, N, i, k, s, rows = 0, ns = 0, first = 0, h = opts ? opts->filter : 0;
-    int *cq = NULL, *cqd = NULL, *cqdd = NULL, *ctau = NULL, ct = -1;
-    double tol = opts && opts->rank_tol > 0 ? opts->rank_tol : DEFAULT_RANK_TOL;
-    double *A = NULL, *B = NULL, *Q = NULL, *X = NULL, *Rinv = NULL, *nrm = NULL, *sv = NULL;
-    double *Yb = NULL, *t0 = NULL, *q = NULL, *sm = NULL, *tmp = NULL;
-    size_t *perm = NULL;
-    const char *p = path ? path : "<data>";
-    if (!b || !t) return NULL;
-    ctx = b->reg->ctx;
-    m = b->reg->model;
-    if (sd_ctx_status(ctx) != SD_OK) return NULL;
-    n = b->reg->n, nb = b->nbase, N = t->nrows;
-    cq = zalloc(ctx, 4 * n * sizeof *cq);
-    if (!cq) return NULL;
-    cqd = cq + n, cqdd = cq + 2 * n, ctau = cq + 3 * n;
+    size_t N = t->nrows, i, s;
+    int *cqd = cq + n, *cqdd = cq + 2 * n, *ctau = cq + 3 * n;
     /* columns: q, q_dot, q_ddot, tau_q (velocities and accelerations only
      * without the filter) */
     for (i = 0; i < n; i++) {
@@ -107,34 +96,104 @@ sd_identify_result *sd_identify(const sd_base *b, const double *params, const sd
             if (miss) {
                 sd_ctx_error(ctx, SD_EINVAL, "%s:%d: error: missing column '%s'", p,
                              t->header_line, miss);
-                goto fail;
+                return -1;
             }
         }
     }
     if (h) {
-        ct = sd_table_find(t, "t");
-        if (ct < 0) {
+        *ct = sd_table_find(t, "t");
+        if (*ct < 0) {
             sd_ctx_error(ctx, SD_EINVAL, "%s:%d: error: missing column 't' (needed by the filter)", p,
                          t->header_line);
-            goto fail;
+            return -1;
         }
         if (N < 2 * h + 3 + nb / n + 1) {
             sd_ctx_error(ctx, SD_EINVAL, "%s: error: %zu rows are too few for the filter", p, N);
-            goto fail;
+            return -1;
         }
         for (s = 1; s < N; s++) {
-            double dt0 = t->v[1 * t->ncols + ct] - t->v[ct];
-            double dt = t->v[s * t->ncols + ct] - t->v[(s - 1) * t->ncols + ct];
+            double dt0 = t->v[1 * t->ncols + *ct] - t->v[*ct];
+            double dt = t->v[s * t->ncols + *ct] - t->v[(s - 1) * t->ncols + *ct];
             if (!(dt0 > 0) || fabs(dt - dt0) > 1e-6 * dt0) {
                 sd_ctx_error(ctx, SD_EINVAL, "%s:%d: error: t must increase in equal steps for the filter",
                              p, t->line[s]);
-                goto fail;
+                return -1;
             }
         }
-        first = h + 1, ns = N - 2 * (h + 1);
+        *first = h + 1, *ns = N - 2 * (h + 1);
     } else {
-        first = 0, ns = N;
+        *first = 0, *ns = N;
     }
+    return 0;
+}
+
+/* Full rank: the least-squares solution of the column-scaled A x = B (A
+ * and B of rows equations; Q, X, Rinv, sv scratch), the parameters with
+ * their standard deviations, the relative residual and the condition
+ * number into res.  0, or -1 with the error in the context (or none: out
+ * of memory). */
+static int solve_full_rank(sd_ctx *ctx, const char *p, const double *A, const double *B,
+                           double *Q, double *X, double *Rinv, const double *nrm, double *sv,
+                           size_t rows, size_t nb, sd_identify_result *res)
+{
+    size_t i, k;
+    double rr = 0, bb = 0, s2;
+    memcpy(Q, A, rows * nb * sizeof *Q);
+    {
+        double *Bc = zalloc(ctx, rows * sizeof *Bc);
+        if (!Bc) return -1;
+        memcpy(Bc, B, rows * sizeof *Bc);
+        if (sd__lsq(Q, rows, nb, Bc, 1, X, Rinv) != 0) {
+            sd_ctx_dealloc(ctx, Bc, rows * sizeof *Bc);
+            sd_ctx_error(ctx, SD_EINVAL, "%s: error: singular regressor", p);
+            return -1;
+        }
+        sd_ctx_dealloc(ctx, Bc, rows * sizeof *Bc);
+    }
+    for (i = 0; i < rows; i++) {
+        double r = -B[i];
+        for (k = 0; k < nb; k++) r += A[i * nb + k] * X[k];
+        rr += r * r, bb += B[i] * B[i];
+    }
+    s2 = rows > nb ? rr / (double)(rows - nb) : 0;
+    res->rel_residual = bb > 0 ? sqrt(rr / bb) : sqrt(rr);
+    for (k = 0; k < nb; k++) {
+        double c = 0;
+        size_t j;
+        for (j = 0; j < nb; j++) c += Rinv[k * nb + j] * Rinv[k * nb + j];
+        res->beta[k] = X[k] / nrm[k];
+        res->sigma[k] = sqrt(s2 * c) / nrm[k];
+    }
+    /* condition number: singular values of R (upper triangle of Q) */
+    for (i = 0; i < nb; i++)
+        for (k = 0; k < nb; k++) Rinv[i * nb + k] = k >= i ? Q[i * nb + k] : 0;
+    sd__singular_values(Rinv, nb, sv);
+    res->cond = nb ? (sv[nb - 1] > 0 ? sv[0] / sv[nb - 1] : INFINITY) : 1;
+    return 0;
+}
+
+sd_identify_result *sd_identify(const sd_base *b, const double *params, const sd_table *t,
+                                const char *path, const sd_identify_opts *opts)
+{
+    sd_ctx *ctx;
+    const sd_model *m;
+    sd_identify_result *res = NULL;
+    size_t n, nb, N, i, k, s, rows = 0, ns = 0, first = 0, h = opts ? opts->filter : 0;
+    int *cq = NULL, *cqd = NULL, *cqdd = NULL, *ctau = NULL, ct = -1;
+    double tol = opts && opts->rank_tol > 0 ? opts->rank_tol : DEFAULT_RANK_TOL;
+    double *A = NULL, *B = NULL, *Q = NULL, *X = NULL, *Rinv = NULL, *nrm = NULL, *sv = NULL;
+    double *Yb = NULL, *t0 = NULL, *q = NULL, *sm = NULL, *tmp = NULL;
+    size_t *perm = NULL;
+    const char *p = path ? path : "<data>";
+    if (!b || !t) return NULL;
+    ctx = b->reg->ctx;
+    m = b->reg->model;
+    if (sd_ctx_status(ctx) != SD_OK) return NULL;
+    n = b->reg->n, nb = b->nbase, N = t->nrows;
+    cq = zalloc(ctx, 4 * n * sizeof *cq);
+    if (!cq) return NULL;
+    cqd = cq + n, cqdd = cq + 2 * n, ctau = cq + 3 * n;
+    if (data_columns(ctx, m, n, t, p, h, nb, cq, &ct, &first, &ns) != 0) goto fail;
     rows = ns * n;
     if (rows < nb || ns == 0) {
         sd_ctx_error(ctx, SD_EINVAL, "%s: error: %zu samples give %zu equations for %zu base parameters",
@@ -203,39 +262,8 @@ sd_identify_result *sd_identify(const sd_base *b, const double *params, const sd
         for (k = 0; k < nb; k++) res->beta[k] = res->sigma[k] = NAN;
         res->cond = INFINITY;
         res->rel_residual = NAN;
-    } else {
-        double rr = 0, bb = 0, s2;
-        memcpy(Q, A, rows * nb * sizeof *Q);
-        {
-            double *Bc = zalloc(ctx, rows * sizeof *Bc);
-            if (!Bc) goto fail;
-            memcpy(Bc, B, rows * sizeof *Bc);
-            if (sd__lsq(Q, rows, nb, Bc, 1, X, Rinv) != 0) {
-                sd_ctx_dealloc(ctx, Bc, rows * sizeof *Bc);
-                sd_ctx_error(ctx, SD_EINVAL, "%s: error: singular regressor", p);
-                goto fail;
-            }
-            sd_ctx_dealloc(ctx, Bc, rows * sizeof *Bc);
-        }
-        for (i = 0; i < rows; i++) {
-            double r = -B[i];
-            for (k = 0; k < nb; k++) r += A[i * nb + k] * X[k];
-            rr += r * r, bb += B[i] * B[i];
-        }
-        s2 = rows > nb ? rr / (double)(rows - nb) : 0;
-        res->rel_residual = bb > 0 ? sqrt(rr / bb) : sqrt(rr);
-        for (k = 0; k < nb; k++) {
-            double c = 0;
-            size_t j;
-            for (j = 0; j < nb; j++) c += Rinv[k * nb + j] * Rinv[k * nb + j];
-            res->beta[k] = X[k] / nrm[k];
-            res->sigma[k] = sqrt(s2 * c) / nrm[k];
-        }
-        /* condition number: singular values of R (upper triangle of Q) */
-        for (i = 0; i < nb; i++)
-            for (k = 0; k < nb; k++) Rinv[i * nb + k] = k >= i ? Q[i * nb + k] : 0;
-        sd__singular_values(Rinv, nb, sv);
-        res->cond = nb ? (sv[nb - 1] > 0 ? sv[0] / sv[nb - 1] : INFINITY) : 1;
+    } else if (solve_full_rank(ctx, p, A, B, Q, X, Rinv, nrm, sv, rows, nb, res) != 0) {
+        goto fail;
     }
     goto done;
 fail:
