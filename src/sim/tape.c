@@ -111,6 +111,54 @@ void sd__tape_free(sd__tape *t)
     sd_ctx_dealloc(ctx, t, sizeof *t);
 }
 
+/* The instruction for e, whose children all have slots in map: into *in
+ * (the pairs of a sum or a product appended to *args).  0, or -1 with the
+ * error in the context (or none: out of memory). */
+static int lower_node(sd_ctx *ctx, sd__tape *t, sd_memo *map, const sd_expr *e, tape_ins *in,
+                      tape_arg **args, size_t *acap)
+{
+    sd_kind k = sd_expr_kind(e);
+    size_t found_buf = 0; /* for map_find */
+    switch (k) {
+    case SD_NUM:
+    case SD_REAL:
+    case SD_CONST:
+        in->op = OP_CONST;
+        in->c = sd_expr_number_to_double(e);
+        break;
+    case SD_SYM:
+        sd_ctx_error(ctx, SD_EINVAL, "unknown symbol '%s'", sd_expr_name(e));
+        return -1;
+    case SD_FUNC:
+        in->op = OP_FUNC;
+        in->fn = (int)sd_expr_fn(e);
+        in->a = *map_find(map, sd_expr_fn_arg(e));
+        break;
+    case SD_POW:
+        in->op = OP_POW;
+        in->a = *map_find(map, sd_expr_pow_base(e));
+        in->b = *map_find(map, sd_expr_pow_exp(e));
+        break;
+    case SD_ADD:
+    case SD_MUL: {
+        size_t np = sd_expr_npairs(e), j;
+        in->op = k == SD_ADD ? OP_ADD : OP_MUL;
+        in->c = sd_expr_number_to_double(sd_expr_coef(e));
+        in->p0 = t->nargs;
+        in->np = np;
+        if (grow(ctx, (void **)args, acap, t->nargs + np, sizeof **args) != 0) {
+            return -1;
+        }
+        for (j = 0; j < np; j++) {
+            (*args)[t->nargs].k = sd_expr_number_to_double(sd_expr_pair_num(e, j));
+            (*args)[t->nargs++].slot = *map_find(map, sd_expr_pair_expr(e, j));
+        }
+        break;
+    }
+    }
+    return 0;
+}
+
 sd__tape *sd__tape_new(sd_ctx *ctx, size_t ninputs, sd_expr *const *inputs, size_t nroots,
                        sd_expr *const *roots)
 {
@@ -164,7 +212,6 @@ sd__tape *sd__tape_new(sd_ctx *ctx, size_t ninputs, sd_expr *const *inputs, size
         while (sp > 0 && ok) {
             frame *f = &stack[sp - 1];
             const sd_expr *e = f->e;
-            sd_kind k = sd_expr_kind(e);
             tape_ins in;
             if (f->next < nchildren(e)) {
                 sd_expr *c = child(e, f->next++);
@@ -181,47 +228,10 @@ sd__tape *sd__tape_new(sd_ctx *ctx, size_t ninputs, sd_expr *const *inputs, size
             /* All children have slots: emit e. */
             memset(&in, 0, sizeof in);
             in.dst = t->nslots;
-            switch (k) {
-            case SD_NUM:
-            case SD_REAL:
-            case SD_CONST:
-                in.op = OP_CONST;
-                in.c = sd_expr_number_to_double(e);
-                break;
-            case SD_SYM:
-                sd_ctx_error(ctx, SD_EINVAL, "unknown symbol '%s'", sd_expr_name(e));
+            if (lower_node(ctx, t, &map, e, &in, &args, &acap) != 0) {
                 ok = 0;
                 break;
-            case SD_FUNC:
-                in.op = OP_FUNC;
-                in.fn = (int)sd_expr_fn(e);
-                in.a = *map_find(&map, sd_expr_fn_arg(e));
-                break;
-            case SD_POW:
-                in.op = OP_POW;
-                in.a = *map_find(&map, sd_expr_pow_base(e));
-                in.b = *map_find(&map, sd_expr_pow_exp(e));
-                break;
-            case SD_ADD:
-            case SD_MUL: {
-                size_t np = sd_expr_npairs(e), j;
-                in.op = k == SD_ADD ? OP_ADD : OP_MUL;
-                in.c = sd_expr_number_to_double(sd_expr_coef(e));
-                in.p0 = t->nargs;
-                in.np = np;
-                if (grow(ctx, (void **)&args, &acap, t->nargs + np, sizeof *args) != 0) {
-                    ok = 0;
-                    break;
-                }
-                for (j = 0; j < np; j++) {
-                    args[t->nargs].k = sd_expr_number_to_double(sd_expr_pair_num(e, j));
-                    args[t->nargs++].slot = *map_find(&map, sd_expr_pair_expr(e, j));
-                }
-                break;
             }
-            }
-            if (!ok)
-                break;
             if (grow(ctx, (void **)&ins, &icap, t->nins + 1, sizeof *ins) != 0 ||
                 map_put(ctx, &map, e, t->nslots) != 0) {
                 ok = 0;
