@@ -28,13 +28,6 @@
 /* ------------------------------------------------------------------------ */
 /* Masking: what is not mathematics becomes blanks                           */
 
-void sd__hand_blank(hr *R, size_t a, size_t b)
-{
-    size_t i;
-    for (i = a; i < b && i < R->len; i++)
-        if (R->t[i] != '\n') R->t[i] = ' ';
-}
-
 static void blank_delim(hr *R, size_t a, size_t b)
 {
     sd__hand_blank(R, a, b);

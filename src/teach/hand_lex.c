@@ -198,3 +198,11 @@ size_t sd__hand_after_row(hr *R)
     R->pos = save;
     return r;
 }
+
+/* Blanks t[a..b), keeping the line breaks (and so every offset). */
+void sd__hand_blank(hr *R, size_t a, size_t b)
+{
+    size_t i;
+    for (i = a; i < b && i < R->len; i++)
+        if (R->t[i] != '\n') R->t[i] = ' ';
+}
