@@ -302,6 +302,64 @@ static char *read_all(const char *path, size_t *len, int *too_big)
     return buf;
 }
 
+/* --weights: one positive number per coordinate, comma separated, into a
+ * malloc'ed *w (the caller frees it; NULL, and no weights, without
+ * memory).  0, or -1 with the usage error in *rc. */
+static int parse_weights(const char *weights, size_t n, double **out, int *rc)
+{
+    const char *s = weights;
+    size_t j;
+    double *w = malloc((n ? n : 1) * sizeof *w);
+    *out = w;
+    for (j = 0; w && j < n; j++) {
+        char *end;
+        errno = 0;
+        w[j] = strtod(s, &end);
+        if (end == s || errno || !(w[j] > 0) || !isfinite(w[j]) ||
+            (j + 1 < n ? *end != ',' : *end != 0)) {
+            *rc = usage("identify", "--weights needs one positive number per coordinate, comma separated", NULL);
+            fprintf(stderr, "(the model has %zu coordinates)\n", n);
+            return -1;
+        }
+        s = end + 1;
+    }
+    return 0;
+}
+
+/* The estimate: a summary line, the fit, and the table of base parameters. */
+static void print_estimate(sd_buf *out, const sd_model *m, const char *data,
+                           const sd_regressor *r, const sd_base *B,
+                           const sd_identify_result *res)
+{
+    size_t j, n = sd_model_ncoords(m);
+    sd_buf_printf(out, "identified %s from %s: %zu samples, %zu equations, %zu base parameters\n",
+                  sd_model_name(m), data, res->nsamples, res->nsamples * n, res->nbase);
+    sd_buf_printf(out, "condition number %.4g, relative residual %.4g\n\n", res->cond,
+                  res->rel_residual);
+    sd_buf_printf(out, "  %-5s %-16s %16s %12s %9s\n", "beta", "named after", "estimate", "std. dev.",
+                  "rel.");
+    for (j = 0; j < res->nbase; j++) {
+        double rel = res->beta[j] != 0 ? fabs(res->sigma[j] / res->beta[j]) : INFINITY;
+        sd_buf_printf(out, "  b%-4zu %-16s %16.9g %12.3g %8.2g%%\n", j + 1, r->names[B->cols[j]],
+                      res->beta[j], res->sigma[j], 100 * rel);
+    }
+}
+
+/* Advice, after the result: a poorly conditioned regressor or a beta whose
+ * deviation exceeds its value is excited too weakly. */
+static void advise(const char *data, const sd_regressor *r, const sd_base *B,
+                   const sd_identify_result *res)
+{
+    size_t j;
+    if (res->cond > 1e4)
+        fprintf(stderr, "%s: warning: condition number %.3g: the trajectory excites some "
+                        "parameters weakly\n", data, res->cond);
+    for (j = 0; j < res->nbase; j++)
+        if (!(fabs(res->beta[j]) > res->sigma[j]))
+            fprintf(stderr, "%s: warning: b%zu (%s) is not significant: |estimate| <= std. dev.\n",
+                    data, j + 1, r->names[B->cols[j]]);
+}
+
 int sd__cli_identify(int argc, char **argv)
 {
     const char *model = NULL, *data = NULL, *weights = NULL;
@@ -354,20 +412,7 @@ int sd__cli_identify(int argc, char **argv)
     }
     n = sd_model_ncoords(m);
     if (weights) {
-        const char *s = weights;
-        w = malloc((n ? n : 1) * sizeof *w);
-        for (j = 0; w && j < n; j++) {
-            char *end;
-            errno = 0;
-            w[j] = strtod(s, &end);
-            if (end == s || errno || !(w[j] > 0) || !isfinite(w[j]) ||
-                (j + 1 < n ? *end != ',' : *end != 0)) {
-                rc = usage("identify", "--weights needs one positive number per coordinate, comma separated", NULL);
-                fprintf(stderr, "(the model has %zu coordinates)\n", n);
-                goto done;
-            }
-            s = end + 1;
-        }
+        if (parse_weights(weights, n, &w, &rc) != 0) goto done;
         io.weights = w;
     }
     io.filter = filter;
@@ -402,34 +447,14 @@ int sd__cli_identify(int argc, char **argv)
         rc = EXIT_INPUT;
         goto done;
     }
-    sd_buf_printf(&out, "identified %s from %s: %zu samples, %zu equations, %zu base parameters\n",
-                  sd_model_name(m), data, res->nsamples, res->nsamples * n, res->nbase);
-    sd_buf_printf(&out, "condition number %.4g, relative residual %.4g\n\n", res->cond,
-                  res->rel_residual);
-    sd_buf_printf(&out, "  %-5s %-16s %16s %12s %9s\n", "beta", "named after", "estimate", "std. dev.",
-                  "rel.");
-    for (j = 0; j < res->nbase; j++) {
-        double rel = res->beta[j] != 0 ? fabs(res->sigma[j] / res->beta[j]) : INFINITY;
-        sd_buf_printf(&out, "  b%-4zu %-16s %16.9g %12.3g %8.2g%%\n", j + 1, r->names[B->cols[j]],
-                      res->beta[j], res->sigma[j], 100 * rel);
-    }
+    print_estimate(&out, m, data, r, B, res);
     if (sd_ctx_status(ctx) != SD_OK) {
         report(ctx, data);
         rc = EXIT_INPUT;
         goto done;
     }
     rc = write_out(&out);
-    if (rc == 0) {
-        /* advice, after the result: a poorly conditioned regressor or a beta
-         * whose deviation exceeds its value is excited too weakly */
-        if (res->cond > 1e4)
-            fprintf(stderr, "%s: warning: condition number %.3g: the trajectory excites some "
-                            "parameters weakly\n", data, res->cond);
-        for (j = 0; j < res->nbase; j++)
-            if (!(fabs(res->beta[j]) > res->sigma[j]))
-                fprintf(stderr, "%s: warning: b%zu (%s) is not significant: |estimate| <= std. dev.\n",
-                        data, j + 1, r->names[B->cols[j]]);
-    }
+    if (rc == 0) advise(data, r, B, res);
 done:
     sd_buf_free(&out);
     sd_identify_result_free(ctx, res);
