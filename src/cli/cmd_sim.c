@@ -147,6 +147,47 @@ static char *dup_arg(sim_args *a, const char *s)
     return c;
 }
 
+/* The options of simulate alone (the times and tolerances, the files, the
+ * method) at argv[*i]: 1 when it was one (its value taken), 0 when not, -1
+ * after a usage error. */
+static int simulate_option(int argc, char **argv, int *i, const char *cmd, sim_args *a)
+{
+    const char *s = argv[*i], *val = NULL;
+    int r;
+    double *dst = NULL;
+    const char **sdst = NULL;
+    if ((r = option_value(s, "--time", argc, argv, i, &val)) != 0)
+        dst = &a->t_end;
+    else if ((r = option_value(s, "--step", argc, argv, i, &val)) != 0)
+        dst = &a->h;
+    else if ((r = option_value(s, "--rtol", argc, argv, i, &val)) != 0)
+        dst = &a->rtol;
+    else if ((r = option_value(s, "--atol", argc, argv, i, &val)) != 0)
+        dst = &a->atol;
+    else if ((r = option_value(s, "--csv", argc, argv, i, &val)) != 0)
+        sdst = &a->csv;
+    else if ((r = option_value(s, "--svg", argc, argv, i, &val)) != 0)
+        sdst = &a->svg;
+    else if ((r = option_value(s, "--method", argc, argv, i, &val)) != 0)
+        sdst = &a->method;
+    if (dst) {
+        if (r < 0 || !parse_double(val, dst) || !(*dst > 0)) {
+            error_msg("%s needs a positive number\nTry 'symdyn %s --help'.", s, cmd);
+            return -1;
+        }
+        return 1;
+    }
+    if (sdst) {
+        if (r < 0 || !*val) {
+            error_msg("%s needs a value\nTry 'symdyn %s --help'.", s, cmd);
+            return -1;
+        }
+        *sdst = val;
+        return 1;
+    }
+    return 0;
+}
+
 /* Returns -1 to go on, else the exit code. */
 static int parse_sim_args(int argc, char **argv, int lin, sim_args *a)
 {
@@ -223,37 +264,11 @@ static int parse_sim_args(int argc, char **argv, int lin, sim_args *a)
             continue;
         }
         if (!lin) {
-            double *dst = NULL;
-            const char **sdst = NULL;
-            if ((r = option_value(s, "--time", argc, argv, &i, &val)) != 0)
-                dst = &a->t_end;
-            else if ((r = option_value(s, "--step", argc, argv, &i, &val)) != 0)
-                dst = &a->h;
-            else if ((r = option_value(s, "--rtol", argc, argv, &i, &val)) != 0)
-                dst = &a->rtol;
-            else if ((r = option_value(s, "--atol", argc, argv, &i, &val)) != 0)
-                dst = &a->atol;
-            else if ((r = option_value(s, "--csv", argc, argv, &i, &val)) != 0)
-                sdst = &a->csv;
-            else if ((r = option_value(s, "--svg", argc, argv, &i, &val)) != 0)
-                sdst = &a->svg;
-            else if ((r = option_value(s, "--method", argc, argv, &i, &val)) != 0)
-                sdst = &a->method;
-            if (dst) {
-                if (r < 0 || !parse_double(val, dst) || !(*dst > 0)) {
-                    error_msg("%s needs a positive number\nTry 'symdyn %s --help'.", s, cmd);
-                    return EXIT_USAGE;
-                }
+            int c = simulate_option(argc, argv, &i, cmd, a);
+            if (c < 0)
+                return EXIT_USAGE;
+            if (c > 0)
                 continue;
-            }
-            if (sdst) {
-                if (r < 0 || !*val) {
-                    error_msg("%s needs a value\nTry 'symdyn %s --help'.", s, cmd);
-                    return EXIT_USAGE;
-                }
-                *sdst = val;
-                continue;
-            }
         }
         error_msg("unknown option '%s' for '%s'\nTry 'symdyn %s --help'.", s, cmd, cmd);
         return EXIT_USAGE;
