@@ -1,4 +1,4 @@
-/* teach_internal.h -- shared by the hand-derivation reader (hand.c) and
+/* teach_internal.h -- shared by the hand-derivation reader (hand*.c) and
  * the comparison (verify.c). */
 #ifndef SYMDYN_TEACH_INTERNAL_H
 #define SYMDYN_TEACH_INTERNAL_H

@@ -1,5 +1,5 @@
 /*
- * verify.c -- compares a person's hand derivation (read by hand.c) with the
+ * verify.c -- compares a person's hand derivation (read by hand*.c) with the
  * library's, and says what is wrong in terms of their equation.
  *
  * Both sides go to the trigonometric normal form (sd_expr_normal), where
