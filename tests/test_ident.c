@@ -3,6 +3,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include <stdint.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "oracle.h"
 #include "symdyn/symdyn.h"
@@ -568,12 +569,19 @@ TEST(test_csv_hostile)
 }
 
 /* The CLI: output on success, file:line errors and no stdout otherwise. */
+/* The CLI's standard error goes to a file of this process's own, so that
+ * two runs of the suite (two build trees, two users) never read each
+ * other's messages. */
+static char err_path[600];
+
 static int run_cli(const char *args, char *out, size_t cap)
 {
     const char *cli = getenv("SYMDYN_CLI");
+    const char *dir = getenv("SYMDYN_BUILD_DIR") ? getenv("SYMDYN_BUILD_DIR") : "/tmp";
     char cmd[2048];
     if (!cli) return -1;
-    snprintf(cmd, sizeof cmd, "%s %s 2>/tmp/test_ident_err.txt", cli, args);
+    snprintf(err_path, sizeof err_path, "%s/test_ident_err_%ld.txt", dir, (long)getpid());
+    snprintf(cmd, sizeof cmd, "%s %s 2>%s", cli, args, err_path);
     FILE *p = popen(cmd, "r");
     size_t n = 0;
     if (!p) return -1;
@@ -609,14 +617,14 @@ TEST(test_identify_cli)
     snprintf(args, sizeof args, "identify examples/robots/puma560.sdm %s", badf);
     CHECK_EQ_INT(run_cli(args, out, sizeof out), 1);
     CHECK(out[0] == 0);
-    err = test_read_file("/tmp/test_ident_err.txt", NULL);
+    err = test_read_file(err_path, NULL);
     CHECK(err && strstr(err, "test_ident_bad.csv:1: error: missing column 'q1_ddot'"));
     free(err);
     /* a ragged row */
     write_text(badf, "a,b\n1,2\n3,4,5\n");
     CHECK_EQ_INT(run_cli(args, out, sizeof out), 1);
     CHECK(out[0] == 0);
-    err = test_read_file("/tmp/test_ident_err.txt", NULL);
+    err = test_read_file(err_path, NULL);
     CHECK(err && strstr(err, "test_ident_bad.csv:3:5: error: more fields than the header has"));
     free(err);
     /* joint 1 still: unidentifiable, no estimate */
@@ -624,7 +632,7 @@ TEST(test_identify_cli)
     write_text(badf, still);
     CHECK_EQ_INT(run_cli(args, out, sizeof out), 1);
     CHECK(out[0] == 0);
-    err = test_read_file("/tmp/test_ident_err.txt", NULL);
+    err = test_read_file(err_path, NULL);
     CHECK(err && strstr(err, "not identifiable:") && strstr(err, "no estimate printed"));
     free(err);
     /* usage errors */
@@ -636,7 +644,7 @@ TEST(test_identify_cli)
     CHECK(strstr(out, "6 base parameters"));
     CHECK_EQ_INT(run_cli("base --latex examples/lecture/planar2.sdm", out, sizeof out), 0);
     CHECK(strstr(out, "\\beta_{6}"));
-    remove(good), remove(badf);
+    remove(good), remove(badf), remove(err_path);
     free(clean), free(still), free(o);
 }
 
