@@ -38,6 +38,12 @@ static const char clash_src[] = CHAIN_HEAD "param w1\n"
                                            "body b1 frame l1 mass w1\n"
                                            "body b2 frame l2 mass m2*z4\n";
 
+/* all five fixed prefixes taken (issue 13: without a prefix the listing lost
+ * its sharing, the Panda's text growing from 269 KB to 22.9 MB) */
+static const char clash_all_src[] = CHAIN_HEAD "param w1 z1 tmp1 cse1 cse_tmp1\n"
+                                               "body b1 frame l1 mass w1+z1+tmp1\n"
+                                               "body b2 frame l2 mass cse1*cse_tmp1\n";
+
 static const char planar2_src[] =
     "model planar2\n"
     "coord theta1 theta2 revolute\n"
@@ -384,6 +390,28 @@ TEST(names_do_not_clash)
     fx_close(&f);
 }
 
+TEST(all_fixed_prefixes_taken_keeps_sharing)
+{
+    fixture f;
+    char *t;
+    CHECK(fx_open(&f, clash_all_src, 0));
+    if (!f.d) return;
+    t = emit(f.d, 0);
+    CHECK(t != NULL);
+    if (t) {
+        /* the first generated prefix, and the listing still shared */
+        CHECK_MSG(strncmp(t, "wa1 = ", 6) == 0, "%.40s", t);
+        CHECK(read_back(f.d, t, "wa") >= 20);
+        CHECK_MSG(strlen(t) * 4 < tree_text_len(f.d), "%zu vs %zu bytes", strlen(t),
+                  tree_text_len(f.d));
+    }
+    free(t);
+    t = emit(f.d, 1);
+    CHECK(t && strstr(t, "\\mathit{wa}_{1} &= ") != NULL);
+    free(t);
+    fx_close(&f);
+}
+
 TEST(small_models_have_no_temporaries)
 {
     fixture f;
@@ -408,6 +436,7 @@ int main(void)
     RUN(chain_compact_text_reads_back);
     RUN(chain_latex);
     RUN(names_do_not_clash);
+    RUN(all_fixed_prefixes_taken_keeps_sharing);
     RUN(small_models_have_no_temporaries);
     return TEST_REPORT();
 }

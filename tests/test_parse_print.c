@@ -480,7 +480,7 @@ TEST(latex_golden)
         {"theta1", "\\theta_{1}"},
         {"theta_l + I_m + J_l + k_r + m1 + a12", "I_{m} + J_{l} + a_{12} + k_{r} + m_{1} + \\theta_{l}"},
         {"theta1_dot*theta2_ddot", "\\dot{\\theta}_{1} \\ddot{\\theta}_{2}"},
-        {"Im + Omega + Alpha + x_dot", "\\mathrm{A} + \\mathit{Im} + \\Omega + \\dot{x}"},
+        {"Im + Omega + Alpha + x_dot", "\\mathit{Alpha} + \\mathit{Im} + \\Omega + \\dot{x}"},
         {"m*l^2*theta1_ddot + m*g*l*sin(theta1)", "l^{2} m \\ddot{\\theta}_{1} + g l m \\sin\\theta_{1}"},
         {"sin(theta1)^2", "\\sin^{2}\\theta_{1}"},
         {"cos(theta1 + theta2)", "\\cos\\left(\\theta_{1} + \\theta_{2}\\right)"},
@@ -508,6 +508,61 @@ TEST(latex_golden)
     }
     CHECK_STR(latex(sd_expr_real(ctx, 1.5e-10)), "1.5 \\cdot 10^{-10}");
     CHECK_STR(latex(sd_expr_rational(ctx, -1, 3)), "-\\frac{1}{3}");
+}
+
+/* Issue 13: every name prints as valid LaTeX ('_' only as "\\_" or a
+ * subscript "_{"; braces balanced) and two different names never print the
+ * same. */
+TEST(latex_names_injective)
+{
+    static const char *const names[] = {
+        "_", "__", "_a", "a_", "theta__", "theta1", "theta_1", "theta", "A", "Alpha", "o",
+        "omicron", "tau1", "tau_1", "tau", "m_link", "m_linK", "mlink", "I_m", "Im", "I_m1",
+        "I_1m", "a12", "a_12", "a1_2", "a_1_2", "x_dot", "x_dot_dot", "x__dot", "theta1_dot",
+        "theta_1_dot", "theta_1_ddot", "k_theta", "ktheta", "k_theta1", "Gamma", "gamma_2",
+        "w1", "w_1", "q1_dot", "q1_ddot"};
+    static const char *const fixed[][2] = {
+        {"_", "\\mathit{\\_}"},
+        {"theta__", "\\mathit{theta\\_\\_}"},
+        {"theta_1", "\\mathit{theta\\_1}"},
+        {"theta1", "\\theta_{1}"},
+        {"Alpha", "\\mathit{Alpha}"},
+        {"__ddot", "\\ddot{\\mathit{\\_}}"},
+        {"theta_1_dot", "\\dot{\\mathit{theta\\_1}}"},
+        {"m_link", "m_{\\mathrm{link}}"},
+    };
+    char *out[sizeof names / sizeof names[0]];
+    size_t i, j;
+    for (i = 0; i < sizeof names / sizeof names[0]; i++) {
+        sd_expr *e = sd_expr_sym(ctx, names[i]);
+        const char *t;
+        int depth = 0;
+        CHECK_MSG(e != NULL, "%s", names[i]);
+        t = e ? latex(e) : "";
+        if (!t) t = "";
+        out[i] = malloc(strlen(t) + 1);
+        if (!out[i]) return;
+        memcpy(out[i], t, strlen(t) + 1);
+        for (j = 0; out[i][j]; j++) {
+            if (out[i][j] == '{') depth++;
+            if (out[i][j] == '}') depth--;
+            CHECK_MSG(depth >= 0, "%s -> %s", names[i], out[i]);
+            if (out[i][j] == '_')
+                CHECK_MSG((j > 0 && out[i][j - 1] == '\\') || out[i][j + 1] == '{', "%s -> %s",
+                          names[i], out[i]);
+        }
+        CHECK_MSG(depth == 0, "%s -> %s", names[i], out[i]);
+    }
+    for (i = 0; i < sizeof names / sizeof names[0]; i++)
+        for (j = 0; j < i; j++)
+            CHECK_MSG(strcmp(out[i], out[j]) != 0, "%s and %s both print %s", names[i], names[j],
+                      out[i]);
+    for (i = 0; i < sizeof names / sizeof names[0]; i++) free(out[i]);
+    for (i = 0; i < sizeof fixed / sizeof fixed[0]; i++) {
+        sd_expr *e = sd_expr_sym(ctx, fixed[i][0]);
+        CHECK(e != NULL);
+        if (e) CHECK_STR(latex(e), fixed[i][1]);
+    }
 }
 
 /* ---- C ---- */
@@ -699,6 +754,7 @@ int main(void)
     RUN(round_trip_edges);
     RUN(round_trip_reals);
     RUN(latex_golden);
+    RUN(latex_names_injective);
     RUN(c_golden);
     RUN(c_number);
     RUN(c_float_mode);

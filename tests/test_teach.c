@@ -145,7 +145,7 @@ TEST(roundtrip_own_output)
     static const char *const models[] = {
         LEC("cart_spring"), LEC("pendulum"), LEC("pendulum_motor"), LEC("single_link"),
         LEC("elastic_joint"), LEC("polar"), LEC("slider_pendulum"), LEC("planar2"),
-        "examples/arm3.sdm"};
+        "examples/arm3.sdm", "tests/latex/names.sdm"};
     size_t k;
     int mode;
     for (k = 0; k < sizeof models / sizeof models[0]; k++) {

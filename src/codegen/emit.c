@@ -268,27 +268,41 @@ static int name_clashes(const char *name, const char *prefix)
 static int cse_pick_prefix(cse *c, const sd_model *m)
 {
     static const char *const cand[] = {"w", "z", "tmp", "cse", "cse_tmp"};
+    /* then wa..wz, za..zz, waa.., zaa..: a model cannot take all of them
+     * without naming thousands of parameters, and without a prefix the
+     * listing is printed without sharing (tens of MB for a 7-joint arm) */
+    enum { NFIXED = sizeof cand / sizeof cand[0], NGEN = 2 * (26 + 26 * 26) };
     size_t p, i, k;
-    for (p = 0; p < sizeof cand / sizeof cand[0]; p++) {
+    for (p = 0; p < NFIXED + NGEN; p++) {
         int bad = 0;
+        char cp[8];
+        if (p < NFIXED) {
+            snprintf(cp, sizeof cp, "%s", cand[p]);
+        } else {
+            size_t g = p - NFIXED, head = g % 2, r = g / 2;
+            if (r < 26) snprintf(cp, sizeof cp, "%c%c", "wz"[head], (char)('a' + r));
+            else
+                snprintf(cp, sizeof cp, "%c%c%c", "wz"[head], (char)('a' + (r - 26) / 26),
+                         (char)('a' + (r - 26) % 26));
+        }
         for (i = 0; i < c->nnodes && !bad; i++)
             if (sd_expr_kind(c->nodes[i].e) == SD_SYM)
-                bad = name_clashes(sd_expr_name(c->nodes[i].e), cand[p]);
+                bad = name_clashes(sd_expr_name(c->nodes[i].e), cp);
         if (m) {
             for (i = 0; i < sd_model_ncoords(m) && !bad; i++)
-                bad = name_clashes(sd_expr_name(sd_model_q(m, i)), cand[p]) ||
-                      name_clashes(sd_expr_name(sd_model_qd(m, i)), cand[p]) ||
-                      name_clashes(sd_expr_name(sd_model_qdd(m, i)), cand[p]);
+                bad = name_clashes(sd_expr_name(sd_model_q(m, i)), cp) ||
+                      name_clashes(sd_expr_name(sd_model_qd(m, i)), cp) ||
+                      name_clashes(sd_expr_name(sd_model_qdd(m, i)), cp);
             for (i = 0; i < sd_model_nparams(m) && !bad; i++)
-                bad = name_clashes(sd_expr_name(sd_model_param(m, i)), cand[p]);
+                bad = name_clashes(sd_expr_name(sd_model_param(m, i)), cp);
             for (k = 1; k <= c->ntemps && !bad; k++) { /* constants have no symbol */
                 char nm[48];
-                int len = snprintf(nm, sizeof nm, "%s%zu", cand[p], k);
+                int len = snprintf(nm, sizeof nm, "%s%zu", cp, k);
                 bad = sd_model_lookup(m, nm, (size_t)len) != NULL;
             }
         }
         if (!bad) {
-            snprintf(c->prefix, sizeof c->prefix, "%s", cand[p]);
+            snprintf(c->prefix, sizeof c->prefix, "%s", cp);
             return 1;
         }
     }
@@ -861,12 +875,52 @@ static sd_status latex_definitions(sd_buf *out, cse *c)
     return out->failed ? SD_ENOMEM : SD_OK;
 }
 
+/* 1 if some name of the model prints with `head` as its letter (head alone,
+ * head_{...}, or dotted): a parameter tau1 prints \tau_{1}, which the
+ * generalized force must then not be. */
+static int latex_head_taken(const sd_dynamics *d, sd_buf *tmp, const char *head)
+{
+    size_t i, k, hl = strlen(head);
+    const sd_model *m = d->model;
+    if (!m) return 0;
+    for (i = 0; i < sd_model_nparams(m) + 3 * sd_model_ncoords(m); i++) {
+        const sd_expr *e = i < sd_model_nparams(m) ? sd_model_param(m, i)
+                           : (k = i - sd_model_nparams(m), k % 3 == 0)
+                               ? sd_model_q(m, k / 3)
+                               : k % 3 == 1 ? sd_model_qd(m, k / 3) : sd_model_qdd(m, k / 3);
+        const char *s;
+        tmp->len = 0;
+        if (sd_print_latex(tmp, e) != SD_OK || !tmp->data) continue;
+        s = tmp->data;
+        if (strncmp(s, "\\dot{", 5) == 0) s += 5;
+        else if (strncmp(s, "\\ddot{", 6) == 0) s += 6;
+        if (strncmp(s, head, hl) == 0 && (s[hl] == 0 || s[hl] == '_' || s[hl] == '}')) return 1;
+    }
+    return 0;
+}
+
+/* The generalized force's letter: \tau unless a model name prints with it
+ * (then Q, u, F: the letters symdyn verify reads as the force). */
+static const char *latex_force(const sd_dynamics *d)
+{
+    static const char *const cand[] = {"\\tau", "Q", "u", "F"};
+    size_t i;
+    sd_buf tmp;
+    const char *r = NULL;
+    sd_buf_init(&tmp, d->ctx);
+    for (i = 0; i < sizeof cand / sizeof cand[0] && !r; i++)
+        if (!latex_head_taken(d, &tmp, cand[i])) r = cand[i];
+    sd_buf_free(&tmp);
+    return r ? r : "\\tau";
+}
+
 static sd_status latex_body(const sd_dynamics *d, int standalone, sd_buf *out, cse *c,
                             const latex_forms *f, int show_d)
 {
     size_t n = d->n, i;
     sd_status st;
     const char *name = d->model ? sd_model_name(d->model) : NULL;
+    const char *force = latex_force(d);
     if (standalone) {
         sd_buf_puts(out, "\\documentclass{article}\n\\usepackage{amsmath}\n"
                          "\\allowdisplaybreaks\n");
@@ -875,7 +929,9 @@ static sd_status latex_body(const sd_dynamics *d, int standalone, sd_buf *out, c
         put_latex_text(out, name && name[0] ? name : "the model");
         sd_buf_puts(out, "}\n");
         sd_buf_puts(out, "Equations of motion $M(q)\\,\\ddot{q} + C(q,\\dot{q})\\,\\dot{q} + G(q)"
-                         " + D(q,\\dot{q}) = \\tau$, derived by symdyn.\n\n");
+                         " + D(q,\\dot{q}) = ");
+        sd_buf_puts(out, force);
+        sd_buf_puts(out, "$, derived by symdyn.\n\n");
     } else if (n > 10) {
         sd_buf_printf(out, "\\setcounter{MaxMatrixCols}{%zu}\n", n);
     }
@@ -903,7 +959,7 @@ static sd_status latex_body(const sd_dynamics *d, int standalone, sd_buf *out, c
     /* the equations of motion, one per coordinate, in the textbook form */
     sd_buf_puts(out, "\\begin{align*}\n");
     for (i = 0; i < n; i++) {
-        if (!d->model || sd_model_is_actuated(d->model, i)) sd_buf_printf(out, "\\tau_{%zu} &= ", i + 1);
+        if (!d->model || sd_model_is_actuated(d->model, i)) sd_buf_printf(out, "%s_{%zu} &= ", force, i + 1);
         else sd_buf_puts(out, "0 &= ");
         st = c->active ? put_latex_equation_named(out, d, i, show_d) : put_latex_equation(out, d, i);
         if (st != SD_OK) return st;

@@ -1,13 +1,9 @@
 /*
  * print_latex.c -- LaTeX (amsmath) output (sd_print_latex).
  *
- * Symbols: a name is HEAD[SUB][_dot|_ddot].  SUB is what follows the first
- * '_' (theta_l -> \theta_{l}, I_m -> I_{m}) or a trailing run of digits
- * (theta1 -> \theta_{1}, a12 -> a_{12}); HEAD and SUB print as Greek letters
- * when they are Greek names (capitals without a LaTeX command print as the
- * upright Latin letter they look like), one letter as itself, and longer
- * words as \mathit{Im} (HEAD) or \mathrm{link} (SUB).  _dot/_ddot put \dot /
- * \ddot over HEAD: theta1_dot -> \dot{\theta}_{1}.
+ * Symbols: see put_name; every name prints as valid LaTeX and two names
+ * never print the same (theta1 -> \theta_{1}, I_m -> I_{m}, theta_1 ->
+ * \mathit{theta\_1}, theta1_dot -> \dot{\theta}_{1}).
  *
  * Products are juxtaposed in canonical order with the numeric coefficient
  * first (\frac{1}{2} m l^{2}); "\," only after a function written without
@@ -44,46 +40,9 @@ static const char *const greek[] = {
     "sigma", "varsigma", "tau", "upsilon", "phi", "varphi", "chi", "psi", "omega", "Gamma",
     "Delta", "Theta", "Lambda", "Xi", "Pi", "Sigma", "Upsilon", "Phi", "Psi", "Omega"};
 
-/* Greek capitals (and omicron) that LaTeX writes as Latin letters. */
-static const struct {
-    const char *name, *tex;
-} greek_latin[] = {{"Alpha", "\\mathrm{A}"}, {"Beta", "\\mathrm{B}"},   {"Epsilon", "\\mathrm{E}"},
-                   {"Zeta", "\\mathrm{Z}"},  {"Eta", "\\mathrm{H}"},    {"Iota", "\\mathrm{I}"},
-                   {"Kappa", "\\mathrm{K}"}, {"Mu", "\\mathrm{M}"},     {"Nu", "\\mathrm{N}"},
-                   {"Omicron", "\\mathrm{O}"}, {"omicron", "o"},        {"Rho", "\\mathrm{P}"},
-                   {"Tau", "\\mathrm{T}"},   {"Chi", "\\mathrm{X}"}};
-
 static int eqn(const char *s, size_t n, const char *w) { return strlen(w) == n && memcmp(s, w, n) == 0; }
 
-/* s[0..n) as a LaTeX word; word_cmd is \mathit or \mathrm for long words. */
-static void put_word(lp *L, const char *s, size_t n, const char *word_cmd)
-{
-    size_t i;
-    for (i = 0; i < sizeof greek / sizeof greek[0]; i++) {
-        if (eqn(s, n, greek[i])) {
-            sd_buf_putn(L->b, "\\", 1);
-            sd_buf_puts(L->b, greek[i]);
-            return;
-        }
-    }
-    for (i = 0; i < sizeof greek_latin / sizeof greek_latin[0]; i++) {
-        if (eqn(s, n, greek_latin[i].name)) {
-            sd_buf_puts(L->b, greek_latin[i].tex);
-            return;
-        }
-    }
-    if (n == 1) {
-        sd_buf_putn(L->b, s, 1);
-        return;
-    }
-    sd_buf_puts(L->b, word_cmd);
-    sd_buf_putn(L->b, "{", 1);
-    for (i = 0; i < n; i++) {
-        if (s[i] == '_') sd_buf_puts(L->b, "\\_");
-        else sd_buf_putn(L->b, s + i, 1);
-    }
-    sd_buf_putn(L->b, "}", 1);
-}
+static int is_letter(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); }
 
 static int all_digits(const char *s, size_t n)
 {
@@ -94,40 +53,89 @@ static int all_digits(const char *s, size_t n)
     return 1;
 }
 
+/* s[0..n) (letters and digits, no '_') as a LaTeX word: a Greek name as its
+ * command, one letter as itself, anything else in word_cmd (\mathit for a
+ * head, \mathrm for a subscript).  Greek capitals that LaTeX has no command
+ * for (Alpha, omicron) are long words, \mathit{Alpha}: printed as the Latin
+ * letter they look like, they would print like the name A. */
+static void put_word(lp *L, const char *s, size_t n, const char *word_cmd)
+{
+    size_t i;
+    for (i = 0; i < sizeof greek / sizeof greek[0]; i++) {
+        if (eqn(s, n, greek[i])) {
+            sd_buf_putn(L->b, "\\", 1);
+            sd_buf_puts(L->b, greek[i]);
+            return;
+        }
+    }
+    if (n == 1 && is_letter(s[0])) {
+        sd_buf_putn(L->b, s, 1);
+        return;
+    }
+    sd_buf_puts(L->b, word_cmd);
+    sd_buf_putn(L->b, "{", 1);
+    sd_buf_putn(L->b, s, n);
+    sd_buf_putn(L->b, "}", 1);
+}
+
+/* The whole name, unsplit, as \mathit{...} with '_' as "\_": for names whose
+ * split form could be another name's (theta_1 next to theta1) or would not
+ * be valid LaTeX (_, theta__).  Always contains "\_", which no other form
+ * has, so it cannot print like a split name. */
+static void put_literal(lp *L, const char *s, size_t n)
+{
+    size_t i;
+    sd_buf_puts(L->b, "\\mathit{");
+    for (i = 0; i < n; i++) {
+        if (s[i] == '_') sd_buf_puts(L->b, "\\_");
+        else sd_buf_putn(L->b, s + i, 1);
+    }
+    sd_buf_putn(L->b, "}", 1);
+}
+
+/* NAME[_dot|_ddot], the accent over the rest; the rest, by its shape
+ * (docs/output-formats.md, "Names in LaTeX"):
+ *   word            theta -> \theta, Im -> \mathit{Im}
+ *   word DIGITS     theta1 -> \theta_{1}, a12 -> a_{12}
+ *   word _ word     I_m -> I_{m}, theta_l -> \theta_{l}, m_link -> m_{\mathrm{link}}
+ *                   (the subscript not all digits: theta_1 would print like theta1)
+ *   anything else   literal: theta_1 -> \mathit{theta\_1}, _ -> \mathit{\_}
+ * Each form is recognisable in the output (a digit subscript only from the
+ * second, "\_" only from the last), and each is injective, so two different
+ * names never print the same. */
 static void put_name(lp *L, const char *name)
 {
-    size_t n = strlen(name), hn, sn = 0;
-    const char *acc = NULL, *sub = NULL;
-    const char *us;
+    size_t n = strlen(name), d;
+    const char *acc = NULL, *us;
     if (n > 5 && strcmp(name + n - 5, "_ddot") == 0) acc = "\\ddot{", n -= 5;
     else if (n > 4 && strcmp(name + n - 4, "_dot") == 0) acc = "\\dot{", n -= 4;
     us = memchr(name, '_', n);
-    if (us && us != name && (size_t)(us - name) + 1 < n) {
-        hn = (size_t)(us - name);
-        sub = us + 1;
-        sn = n - hn - 1;
-    } else if (us) {
-        hn = n; /* leading or trailing '_': no split */
-    } else {
-        size_t d = n;
+    if (acc) sd_buf_puts(L->b, acc);
+    if (!us) {
+        d = n;
         while (d > 0 && name[d - 1] >= '0' && name[d - 1] <= '9') d--;
+        put_word(L, name, d ? d : n, "\\mathit");
+        if (acc) sd_buf_putn(L->b, "}", 1);
         if (d > 0 && d < n) {
-            hn = d;
-            sub = name + d;
-            sn = n - d;
-        } else {
-            hn = n;
+            sd_buf_puts(L->b, "_{");
+            sd_buf_putn(L->b, name + d, n - d);
+            sd_buf_putn(L->b, "}", 1);
+        }
+        return;
+    }
+    {
+        size_t hn = (size_t)(us - name), sn = n - hn - 1;
+        if (hn > 0 && sn > 0 && !memchr(us + 1, '_', sn) && !all_digits(us + 1, sn)) {
+            put_word(L, name, hn, "\\mathit");
+            if (acc) sd_buf_putn(L->b, "}", 1);
+            sd_buf_puts(L->b, "_{");
+            put_word(L, us + 1, sn, "\\mathrm");
+            sd_buf_putn(L->b, "}", 1);
+            return;
         }
     }
-    if (acc) sd_buf_puts(L->b, acc);
-    put_word(L, name, hn, "\\mathit");
+    put_literal(L, name, n);
     if (acc) sd_buf_putn(L->b, "}", 1);
-    if (sub) {
-        sd_buf_puts(L->b, "_{");
-        if (all_digits(sub, sn)) sd_buf_putn(L->b, sub, sn);
-        else put_word(L, sub, sn, "\\mathrm");
-        sd_buf_putn(L->b, "}", 1);
-    }
 }
 
 /* ---- numbers ---------------------------------------------------------- */
