@@ -19,11 +19,33 @@ foreach(model ${SYMDYN_GOLDEN_MODELS})
   endforeach()
 endforeach()
 
-# The standalone LaTeX of every lecture example must compile with pdflatex;
-# where pdflatex is not installed the test reports itself skipped.
+# The standalone LaTeX of every example, robot (examples/robots and, where
+# the checkout has it beside it, ../shared/robots) and tests/latex model must
+# compile with pdflatex without a line running off the page (Overfull \hbox);
+# one test per model so that ctest -j runs them in parallel.  Where pdflatex
+# is not installed (.ci/run installs it) the tests report themselves skipped.
 find_program(SYMDYN_PDFLATEX pdflatex)
-add_test(NAME latex_standalone_compiles
-  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/latex_compile.sh $<TARGET_FILE:symdyn_cli>
-    "${SYMDYN_PDFLATEX}" ${CMAKE_CURRENT_BINARY_DIR}/latex_compile
-  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-set_tests_properties(latex_standalone_compiles PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+file(GLOB SYMDYN_LATEX_MODELS CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/examples/*.sdm
+  ${CMAKE_CURRENT_SOURCE_DIR}/examples/lecture/*.sdm
+  ${CMAKE_CURRENT_SOURCE_DIR}/examples/robots/*.sdm
+  ${CMAKE_CURRENT_SOURCE_DIR}/examples/robots/*.urdf
+  ${CMAKE_CURRENT_SOURCE_DIR}/tests/latex/*.sdm
+  ${CMAKE_CURRENT_SOURCE_DIR}/tests/latex/*.urdf)
+file(GLOB SYMDYN_LATEX_SHARED CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/../shared/robots/*.urdf)
+foreach(model ${SYMDYN_LATEX_MODELS} ${SYMDYN_LATEX_SHARED})
+  get_filename_component(stem ${model} NAME_WE)
+  get_filename_component(ext ${model} EXT)
+  get_filename_component(dir ${model} DIRECTORY)
+  get_filename_component(group ${dir} NAME)
+  string(REPLACE "." "" ext ${ext})
+  if(model IN_LIST SYMDYN_LATEX_SHARED)
+    set(group shared)
+  endif()
+  set(tname latex_fits_${group}_${stem}_${ext})
+  add_test(NAME ${tname}
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/latex_compile.sh $<TARGET_FILE:symdyn_cli>
+      "${SYMDYN_PDFLATEX}" ${CMAKE_CURRENT_BINARY_DIR}/latex_compile/${tname} ${model}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(${tname} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS latex)
+endforeach()

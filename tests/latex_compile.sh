@@ -1,22 +1,33 @@
 #!/bin/sh
-# latex_compile.sh CLI PDFLATEX WORKDIR: `symdyn latex --standalone` of each
-# lecture example and of examples/arm3.sdm, compiled with pdflatex.
+# latex_compile.sh CLI PDFLATEX WORKDIR MODEL...: `symdyn latex --standalone`
+# of each MODEL, compiled with pdflatex; fails when pdflatex fails, makes no
+# PDF, or reports an `Overfull \hbox` (a line running off the page).
 # Exit 77 (ctest: skipped) when pdflatex is not installed.
 cli=$1 pdflatex=$2 work=$3
+shift 3
 if [ -z "$pdflatex" ] || [ ! -x "$pdflatex" ]; then
     echo "skipped: pdflatex is not installed"
     exit 77
 fi
-rm -rf "$work" && mkdir -p "$work" || exit 1
+mkdir -p "$work" || exit 1
 status=0
-for model in examples/lecture/*.sdm examples/arm3.sdm; do
-    name=$(basename "$model" .sdm)
-    "$cli" latex --standalone "$model" > "$work/$name.tex" || { echo "FAIL: symdyn latex $model"; status=1; continue; }
-    if (cd "$work" && "$pdflatex" -interaction=nonstopmode -halt-on-error "$name.tex" > "$name.out" 2>&1) \
-       && [ -s "$work/$name.pdf" ]; then
-        echo "ok: $name.pdf"
-    else
-        echo "FAIL: pdflatex $name.tex"; tail -20 "$work/$name.out"; status=1
+for model in "$@"; do
+    name=$(basename "$model")
+    name=${name%.*}
+    dir="$work/$name"
+    rm -rf "$dir" && mkdir -p "$dir" || exit 1
+    "$cli" latex --standalone "$model" > "$dir/$name.tex" 2> "$dir/symdyn.err" ||
+        { echo "FAIL: symdyn latex $model"; cat "$dir/symdyn.err"; status=1; continue; }
+    if ! (cd "$dir" && "$pdflatex" -interaction=batchmode -halt-on-error "$name.tex" > /dev/null 2>&1) ||
+       [ ! -s "$dir/$name.pdf" ]; then
+        echo "FAIL: pdflatex $model"; tail -20 "$dir/$name.log"; status=1; continue
     fi
+    if grep -q 'Overfull \\hbox' "$dir/$name.log"; then
+        echo "FAIL: $model: lines run off the page:"
+        grep -A1 'Overfull \\hbox' "$dir/$name.log"
+        status=1
+        continue
+    fi
+    echo "ok: $model"
 done
 exit $status

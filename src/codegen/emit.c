@@ -582,10 +582,16 @@ static int all_zero(sd_expr **v, size_t n)
     return 1;
 }
 
-/* Long sums are broken into lines of about LINE_WIDTH visible characters
- * (what a page of an article shows of a display); the LaTeX source is much
- * longer than what it displays, so commands, braces and scripts don't count. */
-#define LINE_WIDTH 60
+/* Long sums are broken into lines of about LINE_WIDTH visible characters,
+ * counting the row's name and the "\quad" of a continuation line (what a
+ * page of an article shows of a display: 52 is the widest that keeps every
+ * example, robot and tests/latex model free of overfull lines); the LaTeX
+ * source is much longer than what it displays, so commands, braces and
+ * scripts don't count. */
+#define LINE_WIDTH 52
+/* A bmatrix is printed with its entries when the widest entry times the
+ * number of columns is at most this (bmatrix columns are not broken). */
+#define MATRIX_WIDTH 60
 
 static size_t visible_len(const char *s)
 {
@@ -608,19 +614,25 @@ static size_t visible_len(const char *s)
     return n;
 }
 
-/* A sum being written term by term, with line breaks. */
+/* A sum being written term by term, with line breaks.  col counts what the
+ * line shows left of the "&" too (the row's name; "\quad" on a continuation
+ * line), so that the whole line fits LINE_WIDTH. */
 typedef struct term_writer {
     sd_buf *out;
     sd_buf tmp;
-    size_t col;
+    size_t col, indent; /* indent: col at the start of a continuation line */
+    int empty;          /* no term on this line yet */
     int first;
 } term_writer;
 
-static void tw_init(term_writer *w, sd_buf *out, sd_ctx *ctx)
+/* lhs: what the row shows before its first term ("\tau_{1} =", "L = T - U ="). */
+static void tw_init(term_writer *w, sd_buf *out, sd_ctx *ctx, const char *lhs, const char *between)
 {
     w->out = out;
     sd_buf_init(&w->tmp, ctx);
-    w->col = 0;
+    w->indent = visible_len(lhs) + 3; /* " = " and "\quad" */
+    w->col = visible_len(lhs) + 2 + visible_len(between);
+    w->empty = 1;
     w->first = 1;
 }
 
@@ -633,32 +645,109 @@ static sd_status tw_flush(term_writer *w)
     size_t len;
     if (w->tmp.failed) return SD_ENOMEM;
     len = visible_len(t);
+    /* the row's first term never breaks (col is 0); the first term inside a
+     * \Bigl( of a broken product may */
+    if (!w->empty && w->col + len > LINE_WIDTH) {
+        sd_buf_puts(w->out, " \\\\\n&\\quad");
+        w->col = w->indent;
+    }
     if (!w->first) {
-        if (w->col > 0 && w->col + len > LINE_WIDTH) {
-            sd_buf_puts(w->out, " \\\\\n&\\quad");
-            w->col = 0;
-        }
         if (t[0] == '-') sd_buf_puts(w->out, " - "), t++;
         else sd_buf_puts(w->out, " + ");
     }
     sd_buf_puts(w->out, t);
     w->col += len;
+    w->empty = 0;
     w->first = 0;
     w->tmp.len = 0;
     if (w->tmp.data) w->tmp.data[0] = '\0';
     return SD_OK;
 }
 
-/* Appends e as terms (the top-level terms of a sum, one at a time). */
-static sd_status tw_expr(term_writer *w, sd_ctx *ctx, const sd_expr *e)
+/* How deep products are opened (a \Bigl( inside a \Bigl( ...): deeper
+ * terms print whole. */
+#define TW_MAX_DEPTH 12
+
+static sd_status tw_sum(term_writer *w, sd_ctx *ctx, const sd_expr *e, int depth);
+
+/* Appends `head \Bigl( S \Bigr) tail`, the terms of the sum S written by
+ * tw_sum so that they break across lines: \left( ... \right) cannot span
+ * the rows of an align*, \Bigl( ... \Bigr) can.  head (which may be "" or
+ * "-") is the term's sign and its other factors. */
+static sd_status tw_group(term_writer *w, sd_ctx *ctx, const char *head, const sd_expr *S,
+                          const char *tail, int depth)
+{
+    sd_status st;
+    int first;
+    sd_buf_puts(&w->tmp, head);
+    sd_buf_puts(&w->tmp, head[0] && strcmp(head, "-") != 0 ? " \\Bigl(" : "\\Bigl(");
+    if ((st = tw_flush(w)) != SD_OK) return st;
+    first = w->first;
+    w->first = 1;
+    st = tw_sum(w, ctx, S, depth + 1);
+    w->first = first;
+    if (st != SD_OK) return st;
+    sd_buf_puts(w->out, "\\Bigr)");
+    w->col++;
+    if (tail && tail[0]) {
+        sd_buf_puts(w->out, " ");
+        sd_buf_puts(w->out, tail);
+        w->col += visible_len(tail);
+    }
+    return w->out->failed ? SD_ENOMEM : SD_OK;
+}
+
+/* Appends the term t; a term wider than a line that is a product with a sum
+ * among its factors (c m l (a + b + ...) \cos q) is opened: the other
+ * factors, then the widest such sum's terms as a \Bigl( group. */
+static sd_status tw_term(term_writer *w, sd_ctx *ctx, sd_expr *t, int depth)
+{
+    sd_status st;
+    size_t i, best = (size_t)-1, bestw = 0;
+    sd_buf scratch;
+    sd_expr *rest;
+    char *head;
+    if ((st = sd_print_latex(&w->tmp, t)) != SD_OK) return st;
+    if (w->tmp.failed) return SD_ENOMEM;
+    if (depth >= TW_MAX_DEPTH || sd_expr_kind(t) != SD_MUL || !w->tmp.data ||
+        visible_len(w->tmp.data) <= LINE_WIDTH)
+        return tw_flush(w);
+    sd_buf_init(&scratch, ctx);
+    for (i = 0; i < sd_expr_npairs(t); i++) {
+        const sd_expr *b = sd_expr_pair_expr(t, i);
+        size_t bw;
+        if (sd_expr_kind(b) != SD_ADD || !sd_expr_is_one(sd_expr_pair_num(t, i))) continue;
+        scratch.len = 0;
+        if (sd_print_latex(&scratch, b) != SD_OK || !scratch.data) continue;
+        bw = visible_len(scratch.data);
+        if (bw > bestw) bestw = bw, best = i;
+    }
+    if (best == (size_t)-1) {
+        sd_buf_free(&scratch);
+        return tw_flush(w);
+    }
+    rest = sd_expr_div(ctx, t, sd_expr_pair_expr(t, best));
+    scratch.len = 0;
+    if (!rest || (st = sd_print_latex(&scratch, rest)) != SD_OK || scratch.failed) {
+        sd_buf_free(&scratch);
+        return rest ? (st != SD_OK ? st : SD_ENOMEM) : sd_ctx_status(ctx);
+    }
+    head = scratch.data ? scratch.data : "";
+    if (strcmp(head, "1") == 0) head[0] = 0;
+    else if (strcmp(head, "-1") == 0) head[1] = 0;
+    w->tmp.len = 0;
+    if (w->tmp.data) w->tmp.data[0] = 0;
+    st = tw_group(w, ctx, head, sd_expr_pair_expr(t, best), NULL, depth);
+    sd_buf_free(&scratch);
+    return st;
+}
+
+static sd_status tw_sum(term_writer *w, sd_ctx *ctx, const sd_expr *e, int depth)
 {
     sd_status st;
     size_t i;
     if (!e) return sd_ctx_status(ctx) != SD_OK ? sd_ctx_status(ctx) : SD_ENOMEM;
-    if (sd_expr_kind(e) != SD_ADD) {
-        if ((st = sd_print_latex(&w->tmp, e)) != SD_OK) return st;
-        return tw_flush(w);
-    }
+    if (sd_expr_kind(e) != SD_ADD) return tw_term(w, ctx, (sd_expr *)e, depth);
     if (!sd_expr_is_zero(sd_expr_coef(e))) {
         if ((st = sd_print_latex(&w->tmp, sd_expr_coef(e))) != SD_OK) return st;
         if ((st = tw_flush(w)) != SD_OK) return st;
@@ -666,10 +755,15 @@ static sd_status tw_expr(term_writer *w, sd_ctx *ctx, const sd_expr *e)
     for (i = 0; i < sd_expr_npairs(e); i++) {
         sd_expr *t = sd_expr_scale(ctx, sd_expr_pair_num(e, i), sd_expr_pair_expr(e, i));
         if (!t) return sd_ctx_status(ctx);
-        if ((st = sd_print_latex(&w->tmp, t)) != SD_OK) return st;
-        if ((st = tw_flush(w)) != SD_OK) return st;
+        if ((st = tw_term(w, ctx, t, depth)) != SD_OK) return st;
     }
     return SD_OK;
+}
+
+/* Appends e as terms (the top-level terms of a sum, one at a time). */
+static sd_status tw_expr(term_writer *w, sd_ctx *ctx, const sd_expr *e)
+{
+    return tw_sum(w, ctx, e, 0);
 }
 
 static sd_status tw_done(term_writer *w)
@@ -689,15 +783,25 @@ static sd_status put_latex_equation(sd_buf *out, const sd_dynamics *d, size_t i)
     term_writer w;
     sd_status st = SD_OK;
     sd_expr **state = NULL, *rest[3];
+    sd_buf scratch;
     if (!d->V || !d->G || !d->D) return put_latex(out, pickv(d->tau, d->tau_compact, i));
     state = sd_ctx_alloc(ctx, 2 * n * sizeof *state);
     if (!state) return sd_ctx_status(ctx);
     for (j = 0; j < n; j++) state[j] = d->q[j], state[n + j] = d->qd[j];
-    tw_init(&w, out, ctx);
+    tw_init(&w, out, ctx, "\\tau_{1}", "");
+    sd_buf_init(&scratch, ctx);
     for (j = 0; j < n && st == SD_OK; j++) {
         const sd_expr *mij = pickv(d->M, d->M_compact, i * n + j);
+        scratch.len = 0;
         if (!mij || sd_expr_is_zero(mij)) continue;
-        if (sd_expr_kind(mij) == SD_ADD) {
+        if (sd_expr_kind(mij) == SD_ADD && sd_print_latex(&scratch, mij) == SD_OK &&
+            scratch.data && visible_len(scratch.data) > LINE_WIDTH) {
+            /* too wide for one line: its terms across lines */
+            scratch.len = 0;
+            if ((st = sd_print_latex(&scratch, d->qdd[j])) != SD_OK) break;
+            st = tw_group(&w, ctx, "", mij, scratch.data, 0);
+            continue;
+        } else if (sd_expr_kind(mij) == SD_ADD) {
             sd_buf_puts(&w.tmp, "\\left(");
             if ((st = sd_print_latex(&w.tmp, mij)) != SD_OK) break;
             sd_buf_puts(&w.tmp, "\\right) ");
@@ -718,6 +822,7 @@ static sd_status put_latex_equation(sd_buf *out, const sd_dynamics *d, size_t i)
     }
     if (st == SD_OK) st = tw_done(&w);
     else sd_buf_free(&w.tmp);
+    sd_buf_free(&scratch);
     sd_ctx_dealloc(ctx, state, 2 * n * sizeof *state);
     return st;
 }
@@ -732,7 +837,7 @@ static sd_status put_latex_row(sd_buf *out, sd_ctx *ctx, const char *lhs, const 
     sd_buf_puts(out, lhs);
     sd_buf_puts(out, " &= ");
     sd_buf_puts(out, between);
-    tw_init(&w, out, ctx);
+    tw_init(&w, out, ctx, lhs, between);
     st = tw_expr(&w, ctx, e);
     if (st == SD_OK) return tw_done(&w);
     sd_buf_free(&w.tmp);
@@ -768,7 +873,7 @@ static sd_status put_matrix(sd_buf *out, sd_ctx *ctx, const char *lhs, const cha
             if (tmp.data && visible_len(tmp.data) > widest) widest = visible_len(tmp.data);
         }
         sd_buf_free(&tmp);
-        inline_entries = widest * cols <= LINE_WIDTH;
+        inline_entries = widest * cols <= MATRIX_WIDTH;
     }
     sd_buf_printf(out, "\\begin{equation*}\n%s = \\begin{bmatrix}\n", lhs);
     for (i = 0; i < rows; i++) {
@@ -814,7 +919,7 @@ static sd_status put_latex_equation_named(sd_buf *out, const sd_dynamics *d, siz
     term_writer w;
     sd_status st = SD_OK;
     const sd_expr *e;
-    tw_init(&w, out, d->ctx);
+    tw_init(&w, out, d->ctx, "\\tau_{1}", "");
     for (j = 0; j < n && st == SD_OK; j++) {
         e = pickv(d->M, d->M_compact, i * n + j);
         if (!e || sd_expr_is_zero(e)) continue;
