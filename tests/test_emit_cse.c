@@ -44,6 +44,22 @@ static const char clash_all_src[] = CHAIN_HEAD "param w1 z1 tmp1 cse1 cse_tmp1\n
                                                "body b1 frame l1 mass w1+z1+tmp1\n"
                                                "body b2 frame l2 mass cse1*cse_tmp1\n";
 
+/* issue 13: tau_2's M_21 coefficient alone was 238 pt wider than the page */
+static const char planar3_friction_src[] =
+    "model planar3_friction\n"
+    "coord q1 q2 q3 revolute\n"
+    "param m1 m2 m3 l1 l2 l3 I1 I2 I3 b1 b2 b3 fc1 fc2 fc3 g\n"
+    "gravity 0, -g, 0\n"
+    "frame link1 parent world : rotz(q1)\n"
+    "frame link2 parent link1 : transx(l1) rotz(q2)\n"
+    "frame link3 parent link2 : transx(l2) rotz(q3)\n"
+    "body b1 frame link1 mass m1 com l1/2, 0, 0 inertia 0, 0, I1, 0, 0, 0\n"
+    "body b2 frame link2 mass m2 com l2/2, 0, 0 inertia 0, 0, I2, 0, 0, 0\n"
+    "body b3 frame link3 mass m3 com l3/2, 0, 0 inertia 0, 0, I3, 0, 0, 0\n"
+    "friction q1 viscous b1 coulomb fc1\n"
+    "friction q2 viscous b2 coulomb fc2\n"
+    "friction q3 viscous b3 coulomb fc3\n";
+
 static const char planar2_src[] =
     "model planar2\n"
     "coord theta1 theta2 revolute\n"
@@ -412,6 +428,41 @@ TEST(all_fixed_prefixes_taken_keeps_sharing)
     fx_close(&f);
 }
 
+static size_t count(const char *s, const char *w)
+{
+    size_t n = 0;
+    for (s = strstr(s, w); s; s = strstr(s + 1, w)) n++;
+    return n;
+}
+
+/* A coefficient sum too wide for a line is opened into \Bigl( ... \Bigr)
+ * across rows (pdflatex checks the widths: latex_fits_*); here: the
+ * groups are balanced, every row is short in the source too, and a
+ * continuation never glues \quad to a name. */
+TEST(latex_wide_terms_break)
+{
+    fixture f;
+    char *t;
+    const char *line;
+    CHECK(fx_open(&f, planar3_friction_src, 0));
+    if (!f.d) return;
+    t = emit(f.d, 1);
+    CHECK(t != NULL);
+    if (t) {
+        CHECK(count(t, "\\Bigl(") >= 1);
+        CHECK_EQ_INT((long)count(t, "\\Bigl("), (long)count(t, "\\Bigr)"));
+        CHECK(strstr(t, "\\quadw") == NULL && strstr(t, "\\quad\\") == NULL);
+        CHECK(strstr(t, "\\Bigl(I_{2} + I_{3}") != NULL);
+        for (line = t; *line; line = strchr(line, '\n') ? strchr(line, '\n') + 1 : line + strlen(line)) {
+            const char *end = strchr(line, '\n');
+            size_t len = end ? (size_t)(end - line) : strlen(line);
+            CHECK_MSG(len < 400, "a %zu-byte row: %.80s", len, line);
+        }
+    }
+    free(t);
+    fx_close(&f);
+}
+
 TEST(small_models_have_no_temporaries)
 {
     fixture f;
@@ -437,6 +488,7 @@ int main(void)
     RUN(chain_latex);
     RUN(names_do_not_clash);
     RUN(all_fixed_prefixes_taken_keeps_sharing);
+    RUN(latex_wide_terms_break);
     RUN(small_models_have_no_temporaries);
     return TEST_REPORT();
 }

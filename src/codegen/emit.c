@@ -588,30 +588,99 @@ static int all_zero(sd_expr **v, size_t n)
  * example, robot and tests/latex model free of overfull lines); the LaTeX
  * source is much longer than what it displays, so commands, braces and
  * scripts don't count. */
-#define LINE_WIDTH 52
+#define LINE_WIDTH 56
 /* A bmatrix is printed with its entries when the widest entry times the
  * number of columns is at most this (bmatrix columns are not broken). */
 #define MATRIX_WIDTH 60
 
-static size_t visible_len(const char *s)
+/* Width of LaTeX math in tenths of a character (about half an em): letters
+ * and digits 10, in a sub- or superscript 7; + - = with their spaces 22;
+ * \sin, \cos, ... as their letters; a Greek letter 10; \frac{a}{b} the
+ * wider of a and b; \mathit, \left, \dot and other wrappers nothing.
+ * *s advances past what was measured: up to the end, or the '}' that closes
+ * the group when `group`. */
+static size_t width_tenths(const char **sp, int script, int group)
 {
-    size_t n = 0;
+    static const char *const words[] = {"sin", "cos", "tan", "exp", "ln", "sgn", NULL};
+    const char *s = *sp;
+    size_t n = 0, unit = script ? 7 : 10;
     while (*s) {
-        if (*s == '\\') {
-            s++;
-            if (*s >= 'a' && *s <= 'z') {
-                while ((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z')) s++;
-                if (*s == ' ') s++;
-                n++; /* a Greek letter or an operator name shows as about one glyph */
-                continue;
+        if (*s == '}') {
+            if (group) {
+                s++;
+                break;
             }
-            if (*s) s++;
+            s++;
             continue;
         }
-        if (*s != '{' && *s != '}' && *s != '^' && *s != '_' && *s != ' ') n++;
+        if (*s == '{') {
+            s++;
+            n += width_tenths(&s, script, 1);
+            continue;
+        }
+        if (*s == '^' || *s == '_') {
+            s++;
+            if (*s == '{') {
+                s++;
+                n += width_tenths(&s, 1, 1);
+            } else if (*s) {
+                n += 7;
+                s++;
+            }
+            continue;
+        }
+        if (*s == '\\') {
+            const char *w = ++s;
+            size_t wl, k;
+            while ((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z')) s++;
+            wl = (size_t)(s - w);
+            if (wl == 0) { /* \, \_ \\ ... */
+                if (*s == '_') n += unit;
+                if (*s) s++;
+                continue;
+            }
+            if (wl == 4 && memcmp(w, "frac", 4) == 0 && *s == '{') {
+                size_t a, b;
+                s++;
+                a = width_tenths(&s, script, 1);
+                b = *s == '{' ? (s++, width_tenths(&s, script, 1)) : 0;
+                n += (a > b ? a : b) + 4;
+                continue;
+            }
+            if ((wl == 4 && memcmp(w, "cdot", 4) == 0) || (wl == 5 && memcmp(w, "times", 5) == 0)) {
+                n += script ? unit : 22;
+                continue;
+            }
+            if (wl == 4 && memcmp(w, "quad", 4) == 0) {
+                n += 20;
+                continue;
+            }
+            for (k = 0; words[k]; k++)
+                if (strlen(words[k]) == wl && memcmp(w, words[k], wl) == 0) break;
+            if (words[k]) {
+                n += wl * unit + 3;
+                continue;
+            }
+            if ((wl >= 6 && memcmp(w, "math", 4) == 0) || (wl == 4 && memcmp(w, "left", 4) == 0) ||
+                (wl == 5 && memcmp(w, "right", 5) == 0) || (wl == 3 && memcmp(w, "dot", 3) == 0) ||
+                (wl == 4 && memcmp(w, "ddot", 4) == 0) || (wl == 4 && memcmp(w, "Bigl", 4) == 0) ||
+                (wl == 4 && memcmp(w, "Bigr", 4) == 0) || (wl == 12 && memcmp(w, "operatorname", 12) == 0) ||
+                (wl == 4 && memcmp(w, "sqrt", 4) == 0))
+                continue; /* wrappers: what they wrap counts */
+            n += unit; /* a Greek letter */
+            continue;
+        }
+        if (*s == '+' || *s == '-' || *s == '=') n += script ? unit : 22;
+        else if (*s != ' ' && *s != '&') n += unit;
         s++;
     }
+    *sp = s;
     return n;
+}
+
+static size_t visible_len(const char *s)
+{
+    return (width_tenths(&s, 0, 0) + 9) / 10;
 }
 
 /* A sum being written term by term, with line breaks.  col counts what the
@@ -621,6 +690,7 @@ typedef struct term_writer {
     sd_buf *out;
     sd_buf tmp;
     size_t col, indent; /* indent: col at the start of a continuation line */
+    size_t reserve;     /* width kept free for the closers of open \Bigl( groups */
     int empty;          /* no term on this line yet */
     int first;
 } term_writer;
@@ -630,10 +700,17 @@ static void tw_init(term_writer *w, sd_buf *out, sd_ctx *ctx, const char *lhs, c
 {
     w->out = out;
     sd_buf_init(&w->tmp, ctx);
-    w->indent = visible_len(lhs) + 3; /* " = " and "\quad" */
+    w->indent = visible_len(lhs) + 4; /* " = " and "\quad" */
     w->col = visible_len(lhs) + 2 + visible_len(between);
+    w->reserve = 0;
     w->empty = 1;
     w->first = 1;
+}
+
+/* The width a line may fill: LINE_WIDTH less what open groups still append. */
+static size_t tw_limit(const term_writer *w)
+{
+    return w->reserve + 20 < LINE_WIDTH ? LINE_WIDTH - w->reserve : 20;
 }
 
 /* Appends the term rendered in w->tmp: " + term" or " - term" (or the bare
@@ -643,17 +720,21 @@ static sd_status tw_flush(term_writer *w)
 {
     const char *t = w->tmp.data ? w->tmp.data : "";
     size_t len;
+    int broke = 0;
     if (w->tmp.failed) return SD_ENOMEM;
-    len = visible_len(t);
-    /* the row's first term never breaks (col is 0); the first term inside a
-     * \Bigl( of a broken product may */
-    if (!w->empty && w->col + len > LINE_WIDTH) {
+    len = visible_len(t) + (w->first || t[0] == '-' ? 0 : 2); /* " + " (a "-" is in t) */
+    /* the row's first term never breaks (nothing is on its line yet); the
+     * first term inside the \Bigl( of a broken product may */
+    if (!w->empty && w->col + len > tw_limit(w)) {
         sd_buf_puts(w->out, " \\\\\n&\\quad");
         w->col = w->indent;
+        broke = 1;
     }
     if (!w->first) {
         if (t[0] == '-') sd_buf_puts(w->out, " - "), t++;
         else sd_buf_puts(w->out, " + ");
+    } else if (broke) {
+        sd_buf_putn(w->out, " ", 1); /* "\quad w" would be \quadw */
     }
     sd_buf_puts(w->out, t);
     w->col += len;
@@ -679,22 +760,77 @@ static sd_status tw_group(term_writer *w, sd_ctx *ctx, const char *head, const s
 {
     sd_status st;
     int first;
+    size_t reserve;
     sd_buf_puts(&w->tmp, head);
     sd_buf_puts(&w->tmp, head[0] && strcmp(head, "-") != 0 ? " \\Bigl(" : "\\Bigl(");
     if ((st = tw_flush(w)) != SD_OK) return st;
     first = w->first;
     w->first = 1;
+    reserve = 1 + (tail && tail[0] ? visible_len(tail) : 0);
+    w->reserve += reserve;
     st = tw_sum(w, ctx, S, depth + 1);
+    w->reserve -= reserve;
     w->first = first;
     if (st != SD_OK) return st;
     sd_buf_puts(w->out, "\\Bigr)");
     w->col++;
     if (tail && tail[0]) {
-        sd_buf_puts(w->out, " ");
+        if (tail[0] != '^') sd_buf_puts(w->out, " ");
         sd_buf_puts(w->out, tail);
         w->col += visible_len(tail);
     }
     return w->out->failed ? SD_ENOMEM : SD_OK;
+}
+
+/* Appends the product t (printed in w->tmp) factor by factor, breaking the
+ * line between factors ("\cdot" at the start of the next line) when it
+ * would grow too long: cos q1 cos q2 ... of long URDF names.  A product
+ * with a denominator prints whole (its \frac cannot be split). */
+static sd_status tw_factors(term_writer *w, sd_ctx *ctx, const sd_expr *t)
+{
+    sd_status st = SD_OK;
+    size_t i, np = sd_expr_npairs(t);
+    sd_buf f;
+    int prev_fn = 0;
+    for (i = 0; i < np; i++)
+        if (sd_expr_is_negative_number(sd_expr_pair_num(t, i))) return tw_flush(w);
+    w->tmp.len = 0;
+    if (w->tmp.data) w->tmp.data[0] = 0;
+    if (!sd_expr_is_one(sd_expr_coef(t))) {
+        if ((st = sd_print_latex(&w->tmp, sd_expr_coef(t))) != SD_OK) return st;
+        if (w->tmp.data && strcmp(w->tmp.data, "-1") == 0) w->tmp.len = 1, w->tmp.data[1] = 0;
+        else sd_buf_putn(&w->tmp, " ", 1);
+    }
+    sd_buf_init(&f, ctx);
+    for (i = 0; i < np && st == SD_OK; i++) {
+        sd_expr *b = sd_expr_pair_expr(t, i);
+        sd_expr *x = sd_expr_is_one(sd_expr_pair_num(t, i)) ? b : sd_expr_pow(ctx, b, sd_expr_pair_num(t, i));
+        size_t len;
+        f.len = 0;
+        if (!x) {
+            st = sd_ctx_status(ctx);
+            break;
+        }
+        if ((st = sd_print_latex(&f, x)) != SD_OK || f.failed || !f.data) break;
+        if (i == 0) {
+            sd_buf_puts(&w->tmp, f.data);
+            st = tw_flush(w);
+        } else {
+            len = visible_len(f.data);
+            if (w->col + len > tw_limit(w)) {
+                sd_buf_puts(w->out, " \\\\\n&\\quad \\cdot ");
+                w->col = w->indent + 2;
+            } else {
+                sd_buf_puts(w->out, prev_fn ? " \\, " : " ");
+            }
+            sd_buf_puts(w->out, f.data);
+            w->col += len;
+        }
+        prev_fn = sd_expr_kind(b) == SD_FUNC;
+    }
+    if (st == SD_OK && f.failed) st = SD_ENOMEM;
+    sd_buf_free(&f);
+    return st != SD_OK ? st : w->out->failed ? SD_ENOMEM : SD_OK;
 }
 
 /* Appends the term t; a term wider than a line that is a product with a sum
@@ -704,19 +840,28 @@ static sd_status tw_term(term_writer *w, sd_ctx *ctx, sd_expr *t, int depth)
 {
     sd_status st;
     size_t i, best = (size_t)-1, bestw = 0;
-    sd_buf scratch;
+    sd_buf scratch, tail;
     sd_expr *rest;
     char *head;
     if ((st = sd_print_latex(&w->tmp, t)) != SD_OK) return st;
     if (w->tmp.failed) return SD_ENOMEM;
     if (depth >= TW_MAX_DEPTH || sd_expr_kind(t) != SD_MUL || !w->tmp.data ||
-        visible_len(w->tmp.data) <= LINE_WIDTH)
+        visible_len(w->tmp.data) + w->indent <= tw_limit(w))
         return tw_flush(w);
     sd_buf_init(&scratch, ctx);
+    sd_buf_init(&tail, ctx);
     for (i = 0; i < sd_expr_npairs(t); i++) {
         const sd_expr *b = sd_expr_pair_expr(t, i);
         size_t bw;
-        if (sd_expr_kind(b) != SD_ADD || !sd_expr_is_one(sd_expr_pair_num(t, i))) continue;
+        const sd_expr *x = sd_expr_pair_num(t, i);
+        if (sd_expr_kind(b) != SD_ADD || sd_expr_is_negative_number(x) || sd_expr_kind(x) != SD_NUM)
+            continue;
+        if (!sd_expr_is_one(x)) { /* a positive integer power: \Bigl( ... \Bigr)^{k} */
+            scratch.len = 0;
+            if (sd_print_latex(&scratch, x) != SD_OK || !scratch.data ||
+                strspn(scratch.data, "0123456789") != strlen(scratch.data))
+                continue;
+        }
         scratch.len = 0;
         if (sd_print_latex(&scratch, b) != SD_OK || !scratch.data) continue;
         bw = visible_len(scratch.data);
@@ -724,12 +869,23 @@ static sd_status tw_term(term_writer *w, sd_ctx *ctx, sd_expr *t, int depth)
     }
     if (best == (size_t)-1) {
         sd_buf_free(&scratch);
-        return tw_flush(w);
+        sd_buf_free(&tail);
+        return tw_factors(w, ctx, t);
     }
-    rest = sd_expr_div(ctx, t, sd_expr_pair_expr(t, best));
+    {
+        sd_expr *b = sd_expr_pair_expr(t, best), *x = sd_expr_pair_num(t, best);
+        rest = sd_expr_div(ctx, t, sd_expr_is_one(x) ? b : sd_expr_pow(ctx, b, x));
+        tail.len = 0;
+        if (!sd_expr_is_one(x)) {
+            sd_buf_puts(&tail, "^{");
+            st = sd_print_latex(&tail, x); /* digits: checked when chosen */
+            sd_buf_puts(&tail, "}");
+        }
+    }
     scratch.len = 0;
     if (!rest || (st = sd_print_latex(&scratch, rest)) != SD_OK || scratch.failed) {
         sd_buf_free(&scratch);
+        sd_buf_free(&tail);
         return rest ? (st != SD_OK ? st : SD_ENOMEM) : sd_ctx_status(ctx);
     }
     head = scratch.data ? scratch.data : "";
@@ -737,8 +893,9 @@ static sd_status tw_term(term_writer *w, sd_ctx *ctx, sd_expr *t, int depth)
     else if (strcmp(head, "-1") == 0) head[1] = 0;
     w->tmp.len = 0;
     if (w->tmp.data) w->tmp.data[0] = 0;
-    st = tw_group(w, ctx, head, sd_expr_pair_expr(t, best), NULL, depth);
+    st = tw_group(w, ctx, head, sd_expr_pair_expr(t, best), tail.data, depth);
     sd_buf_free(&scratch);
+    sd_buf_free(&tail);
     return st;
 }
 
