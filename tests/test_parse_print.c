@@ -587,8 +587,8 @@ TEST(c_golden)
         {"(a + b)^2*c", "c*(a + b)*(a + b)"},
         {"c/(a + b)", "c/(a + b)"},
         {"x^(3/2)", "pow(x, 1.5)"},
-        {"2*pi", "2.0*3.1415926535897931"},
-        {"pi*x", "3.1415926535897931*x"},
+        {"2*pi", "2.0*3.141592653589793"},
+        {"pi*x", "3.141592653589793*x"},
     };
     size_t i;
     for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
@@ -640,6 +640,22 @@ TEST(c_number)
     sd_print_c_number(&b, sd_expr_real(ctx, -2.5), 1);
     CHECK_STR(b.data, "(-2.5f)");
     sd_buf_free(&b);
+    /* the shortest decimal that reads back (issue 13) */
+    {
+        static const struct {
+            double v;
+            int fl;
+            const char *want;
+        } sh[] = {{0.0792, 0, "0.0792"}, {0.8, 1, "0.8f"}, {0.1, 0, "0.1"},
+                  {0.30000000000000004, 0, "0.30000000000000004"}, {1.0 / 3.0, 1, "0.33333333f"},
+                  {1.0 / 3.0, 0, "0.3333333333333333"}, {1e-300, 0, "1e-300"}};
+        for (i = 0; i < sizeof sh / sizeof sh[0]; i++) {
+            sd_buf_init(&b, ctx);
+            sd_print_c_number(&b, sd_expr_real(ctx, sh[i].v), sh[i].fl);
+            CHECK_STR(b.data, sh[i].want);
+            sd_buf_free(&b);
+        }
+    }
 }
 
 /* Float mode: every literal ends in f and every call is the float one. */

@@ -286,7 +286,21 @@ static size_t c_locale_number(const char *tmp, char *out, size_t cap, int *has_p
     return o;
 }
 
-void sd_buf_put_double(sd_buf *b, double v)
+/* The shortest "%.Ng" (N = 1 .. max) that reads back as v (as a float when
+ * as_float): 0.0792, not 0.079200000000000007; 0.8f, not 0.80000001f. */
+static void shortest_g(char *tmp, size_t cap, double v, int as_float)
+{
+    int n, max = as_float ? 9 : 17;
+    for (n = 1; n < max; n++) {
+        double r;
+        snprintf(tmp, cap, "%.*g", n, v);
+        r = strtod(tmp, NULL); /* the same locale as snprintf's */
+        if (as_float ? (float)r == (float)v : r == v) return;
+    }
+    snprintf(tmp, cap, "%.*g", max, v);
+}
+
+static void put_shortest(sd_buf *b, double v, int as_float)
 {
     char tmp[64], out[64];
     size_t o;
@@ -299,13 +313,23 @@ void sd_buf_put_double(sd_buf *b, double v)
         sd_buf_puts(b, v > 0 ? "inf" : "-inf");
         return;
     }
-    snprintf(tmp, sizeof tmp, "%.17g", v);
+    shortest_g(tmp, sizeof tmp, v, as_float);
     o = c_locale_number(tmp, out, sizeof out - 2, &has_point);
     if (!has_point) {
         out[o++] = '.';
         out[o++] = '0';
     }
     sd_buf_putn(b, out, o);
+}
+
+void sd_buf_put_double(sd_buf *b, double v)
+{
+    put_shortest(b, v, 0);
+}
+
+void sd__buf_put_float(sd_buf *b, double v)
+{
+    put_shortest(b, v, 1);
 }
 
 char *sd__fmt_double(char out[SD__FMT_DOUBLE_MAX], double v, int digits)

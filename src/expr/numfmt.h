@@ -20,4 +20,10 @@
  * so that it can be an argument of a "%s". */
 char *sd__fmt_double(char out[SD__FMT_DOUBLE_MAX], double v, int digits);
 
+/* v as a C float literal's digits: the shortest "%.Ng" (N <= 9) that reads
+ * back as the same float ("0.8", for 0.8f), '.' whatever the locale, ".0"
+ * added to an integer.  (sd_buf_put_double: the same for doubles, N <= 17.) */
+struct sd_buf;
+void sd__buf_put_float(struct sd_buf *b, double v);
+
 #endif

@@ -22,6 +22,7 @@
  * they print as their names.
  */
 #include "intpow.h"
+#include "numfmt.h"
 #include "print_common.h"
 
 #include <math.h>
@@ -89,13 +90,16 @@ static void put_qmag(sd_buf *b, uint64_t mag, int64_t den, int fl)
 
 static void put_real(sd_buf *b, double v, int fl)
 {
+    /* a float literal needs only the digits that make the same float */
     if (v < 0) {
         sd_buf_puts(b, "(-");
-        sd_buf_put_double(b, -v);
+        if (fl) sd__buf_put_float(b, -v);
+        else sd_buf_put_double(b, -v);
         put_f(b, fl);
         sd_buf_putn(b, ")", 1);
     } else {
-        sd_buf_put_double(b, v);
+        if (fl) sd__buf_put_float(b, v);
+        else sd_buf_put_double(b, v);
         put_f(b, fl);
     }
 }
