@@ -755,15 +755,26 @@ static sd_status tw_sum(term_writer *w, sd_ctx *ctx, const sd_expr *e, int depth
  * tw_sum so that they break across lines: \left( ... \right) cannot span
  * the rows of an align*, \Bigl( ... \Bigr) can.  head (which may be "" or
  * "-") is the term's sign and its other factors. */
-static sd_status tw_group(term_writer *w, sd_ctx *ctx, const char *head, const sd_expr *S,
-                          const char *tail, int depth)
+static sd_status tw_factors(term_writer *w, sd_ctx *ctx, const sd_expr *t);
+
+/* head_expr: the product head prints, when head itself is wider than a
+ * line (six cosines of URDF joint names): written factor by factor. */
+static sd_status tw_group(term_writer *w, sd_ctx *ctx, const char *head, const sd_expr *head_expr,
+                          const sd_expr *S, const char *tail, int depth)
 {
     sd_status st;
     int first;
     size_t reserve;
-    sd_buf_puts(&w->tmp, head);
-    sd_buf_puts(&w->tmp, head[0] && strcmp(head, "-") != 0 ? " \\Bigl(" : "\\Bigl(");
-    if ((st = tw_flush(w)) != SD_OK) return st;
+    if (head_expr) {
+        sd_buf_puts(&w->tmp, head);
+        if ((st = tw_factors(w, ctx, head_expr)) != SD_OK) return st;
+        sd_buf_puts(w->out, " \\Bigl(");
+        w->col++;
+    } else {
+        sd_buf_puts(&w->tmp, head);
+        sd_buf_puts(&w->tmp, head[0] && strcmp(head, "-") != 0 ? " \\Bigl(" : "\\Bigl(");
+        if ((st = tw_flush(w)) != SD_OK) return st;
+    }
     first = w->first;
     w->first = 1;
     reserve = 1 + (tail && tail[0] ? visible_len(tail) : 0);
@@ -893,7 +904,9 @@ static sd_status tw_term(term_writer *w, sd_ctx *ctx, sd_expr *t, int depth)
     else if (strcmp(head, "-1") == 0) head[1] = 0;
     w->tmp.len = 0;
     if (w->tmp.data) w->tmp.data[0] = 0;
-    st = tw_group(w, ctx, head, sd_expr_pair_expr(t, best), tail.data, depth);
+    st = tw_group(w, ctx, head,
+                  sd_expr_kind(rest) == SD_MUL && visible_len(head) + w->indent > tw_limit(w) ? rest : NULL,
+                  sd_expr_pair_expr(t, best), tail.data, depth);
     sd_buf_free(&scratch);
     sd_buf_free(&tail);
     return st;
@@ -956,7 +969,7 @@ static sd_status put_latex_equation(sd_buf *out, const sd_dynamics *d, size_t i)
             /* too wide for one line: its terms across lines */
             scratch.len = 0;
             if ((st = sd_print_latex(&scratch, d->qdd[j])) != SD_OK) break;
-            st = tw_group(&w, ctx, "", mij, scratch.data, 0);
+            st = tw_group(&w, ctx, "", NULL, mij, scratch.data, 0);
             continue;
         } else if (sd_expr_kind(mij) == SD_ADD) {
             sd_buf_puts(&w.tmp, "\\left(");
