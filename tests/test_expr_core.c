@@ -960,8 +960,11 @@ TEST(test_buf)
     sd_buf b;
     int i;
     sd_buf_init(&b, c);
-    sd_buf_put_double(&b, 0.1);
-    CHECK_STR(b.data, "0.10000000000000001");
+    sd_buf_put_double(&b, 0.1); /* the shortest that reads back */
+    CHECK_STR(b.data, "0.1");
+    b.len = 0;
+    sd_buf_put_double(&b, 0.079200000000000007);
+    CHECK_STR(b.data, "0.0792");
     b.len = 0;
     sd_buf_put_double(&b, 1.0);
     CHECK_STR(b.data, "1.0");

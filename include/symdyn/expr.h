@@ -338,8 +338,10 @@ SD_API void sd_buf_printf(sd_buf *b, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)))
 #endif
     ;
-/* A double with 17 significant digits, '.' as decimal point whatever the
- * locale, and always a '.' or exponent so that it reads back as a real. */
+/* A double with the fewest significant digits (at most 17) that read back as
+ * the same double (0.1, not 0.10000000000000001), '.' as decimal point
+ * whatever the locale, and always a '.' or exponent so that it reads back
+ * as a real. */
 SD_API void sd_buf_put_double(sd_buf *b, double v);
 
 /* ------------------------------------------------------------------------ */
