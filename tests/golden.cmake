@@ -1,8 +1,7 @@
 # Golden-file tests of the printers: `symdyn text` and `symdyn latex` of every
 # lecture example must reproduce tests/golden/<example>.{txt,tex} exactly.
-file(GLOB SYMDYN_GOLDEN_MODELS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/examples/lecture/*.sdm)
-foreach(model ${SYMDYN_GOLDEN_MODELS})
-  get_filename_component(ex ${model} NAME_WE)
+include(${CMAKE_CURRENT_SOURCE_DIR}/tests/lecture.cmake)
+foreach(ex ${SYMDYN_LECTURE_EXAMPLES})
   foreach(mode text latex)
     if(mode STREQUAL "text")
       set(ext txt)
@@ -27,13 +26,12 @@ endforeach()
 find_program(SYMDYN_PDFLATEX pdflatex)
 file(GLOB SYMDYN_LATEX_MODELS CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/examples/*.sdm
-  ${CMAKE_CURRENT_SOURCE_DIR}/examples/lecture/*.sdm
   ${CMAKE_CURRENT_SOURCE_DIR}/examples/robots/*.sdm
   ${CMAKE_CURRENT_SOURCE_DIR}/examples/robots/*.urdf
   ${CMAKE_CURRENT_SOURCE_DIR}/tests/latex/*.sdm
   ${CMAKE_CURRENT_SOURCE_DIR}/tests/latex/*.urdf)
 file(GLOB SYMDYN_LATEX_SHARED CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/../shared/robots/*.urdf)
-foreach(model ${SYMDYN_LATEX_MODELS} ${SYMDYN_LATEX_SHARED})
+foreach(model ${SYMDYN_LECTURE_MODELS} ${SYMDYN_LATEX_MODELS} ${SYMDYN_LATEX_SHARED})
   get_filename_component(stem ${model} NAME_WE)
   get_filename_component(ext ${model} EXT)
   get_filename_component(dir ${model} DIRECTORY)

@@ -9,7 +9,7 @@
 #include <stdlib.h>
 
 #include "symdyn/symdyn.h"
-#include "test.h"
+#include "fixture.h"
 
 #define CHAIN_HEAD                                                                          \
     "model chain6\n"                                                                        \
@@ -59,43 +59,6 @@ static const char planar3_friction_src[] =
     "friction q1 viscous b1 coulomb fc1\n"
     "friction q2 viscous b2 coulomb fc2\n"
     "friction q3 viscous b3 coulomb fc3\n";
-
-static const char planar2_src[] =
-    "model planar2\n"
-    "coord theta1 theta2 revolute\n"
-    "param m1 m2 a1 a2 g\n"
-    "gravity 0, -g, 0\n"
-    "frame link1 parent world : rotz(theta1) transx(a1)\n"
-    "frame link2 parent link1 : rotz(theta2) transx(a2)\n"
-    "body mass1 frame link1 mass m1\n"
-    "body mass2 frame link2 mass m2\n";
-
-typedef struct fixture {
-    sd_ctx *ctx;
-    sd_model *m;
-    sd_dynamics *d;
-} fixture;
-
-static int fx_open(fixture *f, const char *src, int compact)
-{
-    sd_derive_opts o;
-    o.simplify = 1;
-    o.compact = compact;
-    memset(f, 0, sizeof *f);
-    f->ctx = sd_ctx_new(NULL, NULL);
-    if (!f->ctx) return 0;
-    f->m = sd_model_read(f->ctx, "chain.sdm", src, strlen(src));
-    f->d = f->m ? sd_model_derive(f->m, &o) : NULL;
-    if (!f->d) fprintf(stderr, "model: %s\n", sd_ctx_errmsg(f->ctx));
-    return f->d != NULL;
-}
-
-static void fx_close(fixture *f)
-{
-    sd_dynamics_free(f->d);
-    sd_model_free(f->m);
-    sd_ctx_free(f->ctx);
-}
 
 /* A malloc'ed copy of a listing (NULL on error). */
 static char *emit(const sd_dynamics *d, int latex)
@@ -312,15 +275,15 @@ static size_t tree_text_len(const sd_dynamics *d)
 
 static void check_chain_text(int compact)
 {
-    fixture f;
+    test_fixture f;
     char *t, *t2;
     long ntemps;
-    CHECK(fx_open(&f, chain_src, compact));
+    CHECK(test_fixture_open(&f, "chain.sdm", chain_src, compact));
     if (!f.d) return;
     t = emit(f.d, 0);
     CHECK(t != NULL);
     if (!t) {
-        fx_close(&f);
+        test_fixture_close(&f);
         return;
     }
     CHECK(strncmp(t, "w1 = ", 5) == 0);
@@ -334,14 +297,14 @@ static void check_chain_text(int compact)
     t2 = emit(f.d, 0);
     CHECK(t2 && strcmp(t, t2) == 0);
     free(t2);
-    fx_close(&f);
-    CHECK(fx_open(&f, chain_src, compact));
+    test_fixture_close(&f);
+    CHECK(test_fixture_open(&f, "chain.sdm", chain_src, compact));
     if (f.d) {
         t2 = emit(f.d, 0);
         CHECK(t2 && strcmp(t, t2) == 0);
         free(t2);
     }
-    fx_close(&f);
+    test_fixture_close(&f);
     free(t);
 }
 
@@ -357,9 +320,9 @@ TEST(chain_compact_text_reads_back)
 
 TEST(chain_latex)
 {
-    fixture f;
+    test_fixture f;
     char *t, *t2;
-    CHECK(fx_open(&f, chain_src, 0));
+    CHECK(test_fixture_open(&f, "chain.sdm", chain_src, 0));
     if (!f.d) return;
     t = emit(f.d, 1);
     CHECK(t != NULL);
@@ -383,14 +346,14 @@ TEST(chain_latex)
     CHECK(t && t2 && strcmp(t, t2) == 0);
     free(t);
     free(t2);
-    fx_close(&f);
+    test_fixture_close(&f);
 }
 
 TEST(names_do_not_clash)
 {
-    fixture f;
+    test_fixture f;
     char *t;
-    CHECK(fx_open(&f, clash_src, 0));
+    CHECK(test_fixture_open(&f, "chain.sdm", clash_src, 0));
     if (!f.d) return;
     t = emit(f.d, 0);
     CHECK(t != NULL);
@@ -403,14 +366,14 @@ TEST(names_do_not_clash)
     t = emit(f.d, 1);
     CHECK(t && strstr(t, "\\mathit{tmp}_{1} &= ") != NULL);
     free(t);
-    fx_close(&f);
+    test_fixture_close(&f);
 }
 
 TEST(all_fixed_prefixes_taken_keeps_sharing)
 {
-    fixture f;
+    test_fixture f;
     char *t;
-    CHECK(fx_open(&f, clash_all_src, 0));
+    CHECK(test_fixture_open(&f, "chain.sdm", clash_all_src, 0));
     if (!f.d) return;
     t = emit(f.d, 0);
     CHECK(t != NULL);
@@ -425,7 +388,7 @@ TEST(all_fixed_prefixes_taken_keeps_sharing)
     t = emit(f.d, 1);
     CHECK(t && strstr(t, "\\mathit{wa}_{1} &= ") != NULL);
     free(t);
-    fx_close(&f);
+    test_fixture_close(&f);
 }
 
 static size_t count(const char *s, const char *w)
@@ -441,10 +404,10 @@ static size_t count(const char *s, const char *w)
  * continuation never glues \quad to a name. */
 TEST(latex_wide_terms_break)
 {
-    fixture f;
+    test_fixture f;
     char *t;
     const char *line;
-    CHECK(fx_open(&f, planar3_friction_src, 0));
+    CHECK(test_fixture_open(&f, "planar3_friction.sdm", planar3_friction_src, 0));
     if (!f.d) return;
     t = emit(f.d, 1);
     CHECK(t != NULL);
@@ -460,14 +423,14 @@ TEST(latex_wide_terms_break)
         }
     }
     free(t);
-    fx_close(&f);
+    test_fixture_close(&f);
 }
 
 TEST(small_models_have_no_temporaries)
 {
-    fixture f;
+    test_fixture f;
     char *t;
-    CHECK(fx_open(&f, planar2_src, 1));
+    CHECK(test_fixture_open(&f, "chain.sdm", test_planar2_src(), 1));
     if (!f.d) return;
     t = emit(f.d, 0);
     CHECK(t && strncmp(t, "T = ", 4) == 0 && strstr(t, "w1") == NULL);
@@ -478,7 +441,7 @@ TEST(small_models_have_no_temporaries)
     /* the textbook equation with the entries written out */
     CHECK(t && strstr(t, "\\tau_{1} &= \\left(") != NULL);
     free(t);
-    fx_close(&f);
+    test_fixture_close(&f);
 }
 
 int main(void)

@@ -5,6 +5,9 @@
 #include "symdyn/expr.h"
 #include "symdyn/model.h"
 #include "symdyn/codegen.h"
+#include "symdyn/emit.h"
 #include "symdyn/sim.h"
 #include "symdyn/teach.h"
+#include "symdyn/ident.h"
+#include "symdyn/kinematics.h"
 #endif

@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "cli/cmd_teach.h"
+#include "cmd_teach.h"
 
 /* Hand files are short; the reader refuses more than 1 MiB anyway. */
 #define HAND_FILE_MAX ((size_t)2 << 20)

@@ -29,14 +29,17 @@
 #include <sys/types.h>
 #include <unistd.h>
 
-#include "cli/cli.h"
-#include "cli/cmd_teach.h"
+#include "cli.h"
+#include "cmd_ident.h"
+#include "cmd_teach.h"
 
 /* Largest model accepted on standard input (files go through the reader,
  * which has its own limits). */
 #define STDIN_MAX ((size_t)64 << 20)
 
-typedef enum cmd_id { CMD_TEXT, CMD_LATEX, CMD_C, CMD_INFO, CMD_CHECK, CMD_VERIFY } cmd_id;
+typedef enum cmd_id {
+    CMD_TEXT, CMD_LATEX, CMD_C, CMD_INFO, CMD_CHECK, CMD_VERIFY, CMD_BASE, CMD_IDENTIFY
+} cmd_id;
 
 typedef struct command {
     const char *name;
@@ -47,9 +50,10 @@ typedef struct command {
 
 static const command commands[] = {
     {"text", CMD_TEXT, "the energies, M, C, G, D and the equations as plain text",
-     ""},
+     "  --frames A,B,... also the pose, Jacobian and Jdot qd of these frames\n"},
     {"latex", CMD_LATEX, "the Lagrangian, M, C, G, D and the equations in LaTeX",
-     "  --standalone     a whole document for pdflatex instead of a fragment\n"},
+     "  --standalone     a whole document for pdflatex instead of a fragment\n"
+     "  --frames A,B,... also the pose, Jacobian and Jdot qd of these frames\n"},
     {"c", CMD_C, "a self-contained C99 header with the dynamics functions",
      "  -o, --output FILE  write the header to FILE (atomically) instead of stdout\n"
      "  --float          use float instead of double (literals with f suffix)\n"
@@ -64,6 +68,9 @@ static const command commands[] = {
      "self-check: Euler-Lagrange residual - tau is 0 and M is symmetric", ""},
     {"verify", CMD_VERIFY,
      "check a hand derivation HAND (LaTeX or text syntax) against the model's", ""},
+    /* parsed and run by cmd_ident.c (dispatched in main) */
+    {"base", CMD_BASE, "standard and base inertial parameters (beta = K pi)", ""},
+    {"identify", CMD_IDENTIFY, "least-squares base parameters from measured motion (CSV)", ""},
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])
 
@@ -77,6 +84,7 @@ typedef struct options {
     const char *add[16]; /* --add FILE, in order */
     size_t nadd;
     int strict;
+    const char *frames; /* --frames of text/latex */
     int standalone, use_float, libm_trig, stats;
     int has_max_nodes;
     size_t max_nodes;
@@ -346,6 +354,15 @@ static int parse_args(int argc, char **argv, options *o)
                 return EXIT_USAGE;
             }
             o->add[o->nadd++] = val;
+            continue;
+        }
+        if ((c->id == CMD_TEXT || c->id == CMD_LATEX) &&
+            (r = option_value(a, "--frames", argc, argv, &i, &val)) != 0) {
+            if (r < 0 || !*val) {
+                usage_error(c, "--frames needs a comma-separated list of frame names");
+                return EXIT_USAGE;
+            }
+            o->frames = val;
             continue;
         }
         if (c->id == CMD_LATEX && strcmp(a, "--standalone") == 0) {
@@ -738,6 +755,7 @@ static sd_status cmd_info(sd_dynamics *d, const sd_model *m, sd_buf *b)
         sd_buf_puts(b, "\n");
     }
 
+    sd__cli_info_frames(m, b);
     sd_buf_puts(b, "warnings:\n");
     for (i = 0; i < sd_model_nwarnings(m); i++) {
         sd_buf_printf(b, "  %s\n", sd_model_warning(m, i));
@@ -862,9 +880,13 @@ static int run(const options *o)
     switch (o->cmd->id) {
     case CMD_TEXT:
         s = sd_emit_text(d, &out);
+        if (s == SD_OK && o->frames)
+            s = sd__cli_frames(m, o->frames, 0, &out);
         break;
     case CMD_LATEX:
         s = sd_emit_latex(d, o->standalone, &out);
+        if (s == SD_OK && o->frames)
+            s = sd__cli_frames(m, o->frames, 1, &out);
         break;
     case CMD_C: {
         sd_codegen_opts copts;
@@ -909,6 +931,9 @@ static int run(const options *o)
             s = SD_EINVAL;
         break;
     }
+    case CMD_BASE:
+    case CMD_IDENTIFY: /* never here: main() dispatches them */
+        break;
     }
     if (s == SD_OK && (out.failed || err.failed || sd_ctx_status(ctx) != SD_OK))
         s = sd_ctx_status(ctx) != SD_OK ? sd_ctx_status(ctx) : SD_ENOMEM;
@@ -938,10 +963,12 @@ done:
 int main(int argc, char **argv)
 {
     options o;
-    int rc = cli_sim_main(argc, argv);
-    if (rc < 0)
-        rc = parse_args(argc, argv, &o);
-    if (rc < 0)
+    int rc;
+    if (argc > 1 && strcmp(argv[1], "base") == 0)
+        rc = sd__cli_base(argc, argv);
+    else if (argc > 1 && strcmp(argv[1], "identify") == 0)
+        rc = sd__cli_identify(argc, argv);
+    else if ((rc = cli_sim_main(argc, argv)) < 0 && (rc = parse_args(argc, argv, &o)) < 0)
         rc = run(&o);
     /* A full disk or closed pipe on stdout must not pass for success. */
     if (fflush(stdout) != 0 || ferror(stdout)) {

@@ -38,6 +38,8 @@
 #ifndef SYMDYN_EXPR_INTERNAL_H
 #define SYMDYN_EXPR_INTERNAL_H
 
+#include "expr/ptrmap.h"
+#include "expr/workform.h"
 #include "symdyn/expr.h"
 
 #include <stdint.h>
@@ -73,20 +75,7 @@ struct sd_expr {
 
 /* ---- context internals shared by the files of src/expr ---- */
 
-/* A pointer-keyed hash map (open addressing), for memo tables.  Keys and
- * values are node pointers; key2 distinguishes e.g. the variable of a
- * derivative.  Iteration order is never used for output. */
-typedef struct sd_memo {
-    struct sd_memo_slot { const void *k1, *k2; void *v; } *slots;
-    size_t cap, count;
-} sd_memo;
-
-void sd__memo_init(sd_memo *m);
-void sd__memo_free(sd_ctx *ctx, sd_memo *m);
-/* NULL if absent. */
-void *sd__memo_get(const sd_memo *m, const void *k1, const void *k2);
-/* 0 on success, -1 on out of memory (status set). */
-int sd__memo_put(sd_ctx *ctx, sd_memo *m, const void *k1, const void *k2, void *v);
+/* The memo tables are the shared pointer map (ptrmap.h). */
 
 struct sd_ctx {
     sd_alloc_fn alloc;
@@ -184,17 +173,7 @@ int sd__is_negated(const sd_expr *e);
  * compiled, so that tests can use it; sd__check_canonical asserts it. */
 int sd__canonical_ok(const sd_expr *e);
 
-/* Work-bounded forms of sd_expr_normal_bounded and sd_expr_compact
- * (simplify.c).  *work is a budget shared by any number of calls: the
- * polynomials made and the term insertions of their arithmetic, which
- * their time and memory are proportional to (about a microsecond each);
- * each call subtracts what it used.  work NULL: no bound.  When the budget
- * is spent they give e back unchanged, with no error, so that the callers
- * print or compare the unsimplified form instead.  max_terms as in
- * sd_expr_normal_bounded (0: none). */
-sd_expr *sd__normal_work(sd_ctx *ctx, sd_expr *e, size_t max_terms, size_t *work);
-sd_expr *sd__compact_work(sd_ctx *ctx, sd_expr *e, size_t nstate, sd_expr *const *state,
-                          size_t max_terms, size_t *work);
+/* The work-bounded normal and compact forms: expr/workform.h. */
 
 #ifndef NDEBUG
 void sd__check_canonical(const sd_expr *e);
