@@ -189,7 +189,7 @@ TEST(defaults)
     CHECK_EQ_INT(sd_codegen_c(f.d, NULL, &f.b), SD_OK);
     t = f.b.data;
     CHECK(strstr(t, "p->m = 2.5;") != NULL);
-    CHECK(strstr(t, "p->k = 0.10000000000000001;") != NULL);
+    CHECK(strstr(t, "p->k = 0.1;") != NULL); /* the shortest decimal that reads back */
     CHECK(strstr(t, "p->c = 0.0;") != NULL);
     test_fixture_close(&f);
 }
