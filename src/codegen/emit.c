@@ -231,27 +231,41 @@ static int name_clashes(const char *name, const char *prefix)
 static int cse_pick_prefix(cse *c, const sd_model *m)
 {
     static const char *const cand[] = {"w", "z", "tmp", "cse", "cse_tmp"};
+    /* then wa..wz, za..zz, waa.., zaa..: a model cannot take all of them
+     * without naming thousands of parameters, and without a prefix the
+     * listing is printed without sharing (tens of MB for a 7-joint arm) */
+    enum { NFIXED = sizeof cand / sizeof cand[0], NGEN = 2 * (26 + 26 * 26) };
     size_t p, i, k;
-    for (p = 0; p < sizeof cand / sizeof cand[0]; p++) {
+    for (p = 0; p < NFIXED + NGEN; p++) {
         int bad = 0;
+        char cp[8];
+        if (p < NFIXED) {
+            snprintf(cp, sizeof cp, "%s", cand[p]);
+        } else {
+            size_t g = p - NFIXED, head = g % 2, r = g / 2;
+            if (r < 26) snprintf(cp, sizeof cp, "%c%c", "wz"[head], (char)('a' + r));
+            else
+                snprintf(cp, sizeof cp, "%c%c%c", "wz"[head], (char)('a' + (r - 26) / 26),
+                         (char)('a' + (r - 26) % 26));
+        }
         for (i = 0; i < c->nnodes && !bad; i++)
             if (sd_expr_kind(c->nodes[i].e) == SD_SYM)
-                bad = name_clashes(sd_expr_name(c->nodes[i].e), cand[p]);
+                bad = name_clashes(sd_expr_name(c->nodes[i].e), cp);
         if (m) {
             for (i = 0; i < sd_model_ncoords(m) && !bad; i++)
-                bad = name_clashes(sd_expr_name(sd_model_q(m, i)), cand[p]) ||
-                      name_clashes(sd_expr_name(sd_model_qd(m, i)), cand[p]) ||
-                      name_clashes(sd_expr_name(sd_model_qdd(m, i)), cand[p]);
+                bad = name_clashes(sd_expr_name(sd_model_q(m, i)), cp) ||
+                      name_clashes(sd_expr_name(sd_model_qd(m, i)), cp) ||
+                      name_clashes(sd_expr_name(sd_model_qdd(m, i)), cp);
             for (i = 0; i < sd_model_nparams(m) && !bad; i++)
-                bad = name_clashes(sd_expr_name(sd_model_param(m, i)), cand[p]);
+                bad = name_clashes(sd_expr_name(sd_model_param(m, i)), cp);
             for (k = 1; k <= c->ntemps && !bad; k++) { /* constants have no symbol */
                 char nm[48];
-                int len = snprintf(nm, sizeof nm, "%s%zu", cand[p], k);
+                int len = snprintf(nm, sizeof nm, "%s%zu", cp, k);
                 bad = sd_model_lookup(m, nm, (size_t)len) != NULL;
             }
         }
         if (!bad) {
-            snprintf(c->prefix, sizeof c->prefix, "%s", cand[p]);
+            snprintf(c->prefix, sizeof c->prefix, "%s", cp);
             return 1;
         }
     }
@@ -531,46 +545,135 @@ static int all_zero(sd_expr **v, size_t n)
     return 1;
 }
 
-/* Long sums are broken into lines of about LINE_WIDTH visible characters
- * (what a page of an article shows of a display); the LaTeX source is much
- * longer than what it displays, so commands, braces and scripts don't count. */
-#define LINE_WIDTH 60
+/* Long sums are broken into lines of about LINE_WIDTH visible characters,
+ * counting the row's name and the "\quad" of a continuation line (what a
+ * page of an article shows of a display: 52 is the widest that keeps every
+ * example, robot and tests/latex model free of overfull lines); the LaTeX
+ * source is much longer than what it displays, so commands, braces and
+ * scripts don't count. */
+#define LINE_WIDTH 56
+/* A bmatrix is printed with its entries when the widest entry times the
+ * number of columns is at most this (bmatrix columns are not broken). */
+#define MATRIX_WIDTH 60
 
-static size_t visible_len(const char *s)
+/* Width of LaTeX math in tenths of a character (about half an em): letters
+ * and digits 10, in a sub- or superscript 7; + - = with their spaces 22;
+ * \sin, \cos, ... as their letters; a Greek letter 10; \frac{a}{b} the
+ * wider of a and b; \mathit, \left, \dot and other wrappers nothing.
+ * *s advances past what was measured: up to the end, or the '}' that closes
+ * the group when `group`. */
+static size_t width_tenths(const char **sp, int script, int group)
 {
-    size_t n = 0;
+    static const char *const words[] = {"sin", "cos", "tan", "exp", "ln", "sgn", NULL};
+    const char *s = *sp;
+    size_t n = 0, unit = script ? 7 : 10;
     while (*s) {
-        if (*s == '\\') {
-            s++;
-            if (*s >= 'a' && *s <= 'z') {
-                while ((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z')) s++;
-                if (*s == ' ') s++;
-                n++; /* a Greek letter or an operator name shows as about one glyph */
-                continue;
+        if (*s == '}') {
+            if (group) {
+                s++;
+                break;
             }
-            if (*s) s++;
+            s++;
             continue;
         }
-        if (*s != '{' && *s != '}' && *s != '^' && *s != '_' && *s != ' ') n++;
+        if (*s == '{') {
+            s++;
+            n += width_tenths(&s, script, 1);
+            continue;
+        }
+        if (*s == '^' || *s == '_') {
+            s++;
+            if (*s == '{') {
+                s++;
+                n += width_tenths(&s, 1, 1);
+            } else if (*s) {
+                n += 7;
+                s++;
+            }
+            continue;
+        }
+        if (*s == '\\') {
+            const char *w = ++s;
+            size_t wl, k;
+            while ((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z')) s++;
+            wl = (size_t)(s - w);
+            if (wl == 0) { /* \, \_ \\ ... */
+                if (*s == '_') n += unit;
+                if (*s) s++;
+                continue;
+            }
+            if (wl == 4 && memcmp(w, "frac", 4) == 0 && *s == '{') {
+                size_t a, b;
+                s++;
+                a = width_tenths(&s, script, 1);
+                b = *s == '{' ? (s++, width_tenths(&s, script, 1)) : 0;
+                n += (a > b ? a : b) + 4;
+                continue;
+            }
+            if ((wl == 4 && memcmp(w, "cdot", 4) == 0) || (wl == 5 && memcmp(w, "times", 5) == 0)) {
+                n += script ? unit : 22;
+                continue;
+            }
+            if (wl == 4 && memcmp(w, "quad", 4) == 0) {
+                n += 20;
+                continue;
+            }
+            for (k = 0; words[k]; k++)
+                if (strlen(words[k]) == wl && memcmp(w, words[k], wl) == 0) break;
+            if (words[k]) {
+                n += wl * unit + 3;
+                continue;
+            }
+            if ((wl >= 6 && memcmp(w, "math", 4) == 0) || (wl == 4 && memcmp(w, "left", 4) == 0) ||
+                (wl == 5 && memcmp(w, "right", 5) == 0) || (wl == 3 && memcmp(w, "dot", 3) == 0) ||
+                (wl == 4 && memcmp(w, "ddot", 4) == 0) || (wl == 4 && memcmp(w, "Bigl", 4) == 0) ||
+                (wl == 4 && memcmp(w, "Bigr", 4) == 0) || (wl == 12 && memcmp(w, "operatorname", 12) == 0) ||
+                (wl == 4 && memcmp(w, "sqrt", 4) == 0))
+                continue; /* wrappers: what they wrap counts */
+            n += unit; /* a Greek letter */
+            continue;
+        }
+        if (*s == '+' || *s == '-' || *s == '=') n += script ? unit : 22;
+        else if (*s != ' ' && *s != '&') n += unit;
         s++;
     }
+    *sp = s;
     return n;
 }
 
-/* A sum being written term by term, with line breaks. */
+static size_t visible_len(const char *s)
+{
+    return (width_tenths(&s, 0, 0) + 9) / 10;
+}
+
+/* A sum being written term by term, with line breaks.  col counts what the
+ * line shows left of the "&" too (the row's name; "\quad" on a continuation
+ * line), so that the whole line fits LINE_WIDTH. */
 typedef struct term_writer {
     sd_buf *out;
     sd_buf tmp;
-    size_t col;
+    size_t col, indent; /* indent: col at the start of a continuation line */
+    size_t reserve;     /* width kept free for the closers of open \Bigl( groups */
+    int empty;          /* no term on this line yet */
     int first;
 } term_writer;
 
-static void tw_init(term_writer *w, sd_buf *out, sd_ctx *ctx)
+/* lhs: what the row shows before its first term ("\tau_{1} =", "L = T - U ="). */
+static void tw_init(term_writer *w, sd_buf *out, sd_ctx *ctx, const char *lhs, const char *between)
 {
     w->out = out;
     sd_buf_init(&w->tmp, ctx);
-    w->col = 0;
+    w->indent = visible_len(lhs) + 4; /* " = " and "\quad" */
+    w->col = visible_len(lhs) + 2 + visible_len(between);
+    w->reserve = 0;
+    w->empty = 1;
     w->first = 1;
+}
+
+/* The width a line may fill: LINE_WIDTH less what open groups still append. */
+static size_t tw_limit(const term_writer *w)
+{
+    return w->reserve + 20 < LINE_WIDTH ? LINE_WIDTH - w->reserve : 20;
 }
 
 /* Appends the term rendered in w->tmp: " + term" or " - term" (or the bare
@@ -580,34 +683,204 @@ static sd_status tw_flush(term_writer *w)
 {
     const char *t = w->tmp.data ? w->tmp.data : "";
     size_t len;
+    int broke = 0;
     if (w->tmp.failed) return SD_ENOMEM;
-    len = visible_len(t);
+    len = visible_len(t) + (w->first || t[0] == '-' ? 0 : 2); /* " + " (a "-" is in t) */
+    /* the row's first term never breaks (nothing is on its line yet); the
+     * first term inside the \Bigl( of a broken product may */
+    if (!w->empty && w->col + len > tw_limit(w)) {
+        sd_buf_puts(w->out, " \\\\\n&\\quad");
+        w->col = w->indent;
+        broke = 1;
+    }
     if (!w->first) {
-        if (w->col > 0 && w->col + len > LINE_WIDTH) {
-            sd_buf_puts(w->out, " \\\\\n&\\quad");
-            w->col = 0;
-        }
         if (t[0] == '-') sd_buf_puts(w->out, " - "), t++;
         else sd_buf_puts(w->out, " + ");
+    } else if (broke) {
+        sd_buf_putn(w->out, " ", 1); /* "\quad w" would be \quadw */
     }
     sd_buf_puts(w->out, t);
     w->col += len;
+    w->empty = 0;
     w->first = 0;
     w->tmp.len = 0;
     if (w->tmp.data) w->tmp.data[0] = '\0';
     return SD_OK;
 }
 
-/* Appends e as terms (the top-level terms of a sum, one at a time). */
-static sd_status tw_expr(term_writer *w, sd_ctx *ctx, sd_expr *e)
+/* How deep products are opened (a \Bigl( inside a \Bigl( ...): deeper
+ * terms print whole. */
+#define TW_MAX_DEPTH 12
+
+static sd_status tw_sum(term_writer *w, sd_ctx *ctx, sd_expr *e, int depth);
+
+static sd_status tw_factors(term_writer *w, sd_ctx *ctx, sd_expr *t);
+
+/* Appends `head \Bigl( S \Bigr) tail`, the terms of the sum S written by
+ * tw_sum so that they break across lines: \left( ... \right) cannot span
+ * the rows of an align*, \Bigl( ... \Bigr) can.  head (which may be "" or
+ * "-") is the term's sign and its other factors; head_expr, the product head
+ * prints, when head itself is wider than a line (six cosines of URDF joint
+ * names): then it is written factor by factor. */
+static sd_status tw_group(term_writer *w, sd_ctx *ctx, const char *head, sd_expr *head_expr,
+                          sd_expr *S, const char *tail, int depth)
+{
+    sd_status st;
+    int first;
+    size_t reserve;
+    if (head_expr) {
+        sd_buf_puts(&w->tmp, head);
+        if ((st = tw_factors(w, ctx, head_expr)) != SD_OK) return st;
+        sd_buf_puts(w->out, " \\Bigl(");
+        w->col++;
+    } else {
+        sd_buf_puts(&w->tmp, head);
+        sd_buf_puts(&w->tmp, head[0] && strcmp(head, "-") != 0 ? " \\Bigl(" : "\\Bigl(");
+        if ((st = tw_flush(w)) != SD_OK) return st;
+    }
+    first = w->first;
+    w->first = 1;
+    reserve = 1 + (tail && tail[0] ? visible_len(tail) : 0);
+    w->reserve += reserve;
+    st = tw_sum(w, ctx, S, depth + 1);
+    w->reserve -= reserve;
+    w->first = first;
+    if (st != SD_OK) return st;
+    sd_buf_puts(w->out, "\\Bigr)");
+    w->col++;
+    if (tail && tail[0]) {
+        if (tail[0] != '^') sd_buf_puts(w->out, " ");
+        sd_buf_puts(w->out, tail);
+        w->col += visible_len(tail);
+    }
+    return w->out->failed ? SD_ENOMEM : SD_OK;
+}
+
+/* Appends the product t (printed in w->tmp) factor by factor, breaking the
+ * line between factors ("\cdot" at the start of the next line) when it
+ * would grow too long: cos q1 cos q2 ... of long URDF names.  A product
+ * with a denominator prints whole (its \frac cannot be split). */
+static sd_status tw_factors(term_writer *w, sd_ctx *ctx, sd_expr *t)
+{
+    sd_status st = SD_OK;
+    size_t i, np = sd_expr_npairs(t);
+    sd_buf f;
+    int prev_fn = 0;
+    for (i = 0; i < np; i++)
+        if (sd_expr_is_negative_number(sd_expr_pair_num(t, i))) return tw_flush(w);
+    w->tmp.len = 0;
+    if (w->tmp.data) w->tmp.data[0] = 0;
+    if (!sd_expr_is_one(sd_expr_coef(t))) {
+        if ((st = sd_print_latex(&w->tmp, sd_expr_coef(t))) != SD_OK) return st;
+        if (w->tmp.data && strcmp(w->tmp.data, "-1") == 0) w->tmp.len = 1, w->tmp.data[1] = 0;
+        else sd_buf_putn(&w->tmp, " ", 1);
+    }
+    sd_buf_init(&f, ctx);
+    for (i = 0; i < np && st == SD_OK; i++) {
+        sd_expr *b = sd_expr_pair_expr(t, i);
+        sd_expr *x = sd_expr_is_one(sd_expr_pair_num(t, i)) ? b : sd_expr_pow(ctx, b, sd_expr_pair_num(t, i));
+        size_t len;
+        f.len = 0;
+        if (!x) {
+            st = sd_ctx_status(ctx);
+            break;
+        }
+        if ((st = sd_print_latex(&f, x)) != SD_OK || f.failed || !f.data) break;
+        if (i == 0) {
+            sd_buf_puts(&w->tmp, f.data);
+            st = tw_flush(w);
+        } else {
+            len = visible_len(f.data);
+            if (w->col + len > tw_limit(w)) {
+                sd_buf_puts(w->out, " \\\\\n&\\quad \\cdot ");
+                w->col = w->indent + 2;
+            } else {
+                sd_buf_puts(w->out, prev_fn ? " \\, " : " ");
+            }
+            sd_buf_puts(w->out, f.data);
+            w->col += len;
+        }
+        prev_fn = sd_expr_kind(b) == SD_FUNC;
+    }
+    if (st == SD_OK && f.failed) st = SD_ENOMEM;
+    sd_buf_free(&f);
+    return st != SD_OK ? st : w->out->failed ? SD_ENOMEM : SD_OK;
+}
+
+/* Appends the term t; a term wider than a line that is a product with a sum
+ * among its factors (c m l (a + b + ...) \cos q) is opened: the other
+ * factors, then the widest such sum's terms as a \Bigl( group. */
+static sd_status tw_term(term_writer *w, sd_ctx *ctx, sd_expr *t, int depth)
+{
+    sd_status st;
+    size_t i, best = (size_t)-1, bestw = 0;
+    sd_buf scratch, tail;
+    sd_expr *rest;
+    char *head;
+    if ((st = sd_print_latex(&w->tmp, t)) != SD_OK) return st;
+    if (w->tmp.failed) return SD_ENOMEM;
+    if (depth >= TW_MAX_DEPTH || sd_expr_kind(t) != SD_MUL || !w->tmp.data ||
+        visible_len(w->tmp.data) + w->indent <= tw_limit(w))
+        return tw_flush(w);
+    sd_buf_init(&scratch, ctx);
+    sd_buf_init(&tail, ctx);
+    for (i = 0; i < sd_expr_npairs(t); i++) {
+        sd_expr *b = sd_expr_pair_expr(t, i);
+        size_t bw;
+        sd_expr *x = sd_expr_pair_num(t, i);
+        if (sd_expr_kind(b) != SD_ADD || sd_expr_is_negative_number(x) || sd_expr_kind(x) != SD_NUM)
+            continue;
+        if (!sd_expr_is_one(x)) { /* a positive integer power: \Bigl( ... \Bigr)^{k} */
+            scratch.len = 0;
+            if (sd_print_latex(&scratch, x) != SD_OK || !scratch.data ||
+                strspn(scratch.data, "0123456789") != strlen(scratch.data))
+                continue;
+        }
+        scratch.len = 0;
+        if (sd_print_latex(&scratch, b) != SD_OK || !scratch.data) continue;
+        bw = visible_len(scratch.data);
+        if (bw > bestw) bestw = bw, best = i;
+    }
+    if (best == (size_t)-1) {
+        sd_buf_free(&scratch);
+        sd_buf_free(&tail);
+        return tw_factors(w, ctx, t);
+    }
+    {
+        sd_expr *b = sd_expr_pair_expr(t, best), *x = sd_expr_pair_num(t, best);
+        rest = sd_expr_div(ctx, t, sd_expr_is_one(x) ? b : sd_expr_pow(ctx, b, x));
+        tail.len = 0;
+        if (!sd_expr_is_one(x)) {
+            sd_buf_puts(&tail, "^{");
+            st = sd_print_latex(&tail, x); /* digits: checked when chosen */
+            sd_buf_puts(&tail, "}");
+        }
+    }
+    scratch.len = 0;
+    if (!rest || (st = sd_print_latex(&scratch, rest)) != SD_OK || scratch.failed) {
+        sd_buf_free(&scratch);
+        sd_buf_free(&tail);
+        return rest ? (st != SD_OK ? st : SD_ENOMEM) : sd_ctx_status(ctx);
+    }
+    head = scratch.data ? scratch.data : "";
+    if (strcmp(head, "1") == 0) head[0] = 0;
+    else if (strcmp(head, "-1") == 0) head[1] = 0;
+    w->tmp.len = 0;
+    if (w->tmp.data) w->tmp.data[0] = 0;
+    st = tw_group(w, ctx, head,
+                  sd_expr_kind(rest) == SD_MUL && visible_len(head) + w->indent > tw_limit(w) ? rest : NULL,
+                  sd_expr_pair_expr(t, best), tail.data, depth);
+    sd_buf_free(&scratch);
+    sd_buf_free(&tail);
+    return st;
+}
+
+static sd_status tw_sum(term_writer *w, sd_ctx *ctx, sd_expr *e, int depth)
 {
     sd_status st;
     size_t i;
     if (!e) return sd_ctx_status(ctx) != SD_OK ? sd_ctx_status(ctx) : SD_ENOMEM;
-    if (sd_expr_kind(e) != SD_ADD) {
-        if ((st = sd_print_latex(&w->tmp, e)) != SD_OK) return st;
-        return tw_flush(w);
-    }
+    if (sd_expr_kind(e) != SD_ADD) return tw_term(w, ctx, e, depth);
     if (!sd_expr_is_zero(sd_expr_coef(e))) {
         if ((st = sd_print_latex(&w->tmp, sd_expr_coef(e))) != SD_OK) return st;
         if ((st = tw_flush(w)) != SD_OK) return st;
@@ -615,10 +888,15 @@ static sd_status tw_expr(term_writer *w, sd_ctx *ctx, sd_expr *e)
     for (i = 0; i < sd_expr_npairs(e); i++) {
         sd_expr *t = sd_expr_scale(ctx, sd_expr_pair_num(e, i), sd_expr_pair_expr(e, i));
         if (!t) return sd_ctx_status(ctx);
-        if ((st = sd_print_latex(&w->tmp, t)) != SD_OK) return st;
-        if ((st = tw_flush(w)) != SD_OK) return st;
+        if ((st = tw_term(w, ctx, t, depth)) != SD_OK) return st;
     }
     return SD_OK;
+}
+
+/* Appends e as terms (the top-level terms of a sum, one at a time). */
+static sd_status tw_expr(term_writer *w, sd_ctx *ctx, sd_expr *e)
+{
+    return tw_sum(w, ctx, e, 0);
 }
 
 static sd_status tw_done(term_writer *w)
@@ -638,15 +916,25 @@ static sd_status put_latex_equation(sd_buf *out, const sd_dynamics *d, size_t i)
     term_writer w;
     sd_status st = SD_OK;
     sd_expr **state = NULL, *rest[3];
+    sd_buf scratch;
     if (!d->V || !d->G || !d->D) return put_latex(out, pickv(d->tau, d->tau_compact, i));
     state = sd_ctx_alloc(ctx, 2 * n * sizeof *state);
     if (!state) return sd_ctx_status(ctx);
     for (j = 0; j < n; j++) state[j] = d->q[j], state[n + j] = d->qd[j];
-    tw_init(&w, out, ctx);
+    tw_init(&w, out, ctx, "\\tau_{1}", "");
+    sd_buf_init(&scratch, ctx);
     for (j = 0; j < n && st == SD_OK; j++) {
         sd_expr *mij = pickv(d->M, d->M_compact, i * n + j);
+        scratch.len = 0;
         if (!mij || sd_expr_is_zero(mij)) continue;
-        if (sd_expr_kind(mij) == SD_ADD) {
+        if (sd_expr_kind(mij) == SD_ADD && sd_print_latex(&scratch, mij) == SD_OK &&
+            scratch.data && visible_len(scratch.data) > LINE_WIDTH) {
+            /* too wide for one line: its terms across lines */
+            scratch.len = 0;
+            if ((st = sd_print_latex(&scratch, d->qdd[j])) != SD_OK) break;
+            st = tw_group(&w, ctx, "", NULL, mij, scratch.data, 0);
+            continue;
+        } else if (sd_expr_kind(mij) == SD_ADD) {
             sd_buf_puts(&w.tmp, "\\left(");
             if ((st = sd_print_latex(&w.tmp, mij)) != SD_OK) break;
             sd_buf_puts(&w.tmp, "\\right) ");
@@ -667,6 +955,7 @@ static sd_status put_latex_equation(sd_buf *out, const sd_dynamics *d, size_t i)
     }
     if (st == SD_OK) st = tw_done(&w);
     else sd_buf_free(&w.tmp);
+    sd_buf_free(&scratch);
     sd_ctx_dealloc(ctx, state, 2 * n * sizeof *state);
     return st;
 }
@@ -681,7 +970,7 @@ static sd_status put_latex_row(sd_buf *out, sd_ctx *ctx, const char *lhs, const 
     sd_buf_puts(out, lhs);
     sd_buf_puts(out, " &= ");
     sd_buf_puts(out, between);
-    tw_init(&w, out, ctx);
+    tw_init(&w, out, ctx, lhs, between);
     st = tw_expr(&w, ctx, e);
     if (st == SD_OK) return tw_done(&w);
     sd_buf_free(&w.tmp);
@@ -717,7 +1006,7 @@ static sd_status put_matrix(sd_buf *out, sd_ctx *ctx, const char *lhs, const cha
             if (tmp.data && visible_len(tmp.data) > widest) widest = visible_len(tmp.data);
         }
         sd_buf_free(&tmp);
-        inline_entries = widest * cols <= LINE_WIDTH;
+        inline_entries = widest * cols <= MATRIX_WIDTH;
     }
     sd_buf_printf(out, "\\begin{equation*}\n%s = \\begin{bmatrix}\n", lhs);
     for (i = 0; i < rows; i++) {
@@ -763,7 +1052,7 @@ static sd_status put_latex_equation_named(sd_buf *out, const sd_dynamics *d, siz
     term_writer w;
     sd_status st = SD_OK;
     sd_expr *e;
-    tw_init(&w, out, d->ctx);
+    tw_init(&w, out, d->ctx, "\\tau_{1}", "");
     for (j = 0; j < n && st == SD_OK; j++) {
         e = pickv(d->M, d->M_compact, i * n + j);
         if (!e || sd_expr_is_zero(e)) continue;
@@ -824,12 +1113,52 @@ static sd_status latex_definitions(sd_buf *out, cse *c)
     return out->failed ? SD_ENOMEM : SD_OK;
 }
 
+/* 1 if some name of the model prints with `head` as its letter (head alone,
+ * head_{...}, or dotted): a parameter tau1 prints \tau_{1}, which the
+ * generalized force must then not be. */
+static int latex_head_taken(const sd_dynamics *d, sd_buf *tmp, const char *head)
+{
+    size_t i, k, hl = strlen(head);
+    const sd_model *m = d->model;
+    if (!m) return 0;
+    for (i = 0; i < sd_model_nparams(m) + 3 * sd_model_ncoords(m); i++) {
+        sd_expr *e = i < sd_model_nparams(m) ? sd_model_param(m, i)
+                           : (k = i - sd_model_nparams(m), k % 3 == 0)
+                               ? sd_model_q(m, k / 3)
+                               : k % 3 == 1 ? sd_model_qd(m, k / 3) : sd_model_qdd(m, k / 3);
+        const char *s;
+        tmp->len = 0;
+        if (sd_print_latex(tmp, e) != SD_OK || !tmp->data) continue;
+        s = tmp->data;
+        if (strncmp(s, "\\dot{", 5) == 0) s += 5;
+        else if (strncmp(s, "\\ddot{", 6) == 0) s += 6;
+        if (strncmp(s, head, hl) == 0 && (s[hl] == 0 || s[hl] == '_' || s[hl] == '}')) return 1;
+    }
+    return 0;
+}
+
+/* The generalized force's letter: \tau unless a model name prints with it
+ * (then Q, u, F: the letters symdyn verify reads as the force). */
+static const char *latex_force(const sd_dynamics *d)
+{
+    static const char *const cand[] = {"\\tau", "Q", "u", "F"};
+    size_t i;
+    sd_buf tmp;
+    const char *r = NULL;
+    sd_buf_init(&tmp, d->ctx);
+    for (i = 0; i < sizeof cand / sizeof cand[0] && !r; i++)
+        if (!latex_head_taken(d, &tmp, cand[i])) r = cand[i];
+    sd_buf_free(&tmp);
+    return r ? r : "\\tau";
+}
+
 static sd_status latex_body(const sd_dynamics *d, int standalone, sd_buf *out, cse *c,
                             const latex_forms *f, int show_d)
 {
     size_t n = d->n, i;
     sd_status st;
     const char *name = d->model ? sd_model_name(d->model) : NULL;
+    const char *force = latex_force(d);
     if (standalone) {
         sd_buf_puts(out, "\\documentclass{article}\n\\usepackage{amsmath}\n"
                          "\\allowdisplaybreaks\n");
@@ -838,7 +1167,9 @@ static sd_status latex_body(const sd_dynamics *d, int standalone, sd_buf *out, c
         put_latex_text(out, name && name[0] ? name : "the model");
         sd_buf_puts(out, "}\n");
         sd_buf_puts(out, "Equations of motion $M(q)\\,\\ddot{q} + C(q,\\dot{q})\\,\\dot{q} + G(q)"
-                         " + D(q,\\dot{q}) = \\tau$, derived by symdyn.\n\n");
+                         " + D(q,\\dot{q}) = ");
+        sd_buf_puts(out, force);
+        sd_buf_puts(out, "$, derived by symdyn.\n\n");
     } else if (n > 10) {
         sd_buf_printf(out, "\\setcounter{MaxMatrixCols}{%zu}\n", n);
     }
@@ -866,7 +1197,7 @@ static sd_status latex_body(const sd_dynamics *d, int standalone, sd_buf *out, c
     /* the equations of motion, one per coordinate, in the textbook form */
     sd_buf_puts(out, "\\begin{align*}\n");
     for (i = 0; i < n; i++) {
-        if (!d->model || sd_model_is_actuated(d->model, i)) sd_buf_printf(out, "\\tau_{%zu} &= ", i + 1);
+        if (!d->model || sd_model_is_actuated(d->model, i)) sd_buf_printf(out, "%s_{%zu} &= ", force, i + 1);
         else sd_buf_puts(out, "0 &= ");
         st = c->active ? put_latex_equation_named(out, d, i, show_d) : put_latex_equation(out, d, i);
         if (st != SD_OK) return st;

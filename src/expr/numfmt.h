@@ -32,4 +32,10 @@ char *sd__fmt_fixed(char out[SD__FMT_DOUBLE_MAX], double v, int decimals);
  * cap >= 2); *has_point: there is a '.' or an exponent. */
 size_t sd__c_locale_number(const char *tmp, char *out, size_t cap, int *has_point);
 
+/* v as a C float literal's digits: the shortest "%.Ng" (N <= 9) that reads
+ * back as the same float ("0.8", for 0.8f), '.' whatever the locale, ".0"
+ * added to an integer.  (sd_buf_put_double: the same for doubles, N <= 17.) */
+struct sd_buf;
+void sd__buf_put_float(struct sd_buf *b, double v);
+
 #endif
