@@ -2,8 +2,9 @@
 # and at multiples of pi/2 against an independent long double evaluation
 # (issue 11, "Done when"; method and bars in tests/codegen/numerics.c).
 #
-# Uses the headers tests/codegen.cmake generates (examples/*.sdm,
-# examples/lecture/*.sdm, examples/robots/*; double and float) and adds
+# Uses the headers tests/codegen.cmake generates (examples/*.sdm, the
+# lecture examples of examples/lecture/examples.txt, examples/robots/*;
+# double and float) and adds
 # examples/control and examples/firmware (prefixes control_NAME,
 # firmware_NAME: the cart-pole's upright rest point, the firmware arm) and
 # tests/numerics/*.sdm (the spherical pendulum of issue 11, item 6), whose
@@ -22,14 +23,16 @@ target_include_directories(numerics_oracle_ld PRIVATE ${CMAKE_CURRENT_SOURCE_DIR
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tests)
 target_link_libraries(numerics_oracle_ld PUBLIC symdyn PRIVATE symdyn_flags)
 
+# the lecture examples from their one list (tests/lecture.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/tests/lecture.cmake)
 file(GLOB _nm_models CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/examples/*.sdm
-  ${CMAKE_CURRENT_SOURCE_DIR}/examples/lecture/*.sdm
   ${CMAKE_CURRENT_SOURCE_DIR}/examples/robots/*.sdm
   ${CMAKE_CURRENT_SOURCE_DIR}/examples/robots/*.urdf
   ${CMAKE_CURRENT_SOURCE_DIR}/examples/control/*.sdm
   ${CMAKE_CURRENT_SOURCE_DIR}/examples/firmware/*.sdm
   ${CMAKE_CURRENT_SOURCE_DIR}/tests/numerics/*.sdm)
+list(APPEND _nm_models ${SYMDYN_LECTURE_MODELS})
 set(_nm_headers "")
 foreach(model ${_nm_models})
   file(RELATIVE_PATH _rel ${CMAKE_CURRENT_SOURCE_DIR} ${model})
