@@ -58,7 +58,7 @@ typedef struct sd_regressor {
 
 /* The regressor of m (coordinates q, velocities qd, accelerations qdd as
  * in sd_model_derive).  NULL on error (message in the context). */
-SD_API sd_regressor *sd_model_regressor(sd_model *m, const sd_regressor_opts *opts);
+SD_API sd_regressor *sd_model_regressor(const sd_model *m, const sd_regressor_opts *opts);
 SD_API void sd_regressor_free(sd_regressor *r);
 
 /* Base parameters beta = K pi: the combinations of the standard parameters

@@ -54,7 +54,7 @@ typedef struct sd_kinematics {
     sd_frame_kin *frames; /* nframes */
 } sd_kinematics;
 
-SD_API sd_kinematics *sd_model_kinematics(sd_model *m, const sd_kinematics_opts *opts);
+SD_API sd_kinematics *sd_model_kinematics(const sd_model *m, const sd_kinematics_opts *opts);
 SD_API void sd_kinematics_free(sd_kinematics *k);
 
 /* Text (or LaTeX with latex != 0) of the frames named in the

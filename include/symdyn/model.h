@@ -213,7 +213,7 @@ SD_API void sd_dynamics_free(sd_dynamics *d);
 /* The Euler-Lagrange residual of coordinate i computed directly,
  * d/dt dL/dqd_i - dL/dq_i + D_i, with no use of M, C or G: the self-check
  * that must equal tau[i]. */
-SD_API sd_expr *sd_dynamics_el_residual(sd_dynamics *d, size_t i);
+SD_API sd_expr *sd_dynamics_el_residual(const sd_dynamics *d, size_t i);
 
 /* The self-check of `symdyn check` (method: src/lagrange/check.c):
  *   - tau_i equals sd_dynamics_el_residual(d, i) for every i: exactly where
@@ -234,7 +234,7 @@ SD_API sd_expr *sd_dynamics_el_residual(sd_dynamics *d, size_t i);
  * d NULL: SD_EINVAL) means the check could not be made: *passed is 0 and
  * the message is in the context (except for d NULL).  passed and report
  * must not be NULL (SD_EINVAL). */
-SD_API sd_status sd_dynamics_check(sd_dynamics *d, int *passed, sd_buf *report);
+SD_API sd_status sd_dynamics_check(const sd_dynamics *d, int *passed, sd_buf *report);
 
 /* ------------------------------------------------------------------------ */
 /* Warnings (appended by the lagrange module)                               */

@@ -65,7 +65,7 @@ typedef struct sd_verify_summary {
  * message "path:line:col: error: ..." (an unknown name is listed with the
  * model's names); SD_ENOMEM / SD_EBUDGET as always.
  */
-SD_API sd_status sd_verify(sd_dynamics *d, const char *text, size_t len,
+SD_API sd_status sd_verify(const sd_dynamics *d, const char *text, size_t len,
                            const sd_verify_opts *opts, sd_buf *report,
                            sd_verify_summary *summary);
 
@@ -77,7 +77,8 @@ SD_API sd_status sd_verify(sd_dynamics *d, const char *text, size_t len,
  * "-").  A file that cannot be read is SD_EIO ("path:1:1: error: cannot
  * read the file: ..."); one over SD_HAND_MAX_BYTES is SD_EINVAL.  A NULL
  * path is SD_EINVAL; d and report as for sd_verify. */
-SD_API sd_status sd_verify_file(sd_dynamics *d, const char *path, const sd_verify_opts *opts,
+SD_API sd_status sd_verify_file(const sd_dynamics *d, const char *path,
+                                const sd_verify_opts *opts,
                                 sd_buf *report, sd_verify_summary *summary);
 
 #ifdef __cplusplus

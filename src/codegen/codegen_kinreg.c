@@ -16,7 +16,6 @@
  * "frame name") per emitted frame, to loop over them at compile time).
  * docs/generated-code.md describes the contract.
  */
-#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -152,7 +151,7 @@ static sd_status add_func(const gen *g, cg_extras *x, const char *name, int args
  * share more). */
 static sd_status add_kinematics(const gen *g, const char *names, cg_extras *x)
 {
-    sd_model *m = (sd_model *)(uintptr_t)g->d->model; /* derivations only read it */
+    const sd_model *m = g->d->model;
     size_t nf = sd_model_nframes(m), f, n = g->n, nsel = 0;
     unsigned char *sel = sd__cg_extras_keep(g, x, nf);
     char (*tails)[128] = sd__cg_extras_keep(g, x, (nf ? nf : 1) * sizeof *tails);
@@ -227,7 +226,7 @@ static sd_status add_kinematics(const gen *g, const char *names, cg_extras *x)
  * the normal form). */
 static sd_status add_regressor(const gen *g, cg_extras *x)
 {
-    sd_model *m = (sd_model *)(uintptr_t)g->d->model; /* derivations only read it */
+    const sd_model *m = g->d->model;
     sd_regressor_opts ro = {1};
     sd_regressor *r = sd_model_regressor(m, &ro);
     sd_base *b;

@@ -196,7 +196,7 @@ static void general_terms(sd_ctx *ctx, const sd_model *m, sd_expr **tau0)
     }
 }
 
-sd_regressor *sd_model_regressor(sd_model *m, const sd_regressor_opts *opts)
+sd_regressor *sd_model_regressor(const sd_model *m, const sd_regressor_opts *opts)
 {
     sd_ctx *ctx;
     sd_regressor *r;

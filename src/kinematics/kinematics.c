@@ -50,7 +50,7 @@ void sd_kinematics_free(sd_kinematics *k)
     sd_ctx_dealloc(k->ctx, k, sizeof *k);
 }
 
-sd_kinematics *sd_model_kinematics(sd_model *m, const sd_kinematics_opts *opts)
+sd_kinematics *sd_model_kinematics(const sd_model *m, const sd_kinematics_opts *opts)
 {
     sd_ctx *ctx;
     sd_kinematics *k;

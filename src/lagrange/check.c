@@ -41,7 +41,7 @@
 #define CHECK_WORK 1000000
 
 typedef struct checker {
-    sd_dynamics *d;
+    const sd_dynamics *d;
     sd_ctx *ctx;
     size_t n, nsyms;
     sd_expr **syms; /* q, qd, qdd, parameters */
@@ -211,7 +211,7 @@ static int equal(checker *c, sd_expr *a, sd_expr *b, size_t nscale, sd_expr *con
  * error. */
 static int definite(checker *c, sd_buf *report)
 {
-    sd_dynamics *d = c->d;
+    const sd_dynamics *d = c->d;
     size_t n = c->n, nn = n * n, i, j, k;
     double *M = sd_ctx_alloc(c->ctx, nn * sizeof(double));
     int s, r = 1;
@@ -267,7 +267,7 @@ static int definite(checker *c, sd_buf *report)
     return r;
 }
 
-sd_status sd_dynamics_check(sd_dynamics *d, int *passed, sd_buf *report)
+sd_status sd_dynamics_check(const sd_dynamics *d, int *passed, sd_buf *report)
 {
     checker c;
     const sd_model *m;

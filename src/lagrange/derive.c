@@ -112,7 +112,7 @@ static void moving_axis_rate(sd_ctx *ctx, sd_expr *const L[9], sd_expr *qj, sd_e
     }
 }
 
-static sd_status compose_frame(sd_model *m, size_t fi, fstate *fs, const fstate *parent)
+static sd_status compose_frame(const sd_model *m, size_t fi, fstate *fs, const fstate *parent)
 {
     sd_ctx *ctx = m->ctx;
     const sd__frame *f = &m->frames.v[fi];
@@ -802,7 +802,7 @@ sd_dynamics *sd_model_derive(sd_model *m, const sd_derive_opts *opts)
     return st == SD_OK ? s.d : NULL;
 }
 
-sd_expr *sd_dynamics_el_residual(sd_dynamics *d, size_t i)
+sd_expr *sd_dynamics_el_residual(const sd_dynamics *d, size_t i)
 {
     sd_ctx *ctx;
     sd_expr *dldqd;
@@ -819,7 +819,7 @@ sd_expr *sd_dynamics_el_residual(sd_dynamics *d, size_t i)
 /* See lagrange/frame_pose.h. */
 size_t sd__model_nframes(const sd_model *m) { return m ? m->frames.n : 0; }
 
-sd_status sd__model_frame_poses(sd_model *m, sd_expr **R, sd_expr **p, sd_expr **Jw)
+sd_status sd__model_frame_poses(const sd_model *m, sd_expr **R, sd_expr **p, sd_expr **Jw)
 {
     sd_ctx *ctx = m->ctx;
     size_t nf = m->frames.n, n = m->coords.n, i;

@@ -15,7 +15,7 @@
  * body-frame angular velocity per unit velocity of coordinate j.  Arrays
  * are the caller's (9nf, 3nf and 3n nf entries); entries are in the same
  * (bounded) normal form derive() uses.  Returns the context's status. */
-sd_status sd__model_frame_poses(sd_model *m, sd_expr **R, sd_expr **p, sd_expr **Jw);
+sd_status sd__model_frame_poses(const sd_model *m, sd_expr **R, sd_expr **p, sd_expr **Jw);
 /* The number of frames of m. */
 size_t sd__model_nframes(const sd_model *m);
 

@@ -37,7 +37,7 @@ typedef struct row {
 } row;
 
 typedef struct vr {
-    sd_dynamics *d;
+    const sd_dynamics *d;
     sd_ctx *ctx;
     sd_expr **state; /* q, qd, qdd of every coordinate */
     size_t nstate;
@@ -299,7 +299,7 @@ static void diagnose(vr *V)
     }
 }
 
-static sd_expr *target_of(sd_dynamics *d, const hand_item *it)
+static sd_expr *target_of(const sd_dynamics *d, const hand_item *it)
 {
     size_t n = d->n;
     switch (it->kind) {
@@ -402,7 +402,7 @@ static int check_item(vr *V, const char *path, const hand_item *it)
     return 0;
 }
 
-sd_status sd_verify(sd_dynamics *d, const char *text, size_t len, const sd_verify_opts *opts,
+sd_status sd_verify(const sd_dynamics *d, const char *text, size_t len, const sd_verify_opts *opts,
                     sd_buf *report, sd_verify_summary *summary)
 {
     hand_list items;
@@ -452,7 +452,7 @@ sd_status sd_verify(sd_dynamics *d, const char *text, size_t len, const sd_verif
     return st;
 }
 
-sd_status sd_verify_file(sd_dynamics *d, const char *path, const sd_verify_opts *opts,
+sd_status sd_verify_file(const sd_dynamics *d, const char *path, const sd_verify_opts *opts,
                          sd_buf *report, sd_verify_summary *summary)
 {
     sd_verify_opts vo;
