@@ -577,7 +577,7 @@ static int run_command(int n, int cmd)
     if (d) {
         sd_buf_init(&b, ctx);
         if (cmd == 0) ok = sd_emit_text(d, &b) == SD_OK;
-        else if (cmd == 1) ok = sd_emit_latex(d, 0, &b) == SD_OK;
+        else if (cmd == 1) ok = sd_emit_latex(d, NULL, &b) == SD_OK;
         else ok = sd_dynamics_check(d, &passed, &b) == SD_OK && passed;
         sd_buf_free(&b);
     }

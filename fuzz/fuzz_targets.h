@@ -189,8 +189,9 @@ static inline int fuzz_derive_emit(sd_ctx *ctx, sd_model *m)
         sd_buf_free(&b);
     }
     if (sd_ctx_status(ctx) == SD_OK && o.simplify != SD_SIMPLIFY_OFF) {
+        sd_latex_opts doc = {.standalone = 1};
         sd_buf_init(&b, ctx);
-        if (sd_emit_latex(d, 1, &b) != SD_OK) bad |= fuzz_check_error(ctx, "sd_emit_latex");
+        if (sd_emit_latex(d, &doc, &b) != SD_OK) bad |= fuzz_check_error(ctx, "sd_emit_latex");
         sd_buf_free(&b);
     }
     sd_dynamics_free(d);
@@ -381,7 +382,7 @@ static inline int fuzz_csv_one(const uint8_t *data, size_t size)
                 fprintf(stderr, "sd_identify: failed without a message\n");
                 bad = 1;
             }
-            sd_identify_result_free(ctx, res);
+            sd_identify_result_free(res);
             sd_base_free(b);
             sd_regressor_free(r);
             sd_model_free(m);

@@ -367,7 +367,7 @@ TEST(latex_listing)
                       "potential M*g*l*(1 - cos(q1)) + 1/2*k*(q1 - q2)^2\n"
                       "friction q2 viscous B\nactuated q2\n", 1));
     if (!f.d) return;
-    CHECK_EQ_INT(sd_emit_latex(f.d, 1, &f.b), SD_OK);
+    CHECK_EQ_INT(sd_emit_latex(f.d, &(sd_latex_opts){.standalone = 1}, &f.b), SD_OK);
     t = f.b.data;
     CHECK(t && strncmp(t, "\\documentclass{article}\n\\usepackage{amsmath}\n", 45) == 0);
     CHECK(strstr(t, "\\begin{document}") && strstr(t, "\\end{document}\n"));
@@ -380,7 +380,7 @@ TEST(latex_listing)
     CHECK(strstr(t, "elastic\\_joint") != NULL);
     sd_buf_free(&f.b);
     sd_buf_init(&f.b, f.ctx);
-    CHECK_EQ_INT(sd_emit_latex(f.d, 0, &f.b), SD_OK);
+    CHECK_EQ_INT(sd_emit_latex(f.d, NULL, &f.b), SD_OK);
     CHECK(f.b.data && strstr(f.b.data, "\\documentclass") == NULL);
     CHECK(f.b.data && strncmp(f.b.data, "\\begin{align*}", 14) == 0);
     test_fixture_close(&f);

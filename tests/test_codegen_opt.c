@@ -17,7 +17,7 @@ static sd_op_counts count(sd_ctx *ctx, size_t n, const char *const *src)
     size_t i;
     memset(&o, 0xff, sizeof o);
     for (i = 0; i < n; i++) e[i] = src[i] ? P(ctx, src[i]) : NULL;
-    CHECK_EQ_INT(sd_codegen_count_ops(ctx, n, e, 0, &o), SD_OK);
+    CHECK_EQ_INT(sd_codegen_count_ops(ctx, n, e, NULL, &o), SD_OK);
     return o;
 }
 
@@ -63,9 +63,9 @@ TEST(edge_cases)
     CHECK(o.call == 1 || o.call == 0);
     CHECK(total(&o) >= 2);
     CHECK_EQ_INT(sd_ctx_status(ctx), SD_OK);
-    CHECK_EQ_INT(sd_codegen_count_ops(ctx, 1, &e, 0, NULL), SD_EINVAL);
-    CHECK_EQ_INT(sd_codegen_count_ops(ctx, 1, NULL, 0, &o), SD_EINVAL);
-    CHECK_EQ_INT(sd_codegen_count_ops(NULL, 1, &e, 0, &o), SD_EINVAL);
+    CHECK_EQ_INT(sd_codegen_count_ops(ctx, 1, &e, NULL, NULL), SD_EINVAL);
+    CHECK_EQ_INT(sd_codegen_count_ops(ctx, 1, NULL, NULL, &o), SD_EINVAL);
+    CHECK_EQ_INT(sd_codegen_count_ops(NULL, 1, &e, NULL, &o), SD_EINVAL);
     sd_ctx_free(ctx);
 }
 
@@ -81,7 +81,7 @@ TEST(matches_stats)
         sd_function_stats st[SD_CODEGEN_NFUNCS];
         sd_op_counts o;
         CHECK_EQ_INT(sd_codegen_stats(d, NULL, st), SD_OK);
-        CHECK_EQ_INT(sd_codegen_count_ops(ctx, d->n, d->G, 0, &o), SD_OK);
+        CHECK_EQ_INT(sd_codegen_count_ops(ctx, d->n, d->G, NULL, &o), SD_OK);
         CHECK(total(&o) >= total(&st[2].ops));
         if (!d->G_compact) CHECK_EQ_INT(total(&o), total(&st[2].ops));
         /* the targets for the PUMA 560 with numeric parameters */

@@ -177,7 +177,7 @@ static int generate(const char *path, int run, outputs *o)
         sd_buf_init(&b2, ctx);
         sd_buf_init(&b3, ctx);
         if (sd_codegen_c(d, NULL, &b1) == SD_OK && sd_emit_text(d, &b2) == SD_OK &&
-            sd_emit_latex(d, 1, &b3) == SD_OK) {
+            sd_emit_latex(d, &(sd_latex_opts){.standalone = 1}, &b3) == SD_OK) {
             o->c = dup_buf(&b1, &o->nc);
             o->text = dup_buf(&b2, &o->ntext);
             o->latex = dup_buf(&b3, &o->nlatex);

@@ -146,7 +146,7 @@ TEST(names_are_not_labels)
     test_fixture f;
     const char *t;
     CHECK(test_fixture_open(&f, "t.sdm", src, 1));
-    CHECK(f.d && sd_emit_latex(f.d, 0, &f.b) == SD_OK);
+    CHECK(f.d && sd_emit_latex(f.d, NULL, &f.b) == SD_OK);
     t = f.b.data ? f.b.data : "";
     CHECK(strstr(t, "\\mathbf{M}_{12} &= ") != NULL);
     CHECK(strstr(t, "\\mathbf{M}(q) = ") != NULL);

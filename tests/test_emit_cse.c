@@ -67,7 +67,7 @@ static char *emit(const sd_dynamics *d, int latex)
     char *r = NULL;
     sd_status st;
     sd_buf_init(&b, d->ctx);
-    st = latex ? sd_emit_latex(d, 1, &b) : sd_emit_text(d, &b);
+    st = latex ? sd_emit_latex(d, &(sd_latex_opts){.standalone = 1}, &b) : sd_emit_text(d, &b);
     if (st == SD_OK && b.data && (r = malloc(b.len + 1)) != NULL) memcpy(r, b.data, b.len + 1);
     sd_buf_free(&b);
     return r;

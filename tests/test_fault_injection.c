@@ -116,7 +116,7 @@ static run_result run_pipeline(fault_alloc *fa)
     if (ok) {
         sd_buf b;
         sd_buf_init(&b, ctx);
-        ok = sd_emit_latex(d, 1, &b) == SD_OK && !b.failed && b.len > 0;
+        ok = sd_emit_latex(d, &(sd_latex_opts){.standalone = 1}, &b) == SD_OK && !b.failed && b.len > 0;
         sd_buf_free(&b);
     }
     r.ok = ok;

@@ -298,20 +298,20 @@ TEST(test_base_emit_beta)
         CHECK_EQ_INT(b->nbase, 6);
         for (size_t j = 0; j < 6 && j < b->nbase; j++) {
             out.len = 0;
-            CHECK_EQ_INT(sd_base_emit_beta(b, j, 0, &out), SD_OK);
+            CHECK_EQ_INT(sd_base_emit_beta(b, j, NULL, &out), SD_OK);
             CHECK_STR(out.data, want[j]);
         }
         out.len = 0;
-        CHECK_EQ_INT(sd_base_emit_beta(b, 2, 1, &out), SD_OK);
+        CHECK_EQ_INT(sd_base_emit_beta(b, 2, &(sd_print_opts){SD_FORMAT_LATEX}, &out), SD_OK);
         CHECK_STR(out.data, "\\mathit{Izz}_{\\mathrm{mass1}} - a_{1}^{2} "
                             "(m_{\\mathrm{mass1}} + m_{\\mathrm{mass2}})");
         out.len = 0;
-        CHECK_EQ_INT(sd_base_emit_beta(b, b->nbase, 0, &out), SD_EINVAL);
+        CHECK_EQ_INT(sd_base_emit_beta(b, b->nbase, NULL, &out), SD_EINVAL);
         CHECK(strstr(sd_ctx_errmsg(ctx), "no base parameter") != NULL);
         CHECK_EQ_INT(out.len, 0);
         sd_ctx_clear_error(ctx);
-        CHECK_EQ_INT(sd_base_emit_beta(NULL, 0, 0, &out), SD_EINVAL);
-        CHECK_EQ_INT(sd_base_emit_beta(b, 0, 0, NULL), SD_EINVAL);
+        CHECK_EQ_INT(sd_base_emit_beta(NULL, 0, NULL, &out), SD_EINVAL);
+        CHECK_EQ_INT(sd_base_emit_beta(b, 0, NULL, NULL), SD_EINVAL);
     }
     sd_buf_free(&out);
     sd_base_free(b);
@@ -486,7 +486,7 @@ TEST(test_identify_puma)
             CHECK(res->cond > 1 && res->cond < 1e6);
             printf("puma560 clean: worst beta error %.1e, cond %.1f\n", worst, res->cond);
         }
-        sd_identify_result_free(c.ctx, res);
+        sd_identify_result_free(res);
         free(clean);
 
         char *noisy = simulate(o, 1000, 0.01, 0, 0.05, 1);
@@ -505,7 +505,7 @@ TEST(test_identify_puma)
             printf("puma560 noisy (0.05 N m): max |error|/sigma %.2f, mean z^2 %.2f, residual %.2e\n",
                    zmax, chi, res->rel_residual);
         }
-        sd_identify_result_free(c.ctx, res);
+        sd_identify_result_free(res);
         free(noisy);
 
         /* joint 1 held still: its inertia about the vertical cannot show */
@@ -521,7 +521,7 @@ TEST(test_identify_puma)
             CHECK(nid == nb - res->rank);
             for (size_t j = 0; j < nb; j++) CHECK(isnan(res->beta[j]));
         }
-        sd_identify_result_free(c.ctx, res);
+        sd_identify_result_free(res);
         free(still);
     }
     ident_close(&c);
@@ -545,7 +545,7 @@ TEST(test_identify_filter)
                     CHECK_MSG(fabs(res->beta[j] / c.b->values[j] - 1) < 0.01, "filter: b%zu %g vs %g", j + 1,
                               res->beta[j], c.b->values[j]);
         }
-        sd_identify_result_free(c.ctx, res);
+        sd_identify_result_free(res);
         free(data);
     }
     ident_close(&c);

@@ -210,12 +210,12 @@ TEST(test_kinematics_puma)
     {
         sd_buf b;
         sd_buf_init(&b, ctx);
-        CHECK(sd_kinematics_emit(k, "link6", 0, &b) == SD_OK);
+        CHECK(sd_kinematics_emit(k, "link6", NULL, &b) == SD_OK);
         CHECK(b.data && strstr(b.data, "frame link6: pose") && strstr(b.data, "J[6,6] = ") && strstr(b.data, "Jdqd[6] = "));
         b.len = 0;
-        CHECK(sd_kinematics_emit(k, "link2,link6", 1, &b) == SD_OK);
+        CHECK(sd_kinematics_emit(k, "link2,link6", &(sd_print_opts){SD_FORMAT_LATEX}, &b) == SD_OK);
         CHECK(b.data && strstr(b.data, "T_{\\mathrm{link2}}") && strstr(b.data, "\\dot{J}_{\\mathrm{link6}}"));
-        CHECK(sd_kinematics_emit(k, "nosuch", 0, &b) == SD_EINVAL);
+        CHECK(sd_kinematics_emit(k, "nosuch", NULL, &b) == SD_EINVAL);
         CHECK(strstr(sd_ctx_errmsg(ctx), "no frame 'nosuch'") != NULL);
         sd_buf_free(&b);
     }

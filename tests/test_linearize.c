@@ -203,11 +203,11 @@ TEST(pendulum_textbook)
         at.value = "-pi/2";
         lin = sd_linearize(u.d, &lo);
         sd_buf_init(&b, u.ctx);
-        CHECK(lin && sd_linearization_print(lin, 0, &b) == SD_OK);
+        CHECK(lin && sd_linearization_print(lin, NULL, &b) == SD_OK);
         CHECK(b.data && strstr(b.data, "A[1,2] = 1\nA[2,1] = -g/l\nA[2,2] = -F/(l^2*m)\n"
                                        "B[1,1] = 0\nB[2,1] = 1/(l^2*m)\n"));
         b.len = 0;
-        CHECK(lin && sd_linearization_print(lin, 1, &b) == SD_OK);
+        CHECK(lin && sd_linearization_print(lin, &(sd_print_opts){SD_FORMAT_LATEX}, &b) == SD_OK);
         CHECK(b.data && strstr(b.data, "A = \\begin{bmatrix}") && strstr(b.data, "\\frac{g}{l}"));
         sd_buf_free(&b);
         sd_linearization_free(lin);

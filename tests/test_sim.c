@@ -142,7 +142,7 @@ TEST(energy_conservation_lecture)
             memset(&o, 0, sizeof o);
             o.t_end = 2;
             o.h = r ? 0.025 : 0.05;
-            CHECK_EQ_INT(sd_simulate(u.s, &o, q0, qd0, &tr), SD_OK);
+            CHECK_EQ_INT(sd_system_simulate(u.s, q0, qd0, &o, &tr), SD_OK);
             drift[r] = tr ? max_drift(tr) / energy_scale(tr) : 1;
             sd_trajectory_free(tr);
         }
@@ -161,7 +161,7 @@ TEST(energy_conservation_lecture)
             o.method = SD_SIM_DOPRI5;
             o.rtol = 1e-9;
             o.atol = 1e-12;
-            CHECK_EQ_INT(sd_simulate(u.s, &o, q0, qd0, &tr), SD_OK);
+            CHECK_EQ_INT(sd_system_simulate(u.s, q0, qd0, &o, &tr), SD_OK);
             if (tr) {
                 double dr = max_drift(tr) / energy_scale(tr);
                 CHECK_MSG(dr < 100 * o.rtol, "%s: DOPRI5 drift %.3g", path, dr);
@@ -230,7 +230,7 @@ TEST(pendulum_periods)
         o.method = SD_SIM_DOPRI5;
         o.rtol = 1e-11;
         o.atol = 1e-14;
-        CHECK_EQ_INT(sd_simulate(u.s, &o, &q0, &qd0, &tr), SD_OK);
+        CHECK_EQ_INT(sd_system_simulate(u.s, &q0, &qd0, &o, &tr), SD_OK);
         if (tr && crossings(tr, tc, 3) >= 3) {
             double period = (tc[2] - tc[0]) / 2;
             CHECK_MSG(fabs(period - expect) < 1e-7 * expect, "amplitude %g: period %.12g, %.12g",
@@ -272,7 +272,7 @@ TEST(damped_oscillator_analytic)
         o.method = r ? SD_SIM_DOPRI5 : SD_SIM_RK4;
         o.rtol = 1e-11;
         o.atol = 1e-13;
-        CHECK_EQ_INT(sd_simulate(u.s, &o, &x0, &v0, &tr), SD_OK);
+        CHECK_EQ_INT(sd_system_simulate(u.s, &x0, &v0, &o, &tr), SD_OK);
         if (!tr)
             continue;
         for (i = 0; i < tr->npoints; i++) {
@@ -332,7 +332,7 @@ TEST(double_pendulum_long_double_reference)
     o.method = SD_SIM_DOPRI5;
     o.rtol = 1e-12;
     o.atol = 1e-14;
-    CHECK_EQ_INT(sd_simulate(u.s, &o, q0, qd0, &tr), SD_OK);
+    CHECK_EQ_INT(sd_system_simulate(u.s, q0, qd0, &o, &tr), SD_OK);
     if (!tr) {
         setup_free(&u);
         return;
@@ -482,7 +482,7 @@ TEST(svg_parses_with_panels_labels_points)
     memset(&o, 0, sizeof o);
     o.t_end = 1;
     o.h = 0.01;
-    CHECK_EQ_INT(sd_simulate(u.s, &o, q0, qd0, &tr), SD_OK);
+    CHECK_EQ_INT(sd_system_simulate(u.s, q0, qd0, &o, &tr), SD_OK);
     if (tr) {
         CHECK_EQ_INT(tr->npoints, 101);
         check_svg(tr, "q1 [m], q2 [rad]", "q1_dot [m/s], q2_dot [rad/s]", 101);
@@ -491,7 +491,7 @@ TEST(svg_parses_with_panels_labels_points)
     /* 5001 points: every 3rd (ceil(5000/2000)) and the last one. */
     o.t_end = 5;
     o.h = 0.001;
-    CHECK_EQ_INT(sd_simulate(u.s, &o, q0, qd0, &tr), SD_OK);
+    CHECK_EQ_INT(sd_system_simulate(u.s, q0, qd0, &o, &tr), SD_OK);
     if (tr)
         check_svg(tr, "q1 [m], q2 [rad]", "q1_dot [m/s], q2_dot [rad/s]", 1668);
     sd_trajectory_free(tr);
@@ -515,7 +515,7 @@ TEST(csv_round_trips)
     o.t_end = 0.5;
     o.h = 0.01;
     o.method = SD_SIM_DOPRI5;
-    CHECK_EQ_INT(sd_simulate(u.s, &o, q0, NULL, &tr), SD_OK);
+    CHECK_EQ_INT(sd_system_simulate(u.s, q0, NULL, &o, &tr), SD_OK);
     sd_buf_init(&b, u.ctx);
     if (tr && sd_trajectory_csv(tr, &b) == SD_OK) {
         const char *p = b.data;
@@ -568,7 +568,7 @@ TEST(errors_are_clear_and_leave_nothing)
         static const sd_named_value pv[] = {{"m", "-1"}, {"k", "1"}};
         CHECK(setup_make(&u, "s.sdm", spring, 2, pv, 0, NULL) == 0);
         memset(&o, 0, sizeof o);
-        CHECK_EQ_INT(sd_simulate(u.s, &o, &x0, &v0, &tr), SD_EDOMAIN);
+        CHECK_EQ_INT(sd_system_simulate(u.s, &x0, &v0, &o, &tr), SD_EDOMAIN);
         CHECK(tr == NULL);
         CHECK(strstr(sd_ctx_errmsg(u.ctx), "not positive definite") != NULL);
         CHECK(strstr(sd_ctx_errmsg(u.ctx), "t = 0, x = 1") != NULL);
@@ -581,7 +581,7 @@ TEST(errors_are_clear_and_leave_nothing)
         CHECK(setup_make(&u, "s.sdm", spring, 2, pv, 1, tv) == 0);
         memset(&o, 0, sizeof o);
         o.h = 0.1;
-        CHECK_EQ_INT(sd_simulate(u.s, &o, &x0, &v0, &tr), SD_EOVERFLOW);
+        CHECK_EQ_INT(sd_system_simulate(u.s, &x0, &v0, &o, &tr), SD_EOVERFLOW);
         CHECK(tr == NULL);
         CHECK(strstr(sd_ctx_errmsg(u.ctx), "non-finite") != NULL);
         CHECK(strstr(sd_ctx_errmsg(u.ctx), "t = 0.5") != NULL);
@@ -597,7 +597,7 @@ TEST(errors_are_clear_and_leave_nothing)
         o.t_end = 2;
         o.h = 0.25;
         o.method = SD_SIM_DOPRI5;
-        s = sd_simulate(u.s, &o, &x0, &v0, &tr);
+        s = sd_system_simulate(u.s, &x0, &v0, &o, &tr);
         CHECK(s == SD_EDOMAIN || s == SD_EOVERFLOW);
         {
             const char *msg = sd_ctx_errmsg(u.ctx), *at = strstr(msg, " at t = ");

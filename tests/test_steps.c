@@ -108,8 +108,8 @@ static void check_document(const char *path, sd_dynamics *d)
     const char *eqs;
     sd_buf_init(&a, ctx);
     sd_buf_init(&b, ctx);
-    CHECK_MSG(sd_emit_latex_steps(d, 1, &a) == SD_OK, "%s: %s", path, sd_ctx_errmsg(ctx));
-    CHECK(sd_emit_latex_steps(d, 1, &b) == SD_OK);
+    CHECK_MSG(sd_emit_latex_steps(d, &(sd_latex_opts){.standalone = 1}, &a) == SD_OK, "%s: %s", path, sd_ctx_errmsg(ctx));
+    CHECK(sd_emit_latex_steps(d, &(sd_latex_opts){.standalone = 1}, &b) == SD_OK);
     CHECK_MSG(a.len == b.len && a.data && b.data && memcmp(a.data, b.data, a.len) == 0, "%s: not deterministic",
               path);
     CHECK(a.data && strstr(a.data, "\\documentclass{article}") == a.data);
@@ -173,13 +173,13 @@ TEST(test_steps_fragment)
                       "point cart_1 mass m at x, 0, 0\npotential 1/2*k*x^2\n";
     CHECK(test_fixture_open(&f, "odd.sdm", src, 1));
     if (f.d) {
-        CHECK(sd_emit_latex_steps(f.d, 0, &f.b) == SD_OK);
+        CHECK(sd_emit_latex_steps(f.d, NULL, &f.b) == SD_OK);
         CHECK(f.b.data && strstr(f.b.data, "\\documentclass") == NULL);
         CHECK(f.b.data && strstr(f.b.data, "\\texttt{cart\\_1}") != NULL);
         CHECK(f.b.data && strstr(f.b.data, "odd\\_name") != NULL);
         CHECK(f.b.data && strstr(f.b.data, "U_{\\mathrm{P}}") != NULL);
     }
-    CHECK(sd_emit_latex_steps(NULL, 0, &f.b) == SD_EINVAL);
+    CHECK(sd_emit_latex_steps(NULL, NULL, &f.b) == SD_EINVAL);
     test_fixture_close(&f);
 }
 

@@ -165,7 +165,7 @@ TEST(roundtrip_own_output)
             }
             sd_buf_init(&out, ctx);
             sd_buf_init(&rep, ctx);
-            st = mode ? sd_emit_latex(d, 0, &out) : sd_emit_text(d, &out);
+            st = mode ? sd_emit_latex(d, NULL, &out) : sd_emit_text(d, &out);
             CHECK(st == SD_OK);
             st = sd_verify(d, out.data, out.len, NULL, &rep, &sum);
             CHECK_MSG(st == SD_OK, "%s %s: %s", models[k], mode ? "latex" : "text",

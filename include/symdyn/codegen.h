@@ -104,11 +104,12 @@ SD_API sd_status sd_codegen_stats_n(const sd_dynamics *d, const sd_codegen_opts 
 /* Operations the generator's lowering needs to evaluate these roots together
  * (shared work counted once), with exactly the lowering of the emitted code:
  * the same figures sd_codegen_stats reports for a function computing these
- * roots.  Every symbol counts as an input (a free variable); NULL roots are
- * zeros.  use_float as in sd_codegen_opts.  Lets a caller choose among
- * equivalent forms of an expression by what the generator will emit. */
-SD_API sd_status sd_codegen_count_ops(sd_ctx *ctx, size_t n, sd_expr *const *roots, int use_float,
-                                      sd_op_counts *out);
+ * roots generated with opts (of which only use_float changes these counts;
+ * NULL: the defaults, double).  Every symbol counts as an input (a free
+ * variable); NULL roots are zeros.  Lets a caller choose among equivalent
+ * forms of an expression by what the generator will emit. */
+SD_API sd_status sd_codegen_count_ops(sd_ctx *ctx, size_t n, sd_expr *const *roots,
+                                      const sd_codegen_opts *opts, sd_op_counts *out);
 
 #ifdef __cplusplus
 }

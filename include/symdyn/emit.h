@@ -18,13 +18,19 @@
 extern "C" {
 #endif
 
+/* The LaTeX documents' options (sd_emit_latex, sd_emit_latex_steps); NULL
+ * or zeroed: the body alone, for \input into the reader's own document. */
+typedef struct sd_latex_opts {
+    int standalone; /* 1: a whole document for pdflatex (preamble, \begin{document}) */
+} sd_latex_opts;
+
 /* `NAME = expr` lines (T, U, L, M[i,j], C[i,j], G[i], D[i], tau[i]) in the
  * syntax of sd_parse, indices from 1. */
 SD_API sd_status sd_emit_text(const sd_dynamics *d, sd_buf *out);
 
 /* The Lagrangian, M, C, G (and D) as bmatrix and each equation of motion, in
- * amsmath LaTeX; standalone != 0 gives a whole document for pdflatex. */
-SD_API sd_status sd_emit_latex(const sd_dynamics *d, int standalone, sd_buf *out);
+ * amsmath LaTeX. */
+SD_API sd_status sd_emit_latex(const sd_dynamics *d, const sd_latex_opts *opts, sd_buf *out);
 
 /* The derivation step by step, as a lecture derives by hand (src/codegen/
  * steps.c): the coordinates and parameters; per body the position of its
@@ -35,8 +41,9 @@ SD_API sd_status sd_emit_latex(const sd_dynamics *d, int standalone, sd_buf *out
  * Numbered displays, compact forms; an expression too long to read (a
  * spatial arm's) is stated in named quantities instead.  d must come from
  * sd_model_derive with its model still alive (compact forms are used where
- * derived); standalone != 0 gives a whole document for pdflatex. */
-SD_API sd_status sd_emit_latex_steps(const sd_dynamics *d, int standalone, sd_buf *out);
+ * derived). */
+SD_API sd_status sd_emit_latex_steps(const sd_dynamics *d, const sd_latex_opts *opts,
+                                     sd_buf *out);
 
 #ifdef __cplusplus
 }

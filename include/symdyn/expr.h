@@ -38,23 +38,38 @@
  *    reported by sd_expr_eval_errmsg (an unbound symbol is an answer about
  *    the caller's bindings, not a failure of the context).
  *  - Options: an options struct may be NULL; a zeroed one means the same,
- *    the defaults (every field's 0 is its default).
- *  - Arguments: the object worked on first, inputs next, outputs last (an
- *    sd_buf to append to, an array or struct to fill).  The printers
- *    sd_print_text / _latex / _c / _c_number keep their older order (the
- *    buffer first): changing it would silently break every caller.
+ *    the defaults (every field's 0 is its default).  A choice of how to
+ *    work is a field of such a struct, never an int flag among the
+ *    arguments (sd_print_opts: text or LaTeX; sd_latex_opts: a whole
+ *    document; sd_codegen_opts: float), so that it has a name at the call
+ *    and a field can be added with 0 meaning "as before".
+ *  - Arguments: the object worked on first, inputs next, then the options,
+ *    outputs last (an sd_buf to append to, an array or struct to fill).  The
+ *    printers sd_print_text / _latex / _c / _c_number keep their older order
+ *    (the buffer first) and sd_print_c_number its use_float flag: changing
+ *    them would silently break every caller.
  *  - const: an input the function only reads is const.  Expressions are
  *    immutable through every handle, so an inspector that takes a
  *    `const sd_expr *` returns the plain `sd_expr *` of a child: the node is
  *    no more writable for it.  Everything else a const input yields is const.
  *  - NULL: builders accept NULL arguments and return NULL (so a nested
- *    expression needs one check); free functions accept NULL; an inspector
- *    given NULL returns 0 / NULL / SD_NUM's zero value as documented at it.
+ *    expression needs one check); free functions take the object alone and
+ *    accept NULL; an inspector given NULL returns 0 / NULL / SD_NUM's zero
+ *    value as documented at it; a NULL required argument of any other
+ *    function is SD_EINVAL (with the message in the context where the
+ *    function can reach one).
  *  - Lifetimes: nodes, symbols' names and memo tables live until
  *    sd_ctx_free; an object (sd_model, sd_dynamics, sd_buf) lives until its
  *    own free function and must not outlive its context; a returned string
  *    belongs to the object that returned it and lives as long as it
  *    (sd_ctx_errmsg: until the next error or sd_ctx_clear_error).
+ *  - Old names: where a call had to change, either every old call still
+ *    means the same (a literal 0 for a flag is the NULL options, the
+ *    defaults, as 0 was) or a C compiler must report it (an argument more
+ *    or fewer, an int where a pointer is now) and the name stays; or the
+ *    function got a new name and the old one stays as an SD_DEPRECATED
+ *    wrapper that means what it meant.  docs/api.md, "Changes in 0.2",
+ *    lists them.
  */
 #ifndef SYMDYN_EXPR_H
 #define SYMDYN_EXPR_H
@@ -72,6 +87,14 @@ extern "C" {
 #define SD_API __attribute__((visibility("default")))
 #else
 #define SD_API
+#endif
+
+/* Marks an old name kept for its callers: they compile and run as before,
+ * with a warning that names the replacement (docs/api.md, "Changes in 0.2"). */
+#if defined(__GNUC__)
+#define SD_DEPRECATED(msg) __attribute__((deprecated(msg)))
+#else
+#define SD_DEPRECATED(msg)
 #endif
 
 /* ------------------------------------------------------------------------ */
@@ -450,6 +473,16 @@ SD_API sd_status sd_print_c(sd_buf *buf, const sd_expr *e, const sd_c_opts *opts
  * SD_REAL, pi) is SD_EINVAL.  (It used to return void: a caller that
  * ignores the status is unchanged.) */
 SD_API sd_status sd_print_c_number(sd_buf *buf, const sd_expr *num, int use_float);
+
+/* The listings of results that come as text or LaTeX (sd_kinematics_emit,
+ * sd_base_emit_beta, sd_linearization_print). */
+typedef enum sd_format {
+    SD_FORMAT_TEXT = 0, /* lines in the syntax of sd_parse (the default) */
+    SD_FORMAT_LATEX     /* amsmath LaTeX */
+} sd_format;
+typedef struct sd_print_opts {
+    sd_format format; /* another value is SD_EINVAL */
+} sd_print_opts;
 
 /* ------------------------------------------------------------------------ */
 /* Additions of the core                                                     */

@@ -95,13 +95,15 @@ SD_API sd_base *sd_regressor_base(const sd_regressor *r, const sd_base_opts *opt
 SD_API void sd_base_free(sd_base *b);
 
 /* beta_j (j < nbase) = row j of K times pi, appended to buf as plain text
- * (latex 0) or LaTeX (latex != 0: the right side of an align* row, broken
- * into rows of about 60 characters), the standard parameters of equal
+ * (opts->format SD_FORMAT_TEXT, NULL opts) or LaTeX (SD_FORMAT_LATEX: the
+ * right side of an align* row, broken into rows of about 60 characters),
+ * the standard parameters of equal
  * coefficient grouped as a textbook writes them:
  * Izz_body2 - 0.18645124*(m_body2 + m_body3), the parameter beta_j is
  * named after first, exact decimal coefficients where the rational is one.
  * What `symdyn base` prints.  SD_EINVAL for j out of range. */
-SD_API sd_status sd_base_emit_beta(const sd_base *b, size_t j, int latex, sd_buf *buf);
+SD_API sd_status sd_base_emit_beta(const sd_base *b, size_t j, const sd_print_opts *opts,
+                                   sd_buf *buf);
 
 /* Numeric values at one state: Y (n x nstd) or Y_b (n x nbase) and tau0
  * (n; may be NULL).  The model's parameters that Y needs take params[i]
@@ -158,6 +160,7 @@ typedef struct sd_identify_opts {
 } sd_identify_opts;
 
 typedef struct sd_identify_result {
+    sd_ctx *ctx;       /* the context it was allocated in (sd_identify_result_free) */
     size_t nbase, nsamples;
     double *beta;      /* nbase; NaN where not identifiable */
     double *sigma;     /* nbase standard deviations; NaN where not identifiable */
@@ -173,7 +176,10 @@ typedef struct sd_identify_result {
 SD_API sd_identify_result *sd_identify(const sd_base *b, const double *params,
                                        const sd_table *t, const char *path,
                                        const sd_identify_opts *opts);
-SD_API void sd_identify_result_free(sd_ctx *ctx, sd_identify_result *r);
+/* Frees the result (NULL allowed), as every other *_free: by itself, from
+ * the context it records.  (It used to take the context too: such a call no
+ * longer compiles.) */
+SD_API void sd_identify_result_free(sd_identify_result *r);
 
 #ifdef __cplusplus
 }

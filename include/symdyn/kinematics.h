@@ -57,10 +57,11 @@ typedef struct sd_kinematics {
 SD_API sd_kinematics *sd_model_kinematics(const sd_model *m, const sd_kinematics_opts *opts);
 SD_API void sd_kinematics_free(sd_kinematics *k);
 
-/* Text (or LaTeX with latex != 0) of the frames named in the
- * comma-separated list `names` (NULL: every frame), appended to buf.  An
- * unknown name is SD_EINVAL. */
-SD_API sd_status sd_kinematics_emit(const sd_kinematics *k, const char *names, int latex, sd_buf *buf);
+/* T, J and Jdqd of the frames named in the comma-separated list `names`
+ * (NULL: every frame) as text or LaTeX (opts->format; NULL: text), appended
+ * to buf.  An unknown name is SD_EINVAL. */
+SD_API sd_status sd_kinematics_emit(const sd_kinematics *k, const char *names,
+                                    const sd_print_opts *opts, sd_buf *buf);
 
 #ifdef __cplusplus
 }

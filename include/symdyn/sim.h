@@ -56,8 +56,12 @@ SD_API sd_system *sd_system_new(const sd_dynamics *d, const sd_system_opts *opts
 SD_API void sd_system_free(sd_system *s); /* NULL allowed */
 SD_API size_t sd_system_n(const sd_system *s);
 
-/* Numeric value of parameter i of the model in this system. */
-SD_API double sd_system_param(const sd_system *s, size_t i);
+/* *out = the numeric value of parameter i of the model in this system (i <
+ * sd_model_nparams).  i out of range is SD_EINVAL with the message in the
+ * context, and *out is left alone; NULL s or out is SD_EINVAL.  (It used to
+ * return the value, NaN for a bad i: a call with two arguments no longer
+ * compiles.) */
+SD_API sd_status sd_system_param(const sd_system *s, size_t i, double *out);
 
 /* qdd = M^-1 (tau(t, q, qd) - C qd - G - D) by a Cholesky factorisation.
  * Each array has n entries.  M not positive definite is SD_EDOMAIN, a
@@ -102,13 +106,18 @@ typedef struct sd_trajectory {
     size_t nsteps, nrejected; /* integrator steps taken and rejected */
 } sd_trajectory;
 
-/* Integrates from (q0, qd0) (n entries each; NULL: zeros).  On any failure
- * (M not positive definite, non-finite value, DOPRI5 step below 1e-12 of
- * the time scale, more than 10^8 steps, interrupted) returns the status
- * with a message giving the time and state, *out NULL: no partial motion,
- * never a NaN row. */
+/* Integrates from (q0, qd0) (n entries each; NULL: zeros) with opts (NULL:
+ * the defaults).  On any failure (M not positive definite, non-finite
+ * value, DOPRI5 step below 1e-12 of the time scale, more than 10^8 steps,
+ * interrupted) returns the status with a message giving the time and
+ * state, *out NULL: no partial motion, never a NaN row. */
+SD_API sd_status sd_system_simulate(sd_system *s, const double *q0, const double *qd0,
+                                    const sd_sim_opts *opts, sd_trajectory **out);
+/* The old name and order (the options before the initial state), kept so
+ * that its callers run unchanged: sd_system_simulate(s, q0, qd0, opts, out). */
 SD_API sd_status sd_simulate(sd_system *s, const sd_sim_opts *opts, const double *q0,
-                             const double *qd0, sd_trajectory **out);
+                             const double *qd0, sd_trajectory **out)
+    SD_DEPRECATED("use sd_system_simulate(s, q0, qd0, opts, out)");
 SD_API void sd_trajectory_free(sd_trajectory *tr); /* NULL allowed */
 
 /* Initial coordinates and velocities from sd_named_value pairs (names of
@@ -175,8 +184,10 @@ SD_API sd_linearization *sd_linearize(const sd_dynamics *d, const sd_lin_opts *o
 SD_API void sd_linearization_free(sd_linearization *lin); /* NULL allowed */
 
 /* `A[i,j] = expr` and `B[i,j] = expr` lines (indices from 1, every entry),
- * or with latex != 0 two amsmath bmatrix equations. */
-SD_API sd_status sd_linearization_print(const sd_linearization *lin, int latex, sd_buf *out);
+ * or with opts->format SD_FORMAT_LATEX two amsmath bmatrix equations (NULL
+ * opts: the lines). */
+SD_API sd_status sd_linearization_print(const sd_linearization *lin, const sd_print_opts *opts,
+                                        sd_buf *out);
 
 /* ------------------------------------------------------------------------ */
 /* Derivatives of the dynamics (src/control/derivatives.c)                   */

@@ -8,7 +8,7 @@
 #include "symdyn/expr.h"
 
 #define SD_VERSION_MAJOR 0
-#define SD_VERSION_MINOR 1
+#define SD_VERSION_MINOR 2
 #define SD_VERSION_PATCH 0
 #define SD__VERSION_STR(x) #x
 #define SD__VERSION_XSTR(x) SD__VERSION_STR(x)

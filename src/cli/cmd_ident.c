@@ -21,6 +21,8 @@
 #include "cmd_ident.h"
 #include "symdyn/symdyn.h"
 
+static const sd_print_opts latex_format = {SD_FORMAT_LATEX};
+
 /* Removes a standalone document's \end{document} from out (returns 1 if
  * there was one) so that more sections go into its body. */
 static int open_document(sd_buf *out, int latex)
@@ -49,7 +51,7 @@ static void put_base(sd_buf *out, const sd_model *m, const sd_base *B, int latex
         sd_buf_puts(out, "\\begin{align*}\n");
         for (j = 0; j < B->nbase; j++) {
             sd_buf_printf(out, "\\beta_{%zu} &= ", j + 1);
-            sd_base_emit_beta(B, j, 1, out);
+            sd_base_emit_beta(B, j, &latex_format, out);
             sd_buf_puts(out, j + 1 < B->nbase ? " \\\\\n" : "\n");
         }
         sd_buf_puts(out, "\\end{align*}\n");
@@ -68,7 +70,7 @@ static void put_base(sd_buf *out, const sd_model *m, const sd_base *B, int latex
         sd_buf_puts(out, "\nbase parameters beta = K pi (tau = Y_b beta + tau0):\n");
         for (j = 0; j < B->nbase; j++) {
             sd_buf_printf(out, "  b%-3zu = ", j + 1);
-            sd_base_emit_beta(B, j, 0, out);
+            sd_base_emit_beta(B, j, NULL, out);
             if (!isnan(B->values[j])) {
                 sd_buf_puts(out, "  = ");
                 sd_buf_printf(out, "%.10g", B->values[j]);
@@ -323,7 +325,7 @@ int sd__cli_identify(int argc, char **argv)
     if (rc == 0) advise(data, r, B, res);
 done:
     sd_buf_free(&out);
-    sd_identify_result_free(ctx, res);
+    sd_identify_result_free(res);
     sd_table_free(t);
     sd_base_free(B);
     sd_regressor_free(r);
@@ -341,7 +343,7 @@ sd_status sd__cli_frames(sd_model *m, const char *names, int latex, sd_buf *out)
     if (!k) return sd_ctx_status(sd_model_ctx(m));
     was_open = open_document(out, latex);
     sd_buf_puts(out, "\n");
-    s = sd_kinematics_emit(k, names, latex, out);
+    s = sd_kinematics_emit(k, names, latex ? &latex_format : NULL, out);
     close_document(out, was_open);
     sd_kinematics_free(k);
     return s;

@@ -361,7 +361,7 @@ static int do_simulate(const sim_args *a, sd_dynamics *d)
         o.progress = show_progress;
         o.progress_ud = &pr;
     }
-    if (sd_simulate(sys, &o, q0, qd0, &tr) != SD_OK) {
+    if (sd_system_simulate(sys, q0, qd0, &o, &tr) != SD_OK) {
         if (pr.shown)
             fputc('\n', stderr);
         report_ctx_error(ctx, a->model, "simulate");
@@ -415,6 +415,7 @@ static int do_linearize(const sim_args *a, sd_dynamics *d)
     sd_ctx *ctx = d->ctx;
     sd_lin_opts lo;
     sd_linearization *lin;
+    sd_print_opts po = {a->latex ? SD_FORMAT_LATEX : SD_FORMAT_TEXT};
     sd_buf out;
     int rc = EXIT_INPUT;
 
@@ -439,7 +440,7 @@ static int do_linearize(const sim_args *a, sd_dynamics *d)
                 "are numeric, with the parameters' default values\n",
                 d->n, SD_LIN_SYMBOLIC_MAX);
     sd_buf_init(&out, ctx);
-    if (sd_linearization_print(lin, a->latex, &out) == SD_OK && !out.failed)
+    if (sd_linearization_print(lin, &po, &out) == SD_OK && !out.failed)
         rc = write_stdout(out.data ? out.data : "", out.len);
     else
         report_ctx_error(ctx, a->model, "linearize");

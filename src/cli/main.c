@@ -928,13 +928,15 @@ static int command_output(const options *o, sd_model *m, sd_dynamics *d, sd_buf 
         if (s == SD_OK && o->base)
             s = sd__cli_base_emit(m, 0, out);
         break;
-    case CMD_LATEX:
-        s = o->steps ? sd_emit_latex_steps(d, o->standalone, out) : sd_emit_latex(d, o->standalone, out);
+    case CMD_LATEX: {
+        sd_latex_opts lo = {o->standalone};
+        s = o->steps ? sd_emit_latex_steps(d, &lo, out) : sd_emit_latex(d, &lo, out);
         if (s == SD_OK && o->frames)
             s = sd__cli_frames(m, o->frames, 1, out);
         if (s == SD_OK && o->base)
             s = sd__cli_base_emit(m, 1, out);
         break;
+    }
     case CMD_C:
         s = emit_header(o, d, out, err);
         break;

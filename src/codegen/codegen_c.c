@@ -1092,11 +1092,11 @@ sd_status sd_codegen_stats(const sd_dynamics *d, const sd_codegen_opts *opts,
     return sd_codegen_stats_n(d, &fixed, SD_CODEGEN_NFUNCS, stats, NULL);
 }
 
-sd_status sd_codegen_count_ops(sd_ctx *ctx, size_t n, sd_expr *const *roots, int use_float,
-                               sd_op_counts *out)
+sd_status sd_codegen_count_ops(sd_ctx *ctx, size_t n, sd_expr *const *roots,
+                               const sd_codegen_opts *opts, sd_op_counts *out)
 {
     int over;
     if (!ctx) return SD_EINVAL;
     if (!out || (n && !roots)) return sd_ctx_error(ctx, SD_EINVAL, "codegen: NULL argument");
-    return sd__count_ops_below(ctx, n, roots, use_float, SIZE_MAX, out, &over);
+    return sd__count_ops_below(ctx, n, roots, opts && opts->use_float, SIZE_MAX, out, &over);
 }

@@ -124,7 +124,9 @@ static int recursive_pair(const gen *g, cg_extras *x, sd_expr ***dq, sd_expr ***
 static size_t pair_cost(const gen *g, size_t nn, sd_expr **roots)
 {
     sd_op_counts c;
-    if (sd_codegen_count_ops(g->ctx, 2 * nn, roots, g->fl, &c) != SD_OK) return (size_t)-1;
+    int over;
+    if (sd__count_ops_below(g->ctx, 2 * nn, roots, g->fl, SIZE_MAX, &c, &over) != SD_OK)
+        return (size_t)-1;
     return c.add + c.mul + c.div;
 }
 

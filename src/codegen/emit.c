@@ -601,8 +601,9 @@ static sd_status latex_body(const sd_dynamics *d, int standalone, sd_buf *out, c
     return out->failed ? SD_ENOMEM : SD_OK;
 }
 
-sd_status sd_emit_latex(const sd_dynamics *d, int standalone, sd_buf *out)
+sd_status sd_emit_latex(const sd_dynamics *d, const sd_latex_opts *opts, sd_buf *out)
 {
+    int standalone = opts && opts->standalone;
     size_t n, i, nroots = 0, nbuf;
     sd_expr **roots;
     latex_forms f;

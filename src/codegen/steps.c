@@ -528,8 +528,9 @@ static sd_status section_matrices(steps *s, const char *force)
     return s->out->failed ? SD_ENOMEM : SD_OK;
 }
 
-sd_status sd_emit_latex_steps(const sd_dynamics *d, int standalone, sd_buf *out)
+sd_status sd_emit_latex_steps(const sd_dynamics *d, const sd_latex_opts *opts, sd_buf *out)
 {
+    int standalone = opts && opts->standalone;
     steps s;
     sd__energy_parts parts;
     sd_status st;

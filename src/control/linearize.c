@@ -12,6 +12,7 @@
  * partial pivoting.
  */
 #include "symdyn/sim.h"
+#include "expr/print_opts.h"
 
 #include <math.h>
 #include <string.h>
@@ -451,10 +452,14 @@ static void put_entry(sd_buf *b, const sd_linearization *lin, int latex, int isA
     }
 }
 
-sd_status sd_linearization_print(const sd_linearization *lin, int latex, sd_buf *out)
+sd_status sd_linearization_print(const sd_linearization *lin, const sd_print_opts *opts,
+                                 sd_buf *out)
 {
     size_t n, i, j, mat;
+    int latex;
     if (!lin || !out)
+        return SD_EINVAL;
+    if ((latex = sd__print_latex(lin->ctx, opts, "sd_linearization_print")) < 0)
         return SD_EINVAL;
     n = lin->n;
     for (mat = 0; mat < 2; mat++) {

@@ -1,6 +1,7 @@
 /* print_common.c -- the printers' one walk and shared helpers (see
  * print_common.h). */
 #include "print_common.h"
+#include "print_opts.h"
 
 #include <math.h>
 #include <string.h>
@@ -163,4 +164,13 @@ sd_status sd__print_run(sd_buf *buf, const sd_expr *e, const sd__syntax *sx, con
     if (P.st != SD_OK) return P.st;
     if (buf->failed) return SD_ENOMEM;
     return SD_OK;
+}
+
+int sd__print_latex(sd_ctx *ctx, const sd_print_opts *opts, const char *who)
+{
+    if (!opts || opts->format == SD_FORMAT_TEXT) return 0;
+    if (opts->format == SD_FORMAT_LATEX) return 1;
+    sd_ctx_error(ctx, SD_EINVAL, "%s: unknown format %d (SD_FORMAT_TEXT or SD_FORMAT_LATEX)", who,
+                 (int)opts->format);
+    return -1;
 }

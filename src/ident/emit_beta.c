@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "symdyn/ident.h"
+#include "expr/print_opts.h"
 
 /* A coefficient of K (positive): exact decimals where the rational is one,
  * as a textbook prints a length squared (0.18645124, not 4661281/25000000). */
@@ -125,14 +126,16 @@ static void put_beta(sd_buf *out, const sd_base *B, size_t j, int latex, size_t 
     if (!nt) sd_buf_puts(out, "0");
 }
 
-sd_status sd_base_emit_beta(const sd_base *b, size_t j, int latex, sd_buf *buf)
+sd_status sd_base_emit_beta(const sd_base *b, size_t j, const sd_print_opts *opts, sd_buf *buf)
 {
     sd_ctx *ctx;
     size_t *order;
     unsigned char *done;
     size_t n;
+    int latex;
     if (!b || !buf) return SD_EINVAL;
     ctx = b->reg->ctx;
+    if ((latex = sd__print_latex(ctx, opts, "sd_base_emit_beta")) < 0) return SD_EINVAL;
     if (j >= b->nbase)
         return sd_ctx_error(ctx, SD_EINVAL, "sd_base_emit_beta: no base parameter %zu (of %zu)", j,
                             b->nbase);

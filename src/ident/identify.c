@@ -21,10 +21,12 @@
 
 #define DEFAULT_RANK_TOL 1e-8
 
-void sd_identify_result_free(sd_ctx *ctx, sd_identify_result *r)
+void sd_identify_result_free(sd_identify_result *r)
 {
+    sd_ctx *ctx;
     size_t nb;
     if (!r) return;
+    ctx = r->ctx;
     nb = r->nbase ? r->nbase : 1;
     if (r->beta) sd_ctx_dealloc(ctx, r->beta, nb * sizeof *r->beta);
     if (r->sigma) sd_ctx_dealloc(ctx, r->sigma, nb * sizeof *r->sigma);
@@ -189,6 +191,7 @@ sd_identify_result *sd_identify(const sd_base *b, const double *params, const sd
         goto fail;
     }
     res = sd__zalloc(ctx, 1, sizeof *res);
+    if (res) res->ctx = ctx;
     A = sd__zalloc(ctx, rows * nb, sizeof *A), B = sd__zalloc(ctx, rows, sizeof *B);
     Q = sd__zalloc(ctx, rows * nb, sizeof *Q), X = sd__zalloc(ctx, nb, sizeof *X);
     Rinv = sd__zalloc(ctx, nb * nb, sizeof *Rinv), nrm = sd__zalloc(ctx, nb, sizeof *nrm);
@@ -256,7 +259,7 @@ sd_identify_result *sd_identify(const sd_base *b, const double *params, const sd
     goto done;
 fail:
     if (sd_ctx_status(ctx) == SD_OK) sd_ctx_error(ctx, SD_ENOMEM, "out of memory");
-    sd_identify_result_free(ctx, res);
+    sd_identify_result_free(res);
     res = NULL;
 done:
     sd_ctx_dealloc(ctx, cq, 4 * n * sizeof *cq);

@@ -5,6 +5,7 @@
  * Jacobian, and dJ/dt qd by the total time derivative.
  */
 #include "symdyn/kinematics.h"
+#include "expr/print_opts.h"
 #include "ident/ident_internal.h" /* sd__ident_vec: the array helpers */
 #include "lagrange/frame_pose.h"
 #include "lagrange/model_internal.h"
@@ -162,10 +163,13 @@ static sd_status emit_frame(const sd_kinematics *k, const sd_frame_kin *fk, int 
     return sd_ctx_status(k->ctx);
 }
 
-sd_status sd_kinematics_emit(const sd_kinematics *k, const char *names, int latex, sd_buf *buf)
+sd_status sd_kinematics_emit(const sd_kinematics *k, const char *names, const sd_print_opts *opts,
+                             sd_buf *buf)
 {
     size_t f;
+    int latex;
     if (!k || !buf) return SD_EINVAL;
+    if ((latex = sd__print_latex(k->ctx, opts, "sd_kinematics_emit")) < 0) return SD_EINVAL;
     if (!names) {
         for (f = 0; f < k->nframes; f++)
             if (emit_frame(k, &k->frames[f], latex, buf) != SD_OK) break;

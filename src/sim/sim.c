@@ -58,9 +58,15 @@ size_t sd_system_n(const sd_system *s)
     return s ? s->n : 0;
 }
 
-double sd_system_param(const sd_system *s, size_t i)
+sd_status sd_system_param(const sd_system *s, size_t i, double *out)
 {
-    return s && i < s->np ? s->params[i] : NAN;
+    if (!s) return SD_EINVAL;
+    if (!out) return sd_ctx_error(s->ctx, SD_EINVAL, "sd_system_param: NULL output");
+    if (i >= s->np)
+        return sd_ctx_error(s->ctx, SD_EINVAL, "sd_system_param: no parameter %zu (the model has %zu)",
+                            i, s->np);
+    *out = s->params[i];
+    return SD_OK;
 }
 
 sd_system *sd_system_new(const sd_dynamics *d, const sd_system_opts *opts)
@@ -364,7 +370,7 @@ static const double DP_E[7] = {71.0 / 57600,      0, -71.0 / 16695, 71.0 / 1920,
                                -17253.0 / 339200, 22.0 / 525, -1.0 / 40};
 
 /* RK4 with the fixed step h, one step per output point.  w: the scratch of
- * sd_simulate, y (the state at t = 0, recorded) at its start. */
+ * sd_system_simulate, y (the state at t = 0, recorded) at its start. */
 static sd_status integrate_rk4(sd_system *s, const sd_sim_opts *o, sd_trajectory *tr,
                                size_t nsteps_out, double *w)
 {
@@ -407,8 +413,8 @@ static sd_status integrate_rk4(sd_system *s, const sd_sim_opts *o, sd_trajectory
 }
 
 /* Dormand-Prince 5(4) with error control and dense output at the output
- * points.  w: the scratch of sd_simulate, y (the state at t = 0, recorded) at
- * its start. */
+ * points.  w: the scratch of sd_system_simulate, y (the state at t = 0,
+ * recorded) at its start. */
 static sd_status integrate_dopri5(sd_system *s, const sd_sim_opts *o, sd_trajectory *tr,
                                   size_t nsteps_out, double *w)
 {
@@ -516,6 +522,12 @@ static sd_status integrate_dopri5(sd_system *s, const sd_sim_opts *o, sd_traject
 sd_status sd_simulate(sd_system *s, const sd_sim_opts *opts, const double *q0,
                       const double *qd0, sd_trajectory **out)
 {
+    return sd_system_simulate(s, q0, qd0, opts, out);
+}
+
+sd_status sd_system_simulate(sd_system *s, const double *q0, const double *qd0,
+                             const sd_sim_opts *opts, sd_trajectory **out)
+{
     sd_sim_opts o;
     sd_ctx *ctx;
     sd_trajectory *tr = NULL;
@@ -526,7 +538,7 @@ sd_status sd_simulate(sd_system *s, const sd_sim_opts *opts, const double *q0,
     if (out)
         *out = NULL;
     if (!s || !out)
-        return s ? sd_ctx_error(s->ctx, SD_EINVAL, "sd_simulate: NULL argument") : SD_EINVAL;
+        return s ? sd_ctx_error(s->ctx, SD_EINVAL, "sd_system_simulate: NULL argument") : SD_EINVAL;
     ctx = s->ctx;
     memset(&o, 0, sizeof o);
     if (opts)
