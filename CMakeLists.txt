@@ -151,8 +151,15 @@ if(SYMDYN_BUILD_SHARED)
   symdyn_setup_lib_target(symdyn_shared)
   target_compile_definitions(symdyn_shared PRIVATE SYMDYN_SHARED_BUILD)
   target_link_libraries(symdyn_shared PRIVATE $<BUILD_INTERFACE:symdyn_flags> PUBLIC m)
+  # Before 1.0 a minor version may break the ABI (0.2 did: sd_identify_result
+  # grew a field, signatures changed), so the soname carries it: libsymdyn.so.0.2.
+  if(PROJECT_VERSION_MAJOR EQUAL 0)
+    set(_symdyn_soversion ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+  else()
+    set(_symdyn_soversion ${PROJECT_VERSION_MAJOR})
+  endif()
   set_target_properties(symdyn_shared PROPERTIES OUTPUT_NAME symdyn EXPORT_NAME shared
-    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+    VERSION ${PROJECT_VERSION} SOVERSION ${_symdyn_soversion})
   add_library(symdyn::shared ALIAS symdyn_shared)
 endif()
 

@@ -39,8 +39,15 @@ set(SYMDYN_SIZEOF_VOID_P ${CMAKE_SIZEOF_VOID_P})
 configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/symdynConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/symdynConfig.cmake
   INSTALL_DESTINATION ${SYMDYN_INSTALL_CMAKEDIR})
+# Before 1.0 a minor version may change the API (0.2 did, docs/api.md), so a
+# request for 0.1 must not be met by 0.2.
+if(PROJECT_VERSION_MAJOR EQUAL 0)
+  set(_symdyn_compat SameMinorVersion)
+else()
+  set(_symdyn_compat SameMajorVersion)
+endif()
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/symdynConfigVersion.cmake
-  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion ARCH_INDEPENDENT)
+  VERSION ${PROJECT_VERSION} COMPATIBILITY ${_symdyn_compat} ARCH_INDEPENDENT)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/symdynConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/symdynConfigVersion.cmake
   ${CMAKE_CURRENT_LIST_DIR}/symdynGenerate.cmake
@@ -64,5 +71,7 @@ configure_file(${CMAKE_CURRENT_LIST_DIR}/symdyn.pc.in ${CMAKE_CURRENT_BINARY_DIR
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/symdyn.pc DESTINATION ${_symdyn_pcdir})
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/docs/symdyn.1)
-  install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/docs/symdyn.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+  # The version in its title comes from version.h, as everywhere else.
+  configure_file(${CMAKE_CURRENT_SOURCE_DIR}/docs/symdyn.1 ${CMAKE_CURRENT_BINARY_DIR}/symdyn.1 @ONLY)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/symdyn.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 endif()
