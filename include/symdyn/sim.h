@@ -124,7 +124,7 @@ SD_API void sd_trajectory_free(sd_trajectory *tr); /* NULL allowed */
  * coordinates for q, of coordinates or velocities (name_dot) for qd; the
  * values are constant expressions, parameters allowed).  Unlisted entries
  * are 0.  q0/qd0: n entries each, written only on SD_OK. */
-SD_API sd_status sd_system_initial_state(sd_system *s, size_t nq, const sd_named_value *q,
+SD_API sd_status sd_system_initial_state(const sd_system *s, size_t nq, const sd_named_value *q,
                                          size_t nqd, const sd_named_value *qd, double *q0,
                                          double *qd0);
 

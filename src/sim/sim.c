@@ -241,9 +241,8 @@ sd_status sd_system_forward(sd_system *s, double t, const double *q, const doubl
     return SD_OK;
 }
 
-sd_status sd_system_initial_state(sd_system *s, size_t nq, const sd_named_value *q,
-                                  size_t nqd, const sd_named_value *qd, double *q0,
-                                  double *qd0)
+sd_status sd_system_initial_state(const sd_system *s, size_t nq, const sd_named_value *q,
+                                  size_t nqd, const sd_named_value *qd, double *q0, double *qd0)
 {
     const sd_model *m;
     size_t n, k, pass;
