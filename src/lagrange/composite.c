@@ -99,32 +99,63 @@ static void forward(const cctx *c, const sd_model *m, sd__stree *t)
     }
 }
 
+/* Whether joint node J's forces are formed on its parent side. */
+static int parent_side(const sd__stree *t, const sd__snode *J)
+{
+    return J->parent >= 0 && t->node[J->parent].moves;
+}
+
+/* F2 = IC s and, with velocities, F1 = IC sdot + BC s, F3 = BC^T s of the
+ * joint node J; F1 and F3 on J's parent side where it has a moving parent:
+ * there the composites are those the backward pass carried through J's
+ * transform, s is unchanged (a joint moves along its own axis) and
+ * sdot = v x s with the parent's v (s x s = 0), so they skip their first
+ * transport, J's joint rotation (C 3395 -> 3080 operations on gen_robot 1
+ * 7).  F2 stays on the child side: carried through J it is a column of the
+ * carried composite on frames along the axes, and smaller than that column
+ * where the axis is not a coordinate axis (humanoid32's M: 2968 on the
+ * parent side, 2920). */
+static void joint_forces(const cctx *c, const sd__stree *t, const sd__snode *J, sd_expr **F1, sd_expr **F2,
+                         sd_expr **F3)
+{
+    sd_ctx *ctx = c->ctx;
+    int up = parent_side(t, J), k;
+    const sd__inertia *ic = up ? &J->icp : &J->ic, *dc = up ? &J->dcp : &J->dc;
+    sd_expr *const *hc = up ? J->hcp : J->hc;
+    sd_expr *d[6], *u[6], *sdp[6];
+    sd_expr *const *sd = J->sd;
+    sd__inertia_apply(ctx, &J->ic, J->s, F2);
+    if (!c->vel) return;
+    if (up) {
+        sd__cross_motion(ctx, t->node[J->parent].v, J->s, sdp);
+        sd = sdp;
+    }
+    /* BC s = 1/2 (DC s + s x* HC), BC^T s = 1/2 (DC s - s x* HC):
+     * DC and HC are halved already */
+    sd__inertia_apply(ctx, ic, sd, F1);
+    sd__inertia_apply(ctx, dc, J->s, d);
+    sd__cross_force(ctx, J->s, hc, u);
+    for (k = 0; k < 6; k++) {
+        F1[k] = sd_expr_add_n(ctx, 3, (sd_expr *[]){F1[k], d[k], u[k]});
+        F3[k] = sd_expr_sub(ctx, d[k], u[k]);
+    }
+}
+
 /* Per joint j, F1, F2, F3 carried up to every joint at or above it. */
 static void joint_columns(const cctx *c, const sd_model *m, const sd__stree *t, sd_expr **M, sd_expr **C)
 {
     sd_ctx *ctx = c->ctx;
     const sd__snode *nodes = t->node;
     size_t n = m->coords.n, jn;
-    int k;
     for (jn = 0; jn < t->n; jn++) {
         const sd__snode *J = &nodes[jn];
-        sd_expr *F1[6], *F2[6], *F3[6], *d[6], *u[6];
+        sd_expr *F1[6], *F2[6], *F3[6];
         size_t j;
-        int cur;
+        int cur, up;
         if (J->coord < 0) continue;
         j = (size_t)J->coord;
-        sd__inertia_apply(ctx, &J->ic, J->s, F2);
-        if (C) {
-            /* BC s = 1/2 (DC s + s x* HC), BC^T s = 1/2 (DC s - s x* HC):
-             * DC and HC are halved already */
-            sd__inertia_apply(ctx, &J->ic, J->sd, F1);
-            sd__inertia_apply(ctx, &J->dc, J->s, d);
-            sd__cross_force(ctx, J->s, J->hc, u);
-            for (k = 0; k < 6; k++) {
-                F1[k] = sd_expr_add_n(ctx, 3, (sd_expr *[]){F1[k], d[k], u[k]});
-                F3[k] = sd_expr_sub(ctx, d[k], u[k]);
-            }
-        }
+        joint_forces(c, t, J, F1, F2, F3);
+        up = parent_side(t, J);
         for (cur = (int)jn; cur >= 0 && nodes[cur].moves; cur = nodes[cur].parent) {
             const sd__snode *I = &nodes[cur];
             if (I->coord >= 0) {
@@ -144,7 +175,9 @@ static void joint_columns(const cctx *c, const sd_model *m, const sd__stree *t, 
             }
             if (I->parent < 0 || !nodes[I->parent].moves) break;
             sd__force_to_parent6(ctx, I, F2);
-            if (C) {
+            if (up) {
+                up = 0; /* F1 and F3 are on this side already */
+            } else if (C) {
                 sd__force_to_parent6(ctx, I, F1);
                 sd__force_to_parent6(ctx, I, F3);
             }
@@ -159,18 +192,17 @@ static void backward(const cctx *c, sd__stree *t)
     size_t i;
     for (i = t->n; i-- > 0;) {
         sd__snode *nd = &t->node[i], *p;
-        sd__inertia a;
         if (nd->parent < 0 || !t->node[nd->parent].moves) continue;
         p = &t->node[nd->parent];
-        a = nd->ic;
-        sd__inertia_to_parent(ctx, nd, 0, c->plane, &a);
-        sd__inertia_add(ctx, &p->ic, &a);
+        nd->icp = nd->ic;
+        sd__inertia_to_parent(ctx, nd, 0, c->plane, &nd->icp);
+        sd__inertia_add(ctx, &p->ic, &nd->icp);
         if (c->vel) {
-            sd_expr *h[6];
-            a = nd->dc;
-            sd__inertia_to_parent(ctx, nd, 0, c->plane, &a);
-            sd__inertia_add(ctx, &p->dc, &a);
-            memcpy(h, nd->hc, sizeof h);
+            sd_expr **h = nd->hcp;
+            nd->dcp = nd->dc;
+            sd__inertia_to_parent(ctx, nd, 0, c->plane, &nd->dcp);
+            sd__inertia_add(ctx, &p->dc, &nd->dcp);
+            memcpy(h, nd->hc, sizeof nd->hc);
             sd__force_to_parent6(ctx, nd, h);
             sd__add3(ctx, p->hc, h);
             sd__add3(ctx, p->hc + 3, h + 3);

@@ -280,9 +280,11 @@ static sd__snode *new_node(sd_ctx *ctx, sd__stree *t, int parent)
     for (k = 0; k < 9; k++) nd->E[k] = sd_expr_int(ctx, k % 4 == 0);
     for (k = 0; k < 3; k++) nd->r[k] = zero;
     for (k = 0; k < 6; k++)
-        nd->s[k] = nd->sd[k] = nd->v[k] = nd->hc[k] = nd->a[k] = nd->psi[k] = nd->fc[k] = zero;
+        nd->s[k] = nd->sd[k] = nd->v[k] = nd->hc[k] = nd->hcp[k] = nd->a[k] = nd->psi[k] = nd->fc[k] = zero;
     inertia_zero(zero, &nd->ic);
     inertia_zero(zero, &nd->dc);
+    inertia_zero(zero, &nd->icp);
+    inertia_zero(zero, &nd->dcp);
     return nd;
 }
 

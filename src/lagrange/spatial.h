@@ -29,6 +29,8 @@ typedef struct sd__snode {
     sd_expr *v[6];         /* velocity */
     sd__inertia ic, dc;    /* composite inertia and its rate */
     sd_expr *hc[6];        /* composite momentum */
+    sd__inertia icp, dcp;  /* composite.c: ic, dc and hc of this node's subtree on its parent side */
+    sd_expr *hcp[6];
     sd_expr *a[6], *psi[6], *fc[6]; /* rnea_deriv.c: acceleration, d sd/dq, net force */
 } sd__snode;
 
