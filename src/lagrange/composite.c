@@ -34,6 +34,15 @@
  *
  * The nodes, inertias (m, h, Ibar) and spatial products are spatial.c's,
  * shared with the derivatives of rnea_deriv.c; BC is never formed.
+ *
+ * On frames along the axes (line_frames.c) a carried force costs about 32
+ * operations a joint (the joint rotation, the constant rotation and
+ * offset), so C is mostly the three carried forces and the composites.
+ * Measured on gen_robot 1 7 (C 3080) and not taken: carrying s_i (and
+ * sdot_i) down to j as motions instead of the forces up (+30 to +150), DC
+ * from the joints' spins of IC instead of the bodies' rates (+460), other
+ * pairs of carried forces (F1 + F3 or F1 - F3 with F3: +15 to +190), the
+ * plane formulas for DC or IC alone (+57, +136).
  */
 #include "lagrange/frames.h"
 #include "lagrange/rnea.h"
