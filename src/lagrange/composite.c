@@ -41,8 +41,9 @@
  * Measured on gen_robot 1 7 (C 3080) and not taken: carrying s_i (and
  * sdot_i) down to j as motions instead of the forces up (+30 to +150), DC
  * from the joints' spins of IC instead of the bodies' rates (+460), other
- * pairs of carried forces (F1 + F3 or F1 - F3 with F3: +15 to +190), the
- * plane formulas for DC or IC alone (+57, +136).
+ * pairs of carried forces (F1 + F3 or F1 - F3 with F3: +15 to +190),
+ * forming F1 and F3 above J's constant transforms too (+548: s is no longer
+ * an axis there), the plane formulas for DC or IC alone (+57, +136).
  */
 #include "lagrange/frames.h"
 #include "lagrange/rnea.h"
