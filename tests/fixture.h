@@ -147,11 +147,9 @@ static inline int test_locale_begin(test_locale *l, const char *const *names, si
 
 static inline void test_locale_end(test_locale *l)
 {
-    char cmd[600];
     setlocale(LC_NUMERIC, "C");
     if (!l->made) return;
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", l->dir);
-    CHECK(system(cmd) == 0);
+    CHECK_MSG(test_rmtree(l->dir) == 0, "cannot remove %s", l->dir);
 }
 #endif
 

@@ -44,6 +44,41 @@ static inline char *test_read_file(const char *path, size_t *len)
     return buf;
 }
 
+#if defined(_POSIX_C_SOURCE) && _POSIX_C_SOURCE >= 200112L
+#include <dirent.h>
+#include <sys/stat.h>
+#include <unistd.h>
+/* (POSIX: for tests that define _POSIX_C_SOURCE.)  Removes path
+ * and, for a folder, everything in it: a test's scratch folder goes with
+ * all it wrote, not only when it is empty (rmdir), and without a shell
+ * (`rm -rf` in system() breaks on a quote in $TMPDIR).  Symbolic links are
+ * removed, never followed.  0 when nothing is left. */
+static inline int test_rmtree(const char *path)
+{
+    struct stat st;
+    DIR *d;
+    struct dirent *e;
+    int rc = 0;
+    if (lstat(path, &st) != 0) return -1;
+    if (!S_ISDIR(st.st_mode)) return unlink(path);
+    if (!(d = opendir(path))) return -1;
+    while ((e = readdir(d)) != NULL) {
+        size_t len = strlen(path) + strlen(e->d_name) + 2;
+        char *child;
+        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0) continue;
+        if (!(child = malloc(len))) {
+            rc = -1;
+            continue;
+        }
+        snprintf(child, len, "%s/%s", path, e->d_name);
+        if (test_rmtree(child) != 0) rc = -1;
+        free(child);
+    }
+    closedir(d);
+    return rmdir(path) != 0 ? -1 : rc;
+}
+#endif
+
 static int test_checks, test_failures, test_passed_tests, test_failed_tests;
 
 #define TEST(name) static void name(void)

@@ -598,23 +598,6 @@ TEST(output_and_stdin_limits)
     }
 }
 
-static void cleanup_tmpdir(void)
-{
-    DIR *d = opendir(tmpdir);
-    struct dirent *e;
-    char p[1200];
-    if (!d)
-        return;
-    while ((e = readdir(d)) != NULL) {
-        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
-            continue;
-        snprintf(p, sizeof p, "%s/%s", tmpdir, e->d_name);
-        unlink(p);
-    }
-    closedir(d);
-    rmdir(tmpdir);
-}
-
 int main(void)
 {
     const char *base = getenv("SYMDYN_BUILD_DIR");
@@ -652,6 +635,9 @@ int main(void)
     rc = TEST_REPORT();
     free(out_text);
     free(err_text);
-    cleanup_tmpdir();
+    if (test_rmtree(tmpdir) != 0) {
+        fprintf(stderr, "test_cli: cannot remove %s\n", tmpdir);
+        rc = 1;
+    }
     return rc;
 }

@@ -172,9 +172,7 @@ TEST(coordinate_dependent_family)
     }
     for (k = 0; k < sizeof family / sizeof family[0]; k++)
         check_model(family[k].name, family[k].text, dir);
-    char cmd[600];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    CHECK(system(cmd) == 0);
+    CHECK_MSG(test_rmtree(dir) == 0, "cannot remove %s", dir);
 }
 
 /* The issue's example through the CLI: tau_r = r_ddot + 9.81 sin q - (l + r) q_dot^2
@@ -186,8 +184,11 @@ TEST(issue_example_text)
     const char *text = family[0].text;
     FILE *f;
     size_t len;
-    CHECK(cli != NULL && mkdtemp(dir) != NULL);
-    if (!cli) return;
+    CHECK(cli != NULL);
+    if (!cli || !mkdtemp(dir)) {
+        CHECK_MSG(cli == NULL, "mkdtemp failed");
+        return;
+    }
     snprintf(path, sizeof path, "%s/com.sdm", dir);
     f = fopen(path, "wb");
     CHECK(f && fputs(text, f) >= 0 && fclose(f) == 0);
@@ -202,8 +203,7 @@ TEST(issue_example_text)
         CHECK_MSG(strstr(out, "M[2,2] = 1\n") != NULL, "%s", out);
         free(out);
     }
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    CHECK(system(cmd) == 0);
+    CHECK_MSG(test_rmtree(dir) == 0, "cannot remove %s", dir);
 }
 
 /* A rigid body rotating about an axis that depends on a coordinate against

@@ -329,8 +329,7 @@ TEST(cli_runs)
             free(ref);
         }
     }
-    remove(out);
-    rmdir(dir);
+    CHECK_MSG(test_rmtree(dir) == 0, "cannot remove %s", dir);
     test_locale_end(&tl);
     printf("CLI: %d runs of c/text/latex of %s%s%s\n", RUNS, models[0],
            loc ? ", every other one with LC_ALL=" : "; LC_ALL variation skipped (no locale)",

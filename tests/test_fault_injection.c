@@ -301,9 +301,7 @@ TEST(cli_write_failure)
     size_t n = file_text(out, head, sizeof head);
     CHECK(n != (size_t)-1 && strcmp(head, keep) != 0);
 
-    remove(out);
-    remove(errf);
-    rmdir(dir);
+    CHECK_MSG(test_rmtree(dir) == 0, "cannot remove %s", dir);
 }
 
 int main(void)

@@ -703,9 +703,6 @@ int main(int argc, char **argv)
     RUN(generated_inputs);
     RUN(api_deep_nesting);
     RUN(generated_names);
-    char d[600];
-    snprintf(d, sizeof d, "%s/out", tmpdir);
-    rmdir(d);
-    rmdir(tmpdir);
+    CHECK_MSG(test_rmtree(tmpdir) == 0, "cannot remove %s", tmpdir);
     return TEST_REPORT();
 }

@@ -687,8 +687,7 @@ TEST(cli_simulate)
     snprintf(cmd, sizeof cmd, "%s simulate --method euler examples/lecture/pendulum.sdm 2>/dev/null",
              cli);
     CHECK_EQ_INT(WEXITSTATUS(system(cmd)), 2);
-    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
-    CHECK_EQ_INT(system(cmd), 0);
+    CHECK_MSG(test_rmtree(dir) == 0, "cannot remove %s", dir);
 }
 
 int main(void)

@@ -544,10 +544,10 @@ static int run_cli(const char *args, char *out, size_t outn)
 {
     const char *cli = getenv("SYMDYN_CLI");
     char cmd[2048], path[] = "/tmp/symdyn_teach_XXXXXX";
-    int fd = mkstemp(path), st;
+    int fd, st;
     FILE *f;
     size_t got;
-    if (!cli || fd < 0) return -1;
+    if (!cli || (fd = mkstemp(path)) < 0) return -1;
     close(fd);
     snprintf(cmd, sizeof cmd, "'%s' %s >'%s' 2>&1", cli, args, path);
     st = system(cmd);
@@ -607,6 +607,8 @@ TEST(verify_from_a_file)
         CHECK_EQ_INT(sd_verify_file(d, path, NULL, &b, &sum), SD_EIO);
         CHECK_HAS(sd_ctx_errmsg(ctx), "test_teach_hand_file.tex:1:1: error: cannot read the file:");
         sd_buf_free(&b);
+    } else if (f) {
+        remove(path); /* it is written into the source tree */
     }
     sd_dynamics_free(d);
     sd_model_free(m);
