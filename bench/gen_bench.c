@@ -24,6 +24,8 @@
 #include <string.h>
 #include <time.h>
 
+#include "../tests/test_rng.h"
+
 #define GB_CAT_(a, b) a##b
 #define GB_CAT(a, b) GB_CAT_(a, b)
 
@@ -47,13 +49,8 @@ static double gb_now_ns(void)
 #define GB_USE(arr) ((void)0)
 #endif
 
-/* The next number of the xorshift64 sequence x, uniform in [0, 1): every
- * benchmark draws its states from the same seed, so runs compare. */
-static double gb_uniform(unsigned long *x)
-{
-    *x ^= *x << 13, *x ^= *x >> 7, *x ^= *x << 17;
-    return (double)(*x >> 11) / 9007199254740992.0;
-}
+/* Every benchmark draws its states from the same seed, so runs compare. */
+#define GB_SEED 88172645463325252ULL
 
 static int gb_cmp(const void *a, const void *b)
 {
@@ -117,10 +114,10 @@ static void gb_trig_floor(void)
     static double q[GB_NSTATES][4];
     static volatile double sink;
     double acc = 0, t_libm, t_kernel = 0;
-    unsigned long x = 88172645463325252UL;
+    uint64_t x = GB_SEED;
     for (int s = 0; s < GB_NSTATES; s++)
         for (int i = 0; i < 4; i++) {
-            q[s][i] = gb_uniform(&x) * 2.0 - 1.0;
+            q[s][i] = test_rng_uniform(&x, 0, 1) * 2.0 - 1.0;
         }
     GB_MEASURE(t_libm, for (int i = 0; i < 4; i++) acc += sin(q[s][i]) * cos(q[s][i]));
 #ifdef GB_KERNEL
@@ -149,10 +146,10 @@ static void gb_trig_float(void)
     static volatile float sink;
     float acc = 0;
     double t_libm, t_in, t_far, t_wrapped;
-    unsigned long x = 88172645463325252UL;
+    uint64_t x = GB_SEED;
     for (int s = 0; s < GB_NSTATES; s++)
         for (int i = 0; i < 4; i++) {
-            q[s][i] = (float)(gb_uniform(&x) * 6.2 - 3.1);
+            q[s][i] = (float)(test_rng_uniform(&x, 0, 1) * 6.2 - 3.1);
             far[s][i] = q[s][i] > 0 ? 400.5f + 128.0f * q[s][i] : -400.5f + 128.0f * q[s][i];
         }
     GB_MEASURE(t_libm, for (int i = 0; i < 4; i++) acc += sinf(q[s][i]) * cosf(q[s][i]));
@@ -234,11 +231,11 @@ typedef struct P(_states) {
  * always saw). */
 static void P(_random_states)(P(_states) *st, int nvec)
 {
-    unsigned long x = 88172645463325252UL;
+    uint64_t x = GB_SEED;
     for (int s = 0; s < GB_NSTATES; s++)
         for (int i = 0; i < N; i++) {
             gb_real *v[4] = {&st->q[s][i], &st->qd[s][i], &st->qdd[s][i], &st->tau[s][i]};
-            for (int k = 0; k < nvec; k++) *v[k] = (gb_real)(gb_uniform(&x) * 2.0 - 1.0);
+            for (int k = 0; k < nvec; k++) *v[k] = (gb_real)(test_rng_uniform(&x, 0, 1) * 2.0 - 1.0);
         }
 }
 

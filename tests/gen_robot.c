@@ -3,6 +3,7 @@
  * (tests/gen_robot.h).
  */
 #include "gen_robot.h"
+#include "test_rng.h"
 
 #include <stdarg.h>
 #include <stdio.h>
@@ -48,19 +49,10 @@ static void put(gbuf *b, const char *fmt, ...)
     b->n += (size_t)k;
 }
 
-/* xorshift64: the same stream on every platform */
-static uint64_t next(uint64_t *st)
-{
-    *st ^= *st << 13;
-    *st ^= *st >> 7;
-    *st ^= *st << 17;
-    return *st;
-}
-
 /* an integer in [lo, hi] */
 static long long irand(uint64_t *st, long long lo, long long hi)
 {
-    return lo + (long long)(next(st) % (uint64_t)(hi - lo + 1));
+    return lo + (long long)(test_rng_next(st) % (uint64_t)(hi - lo + 1));
 }
 
 /* Numbers are kept in millionths and printed from the integer, so the text
@@ -143,7 +135,7 @@ char *gen_robot_urdf(const gen_robot_spec *spec, size_t *len)
     /* a zero state would stay zero; mix the seed so that nearby seeds differ */
     st = spec->seed * 0x9E3779B97F4A7C15ull + 0x2545F4914F6CDD1Dull;
     if (!st) st = 1;
-    for (int k = 0; k < 8; k++) next(&st);
+    for (int k = 0; k < 8; k++) test_rng_next(&st);
     b.cap = 4096;
     b.s = malloc(b.cap);
     if (!b.s) return NULL;

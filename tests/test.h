@@ -14,6 +14,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "test_rng.h"
+
 /* The whole file, NUL-terminated (*len, when not NULL, without the NUL), or
  * NULL.  Reads in chunks, so pipes and special files work too.  free() it. */
 static inline char *test_read_file(const char *path, size_t *len)

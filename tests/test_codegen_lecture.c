@@ -31,14 +31,7 @@ typedef struct ref {
     double M[MAXN * MAXN], C[MAXN * MAXN], G[MAXN], D[MAXN], T, U;
 } ref;
 
-static unsigned long long rng = 0x9E3779B97F4A7C15ULL;
-static double urand(double lo, double hi)
-{
-    rng ^= rng << 13;
-    rng ^= rng >> 7;
-    rng ^= rng << 17;
-    return lo + (hi - lo) * (double)(rng >> 11) / 9007199254740992.0;
-}
+static uint64_t rng = 0x9E3779B97F4A7C15ULL;
 
 /* p: parameters in the order of the model file; n: degrees of freedom */
 
@@ -177,13 +170,13 @@ static void track(double *worst, double a, double b)
             P##_real D[NDOF], tau[NDOF], acc[NDOF];                                          \
             ref rf;                                                                          \
             for (k = 0; k < npar; k++) {                                                     \
-                pa[k] = (P##_real)urand(0.5, 2.0);                                           \
+                pa[k] = (P##_real)test_rng_uniform(&rng, 0.5, 2.0);                          \
                 dp[k] = (double)pa[k];                                                       \
             }                                                                                \
             for (i = 0; i < NDOF; i++) {                                                     \
-                q[i] = (P##_real)urand(-3.0, 3.0);                                           \
-                qd[i] = (P##_real)urand(-2.0, 2.0);                                          \
-                qdd[i] = (P##_real)urand(-2.0, 2.0);                                         \
+                q[i] = (P##_real)test_rng_uniform(&rng, -3.0, 3.0);                          \
+                qd[i] = (P##_real)test_rng_uniform(&rng, -2.0, 2.0);                         \
+                qdd[i] = (P##_real)test_rng_uniform(&rng, -2.0, 2.0);                        \
                 dq[i] = (double)q[i];                                                        \
                 dqd[i] = (double)qd[i];                                                      \
                 dqdd[i] = (double)qdd[i];                                                    \

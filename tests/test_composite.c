@@ -113,11 +113,6 @@ TEST(composite_symbolic_small_models)
 }
 
 static uint64_t rng = 0x2545F4914F6CDD1Dull;
-static double srand1(void) /* [-1, 1) */
-{
-    rng ^= rng << 13, rng ^= rng >> 7, rng ^= rng << 17;
-    return 2.0 * (double)(rng >> 11) / 9007199254740992.0 - 1.0;
-}
 
 static double scale_of(const double *v, size_t n)
 {
@@ -160,7 +155,7 @@ static void check_numeric_form(const char *what, sd_model *m, int plane)
     for (st = 0; st < 4; st++) {
         double *Mc = out, *Mr = out + n * n, *Cc = out + 2 * n * n, *Cr = out + 3 * n * n;
         double *Md = out + 4 * n * n, *V = out + 5 * n * n, sm, sc, worst = 0;
-        for (i = 0; i < n; i++) vals[i] = 3 * srand1(), vals[n + i] = st == 3 ? 0 : 2 * srand1();
+        for (i = 0; i < n; i++) vals[i] = 3 * test_rng_symmetric(&rng, 1), vals[n + i] = st == 3 ? 0 : 2 * test_rng_symmetric(&rng, 1);
         if (sd_expr_eval_n(ctx, nr, roots, ns, syms, vals, out) != SD_OK) {
             CHECK_MSG(0, "%s: %s", what, sd_ctx_errmsg(ctx));
             break;
@@ -224,7 +219,7 @@ static void check_line_frames(const char *what, sd_model *m)
     for (i = 0; i < n; i++) syms[i] = sd_model_q(m, i), syms[n + i] = sd_model_qd(m, i), syms[2 * n + i] = sd_model_qdd(m, i);
     for (st = 0; st < 3 && sd_ctx_status(ctx) == SD_OK; st++) {
         double worst = 0, sm, sc, st_, sg;
-        for (i = 0; i < 3 * n; i++) vals[i] = 3 * srand1();
+        for (i = 0; i < 3 * n; i++) vals[i] = 3 * test_rng_symmetric(&rng, 1);
         if (sd_expr_eval_n(ctx, nr, roots, 3 * n, syms, vals, out) != SD_OK) {
             CHECK_MSG(0, "%s: %s", what, sd_ctx_errmsg(ctx));
             break;

@@ -19,12 +19,6 @@
 
 #define MAXN 16
 
-static double urand(unsigned *state)
-{
-    *state = *state * 1103515245u + 12345u;
-    return (double)((*state >> 8) & 0xFFFFFF) / (double)0x1000000;
-}
-
 /* d f_i / d x_c by central differences extrapolated from h and h/2
  * (error O(h^4)); f evaluated by fn at x with x[c] moved. */
 typedef void (*vec_fn)(void *ud, const double *x, double *out);
@@ -81,7 +75,7 @@ static void qdd_of(void *ud, const double *x, double *out)
 
 static double worst_inv, worst_fwd;
 
-static void check_model(const char *path, unsigned *seed)
+static void check_model(const char *path, uint64_t *seed)
 {
     sd_ctx *ctx = sd_ctx_new(NULL, NULL);
     sd_model *mod = sd_model_load(ctx, path);
@@ -100,7 +94,7 @@ static void check_model(const char *path, unsigned *seed)
     m.params = params;
     for (i = 0; i < m.np; i++)
         if (!sd_model_param_default(mod, i, &params[i]))
-            params[i] = 0.5 + urand(seed);
+            params[i] = 0.5 + test_rng_uniform(seed, 0, 1);
     for (i = 0; i < m.n; i++) {
         inputs[i] = d->q[i];
         inputs[m.n + i] = d->qd[i];
@@ -119,9 +113,9 @@ static void check_model(const char *path, unsigned *seed)
         double fq[MAXN * MAXN], fqd[MAXN * MAXN], Minv[MAXN * MAXN], qdd_out[MAXN];
         size_t n = m.n;
         for (i = 0; i < n; i++) {
-            m.q[i] = 2 * urand(seed) - 1;
-            m.qd[i] = 2 * urand(seed) - 1;
-            m.qdd[i] = 2 * urand(seed) - 1;
+            m.q[i] = test_rng_symmetric(seed, 1);
+            m.qd[i] = test_rng_symmetric(seed, 1);
+            m.qdd[i] = test_rng_symmetric(seed, 1);
         }
         CHECK(sd_dynamics_inverse_derivatives_eval(m.dd, params, m.q, m.qd, m.qdd, dq, dqd) ==
               SD_OK);
@@ -201,7 +195,7 @@ done:
 
 TEST(derivatives_every_model)
 {
-    unsigned seed = 777;
+    uint64_t seed = 777;
     char *names[MODEL_LIST_MAX];
     size_t nn = model_list(names), i;
     int nmodels = 0;

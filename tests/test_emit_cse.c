@@ -151,25 +151,17 @@ typedef struct point {
 
 static uint64_t rng = 0x2545F4914F6CDD1Dull;
 
-static double uniform(double lo, double hi)
-{
-    rng ^= rng << 13;
-    rng ^= rng >> 7;
-    rng ^= rng << 17;
-    return lo + (hi - lo) * (double)(rng >> 11) / 9007199254740992.0;
-}
-
 static void random_point(const sd_model *m, point *p)
 {
     size_t i;
     p->n = 0;
     for (i = 0; i < sd_model_ncoords(m) && p->n + 3 <= 64; i++) {
-        p->syms[p->n] = sd_model_q(m, i), p->vals[p->n++] = uniform(-1.5, 1.5);
-        p->syms[p->n] = sd_model_qd(m, i), p->vals[p->n++] = uniform(-1.5, 1.5);
-        p->syms[p->n] = sd_model_qdd(m, i), p->vals[p->n++] = uniform(-1.5, 1.5);
+        p->syms[p->n] = sd_model_q(m, i), p->vals[p->n++] = test_rng_uniform(&rng, -1.5, 1.5);
+        p->syms[p->n] = sd_model_qd(m, i), p->vals[p->n++] = test_rng_uniform(&rng, -1.5, 1.5);
+        p->syms[p->n] = sd_model_qdd(m, i), p->vals[p->n++] = test_rng_uniform(&rng, -1.5, 1.5);
     }
     for (i = 0; i < sd_model_nparams(m) && p->n < 64; i++)
-        p->syms[p->n] = sd_model_param(m, i), p->vals[p->n++] = uniform(0.5, 2.0);
+        p->syms[p->n] = sd_model_param(m, i), p->vals[p->n++] = test_rng_uniform(&rng, 0.5, 2.0);
 }
 
 static double value(sd_ctx *ctx, sd_expr *e, const point *p)

@@ -14,10 +14,8 @@
 static uint64_t rng_state = 0x243f6a8885a308d3ull;
 static uint32_t rnd(void)
 {
-    rng_state = rng_state * 6364136223846793005ull + 1442695040888963407ull;
-    return (uint32_t)(rng_state >> 33);
+    return (uint32_t)(test_rng_next(&rng_state) >> 32);
 }
-static double rnd_unit(void) { return (rnd() & 0xffffff) / (double)0x1000000; }
 
 static void shuffle(sd_expr **v, size_t n)
 {
@@ -547,22 +545,29 @@ TEST(test_diff_numeric)
         if (!d) break;
         if (!all_canonical(e) || !all_canonical(d)) bad++;
         for (j = 0; j < 3; j++) {
-            double p[3], pp[3], pm[3], h = 1e-5, fd, an, sc;
-            p[0] = rnd_unit() * 2 - 1;
-            p[1] = rnd_unit() * 2 - 1;
-            p[2] = rnd_unit() * 2 - 1;
-            memcpy(pp, p, sizeof p);
-            memcpy(pm, p, sizeof p);
-            pp[0] += h;
-            pm[0] -= h;
-            fd = (ev(c, e, 3, v, pp) - ev(c, e, 3, v, pm)) / (2 * h);
+            double p[3], pp[3], pm[3], h = 1e-5, fd[2], an, sc;
+            int k;
+            p[0] = test_rng_symmetric(&rng_state, 1);
+            p[1] = test_rng_symmetric(&rng_state, 1);
+            p[2] = test_rng_symmetric(&rng_state, 1);
+            /* central differences at h and h/2, extrapolated (error O(h^4)):
+             * a steep e (powers of powers) is checked as well as a flat one */
+            for (k = 0; k < 2; k++) {
+                double hk = k ? h / 2 : h;
+                memcpy(pp, p, sizeof p);
+                memcpy(pm, p, sizeof p);
+                pp[0] += hk;
+                pm[0] -= hk;
+                fd[k] = (ev(c, e, 3, v, pp) - ev(c, e, 3, v, pm)) / (2 * hk);
+            }
+            fd[0] = (4 * fd[1] - fd[0]) / 3;
             an = ev(c, d, 3, v, p);
-            if (!isfinite(fd) || !isfinite(an)) continue;
+            if (!isfinite(fd[0]) || !isfinite(an)) continue;
             sc = fabs(an) > 1 ? fabs(an) : 1;
             checked++;
-            if (fabs(fd - an) > 1e-4 * sc) {
+            if (fabs(fd[0] - an) > 1e-4 * sc) {
                 char *s1 = str(c, e), *s2 = str(c, d);
-                if (bad < 5) fprintf(stderr, "diff mismatch %g vs %g\n  e=%s\n  d=%s\n", fd, an, s1, s2);
+                if (bad < 5) fprintf(stderr, "diff mismatch %g vs %g\n  e=%s\n  d=%s\n", fd[0], an, s1, s2);
                 free(s1);
                 free(s2);
                 bad++;

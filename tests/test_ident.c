@@ -9,12 +9,6 @@
 #include "oracle.h"
 
 static uint64_t rs = 88172645463325252ULL;
-static double urand(void)
-{
-    rs ^= rs << 13, rs ^= rs >> 7, rs ^= rs << 17;
-    return (double)(rs >> 11) / 9007199254740992.0;
-}
-static double srand1(double a) { return (2 * urand() - 1) * a; }
 
 /* The lecture examples (examples.txt, through fixture.h) and arm3. */
 static size_t examples(char paths[][256])
@@ -99,7 +93,7 @@ static void regressor_vs_oracle(const char *path, const or_robot *o)
         CHECK_EQ_INT(n, o->ncoords);
         CHECK(pi_values(r, pi));
         for (int s = 0; s < 5 && n == o->ncoords; s++) {
-            for (size_t i = 0; i < n; i++) q[i] = srand1(3), qd[i] = srand1(2), qdd[i] = srand1(2);
+            for (size_t i = 0; i < n; i++) q[i] = test_rng_symmetric(&rs, 3), qd[i] = test_rng_symmetric(&rs, 2), qdd[i] = test_rng_symmetric(&rs, 2);
             CHECK_MSG(sd_regressor_eval(r, NULL, q, qd, qdd, Y, t0) == SD_OK, "%s", sd_ctx_errmsg(ctx));
             or_rnea(o, q, qd, qdd, 1, to);
             or_friction(o, qd, D);
@@ -160,9 +154,9 @@ static size_t stacked_rank(sd_regressor *r, double tol)
     size_t np = sd_model_nparams(r->model);
     par = malloc((np + 1) * sizeof *par);
     for (size_t i = 0; i < np; i++)
-        if (!sd_model_param_default(r->model, i, &par[i])) par[i] = 0.7 + 0.6 * urand();
+        if (!sd_model_param_default(r->model, i, &par[i])) par[i] = 0.7 + 0.6 * test_rng_uniform(&rs, 0, 1);
     for (size_t s = 0; s < S; s++) {
-        for (size_t i = 0; i < n; i++) q[i] = srand1(3), qd[i] = srand1(2), qdd[i] = srand1(2);
+        for (size_t i = 0; i < n; i++) q[i] = test_rng_symmetric(&rs, 3), qd[i] = test_rng_symmetric(&rs, 2), qdd[i] = test_rng_symmetric(&rs, 2);
         sd_regressor_eval(r, par, q, qd, qdd, W + s * n * N, NULL);
     }
     for (size_t k = 0; k < N; k++) {
@@ -214,7 +208,7 @@ static sd_base *check_base(sd_ctx *ctx, sd_model *m, const char *what, sd_regres
     sd_expr **syms = malloc((np + N + 1) * sizeof *syms);
     double *vals = malloc((np + N + 1) * sizeof *vals);
     /* random parameters, inertial ones too: the relation holds for all */
-    for (size_t i = 0; i < np; i++) par[i] = 0.5 + urand();
+    for (size_t i = 0; i < np; i++) par[i] = 0.5 + test_rng_uniform(&rs, 0, 1);
     for (size_t i = 0; i < np; i++) syms[i] = sd_model_param(m, i), vals[i] = par[i];
     for (size_t k = 0; k < N; k++) CHECK(sd_expr_eval(ctx, r->pi[k], np, syms, vals, &pi[k]) == SD_OK);
     for (size_t j = 0; j < nb; j++) {
@@ -226,7 +220,7 @@ static sd_base *check_base(sd_ctx *ctx, sd_model *m, const char *what, sd_regres
         CHECK_NEAR(bj, beta[j], 1e-9 * fmax(1, fabs(bj)));
     }
     for (int s = 0; s < 6; s++) {
-        for (size_t i = 0; i < n; i++) q[i] = srand1(3), qd[i] = srand1(2), qdd[i] = srand1(2);
+        for (size_t i = 0; i < n; i++) q[i] = test_rng_symmetric(&rs, 3), qd[i] = test_rng_symmetric(&rs, 2), qdd[i] = test_rng_symmetric(&rs, 2);
         CHECK(sd_regressor_eval(r, par, q, qd, qdd, Y, NULL) == SD_OK);
         CHECK(sd_base_eval(b, par, q, qd, qdd, Yb, NULL) == SD_OK);
         for (size_t i = 0; i < n; i++) {
@@ -333,32 +327,32 @@ TEST(test_base_random_chains)
         sd_model_set_gravity(m, g);
         for (int i = 0; i < nb; i++) {
             char name[32];
-            int prism = urand() < 0.25;
+            int prism = test_rng_uniform(&rs, 0, 1) < 0.25;
             snprintf(name, sizeof name, "q%d", i + 1);
             int c = sd_model_add_coord(m, name, prism ? SD_PRISMATIC : SD_REVOLUTE);
-            double u = urand();
+            double u = test_rng_uniform(&rs, 0, 1);
             sd_expr *alpha = u < 0.3 ? sd_expr_int(ctx, 0)
-                             : u < 0.8 ? sd_expr_mul(ctx, sd_expr_rational(ctx, urand() < 0.5 ? 1 : -1, 2), sd_expr_pi(ctx))
-                                       : sd_expr_rational(ctx, (int64_t)(urand() * 300) + 1, 100);
-            sd_expr *a = sd_expr_rational(ctx, (int64_t)(urand() * 50), 100);
-            sd_expr *d = sd_expr_rational(ctx, (int64_t)(urand() * 50), 100);
+                             : u < 0.8 ? sd_expr_mul(ctx, sd_expr_rational(ctx, test_rng_uniform(&rs, 0, 1) < 0.5 ? 1 : -1, 2), sd_expr_pi(ctx))
+                                       : sd_expr_rational(ctx, (int64_t)(test_rng_uniform(&rs, 0, 1) * 300) + 1, 100);
+            sd_expr *a = sd_expr_rational(ctx, (int64_t)(test_rng_uniform(&rs, 0, 1) * 50), 100);
+            sd_expr *d = sd_expr_rational(ctx, (int64_t)(test_rng_uniform(&rs, 0, 1) * 50), 100);
             snprintf(name, sizeof name, "L%d", i + 1);
             parent = sd_model_add_dh_frame(m, name, parent, SD_DH_STANDARD, (size_t)c, a, alpha,
                                            prism ? sd_expr_int(ctx, 0) : d,
-                                           prism ? sd_expr_rational(ctx, (int64_t)(urand() * 300), 100) : sd_expr_int(ctx, 0),
+                                           prism ? sd_expr_rational(ctx, (int64_t)(test_rng_uniform(&rs, 0, 1) * 300), 100) : sd_expr_int(ctx, 0),
                                            sd_expr_int(ctx, 0));
             sd_expr *com[3], *I[9];
-            for (int k = 0; k < 3; k++) com[k] = sd_expr_rational(ctx, (int64_t)(srand1(30)), 100);
+            for (int k = 0; k < 3; k++) com[k] = sd_expr_rational(ctx, (int64_t)(test_rng_symmetric(&rs, 30)), 100);
             for (int k = 0; k < 9; k++) I[k] = sd_expr_int(ctx, 0);
-            I[0] = sd_expr_rational(ctx, 10 + (int64_t)(urand() * 10), 100);
-            I[4] = sd_expr_rational(ctx, 10 + (int64_t)(urand() * 10), 100);
-            I[8] = sd_expr_rational(ctx, 10 + (int64_t)(urand() * 10), 100);
+            I[0] = sd_expr_rational(ctx, 10 + (int64_t)(test_rng_uniform(&rs, 0, 1) * 10), 100);
+            I[4] = sd_expr_rational(ctx, 10 + (int64_t)(test_rng_uniform(&rs, 0, 1) * 10), 100);
+            I[8] = sd_expr_rational(ctx, 10 + (int64_t)(test_rng_uniform(&rs, 0, 1) * 10), 100);
             I[1] = I[3] = sd_expr_rational(ctx, 1, 100);
             snprintf(name, sizeof name, "B%d", i + 1);
-            CHECK(sd_model_add_body(m, name, parent, sd_expr_rational(ctx, 1 + (int64_t)(urand() * 5), 2), com, I) == SD_OK);
-            if (urand() < 0.5) CHECK(sd_model_add_viscous(m, (size_t)c, sd_expr_rational(ctx, 1, 10)) == SD_OK);
-            if (urand() < 0.3) CHECK(sd_model_add_coulomb(m, (size_t)c, sd_expr_rational(ctx, 1, 5)) == SD_OK);
-            if (urand() < 0.3) CHECK(sd_model_add_motor(m, (size_t)c, sd_expr_rational(ctx, 1, 1000), sd_expr_int(ctx, 50)) == SD_OK);
+            CHECK(sd_model_add_body(m, name, parent, sd_expr_rational(ctx, 1 + (int64_t)(test_rng_uniform(&rs, 0, 1) * 5), 2), com, I) == SD_OK);
+            if (test_rng_uniform(&rs, 0, 1) < 0.5) CHECK(sd_model_add_viscous(m, (size_t)c, sd_expr_rational(ctx, 1, 10)) == SD_OK);
+            if (test_rng_uniform(&rs, 0, 1) < 0.3) CHECK(sd_model_add_coulomb(m, (size_t)c, sd_expr_rational(ctx, 1, 5)) == SD_OK);
+            if (test_rng_uniform(&rs, 0, 1) < 0.3) CHECK(sd_model_add_motor(m, (size_t)c, sd_expr_rational(ctx, 1, 1000), sd_expr_int(ctx, 50)) == SD_OK);
         }
         char what[64];
         snprintf(what, sizeof what, "random chain %d (%d joints)", trial, nb);
@@ -375,7 +369,7 @@ TEST(test_base_random_chains)
 
 static double gauss(void)
 {
-    double u = urand() + 1e-300, v = urand();
+    double u = test_rng_uniform(&rs, 0, 1) + 1e-300, v = test_rng_uniform(&rs, 0, 1);
     return sqrt(-2 * log(u)) * cos(2 * OR_PI * v);
 }
 
@@ -390,8 +384,8 @@ static char *simulate(const or_robot *o, size_t N, double dt, unsigned still, do
     char *buf = malloc(cap);
     double a[OR_MAX][5], b[OR_MAX][5], q0[OR_MAX], wf = 2 * OR_PI * 0.1;
     for (size_t i = 0; i < n; i++) {
-        q0[i] = srand1(0.5);
-        for (int l = 0; l < 5; l++) a[i][l] = srand1(0.5), b[i][l] = srand1(0.5);
+        q0[i] = test_rng_symmetric(&rs, 0.5);
+        for (int l = 0; l < 5; l++) a[i][l] = test_rng_symmetric(&rs, 0.5), b[i][l] = test_rng_symmetric(&rs, 0.5);
     }
 #define PUT(...) do { if (cap - len < 4096) buf = realloc(buf, cap *= 2); len += (size_t)snprintf(buf + len, cap - len, __VA_ARGS__); } while (0)
     PUT("t");

@@ -9,12 +9,6 @@
 #include "test.h"
 
 static uint64_t rs = 0x2545F4914F6CDD1DULL;
-static double urand(void)
-{
-    rs ^= rs << 13, rs ^= rs >> 7, rs ^= rs << 17;
-    return (double)(rs >> 11) / 9007199254740992.0;
-}
-static double srand1(double a) { return (2 * urand() - 1) * a; }
 
 /* Numeric T (16), J (6n), Jdqd (6) of every frame at (q, qd). */
 typedef struct kin_eval {
@@ -44,7 +38,7 @@ static void ke_init(kin_eval *e, sd_kinematics *k)
     /* parameters without a default (the lecture examples' lengths) get
      * random values */
     for (size_t i = 0; i < np; i++) {
-        if (!sd_model_param_default(m, i, &e->vals[e->nsyms])) e->vals[e->nsyms] = 0.5 + urand();
+        if (!sd_model_param_default(m, i, &e->vals[e->nsyms])) e->vals[e->nsyms] = 0.5 + test_rng_uniform(&rs, 0, 1);
         e->syms[e->nsyms++] = sd_model_param(m, i);
     }
 }
@@ -75,7 +69,7 @@ static void check_fd(const char *what, sd_kinematics *k)
     double *base = malloc(nf * per * sizeof *base), *plus = malloc(nf * per * sizeof *plus);
     ke_init(&e, k);
     for (int s = 0; s < 3; s++) {
-        for (size_t i = 0; i < n; i++) q[i] = srand1(3), qd[i] = srand1(2);
+        for (size_t i = 0; i < n; i++) q[i] = test_rng_symmetric(&rs, 3), qd[i] = test_rng_symmetric(&rs, 2);
         CHECK_MSG(ke_run(&e, q, qd), "%s: %s", what, sd_expr_eval_errmsg(k->ctx));
         memcpy(base, e.out, nf * per * sizeof *base);
         for (size_t f = 0; f < nf; f++) {
@@ -188,7 +182,7 @@ TEST(test_kinematics_puma)
         for (int i = 0; i < 12; i++) CHECK_NEAR(T[i], want[i], 1e-14);
     }
     for (int s = 0; s < 10; s++) {
-        for (int i = 0; i < 6; i++) q[i] = srand1(3), qd[i] = srand1(1);
+        for (int i = 0; i < 6; i++) q[i] = test_rng_symmetric(&rs, 3), qd[i] = test_rng_symmetric(&rs, 1);
         CHECK(ke_run(&e, q, qd));
         or_fk(o, q, W);
         for (size_t f = 0; f < k->nframes; f++) {
@@ -251,7 +245,7 @@ static void check_generated(uint64_t seed, int njoints, int tree, int flags)
         or_pose W[OR_MAX];
         ke_init(&e, k);
         for (int s = 0; s < 5; s++) {
-            for (size_t i = 0; i < k->n; i++) q[i] = srand1(3), qd[i] = srand1(2);
+            for (size_t i = 0; i < k->n; i++) q[i] = test_rng_symmetric(&rs, 3), qd[i] = test_rng_symmetric(&rs, 2);
             CHECK_MSG(ke_run(&e, q, qd), "%s: %s", what, sd_expr_eval_errmsg(g.ctx));
             or_fk(o, q, W);
             for (size_t f = 0; f < k->nframes; f++) {

@@ -151,12 +151,6 @@ TEST(lecture_planar2)
 
 /* ---- properties at random points ---------------------------------------- */
 
-static double urand(unsigned *s, double lo, double hi)
-{
-    *s = *s * 1103515245u + 12345u;
-    return lo + (hi - lo) * (double)((*s >> 8) & 0xFFFFFF) / (double)0xFFFFFF;
-}
-
 static void check_properties(const char *path, int npoints)
 {
     sd_ctx *ctx = sd_ctx_new(NULL, NULL);
@@ -165,7 +159,7 @@ static void check_properties(const char *path, int npoints)
     size_t n, np, ns, i, j, k;
     sd_expr **syms = NULL, **Mdot = NULL, **res = NULL, **Cref = NULL;
     double *vals = NULL, *Mv, *Cv, *Nv, *tv, *rv, *C0, *Crv = NULL, T;
-    unsigned seed = 12345;
+    uint64_t seed = 12345;
     int pt, ok_eval = 1;
     CHECK_MSG(d != NULL, "%s: %s", path, sd_ctx_errmsg(ctx));
     if (!d) goto done;
@@ -205,8 +199,8 @@ static void check_properties(const char *path, int npoints)
         }
     for (pt = 0; pt < npoints && ok_eval; pt++) {
         double qf = 0;
-        for (i = 0; i < 3 * n; i++) vals[i] = urand(&seed, -2, 2);
-        for (i = 3 * n; i < ns; i++) vals[i] = urand(&seed, 0.5, 2);
+        for (i = 0; i < 3 * n; i++) vals[i] = test_rng_uniform(&seed, -2, 2);
+        for (i = 3 * n; i < ns; i++) vals[i] = test_rng_uniform(&seed, 0.5, 2);
         ok_eval = sd_expr_eval_n(ctx, n * n, d->M, ns, syms, vals, Mv) == SD_OK &&
                   sd_expr_eval_n(ctx, n * n, d->C, ns, syms, vals, Cv) == SD_OK &&
                   sd_expr_eval_n(ctx, n * n, Mdot, ns, syms, vals, Nv) == SD_OK &&
@@ -779,7 +773,7 @@ TEST(reader_garbage)
         "coord x\nparam m\npoint p mass m at x, 0, 0\n",
         "coord q1 q2\nframe f : rot(0,0,1,q1) rotz(q2)\nbody b frame f mass 1 inertia 1,1,1,0,0,0\n",
         "dh modified frame l coord q a=1 alpha=pi/2\n"};
-    unsigned s = 7;
+    uint64_t s = 7;
     int it;
     for (it = 0; it < 3000; it++) {
         char buf[256];
@@ -787,10 +781,8 @@ TEST(reader_garbage)
         size_t n = strlen(sd), i, k;
         memcpy(buf, sd, n);
         for (k = 0; k < 4; k++) {
-            s = s * 1103515245u + 12345u;
-            i = (s >> 8) % n;
-            s = s * 1103515245u + 12345u;
-            buf[i] = (char)(s >> 16);
+            i = (size_t)(test_rng_next(&s) % n);
+            buf[i] = (char)(test_rng_next(&s) >> 56);
         }
         {
             sd_ctx *ctx = sd_ctx_new(NULL, NULL);

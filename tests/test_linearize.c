@@ -218,12 +218,6 @@ TEST(pendulum_textbook)
 /* ------------------------------------------------------------------------ */
 /* Finite differences at random equilibria                                   */
 
-static double urand(unsigned *state)
-{
-    *state = *state * 1103515245u + 12345u;
-    return (double)((*state >> 8) & 0xFFFFFF) / (double)0x1000000;
-}
-
 typedef struct fd_stats {
     int models;
     double worst;
@@ -253,7 +247,7 @@ static sd_system *make_system(const sd_dynamics *d, size_t np, const sd_named_va
     return sd_system_new(d, &so);
 }
 
-static void fd_check_model(const char *path, unsigned *seed, fd_stats *stats)
+static void fd_check_model(const char *path, uint64_t *seed, fd_stats *stats)
 {
     setup u;
     size_t n, np, i, j, trial;
@@ -276,7 +270,7 @@ static void fd_check_model(const char *path, unsigned *seed, fd_stats *stats)
         if (sd_model_param_default(u.m, i, &def))
             snprintf(pvals[i], sizeof pvals[i], "%.17g", def);
         else
-            snprintf(pvals[i], sizeof pvals[i], "%.17g", 0.5 + urand(seed));
+            snprintf(pvals[i], sizeof pvals[i], "%.17g", 0.5 + test_rng_uniform(seed, 0, 1));
         pv[i].value = pvals[i];
     }
     for (trial = 0; trial < 2; trial++) {
@@ -287,7 +281,7 @@ static void fd_check_model(const char *path, unsigned *seed, fd_stats *stats)
         sd_expr *psyms[256], *xs[32 + 256];
         double xv[32 + 256];
         for (i = 0; i < n; i++) {
-            q[i] = 2 * urand(seed) - 1;
+            q[i] = test_rng_symmetric(seed, 1);
             qd[i] = 0;
         }
         /* tau* = G(q*) + D(q*, 0), evaluated from the dynamics. */
@@ -403,7 +397,7 @@ static void fd_check_model(const char *path, unsigned *seed, fd_stats *stats)
 TEST(finite_differences_every_model)
 {
     fd_stats stats = {0, 0};
-    unsigned seed = 12345;
+    uint64_t seed = 12345;
     char *names[MODEL_LIST_MAX];
     size_t nn = model_list(names), i;
     for (i = 0; i < nn; i++) {

@@ -342,11 +342,7 @@ static uint64_t rng_state = 0x9e3779b97f4a7c15ull;
 
 static uint32_t rnd(uint32_t n)
 {
-    /* xorshift64*: deterministic on every platform */
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return (uint32_t)((rng_state * 0x2545f4914f6cdd1dull) >> 33) % n;
+    return (uint32_t)(test_rng_next(&rng_state) >> 32) % n;
 }
 
 static sd_expr *rnd_expr(int depth)

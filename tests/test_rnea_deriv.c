@@ -22,17 +22,11 @@
 #define MAXN 48
 #define TOL 1e-12
 
-static double urand(unsigned *state)
-{
-    *state = *state * 1103515245u + 12345u;
-    return (double)((*state >> 8) & 0xFFFFFF) / (double)0x1000000;
-}
-
 static int checked, symbolic;
 
 /* The recursion's entries plus the dissipation's derivatives, as the header
  * offers them (codegen_deriv.c), against the differentiated tau. */
-static void check_dynamics(const char *what, sd_model *mod, sd_dynamics *d, unsigned *seed)
+static void check_dynamics(const char *what, sd_model *mod, sd_dynamics *d, uint64_t *seed)
 {
     sd_ctx *ctx = sd_model_ctx(mod);
     size_t n = d->n, nn = n * n, np = sd_model_nparams(mod), nin = 3 * n + np, i, trial;
@@ -68,9 +62,9 @@ static void check_dynamics(const char *what, sd_model *mod, sd_dynamics *d, unsi
     CHECK_MSG(tape != NULL, "%s: %s", what, sd_ctx_errmsg(ctx));
     for (trial = 0; tape && trial < 8; trial++) {
         double scale = 1;
-        for (i = 0; i < nin; i++) x[i] = 2 * urand(seed) - 1;
+        for (i = 0; i < nin; i++) x[i] = test_rng_symmetric(seed, 1);
         for (i = 0; i < np; i++)
-            if (!sd_model_param_default(mod, i, &x[3 * n + i])) x[3 * n + i] = 0.5 + urand(seed);
+            if (!sd_model_param_default(mod, i, &x[3 * n + i])) x[3 * n + i] = 0.5 + test_rng_uniform(seed, 0, 1);
         if (trial == 7)
             for (i = 0; i < n; i++) x[n + i] = 0; /* qd = 0 */
         sd__tape_eval(tape, x, out);
@@ -89,7 +83,7 @@ done:
     free(rec), free(roots), free(in), free(x), free(out);
 }
 
-static void check_model(const char *what, sd_model *mod, unsigned *seed)
+static void check_model(const char *what, sd_model *mod, uint64_t *seed)
 {
     /* unsimplified: the recursion does not depend on the form of tau, and
      * the choice among simplified forms is most of the time under ASan */
@@ -104,7 +98,7 @@ static void check_model(const char *what, sd_model *mod, unsigned *seed)
 
 TEST(rnea_deriv_every_model)
 {
-    unsigned seed = 4242;
+    uint64_t seed = 4242;
     char *names[MODEL_LIST_MAX];
     size_t nm = model_list(names), i;
     checked = symbolic = 0;
@@ -134,7 +128,7 @@ TEST(rnea_deriv_generated)
     static const gen_robot_spec specs[] = {{22, 4, 0, GEN_ROBOT_PRISMATIC | GEN_ROBOT_FIXED},
                                            {23, 4, 1, GEN_ROBOT_FIXED},
                                            {24, 4, 1, GEN_ROBOT_PRISMATIC}};
-    unsigned seed = 99;
+    uint64_t seed = 99;
     checked = 0;
     gen_robot_each(specs, sizeof specs / sizeof specs[0], check_generated, &seed);
     CHECK(checked == 3);

@@ -22,14 +22,6 @@
 
 
 static uint64_t rng_state = 0x9E3779B97F4A7C15ull;
-static double urand(void) /* [0, 1) */
-{
-    rng_state ^= rng_state << 13;
-    rng_state ^= rng_state >> 7;
-    rng_state ^= rng_state << 17;
-    return (double)(rng_state >> 11) / 9007199254740992.0;
-}
-static double srand1(double a) { return (2 * urand() - 1) * a; }
 
 typedef struct evalset {
     size_t n, nsyms;
@@ -133,9 +125,9 @@ static void compare(const char *what, sd_model *m, sd_dynamics *d, const or_robo
         double *M = out, *C = out + n * n, *V = C + n * n, *G = V + n, *D = G + n, *tau = D + n;
         double e, sc, h = 1e-6;
         for (i = 0; i < n; i++) {
-            q[i] = srand1(3.0);
-            qd[i] = srand1(2.0);
-            qdd[i] = srand1(2.0);
+            q[i] = test_rng_symmetric(&rng_state, 3.0);
+            qd[i] = test_rng_symmetric(&rng_state, 2.0);
+            qdd[i] = test_rng_symmetric(&rng_state, 2.0);
         }
         CHECK(evalset_run(&es, d->ctx, q, qd, qdd, out));
         or_crba(r, q, Mo);
@@ -498,18 +490,18 @@ static void random_model(int nb, int tree, int simplify)
         or_body b;
         or_pose t;
         char name[32];
-        int kind = (int)(urand() * 5); /* 0-1 revolute, 2 revolute general axis, 3 prismatic, 4 fixed */
+        int kind = (int)(test_rng_uniform(&rng_state, 0, 1) * 5); /* 0-1 revolute, 2 revolute general axis, 3 prismatic, 4 fixed */
         memset(&b, 0, sizeof b);
         memset(x, 0, sizeof x);
-        b.parent = tree ? (int)(urand() * (i + 1)) - 1 : i - 1;
+        b.parent = tree ? (int)(test_rng_uniform(&rng_state, 0, 1) * (i + 1)) - 1 : i - 1;
         b.mult = 1;
         if (i == 0 && kind == 4) kind = 0;
         /* pre: translations and rotations about random elementary axes */
         or_pose_identity(&b.pre);
         for (int k = 0; k < 3; k++) {
-            double v = srand1(0.5);
-            int ax = (int)(urand() * 3);
-            int rot = urand() < 0.5;
+            double v = test_rng_symmetric(&rng_state, 0.5);
+            int ax = (int)(test_rng_uniform(&rng_state, 0, 1) * 3);
+            int rot = test_rng_uniform(&rng_state, 0, 1) < 0.5;
             x[nx].kind = (sd_xform_kind)((rot ? SD_ROT_X : SD_TRANS_X) + ax);
             x[nx++].amount = R(ctx, rot ? v * 4 : v);
             if (rot) {
@@ -536,8 +528,8 @@ static void random_model(int nb, int tree, int simplify)
             r->ncoords = (size_t)ci + 1;
             q = sd_model_q(m, (size_t)ci);
             if (kind <= 1 || kind == 3) {
-                int ax = (int)(urand() * 3);
-                double sgn = urand() < 0.5 ? -1 : 1;
+                int ax = (int)(test_rng_uniform(&rng_state, 0, 1) * 3);
+                double sgn = test_rng_uniform(&rng_state, 0, 1) < 0.5 ? -1 : 1;
                 b.type = kind == 3 ? OR_PRISMATIC : OR_REVOLUTE;
                 b.axis[ax] = sgn;
                 x[nx].kind = (sd_xform_kind)((kind == 3 ? SD_TRANS_X : SD_ROT_X) + ax);
@@ -545,7 +537,7 @@ static void random_model(int nb, int tree, int simplify)
             } else {
                 double a[3], nn;
                 do {
-                    for (int k = 0; k < 3; k++) a[k] = srand1(1);
+                    for (int k = 0; k < 3; k++) a[k] = test_rng_symmetric(&rng_state, 1);
                     nn = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
                 } while (nn < 0.2);
                 b.type = OR_REVOLUTE;
@@ -561,7 +553,7 @@ static void random_model(int nb, int tree, int simplify)
         /* post: a translation and a rotation */
         or_pose_identity(&b.post);
         {
-            double tx = srand1(0.5), ang = srand1(3);
+            double tx = test_rng_symmetric(&rng_state, 0.5), ang = test_rng_symmetric(&rng_state, 3);
             x[nx].kind = SD_TRANS_Y;
             x[nx++].amount = R(ctx, tx);
             or_pose_trans(&t, 0, tx, 0), or_pose_then(&b.post, &t);
@@ -576,11 +568,11 @@ static void random_model(int nb, int tree, int simplify)
         {
             sd_expr *com[3], *I[9];
             double w[3], pts[3][3];
-            b.mass = 0.5 + 2 * urand();
-            for (int k = 0; k < 3; k++) b.com[k] = srand1(0.4), com[k] = R(ctx, b.com[k]);
+            b.mass = 0.5 + 2 * test_rng_uniform(&rng_state, 0, 1);
+            for (int k = 0; k < 3; k++) b.com[k] = test_rng_symmetric(&rng_state, 0.4), com[k] = R(ctx, b.com[k]);
             for (int k = 0; k < 3; k++) {
                 w[k] = b.mass / 3 * 0.3;
-                for (int l = 0; l < 3; l++) pts[k][l] = srand1(0.3);
+                for (int l = 0; l < 3; l++) pts[k][l] = test_rng_symmetric(&rng_state, 0.3);
             }
             for (int a = 0; a < 3; a++)
                 for (int c = 0; c < 3; c++) {
@@ -596,8 +588,8 @@ static void random_model(int nb, int tree, int simplify)
             CHECK_MSG(sd_model_add_body(m, name, frames[i], R(ctx, b.mass), com, I) == SD_OK, "%s",
                       sd_ctx_errmsg(ctx));
         }
-        if (b.coord >= 0 && urand() < 0.5) {
-            b.damping = urand();
+        if (b.coord >= 0 && test_rng_uniform(&rng_state, 0, 1) < 0.5) {
+            b.damping = test_rng_uniform(&rng_state, 0, 1);
             CHECK(sd_model_add_viscous(m, (size_t)b.coord, R(ctx, b.damping)) == SD_OK);
         }
         or_robot_add(r, &b);

@@ -164,10 +164,7 @@ static size_t nterms(const sd_expr *e)
 static uint64_t rng = 0x9E3779B97F4A7C15ull;
 static uint32_t rnd(void)
 {
-    rng ^= rng << 13;
-    rng ^= rng >> 7;
-    rng ^= rng << 17;
-    return (uint32_t)(rng >> 11);
+    return (uint32_t)(test_rng_next(&rng) >> 11);
 }
 static double rndu(double lo, double hi)
 {

@@ -328,8 +328,8 @@ TEST(test_urdf_prefixes)
             sd_model *m;
             memcpy(cp, buf, (size_t)n);
             for (int j = 0; j < 4; j++) {
-                s = s * 6364136223846793005ull + 1442695040888963407ull;
-                cp[(s >> 33) % (uint64_t)n] = (char)(s >> 20);
+                uint64_t at = (test_rng_next(&s) >> 32) % (uint64_t)n;
+                cp[at] = (char)(test_rng_next(&s) >> 56);
             }
             m = sd_model_read_urdf(ctx, "p.urdf", cp, (size_t)n);
             CHECK(m != NULL || sd_ctx_errmsg(ctx)[0] != 0);

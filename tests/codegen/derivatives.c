@@ -122,7 +122,7 @@ static void choose_params(void)
     copy_params();
     for (s = 0; s < 20; s++) {
         for (i = 0; i < N; i++) {
-            q[i] = (LD)urand(-1.5, 1.5);
+            q[i] = (LD)test_rng_uniform(&rng_state, -1.5, 1.5);
             qd[i] = tau[i] = 0;
         }
         ok += FL(forward_dynamics)(&pl, q, qd, tau, out) == 0;
@@ -142,10 +142,10 @@ TEST(against_finite_differences)
         LD ql[N], qdl[N], qddl[N], taul[N], ref[NN], dummy[N], Ml[NN], rel;
         int rc, rcl;
         for (i = 0; i < N; i++) {
-            ql[i] = (LD)(q[i] = (R)urand(-1.5, 1.5));
-            qdl[i] = (LD)(qd[i] = (R)urand(-1.0, 1.0));
-            qddl[i] = (LD)(qdd[i] = (R)urand(-1.0, 1.0));
-            taul[i] = (LD)(tau[i] = (R)urand(-1.0, 1.0));
+            ql[i] = (LD)(q[i] = (R)test_rng_uniform(&rng_state, -1.5, 1.5));
+            qdl[i] = (LD)(qd[i] = (R)test_rng_uniform(&rng_state, -1.0, 1.0));
+            qddl[i] = (LD)(qdd[i] = (R)test_rng_uniform(&rng_state, -1.0, 1.0));
+            taul[i] = (LD)(tau[i] = (R)test_rng_uniform(&rng_state, -1.0, 1.0));
         }
         F(inverse_dynamics_derivatives)(&p, q, qd, qdd, a, b);
         fd(0, 0, ql, qdl, qddl, ref);
@@ -178,8 +178,8 @@ TEST(no_velocity_terms_at_rest)
     R q[N], qd[N], qdd[N], D[N], a[NN], b[NN];
     for (s = 0; s < 8; s++) {
         for (i = 0; i < N; i++) {
-            q[i] = (R)urand(-1.5, 1.5);
-            qd[i] = (R)urand(-1.0, 1.0);
+            q[i] = (R)test_rng_uniform(&rng_state, -1.5, 1.5);
+            qd[i] = (R)test_rng_uniform(&rng_state, -1.0, 1.0);
         }
         F(dissipation)(&p, q, qd, D);
         for (i = 0; i < N; i++) friction |= D[i] != 0;
@@ -187,9 +187,9 @@ TEST(no_velocity_terms_at_rest)
     if (friction) return;
     for (s = 0; s < 100; s++) {
         for (i = 0; i < N; i++) {
-            q[i] = (R)urand(-1.5, 1.5);
+            q[i] = (R)test_rng_uniform(&rng_state, -1.5, 1.5);
             qd[i] = 0;
-            qdd[i] = (R)urand(-1.0, 1.0);
+            qdd[i] = (R)test_rng_uniform(&rng_state, -1.0, 1.0);
         }
         F(inverse_dynamics_derivatives)(&p, q, qd, qdd, a, b);
         for (i = 0; i < NN; i++) CHECK_MSG(b[i] == 0, "dtau_dqd[%d] = %g at qd = 0", i, (double)b[i]);

@@ -27,9 +27,9 @@ static void random_state(R *q, R *qd, R *qdd)
 {
     int i;
     for (i = 0; i < N; i++) {
-        q[i] = (R)urand(-3.0, 3.0);
-        qd[i] = (R)urand(-2.0, 2.0);
-        qdd[i] = (R)urand(-2.0, 2.0);
+        q[i] = (R)test_rng_uniform(&rng_state, -3.0, 3.0);
+        qd[i] = (R)test_rng_uniform(&rng_state, -2.0, 2.0);
+        qdd[i] = (R)test_rng_uniform(&rng_state, -2.0, 2.0);
     }
 }
 

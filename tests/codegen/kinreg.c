@@ -59,7 +59,7 @@ static void setup(void)
     F(default_params)(&prm);
     for (i = 0; i < np; i++) {
         double v;
-        if (!sd_model_param_default(model, i, &v)) pv[i] = (R)urand(0.5, 1.5);
+        if (!sd_model_param_default(model, i, &v)) pv[i] = (R)test_rng_uniform(&rng_state, 0.5, 1.5);
         pvals[i] = (double)pv[i];
     }
 }
@@ -99,7 +99,7 @@ static void check_frame(const char *name, pose_fn pose, jac_fn jac, jdqd_fn jdqd
     for (s = 0; s < NSTATES; s++) {
         R q[N], qd[N], qp[N], qm[N], T[16], Tp[16], Tm[16], J[6 * N], Jp[6 * N], Jm[6 * N], a[6];
         double TL[16];
-        for (i = 0; i < N; i++) q[i] = (R)urand(-3, 3), qd[i] = (R)urand(-2, 2);
+        for (i = 0; i < N; i++) q[i] = (R)test_rng_uniform(&rng_state, -3, 3), qd[i] = (R)test_rng_uniform(&rng_state, -2, 2);
         pose(&prm, q, T);
         jac(&prm, q, J);
         jdqd(&prm, q, qd, a);
@@ -200,7 +200,7 @@ TEST(regressor)
     for (s = 0; s < NSTATES; s++) {
         R q[N], qd[N], qdd[N];
         double scale = 1;
-        for (i = 0; i < N; i++) q[i] = (R)urand(-3, 3), qd[i] = (R)urand(-2, 2), qdd[i] = (R)urand(-2, 2);
+        for (i = 0; i < N; i++) q[i] = (R)test_rng_uniform(&rng_state, -3, 3), qd[i] = (R)test_rng_uniform(&rng_state, -2, 2), qdd[i] = (R)test_rng_uniform(&rng_state, -2, 2);
         F(inverse_dynamics)(&prm, q, qd, qdd, tau);
         F(regressor)(&prm, q, qd, qdd, Y);
         F(base_regressor)(&prm, q, qd, qdd, Yb);

@@ -5,14 +5,10 @@
 #ifndef SYMDYN_TESTS_CODEGEN_RANDOM_PARAMS_H
 #define SYMDYN_TESTS_CODEGEN_RANDOM_PARAMS_H
 
-static unsigned long long rng_state = 88172645463325252ULL;
-static double urand(double lo, double hi)
-{
-    rng_state ^= rng_state << 13;
-    rng_state ^= rng_state >> 7;
-    rng_state ^= rng_state << 17;
-    return lo + (hi - lo) * (double)(rng_state >> 11) / 9007199254740992.0;
-}
+#include "../test_rng.h"
+
+/* the state of test_rng_uniform(&rng_state, lo, hi) in the programs */
+static uint64_t rng_state = 88172645463325252ULL;
 
 /* the struct holds only R members (or one char placeholder) */
 static void random_params(F(params) *p)
@@ -21,7 +17,7 @@ static void random_params(F(params) *p)
     R *a = (R *)(void *)p;
     F(default_params)(p);
     for (i = 0; i < np; i++)
-        if (a[i] == 0) a[i] = (R)urand(0.5, 1.5);
+        if (a[i] == 0) a[i] = (R)test_rng_uniform(&rng_state, 0.5, 1.5);
 }
 
 #endif

@@ -13,15 +13,8 @@
 #include "oracle.h"
 #include "test.h"
 
+/* the state of test_rng_uniform(&rng_state, lo, hi) in the programs */
 static uint64_t rng_state = 0x2545F4914F6CDD1Dull;
-/* xorshift64: uniform in [lo, hi) */
-static double urand(double lo, double hi)
-{
-    rng_state ^= rng_state << 13;
-    rng_state ^= rng_state >> 7;
-    rng_state ^= rng_state << 17;
-    return lo + (hi - lo) * (double)(rng_state >> 11) / 9007199254740992.0;
-}
 
 static int ends_with(const char *s, const char *suffix)
 {

@@ -40,9 +40,9 @@ TEST(same_values)
         random_params(&p);
         memcpy(&pr, &p, sizeof p);
         for (i = 0; i < N; i++) {
-            q[i] = (R)urand(-3.0, 3.0);
-            qd[i] = (R)urand(-2.0, 2.0);
-            qdd[i] = (R)urand(-2.0, 2.0);
+            q[i] = (R)test_rng_uniform(&rng_state, -3.0, 3.0);
+            qd[i] = (R)test_rng_uniform(&rng_state, -2.0, 2.0);
+            qdd[i] = (R)test_rng_uniform(&rng_state, -2.0, 2.0);
         }
         F(mass_matrix)(&p, q, M);
         FR(mass_matrix)(&pr, q, Mr);

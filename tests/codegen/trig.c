@@ -20,6 +20,7 @@ static long assert_failures;
 #define TRIG_ASSERT(cond) ((void)((cond) || assert_failures++))
 #endif
 #include "under_test.h"
+#include "../test_rng.h"
 
 #define CG_CAT_(a, b) a##b
 #define CG_CAT(a, b) CG_CAT_(a, b)
@@ -103,13 +104,6 @@ static void check_libm(R x)
 #endif
 
 static uint64_t rng = 0x9E3779B97F4A7C15u;
-static double uniform(void) /* [0, 1) */
-{
-    rng ^= rng << 13;
-    rng ^= rng >> 7;
-    rng ^= rng << 17;
-    return (double)(rng >> 11) / 9007199254740992.0;
-}
 
 static R next_toward(R x, int up)
 {
@@ -154,7 +148,7 @@ int main(void)
 
     for (i = -200000; i <= 200000; i++) /* [-20, 20] */
         if (fabs((double)i * 1e-4) <= limit) check_one((R)((double)i * 1e-4));
-    for (i = 0; i < 1000000; i++) check_one((R)((uniform() * 2.0 - 1.0) * limit));
+    for (i = 0; i < 1000000; i++) check_one((R)test_rng_symmetric(&rng, limit));
     /* next to multiples of pi/32, where r is tiny and the reduction matters:
      * the first 2000 and 2000 spread up to the limit, both signs, +-3 ulp */
     for (k = 1; k <= 2000; k++) {

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "rational_paths.h"
+#include "../test_rng.h"
 
 #include "expr/rational.h"
 
@@ -29,16 +30,12 @@ static void check(int ok, const char *what, int64_t a, int64_t b, int64_t c, int
 
 static uint64_t rng = 0x9e3779b97f4a7c15u;
 
-/* xorshift64*, then a random magnitude so that small, medium and huge
+/* A random number of a random magnitude, so that small, medium and huge
  * numbers (and so every carry and overflow case) all occur. */
 static int64_t next(void)
 {
-    uint64_t x;
+    uint64_t x = test_rng_next(&rng);
     int bits;
-    rng ^= rng >> 12;
-    rng ^= rng << 25;
-    rng ^= rng >> 27;
-    x = rng * 0x2545f4914f6cdd1du;
     bits = (int)(x % 64u);
     x = (x >> 6) ^ (x << 58);
     x &= bits == 63 ? ~(uint64_t)0 : (((uint64_t)1 << bits) << 1) - 1u;
