@@ -213,6 +213,86 @@ TEST(usage_errors)
     }
 }
 
+/* Every command's options come from one table (src/cli/args.c): each
+ * command's help lists them, and the man page must name each one there
+ * (as troff spells it, \-\-name). */
+static const char *const all_cmds[] = {"text",  "latex",    "c",        "info",     "check",
+                                       "verify", "base",    "identify", "simulate", "linearize"};
+
+TEST(help_options_in_man_page)
+{
+    char *man = test_read_file("docs/symdyn.1", NULL);
+    size_t i, nopts = 0;
+    CHECK(man != NULL);
+    for (i = 0; man && i < sizeof all_cmds / sizeof all_cmds[0]; i++) {
+        char args[64];
+        const char *line;
+        snprintf(args, sizeof args, "%s --help", all_cmds[i]);
+        CHECK_EQ_INT(run(args), 0);
+        for (line = out_text; line && *line; line = strchr(line, '\n') ? strchr(line, '\n') + 1 : NULL) {
+            const char *p = line + 2;
+            char troff[128];
+            size_t k = 0;
+            if (strncmp(line, "  -", 3) != 0) continue;
+            /* each name of the row: "-o, --output FILE" has two */
+            while (*p == '-') {
+                for (; (*p == '-' || (*p >= 'a' && *p <= 'z') || (*p >= '0' && *p <= '9')) &&
+                       k + 3 < sizeof troff;
+                     p++) {
+                    if (*p == '-') troff[k++] = '\\';
+                    troff[k++] = *p;
+                }
+                troff[k] = '\0';
+                CHECK_MSG(strstr(man, troff) != NULL, "docs/symdyn.1 does not name %s of '%s'",
+                          troff, all_cmds[i]);
+                nopts++;
+                k = 0;
+                if (p[0] == ',' && p[1] == ' ') p += 2;
+            }
+        }
+    }
+    CHECK(nopts > 60);
+    free(man);
+}
+
+/* An unknown option, an option of another command and a missing value give
+ * the same message, exit 2 and no output, whatever the command. */
+TEST(same_option_errors_for_every_command)
+{
+    size_t i;
+    for (i = 0; i < sizeof all_cmds / sizeof all_cmds[0]; i++) {
+        const char *c = all_cmds[i];
+        const char *foreign = strcmp(c, "c") == 0 ? "--latex" : "--prefix";
+        char args[128], want[256];
+        snprintf(args, sizeof args, "%s --bogus x.sdm", c);
+        CHECK_EQ_INT(run(args), 2);
+        snprintf(want, sizeof want,
+                 "symdyn: error: unknown option '--bogus' for '%s'\nTry 'symdyn %s --help'.\n", c, c);
+        CHECK_STR(err_text, want);
+        CHECK(out_text[0] == '\0');
+        snprintf(args, sizeof args, "%s %s=x x.sdm", c, foreign);
+        CHECK_EQ_INT(run(args), 2);
+        snprintf(want, sizeof want, "symdyn: error: option '%s' is not for '%s' (it is an option of %s)\n",
+                 foreign, c, strcmp(c, "c") == 0 ? "base, linearize" : "c");
+        CHECK_MSG(starts_with(err_text, want), "%s", err_text);
+        CHECK(out_text[0] == '\0');
+        snprintf(args, sizeof args, "%s x.sdm --max-nodes", c);
+        CHECK_EQ_INT(run(args), 2);
+        snprintf(want, sizeof want, "symdyn: error: --max-nodes needs a non-negative integer\n");
+        CHECK_MSG(starts_with(err_text, want), "%s", err_text);
+        snprintf(args, sizeof args, "%s", c);
+        CHECK_EQ_INT(run(args), 2);
+        CHECK_MSG(starts_with(err_text, "symdyn: error: missing MODEL"), "%s", err_text);
+    }
+    /* the value after '=' or in the next argument, -oFILE for -o */
+    CHECK_EQ_INT(run("info --max-nodes=abc x.sdm"), 2);
+    CHECK(starts_with(err_text, "symdyn: error: --max-nodes needs a non-negative integer\n"));
+    CHECK_EQ_INT(run("c --float=1 x.sdm"), 2);
+    CHECK(starts_with(err_text, "symdyn: error: --float takes no value\n"));
+    CHECK_EQ_INT(run("info -ox.h x.sdm"), 2);
+    CHECK(starts_with(err_text, "symdyn: error: option '-o' is not for 'info' (it is an option of c)\n"));
+}
+
 TEST(missing_file)
 {
     CHECK_EQ_INT(run("text no/such/model.sdm"), 1);
@@ -617,6 +697,8 @@ int main(void)
 
     RUN(version_and_help);
     RUN(usage_errors);
+    RUN(help_options_in_man_page);
+    RUN(same_option_errors_for_every_command);
     RUN(missing_file);
     if (find_good_model() && make_bad_model()) {
         RUN(good_model_commands);

@@ -88,67 +88,18 @@ static void put_base(sd_buf *out, const sd_model *m, const sd_base *B, int latex
     }
 }
 
-static const char base_help[] =
-    "usage: symdyn base [--latex] MODEL\n\n"
-    "The standard inertial parameters pi of the model (per body about its frame\n"
-    "origin: m, mx, my, mz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz; per coordinate Ia, Fv, Fc)\n"
-    "and its base parameters beta = K pi, the combinations the dynamics can see,\n"
-    "with their groupings and values at the parameters' defaults.\n\n"
-    "options:\n"
-    "  --latex          LaTeX (amsmath) instead of text\n"
-    "  --max-nodes N    node budget of the expression context (0: no limit)\n"
-    "  -h, --help       this help\n";
-
-static const char identify_help[] =
-    "usage: symdyn identify [options] MODEL DATA.csv\n\n"
-    "Weighted least-squares estimate of the base parameters (see `symdyn base`)\n"
-    "from measured motion.  DATA.csv has a header row naming the columns; per\n"
-    "coordinate q: q, q_dot, q_ddot and tau_q (the torque or force of q's\n"
-    "equation); other columns are ignored.  Prints each beta with its standard\n"
-    "deviation, the relative residual and the condition number of the stacked\n"
-    "regressor; data that do not excite every beta are an error (exit 1), never\n"
-    "an estimate.\n\n"
-    "options:\n"
-    "  --weights W1,...,Wn  weight of each coordinate's equation (default 1)\n"
-    "  --filter H       only t, q and tau_q are needed: q and tau are smoothed by a\n"
-    "                   zero-phase (forward-backward) moving average of H+1\n"
-    "                   samples, q_dot and q_ddot are central differences; t\n"
-    "                   must be uniformly spaced; H+1 rows at each end are dropped\n"
-    "  --max-nodes N    node budget of the expression context (0: no limit)\n"
-    "  -h, --help       this help\n";
-
-int sd__cli_base(int argc, char **argv)
+int sd__cli_base(const cli_args *a)
 {
-    const char *model = NULL;
-    int latex = 0, i, rc = 0, has_budget = 0;
-    size_t budget = 0;
+    const char *model = a->model;
+    int latex = a->latex, rc = 0;
     sd_ctx *ctx;
     sd_model *m = NULL;
     sd_regressor *r = NULL;
     sd_base *B = NULL;
     sd_buf out;
-    for (i = 2; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
-            fputs(base_help, stdout);
-            return 0;
-        } else if (!strcmp(a, "--latex")) {
-            latex = 1;
-        } else if (!strcmp(a, "--max-nodes")) {
-            if (++i >= argc || !parse_size(argv[i], &budget)) return usage_error("base", "--max-nodes needs a number"), EXIT_USAGE;
-            has_budget = 1;
-        } else if (a[0] == '-' && a[1]) {
-            return usage_error("base", "unknown option '%s'", a), EXIT_USAGE;
-        } else if (model) {
-            return usage_error("base", "more than one model: '%s'", a), EXIT_USAGE;
-        } else {
-            model = a;
-        }
-    }
-    if (!model) return usage_error("base", "no model given"), EXIT_USAGE;
     ctx = sd_ctx_new(NULL, NULL);
     if (!ctx) return EXIT_INPUT;
-    if (has_budget) sd_ctx_set_node_budget(ctx, budget);
+    if (a->has_max_nodes) sd_ctx_set_node_budget(ctx, a->max_nodes);
     sd_buf_init(&out, ctx);
     if (!(m = load_model(ctx, model))) {
         rc = EXIT_INPUT;
@@ -237,11 +188,11 @@ static void advise(const char *data, const sd_regressor *r, const sd_base *B,
                     data, j + 1, r->names[B->cols[j]]);
 }
 
-int sd__cli_identify(int argc, char **argv)
+int sd__cli_identify(const cli_args *a)
 {
-    const char *model = NULL, *data = NULL, *weights = NULL;
-    int i, rc = 0, has_budget = 0;
-    size_t budget = 0, filter = 0, j, n;
+    const char *model = a->model, *data = a->data, *weights = a->weights;
+    int rc = 0;
+    size_t filter = a->filter, j, n;
     sd_ctx *ctx;
     sd_model *m = NULL;
     sd_regressor *r = NULL;
@@ -251,35 +202,9 @@ int sd__cli_identify(int argc, char **argv)
     sd_identify_opts io;
     double *w = NULL;
     sd_buf out;
-    for (i = 2; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
-            fputs(identify_help, stdout);
-            return 0;
-        } else if (!strcmp(a, "--weights")) {
-            if (++i >= argc) return usage_error("identify", "--weights needs a list"), EXIT_USAGE;
-            weights = argv[i];
-        } else if (!strcmp(a, "--filter")) {
-            if (++i >= argc || !parse_size(argv[i], &filter) || filter == 0 || filter > 100000)
-                return usage_error("identify", "--filter needs a half width 1..100000"), EXIT_USAGE;
-        } else if (!strcmp(a, "--max-nodes")) {
-            if (++i >= argc || !parse_size(argv[i], &budget))
-                return usage_error("identify", "--max-nodes needs a number"), EXIT_USAGE;
-            has_budget = 1;
-        } else if (a[0] == '-' && a[1]) {
-            return usage_error("identify", "unknown option '%s'", a), EXIT_USAGE;
-        } else if (!model) {
-            model = a;
-        } else if (!data) {
-            data = a;
-        } else {
-            return usage_error("identify", "unexpected argument '%s'", a), EXIT_USAGE;
-        }
-    }
-    if (!model || !data) return usage_error("identify", "needs MODEL and DATA.csv"), EXIT_USAGE;
     ctx = sd_ctx_new(NULL, NULL);
     if (!ctx) return EXIT_INPUT;
-    if (has_budget) sd_ctx_set_node_budget(ctx, budget);
+    if (a->has_max_nodes) sd_ctx_set_node_budget(ctx, a->max_nodes);
     sd_buf_init(&out, ctx);
     memset(&io, 0, sizeof io);
     if (!(m = load_model(ctx, model))) {

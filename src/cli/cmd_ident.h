@@ -1,10 +1,10 @@
 /* src/cli/cmd_ident.h -- `symdyn base` and `symdyn identify` (cmd_ident.c).
- * Each takes main()'s argc/argv (argv[1] is the command) and returns the
- * exit status. */
+ * Each takes the parsed command line and returns the exit status. */
 #ifndef SYMDYN_CLI_CMD_IDENT_H
 #define SYMDYN_CLI_CMD_IDENT_H
-int sd__cli_base(int argc, char **argv);
-int sd__cli_identify(int argc, char **argv);
+#include "cli.h"
+int sd__cli_base(const cli_args *a);
+int sd__cli_identify(const cli_args *a);
 /* `text/latex --frames A,B`: appends the frames' kinematics to out (for
  * LaTeX inside a standalone document's body). */
 #include "symdyn/symdyn.h"

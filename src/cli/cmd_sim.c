@@ -9,7 +9,6 @@
  */
 #define _POSIX_C_SOURCE 200809L
 
-#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -18,60 +17,6 @@
 #include "cli.h"
 
 #define MAX_PAIRS 256
-
-static const char simulate_help[] =
-    "usage: symdyn simulate [options] MODEL\n"
-    "\n"
-    "Integrates the model's forward dynamics M qdd = tau - C qd - G - D and prints\n"
-    "the motion as CSV (t, each q, each q_dot, T, U, E), with the energy balance\n"
-    "E(end) - E(0) = W_tau + W_fric as a summary (stderr when the CSV goes to stdout).\n"
-    "\n"
-    "options:\n"
-    "  --time T         end time in s (default 5)\n"
-    "  --step H         RK4 step; the output interval of dopri5 (default 0.001)\n"
-    "  --q0 name=value,...   initial coordinates (default 0)\n"
-    "  --qd0 name=value,...  initial velocities (name or name_dot; default 0)\n"
-    "  --tau name=EXPR,...   input of coordinate name as an expression of t, the\n"
-    "                   coordinates, the velocities and the parameters (default 0)\n"
-    "  --param name=value,...  parameter values (default: the model's defaults)\n"
-    "  --method rk4|dopri5  fixed-step Runge-Kutta 4 (default) or adaptive\n"
-    "                   Dormand-Prince 5(4)\n"
-    "  --rtol R, --atol A   dopri5 tolerances (default 1e-8, 1e-10)\n"
-    "  --csv FILE       write the CSV to FILE (atomically; - for stdout)\n"
-    "  --svg FILE       write a plot (coordinates, velocities, energy) to FILE\n"
-    "  --max-nodes N    node budget of the expression context (0: no limit)\n"
-    "  -h, --help       this help\n"
-    "\n"
-    "Without --csv and --svg the CSV goes to stdout.  Values are expressions\n"
-    "(pi/4, 2*l).\n";
-
-static const char linearize_help[] =
-    "usage: symdyn linearize [options] MODEL\n"
-    "\n"
-    "Linearizes x' = f(x, u), x = (q, q_dot), u = tau about an equilibrium q*\n"
-    "(q_dot* = 0) and prints A (2n x 2n) and B (2n x n) as `A[i,j] = expr` lines,\n"
-    "symbolic in the parameters (exact where the point is exact, e.g. q = pi).\n"
-    "\n"
-    "options:\n"
-    "  --at name=value,...   the point (unlisted coordinates 0)\n"
-    "  --tau name=value,...  the input at the point (default 0); G(q*) + D(q*, 0)\n"
-    "                   must equal it\n"
-    "  --inputs a,b,... coordinates driven by inputs (default: the actuated ones);\n"
-    "                   the other columns of B are 0\n"
-    "  --param name=value,...  numeric parameters: A and B as numbers (unlisted\n"
-    "                   parameters take their defaults)\n"
-    "  --latex          A and B as LaTeX bmatrix equations\n"
-    "  --max-nodes N    node budget of the expression context (0: no limit)\n"
-    "  -h, --help       this help\n"
-    "\n"
-    "Above 4 coordinates M^-1 is not inverted symbolically: A and B are then\n"
-    "numeric (parameters from --param or their defaults) and a note says so.\n";
-
-void cli_sim_usage(FILE *f)
-{
-    fprintf(f, "  %-8s %s\n", "simulate", "integrate the motion: CSV and an SVG plot");
-    fprintf(f, "  %-8s %s\n", "linearize", "A and B of the linearization about an equilibrium");
-}
 
 typedef struct pairs {
     size_t n;
@@ -106,30 +51,16 @@ static int split_pairs(char *s, const char *opt, pairs *p)
     return 0;
 }
 
-static int parse_double(const char *s, double *out)
-{
-    char *end;
-    double v;
-    if (!s || !*s)
-        return 0;
-    v = strtod(s, &end);
-    if (*end || !isfinite(v))
-        return 0;
-    *out = v;
-    return 1;
-}
-
-/* The options of both commands. */
+/* The options of both commands, the name=value lists split. */
 typedef struct sim_args {
     const char *model, *csv, *svg, *method;
     double t_end, h, rtol, atol;
-    int latex, has_max_nodes;
-    size_t max_nodes;
+    int latex;
     pairs q0, qd0, tau, param, at;
     int nparam_given;
     const char *inputs[MAX_PAIRS];
     size_t ninputs;
-    char *strings[8]; /* copies of the list arguments (split in place) */
+    char *strings[6 * CLI_LIST_MAX]; /* copies of the list arguments (split in place) */
     size_t nstrings;
 } sim_args;
 
@@ -147,141 +78,50 @@ static char *dup_arg(sim_args *a, const char *s)
     return c;
 }
 
-/* The options of simulate alone (the times and tolerances, the files, the
- * method) at argv[*i]: 1 when it was one (its value taken), 0 when not, -1
- * after a usage error. */
-static int simulate_option(int argc, char **argv, int *i, const char *cmd, sim_args *a)
+/* The lists of the command line into pairs (and --inputs into names).
+ * Returns -1 to go on, else the exit code after printing the error. */
+static int split_args(const cli_args *c, sim_args *a)
 {
-    const char *s = argv[*i], *val = NULL;
-    int r;
-    double *dst = NULL;
-    const char **sdst = NULL;
-    if ((r = option_value(s, "--time", argc, argv, i, &val)) != 0)
-        dst = &a->t_end;
-    else if ((r = option_value(s, "--step", argc, argv, i, &val)) != 0)
-        dst = &a->h;
-    else if ((r = option_value(s, "--rtol", argc, argv, i, &val)) != 0)
-        dst = &a->rtol;
-    else if ((r = option_value(s, "--atol", argc, argv, i, &val)) != 0)
-        dst = &a->atol;
-    else if ((r = option_value(s, "--csv", argc, argv, i, &val)) != 0)
-        sdst = &a->csv;
-    else if ((r = option_value(s, "--svg", argc, argv, i, &val)) != 0)
-        sdst = &a->svg;
-    else if ((r = option_value(s, "--method", argc, argv, i, &val)) != 0)
-        sdst = &a->method;
-    if (dst) {
-        if (r < 0 || !parse_double(val, dst) || !(*dst > 0)) {
-            error_msg("%s needs a positive number\nTry 'symdyn %s --help'.", s, cmd);
-            return -1;
-        }
-        return 1;
-    }
-    if (sdst) {
-        if (r < 0 || !*val) {
-            error_msg("%s needs a value\nTry 'symdyn %s --help'.", s, cmd);
-            return -1;
-        }
-        *sdst = val;
-        return 1;
-    }
-    return 0;
-}
-
-/* Returns -1 to go on, else the exit code. */
-static int parse_sim_args(int argc, char **argv, int lin, sim_args *a)
-{
-    const char *cmd = argv[1];
-    int i, only_positional = 0;
-    for (i = 2; i < argc; i++) {
-        const char *s = argv[i], *val = NULL;
-        int r;
-        pairs *list = NULL;
-        if (!only_positional && strcmp(s, "--") == 0) {
-            only_positional = 1;
-            continue;
-        }
-        if (only_positional || s[0] != '-' || strcmp(s, "-") == 0) {
-            if (a->model) {
-                error_msg("more than one MODEL ('%s' and '%s')\nTry 'symdyn %s --help'.",
-                          a->model, s, cmd);
-                return EXIT_USAGE;
-            }
-            a->model = s;
-            continue;
-        }
-        if (strcmp(s, "-h") == 0 || strcmp(s, "--help") == 0) {
-            fputs(lin ? linearize_help : simulate_help, stdout);
-            return 0;
-        }
-        if ((r = option_value(s, "--max-nodes", argc, argv, &i, &val)) != 0) {
-            if (r < 0 || !parse_size(val, &a->max_nodes)) {
-                error_msg("--max-nodes needs a non-negative integer\nTry 'symdyn %s --help'.",
-                          cmd);
-                return EXIT_USAGE;
-            }
-            a->has_max_nodes = 1;
-            continue;
-        }
-        if ((r = option_value(s, "--param", argc, argv, &i, &val)) != 0)
-            list = &a->param;
-        else if (!lin && (r = option_value(s, "--q0", argc, argv, &i, &val)) != 0)
-            list = &a->q0;
-        else if (!lin && (r = option_value(s, "--qd0", argc, argv, &i, &val)) != 0)
-            list = &a->qd0;
-        else if ((r = option_value(s, "--tau", argc, argv, &i, &val)) != 0)
-            list = &a->tau;
-        else if (lin && (r = option_value(s, "--at", argc, argv, &i, &val)) != 0)
-            list = &a->at;
-        if (list) {
-            char *copy;
-            if (r < 0) {
-                error_msg("%s needs name=value,...\nTry 'symdyn %s --help'.", s, cmd);
-                return EXIT_USAGE;
-            }
-            copy = dup_arg(a, val);
-            if (!copy || split_pairs(copy, s, list) != 0)
-                return EXIT_USAGE;
-            if (list == &a->param)
-                a->nparam_given = 1;
-            continue;
-        }
-        if (lin && strcmp(s, "--latex") == 0) {
-            a->latex = 1;
-            continue;
-        }
-        if (lin && (r = option_value(s, "--inputs", argc, argv, &i, &val)) != 0) {
-            char *copy = r > 0 ? dup_arg(a, val) : NULL, *tok;
+    const cli_list *lists[] = {&c->q0, &c->qd0, &c->tau, &c->param, &c->at};
+    pairs *into[] = {&a->q0, &a->qd0, &a->tau, &a->param, &a->at};
+    const char *names[] = {"--q0", "--qd0", "--tau", "--param", "--at"};
+    size_t k, j;
+    a->model = c->model;
+    a->csv = c->csv;
+    a->svg = c->svg;
+    a->method = c->method;
+    a->t_end = c->t_end;
+    a->h = c->h;
+    a->rtol = c->rtol;
+    a->atol = c->atol;
+    a->latex = c->latex;
+    a->nparam_given = c->param.n > 0;
+    for (k = 0; k < sizeof lists / sizeof lists[0]; k++)
+        for (j = 0; j < lists[k]->n; j++) {
+            char *copy = dup_arg(a, lists[k]->v[j]);
             if (!copy) {
-                error_msg("--inputs needs coordinate names\nTry 'symdyn %s --help'.", cmd);
+                error_msg("out of memory");
+                return EXIT_INPUT;
+            }
+            if (split_pairs(copy, names[k], into[k]) != 0)
+                return EXIT_USAGE;
+        }
+    for (j = 0; j < c->inputs.n; j++) {
+        char *copy = dup_arg(a, c->inputs.v[j]), *tok;
+        if (!copy) {
+            error_msg("out of memory");
+            return EXIT_INPUT;
+        }
+        for (tok = strtok(copy, ","); tok; tok = strtok(NULL, ",")) {
+            if (a->ninputs == MAX_PAIRS) {
+                error_msg("--inputs: more than %d coordinates", MAX_PAIRS);
                 return EXIT_USAGE;
             }
-            for (tok = strtok(copy, ","); tok; tok = strtok(NULL, ",")) {
-                if (a->ninputs == MAX_PAIRS)
-                    return EXIT_USAGE;
-                a->inputs[a->ninputs++] = tok;
-            }
-            continue;
+            a->inputs[a->ninputs++] = tok;
         }
-        if (!lin) {
-            int c = simulate_option(argc, argv, &i, cmd, a);
-            if (c < 0)
-                return EXIT_USAGE;
-            if (c > 0)
-                continue;
-        }
-        error_msg("unknown option '%s' for '%s'\nTry 'symdyn %s --help'.", s, cmd, cmd);
-        return EXIT_USAGE;
-    }
-    if (!a->model) {
-        error_msg("missing MODEL (a .sdm or .urdf file, or - for stdin)\n"
-                  "Try 'symdyn %s --help'.",
-                  cmd);
-        return EXIT_USAGE;
     }
     if (a->method && strcmp(a->method, "rk4") != 0 && strcmp(a->method, "dopri5") != 0) {
-        error_msg("--method must be rk4 or dopri5, not '%s'\nTry 'symdyn %s --help'.",
-                  a->method, cmd);
+        usage_error(c->cmd->name, "--method must be rk4 or dopri5, not '%s'", a->method);
         return EXIT_USAGE;
     }
     return -1;
@@ -448,26 +288,18 @@ static int do_linearize(const sim_args *a, sd_dynamics *d)
     return rc;
 }
 
-int cli_sim_main(int argc, char **argv)
+int cli_sim_run(const cli_args *c)
 {
     sim_args a;
-    int lin, rc;
+    int lin = c->cmd->id == CMD_LINEARIZE, rc;
     size_t w;
     sd_ctx *ctx = NULL;
     sd_model *m = NULL;
     sd_dynamics *d = NULL;
     sd_derive_opts dopts = {1, 0};
 
-    if (argc < 2)
-        return -1;
-    if (strcmp(argv[1], "simulate") == 0)
-        lin = 0;
-    else if (strcmp(argv[1], "linearize") == 0)
-        lin = 1;
-    else
-        return -1;
     memset(&a, 0, sizeof a);
-    rc = parse_sim_args(argc, argv, lin, &a);
+    rc = split_args(c, &a);
     if (rc >= 0)
         goto done;
     rc = EXIT_INPUT;
@@ -476,8 +308,8 @@ int cli_sim_main(int argc, char **argv)
         error_msg("out of memory");
         goto done;
     }
-    if (a.has_max_nodes)
-        sd_ctx_set_node_budget(ctx, a.max_nodes);
+    if (c->has_max_nodes)
+        sd_ctx_set_node_budget(ctx, c->max_nodes);
     m = load_model(ctx, a.model);
     if (!m)
         goto done;

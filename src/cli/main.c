@@ -12,6 +12,10 @@
  * Exit codes: 0 success, 1 input or output error (bad model, failed check,
  * cannot write), 2 usage error.
  *
+ * The command line is read by args.c (the tables of commands and options);
+ * base and identify run in cmd_ident.c, simulate and linearize in
+ * cmd_sim.c.
+ *
  * setlocale() is never called: the tool runs in the C locale, so numbers
  * print the same whatever the user's environment says.
  */
@@ -21,7 +25,6 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <stdarg.h>
-#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -32,132 +35,6 @@
 #include "cli.h"
 #include "cmd_ident.h"
 #include "cmd_teach.h"
-
-typedef enum cmd_id {
-    CMD_TEXT, CMD_LATEX, CMD_C, CMD_INFO, CMD_CHECK, CMD_VERIFY, CMD_BASE, CMD_IDENTIFY
-} cmd_id;
-
-typedef struct command {
-    const char *name;
-    cmd_id id;
-    const char *summary;
-    const char *help; /* options of the command, one per line */
-} command;
-
-static const command commands[] = {
-    {"text", CMD_TEXT, "the energies, M, C, G, D and the equations as plain text",
-     "  --frames A,B,... also the pose, Jacobian and Jdot qd of these frames\n"
-     "  --base           also the standard and base parameters (as `symdyn base`)\n"},
-    {"latex", CMD_LATEX, "the Lagrangian, M, C, G, D and the equations in LaTeX",
-     "  --standalone     a whole document for pdflatex instead of a fragment\n"
-     "  --steps          the derivation step by step, as a lecture derives by hand\n"
-     "  --frames A,B,... also the pose, Jacobian and Jdot qd of these frames\n"
-     "  --base           also the base parameters beta with their groupings\n"
-     "                   (as `symdyn base --latex`)\n"},
-    {"c", CMD_C, "a self-contained C99 header with the dynamics functions",
-     "  -o, --output FILE  write the header to FILE (atomically) instead of stdout\n"
-     "  --float          use float instead of double (literals with f suffix)\n"
-     "  --prefix NAME    prefix of the generated identifiers (default: the model\n"
-     "                   name in lower case)\n"
-     "  --libm-trig      sin/cos of the coordinates by <math.h> instead of the\n"
-     "                   header's own sincos kernel (e.g. for -ffast-math builds)\n"
-     "  --derivatives    also NAME_inverse_dynamics_derivatives and\n"
-     "                   NAME_forward_dynamics_derivatives (d tau/dq, d tau/dqd,\n"
-     "                   d qdd/dq, d qdd/dqd, M^-1)\n"
-     "  --assume-wrapped promise every angle is in [-2 pi, 2 pi]: the sincos kernel\n"
-     "                   skips its range check and <math.h> fallback (checked by\n"
-     "                   NAME_ASSERT where NDEBUG is not defined)\n"
-     "  --stats          also print the operation counts and the flash and stack\n"
-     "                   estimates (as `info`) to stderr\n"
-     "  --target m4f|m0  the target class of the estimates (default m4f)\n"
-     "  --frames A,B,... also NAME_pose_<frame>, NAME_jacobian_<frame> and\n"
-     "                   NAME_jacobian_dot_qd_<frame> of these frames\n"
-     "  --kinematics     the same for the leaf frames (no other frame's parent)\n"
-     "  --regressor      also NAME_regressor, NAME_regressor_tau0, NAME_std_params,\n"
-     "                   NAME_base_regressor, NAME_base_params (tau = Y pi + tau0)\n"
-     "  --max-inline-ops N  a function of more than N operations reuses its\n"
-     "                   temporaries (smaller header, same code; default 0: 2500)\n"},
-    {"info", CMD_INFO, "coordinates, parameters, warnings, sizes and operation counts",
-     "  --float          the flash and stack estimates for float (default double)\n"
-     "  --target m4f|m0  the target class of the estimates (default m4f)\n"},
-    {"check", CMD_CHECK,
-     "self-check: Euler-Lagrange residual - tau is 0 and M is symmetric", ""},
-    {"verify", CMD_VERIFY,
-     "check a hand derivation HAND (LaTeX or text syntax) against the model's", ""},
-    /* parsed and run by cmd_ident.c (dispatched in main) */
-    {"base", CMD_BASE, "standard and base inertial parameters (beta = K pi)", ""},
-    {"identify", CMD_IDENTIFY, "least-squares base parameters from measured motion (CSV)", ""},
-};
-#define NCOMMANDS (sizeof commands / sizeof commands[0])
-
-typedef struct options {
-    const command *cmd;
-    const char *model;
-    const char *hand; /* verify: the second positional argument */
-    const char *output;
-    const char *prefix;
-    const char *gravity; /* --gravity X,Y,Z */
-    const char *add[16]; /* --add FILE, in order */
-    size_t nadd;
-    int strict;
-    const char *frames; /* --frames of text/latex */
-    int base;           /* --base of text/latex */
-    int kinematics, regressor; /* c --kinematics, --regressor */
-    int standalone, steps, use_float, libm_trig, stats, assume_wrapped, target, derivatives;
-    int has_max_nodes;
-    size_t max_nodes;
-    size_t max_inline_ops; /* c --max-inline-ops (0: the library's default) */
-} options;
-
-#define MODEL_OPTIONS_HELP                                                                 \
-    "  --gravity X,Y,Z  the gravity vector in m/s^2 (numbers; replaces the model's,\n"      \
-    "                   e.g. a URDF's 0,0,-9.81)\n"                                         \
-    "  --add FILE       read the statements of the model file FILE into the model\n"     \
-    "                   (a payload, motor or friction for a URDF robot; repeatable)\n"   \
-    "  --strict         refuse a model with warnings (non-physical inertia, ...)\n"
-
-static void print_usage(FILE *f)
-{
-    size_t i;
-    fputs("usage: symdyn <command> [options] MODEL\n"
-          "       symdyn --help | --version\n"
-          "\n"
-          "Derives the equations of motion M(q) qdd + C(q,qd) qd + G(q) + D = tau of a\n"
-          "model symbolically (Euler-Lagrange) and prints them.  MODEL is a model file\n"
-          "(.sdm), a URDF file (.urdf) or '-' for standard input.\n"
-          "\n"
-          "commands:\n",
-          f);
-    for (i = 0; i < NCOMMANDS; i++)
-        fprintf(f, "  %-8s %s\n", commands[i].name, commands[i].summary);
-    cli_sim_usage(f);
-    fputs("\n"
-          "options of every command:\n"
-          "  --max-nodes N    node budget of the expression context (0: no limit;\n"
-          "                   default 20000000)\n"
-          MODEL_OPTIONS_HELP
-          "  -h, --help       help of the command\n"
-          "\n"
-          "Exit status: 0 success, 1 bad input or failed output/check, 2 usage error.\n"
-          "See `symdyn <command> --help` and man symdyn(1).\n",
-          f);
-}
-
-static void print_command_help(FILE *f, const command *c)
-{
-    fprintf(f, "usage: symdyn %s [options] MODEL%s\n\n%s.\n\noptions:\n%s", c->name,
-            c->id == CMD_VERIFY ? " HAND" : "", c->summary, c->help);
-    fputs("  --max-nodes N    node budget of the expression context (0: no limit)\n"
-          MODEL_OPTIONS_HELP
-          "  -h, --help       this help\n",
-          f);
-    if (c->id == CMD_CHECK)
-        fputs("\nPrints a line starting with OK and exits 0 when the check passes; prints\n"
-              "the failure to stderr and exits 1 otherwise.\n",
-              f);
-    if (c->id == CMD_TEXT)
-        fputs("\nLarge models print shared subexpressions once, first, as w1 = ... lines.\n", f);
-}
 
 void usage_error(const char *cmd, const char *fmt, ...)
 {
@@ -228,287 +105,6 @@ void report_ctx_error(sd_ctx *ctx, const char *path, const char *what)
     error_msg("%s", msg);
 }
 
-static int is_identifier(const char *s)
-{
-    size_t i;
-    if (!s || !*s)
-        return 0;
-    for (i = 0; s[i]; i++) {
-        char ch = s[i];
-        int alpha = (ch >= 'A' && ch <= 'Z') || (ch >= 'a' && ch <= 'z') || ch == '_';
-        int digit = ch >= '0' && ch <= '9';
-        if (!alpha && !(digit && i > 0))
-            return 0;
-    }
-    return 1;
-}
-
-int parse_size(const char *s, size_t *out)
-{
-    size_t v = 0;
-    if (!s || !*s)
-        return 0;
-    for (; *s; s++) {
-        unsigned d;
-        if (*s < '0' || *s > '9')
-            return 0;
-        d = (unsigned)(*s - '0');
-        if (v > (SIZE_MAX - d) / 10)
-            return 0;
-        v = v * 10 + d;
-    }
-    *out = v;
-    return 1;
-}
-
-/* The value of an option given as "--name VALUE" or "--name=VALUE".
- * Returns 1 with *val set, 0 if arg is not this option, -1 if the value is
- * missing. */
-int option_value(const char *arg, const char *name, int argc, char **argv, int *i,
-                 const char **val)
-{
-    size_t n = strlen(name);
-    if (strncmp(arg, name, n) != 0)
-        return 0;
-    if (arg[n] == '=') {
-        *val = arg + n + 1;
-        return 1;
-    }
-    if (arg[n] != '\0')
-        return 0;
-    if (*i + 1 >= argc)
-        return -1;
-    *val = argv[++*i];
-    return 1;
-}
-
-/* argv[1]: the command (o->cmd), or --help, --version.  Returns -1 to go
- * on, else the exit code. */
-static int parse_command(int argc, char **argv, options *o)
-{
-    size_t k;
-    if (argc < 2) {
-        print_usage(stderr);
-        return EXIT_USAGE;
-    }
-    if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
-        strcmp(argv[1], "help") == 0) {
-        print_usage(stdout);
-        return 0;
-    }
-    if (strcmp(argv[1], "--version") == 0) {
-        printf("symdyn %s (library %s)\n", SD_VERSION_STRING, sd_version_string());
-        return 0;
-    }
-    for (k = 0; k < NCOMMANDS; k++)
-        if (strcmp(argv[1], commands[k].name) == 0)
-            o->cmd = &commands[k];
-    if (!o->cmd) {
-        if (argv[1][0] == '-')
-            usage_error(NULL, "unknown option '%s' (a command comes first)", argv[1]);
-        else
-            usage_error(NULL, "unknown command '%s'", argv[1]);
-        return EXIT_USAGE;
-    }
-    return -1;
-}
-
-/* The options of every command that reads a model (argv[*i] is a).
- * Returns 1 when a is one of them, 0 when not, -1 after a usage error. */
-static int model_option(const char *a, int argc, char **argv, int *i, options *o)
-{
-    const command *c = o->cmd;
-    const char *val = NULL;
-    int r;
-    if ((r = option_value(a, "--max-nodes", argc, argv, i, &val)) != 0) {
-        if (r < 0 || !parse_size(val, &o->max_nodes)) {
-            usage_error(c->name, "--max-nodes needs a non-negative integer");
-            return -1;
-        }
-        o->has_max_nodes = 1;
-        return 1;
-    }
-    if (strcmp(a, "--strict") == 0) {
-        o->strict = 1;
-        return 1;
-    }
-    if ((r = option_value(a, "--gravity", argc, argv, i, &val)) != 0) {
-        if (r < 0 || !*val) {
-            usage_error(c->name, "--gravity needs three numbers X,Y,Z");
-            return -1;
-        }
-        o->gravity = val; /* checked by the library's parser in run() */
-        return 1;
-    }
-    if ((r = option_value(a, "--add", argc, argv, i, &val)) != 0) {
-        if (r < 0 || !*val) {
-            usage_error(c->name, "--add needs a model file name");
-            return -1;
-        }
-        if (o->nadd == sizeof o->add / sizeof o->add[0]) {
-            usage_error(c->name, "more than %zu --add files", sizeof o->add / sizeof o->add[0]);
-            return -1;
-        }
-        o->add[o->nadd++] = val;
-        return 1;
-    }
-    return 0;
-}
-
-/* The options of text, latex and c, as model_option. */
-static int command_option(const char *a, int argc, char **argv, int *i, options *o)
-{
-    const command *c = o->cmd;
-    const char *val = NULL;
-    int r;
-    if ((c->id == CMD_TEXT || c->id == CMD_LATEX || c->id == CMD_C) &&
-        (r = option_value(a, "--frames", argc, argv, i, &val)) != 0) {
-        if (r < 0 || !*val) {
-            usage_error(c->name, "--frames needs a comma-separated list of frame names");
-            return -1;
-        }
-        o->frames = val;
-        return 1;
-    }
-    if ((c->id == CMD_TEXT || c->id == CMD_LATEX) && strcmp(a, "--base") == 0) {
-        o->base = 1;
-        return 1;
-    }
-    if (c->id == CMD_LATEX && strcmp(a, "--standalone") == 0) {
-        o->standalone = 1;
-        return 1;
-    }
-    if (c->id == CMD_LATEX && strcmp(a, "--steps") == 0) {
-        o->steps = 1;
-        return 1;
-    }
-    if (c->id != CMD_C && c->id != CMD_INFO)
-        return 0;
-    /* c, and info for the estimates that depend on these */
-    if (strcmp(a, "--float") == 0) {
-        o->use_float = 1;
-        return 1;
-    }
-    if ((r = option_value(a, "--target", argc, argv, i, &val)) != 0) {
-        if (r > 0 && strcmp(val, "m4f") == 0) {
-            o->target = SD_TARGET_CORTEX_M4F;
-        } else if (r > 0 && strcmp(val, "m0") == 0) {
-            o->target = SD_TARGET_CORTEX_M0;
-        } else {
-            usage_error(c->name, "--target needs m4f or m0");
-            return -1;
-        }
-        return 1;
-    }
-    if (c->id != CMD_C)
-        return 0;
-    if (strcmp(a, "--kinematics") == 0) {
-        o->kinematics = 1;
-        return 1;
-    }
-    if (strcmp(a, "--regressor") == 0) {
-        o->regressor = 1;
-        return 1;
-    }
-    if (strcmp(a, "--derivatives") == 0) {
-        o->derivatives = 1;
-        return 1;
-    }
-    if (strcmp(a, "--assume-wrapped") == 0) {
-        o->assume_wrapped = 1;
-        return 1;
-    }
-    if (strcmp(a, "--stats") == 0) {
-        o->stats = 1;
-        return 1;
-    }
-    if (strcmp(a, "--libm-trig") == 0) {
-        o->libm_trig = 1;
-        return 1;
-    }
-    if ((r = option_value(a, "--max-inline-ops", argc, argv, i, &val)) != 0) {
-        if (r < 0 || !parse_size(val, &o->max_inline_ops)) {
-            usage_error(c->name, "--max-inline-ops needs a non-negative integer");
-            return -1;
-        }
-        return 1;
-    }
-    if ((r = option_value(a, "--prefix", argc, argv, i, &val)) != 0) {
-        if (r < 0 || !is_identifier(val)) {
-            usage_error(c->name, "--prefix needs a C identifier ([A-Za-z_][A-Za-z0-9_]*)");
-            return -1;
-        }
-        o->prefix = val;
-        return 1;
-    }
-    if (strncmp(a, "-o", 2) == 0 && a[2] != '\0' && a[2] != '-') {
-        o->output = a + 2;
-        return 1;
-    }
-    if ((r = option_value(a, "-o", argc, argv, i, &val)) != 0 ||
-        (r = option_value(a, "--output", argc, argv, i, &val)) != 0) {
-        if (r < 0 || !*val) {
-            usage_error(c->name, "%s needs a file name", a);
-            return -1;
-        }
-        o->output = val;
-        return 1;
-    }
-    return 0;
-}
-
-/* Returns -1 to go on, else the exit code. */
-static int parse_args(int argc, char **argv, options *o)
-{
-    const command *c;
-    int i, r, only_positional = 0;
-
-    memset(o, 0, sizeof *o);
-    if ((r = parse_command(argc, argv, o)) >= 0)
-        return r;
-    c = o->cmd;
-    for (i = 2; i < argc; i++) {
-        const char *a = argv[i];
-        if (only_positional || a[0] != '-' || strcmp(a, "-") == 0) {
-            if (o->model && c->id == CMD_VERIFY && !o->hand) {
-                o->hand = a;
-                continue;
-            }
-            if (o->model) {
-                usage_error(c->name, "more than one MODEL ('%s' and '%s')", o->model, a);
-                return EXIT_USAGE;
-            }
-            o->model = a;
-            continue;
-        }
-        if (strcmp(a, "--") == 0) {
-            only_positional = 1;
-            continue;
-        }
-        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-            print_command_help(stdout, c);
-            return 0;
-        }
-        if ((r = model_option(a, argc, argv, &i, o)) == 0)
-            r = command_option(a, argc, argv, &i, o);
-        if (r < 0)
-            return EXIT_USAGE;
-        if (r > 0)
-            continue;
-        usage_error(c->name, "unknown option '%s' for '%s'", a, c->name);
-        return EXIT_USAGE;
-    }
-    if (!o->model) {
-        usage_error(c->name, "missing MODEL (a .sdm or .urdf file, or - for stdin)");
-        return EXIT_USAGE;
-    }
-    if (c->id == CMD_VERIFY && !o->hand) {
-        usage_error(c->name, "missing HAND (the file with the hand derivation)");
-        return EXIT_USAGE;
-    }
-    return -1;
-}
-
 /* ------------------------------------------------------------------------ */
 /* Input                                                                     */
 
@@ -570,15 +166,15 @@ static int apply_gravity(sd_ctx *ctx, sd_model *m, const char *spec)
 
 /* --gravity, --add and --strict on the loaded model; 0 or the exit code
  * after printing the error. */
-static int adjust_model(sd_ctx *ctx, sd_model *m, const options *o)
+static int adjust_model(sd_ctx *ctx, sd_model *m, const cli_args *o)
 {
     size_t i, nw;
     int rc;
     if (o->gravity && (rc = apply_gravity(ctx, m, o->gravity)) != 0)
         return rc;
-    for (i = 0; i < o->nadd; i++)
-        if (sd_model_read_into(m, o->add[i], NULL, 0) != SD_OK) {
-            report_ctx_error(ctx, o->add[i], "cannot read the model");
+    for (i = 0; i < o->add.n; i++)
+        if (sd_model_read_into(m, o->add.v[i], NULL, 0) != SD_OK) {
+            report_ctx_error(ctx, o->add.v[i], "cannot read the model");
             return EXIT_INPUT;
         }
     nw = sd_model_nwarnings(m);
@@ -769,7 +365,7 @@ static int param_used(sd_ctx *ctx, const sd_dynamics *d, sd_expr *p)
     return 0;
 }
 
-static sd_status cmd_info(sd_dynamics *d, const sd_model *m, const options *o, sd_buf *b)
+static sd_status cmd_info(sd_dynamics *d, const sd_model *m, const cli_args *o, sd_buf *b)
 {
     sd_ctx *ctx = d->ctx;
     size_t n = d->n, i, np = sd_model_nparams(m), nwarn = 0, nn = n * n;
@@ -860,7 +456,7 @@ static int cmd_check(sd_dynamics *d, sd_buf *b)
  * file, also through a symbolic or hard link (same st_dev and st_ino; for
  * "-" the file standard input is redirected from).  `symdyn c m.sdm -o
  * m.sdm` would otherwise replace the model by the header and exit 0. */
-static int output_is_input(const options *o)
+static int output_is_input(const cli_args *o)
 {
     struct stat in, out;
     int have_in;
@@ -878,7 +474,7 @@ static int output_is_input(const options *o)
 }
 
 /* `c`: the header into out, and with --stats the table into err. */
-static sd_status emit_header(const options *o, const sd_dynamics *d, sd_buf *out, sd_buf *err)
+static sd_status emit_header(const cli_args *o, const sd_dynamics *d, sd_buf *out, sd_buf *err)
 {
     sd_codegen_opts copts;
     sd_status s;
@@ -914,7 +510,7 @@ static sd_status emit_header(const options *o, const sd_dynamics *d, sd_buf *out
  * out is to be written, with *rc the exit code after that (verify: 1 when
  * the hand derivation is wrong), else the exit code of a run that writes
  * nothing (the error reported). */
-static int command_output(const options *o, sd_model *m, sd_dynamics *d, sd_buf *out,
+static int command_output(const cli_args *o, sd_model *m, sd_dynamics *d, sd_buf *out,
                           sd_buf *err, int *rc)
 {
     sd_ctx *ctx = d->ctx;
@@ -957,7 +553,9 @@ static int command_output(const options *o, sd_model *m, sd_dynamics *d, sd_buf 
             s = SD_EINVAL;
         break;
     case CMD_BASE:
-    case CMD_IDENTIFY: /* never here: main() dispatches them */
+    case CMD_IDENTIFY:
+    case CMD_SIMULATE:
+    case CMD_LINEARIZE: /* never here: main() dispatches them */
         break;
     }
     if (s == SD_OK && (out->failed || err->failed || sd_ctx_status(ctx) != SD_OK))
@@ -969,7 +567,7 @@ static int command_output(const options *o, sd_model *m, sd_dynamics *d, sd_buf 
     return -1;
 }
 
-static int run(const options *o)
+static int run(const cli_args *o)
 {
     sd_ctx *ctx = sd_ctx_new(NULL, NULL);
     sd_model *m = NULL;
@@ -1031,14 +629,17 @@ done:
 
 int main(int argc, char **argv)
 {
-    options o;
-    int rc;
-    if (argc > 1 && strcmp(argv[1], "base") == 0)
-        rc = sd__cli_base(argc, argv);
-    else if (argc > 1 && strcmp(argv[1], "identify") == 0)
-        rc = sd__cli_identify(argc, argv);
-    else if ((rc = cli_sim_main(argc, argv)) < 0 && (rc = parse_args(argc, argv, &o)) < 0)
-        rc = run(&o);
+    cli_args o;
+    int rc = cli_parse(argc, argv, &o);
+    if (rc < 0) {
+        switch (o.cmd->id) {
+        case CMD_BASE: rc = sd__cli_base(&o); break;
+        case CMD_IDENTIFY: rc = sd__cli_identify(&o); break;
+        case CMD_SIMULATE:
+        case CMD_LINEARIZE: rc = cli_sim_run(&o); break;
+        default: rc = run(&o); break;
+        }
+    }
     /* A full disk or closed pipe on stdout must not pass for success. */
     if (fflush(stdout) != 0 || ferror(stdout)) {
         if (rc == 0)
