@@ -268,25 +268,46 @@ static const char *const tricky_urdf =
     "<joint name=\"je\" type=\"revolute\"><parent link=\"d\"/><child link=\"e\"/><axis xyz=\"0.2 -0.3 0.9\"/></joint>\n"
     "</robot>\n";
 
+/* A URDF text read by the oracle (ncoords coordinates) and by symdyn,
+ * derived and compared at 5 states. */
+typedef struct urdf_case {
+    or_robot *r;
+    sd_ctx *ctx;
+    sd_model *m;
+    sd_dynamics *d;
+} urdf_case;
+
+/* 1 when both read it and the dynamics were compared (u->d derived). */
+static int urdf_case_open(urdf_case *u, const char *name, const char *urdf, int ncoords)
+{
+    char err[256];
+    double worst = 0;
+    memset(u, 0, sizeof *u);
+    u->r = malloc(sizeof *u->r);
+    u->ctx = sd_ctx_new(NULL, NULL);
+    CHECK_MSG(or_robot_from_urdf(u->r, urdf, strlen(urdf), err, sizeof err) == 0, "%s", err);
+    CHECK_EQ_INT(u->r->ncoords, ncoords);
+    u->m = sd_model_read_urdf(u->ctx, name, urdf, strlen(urdf));
+    CHECK_MSG(u->m != NULL, "%s", sd_ctx_errmsg(u->ctx));
+    if (u->m) u->d = sd_model_derive(u->m, NULL);
+    CHECK_MSG(u->d != NULL, "%s", sd_ctx_errmsg(u->ctx));
+    if (u->d) compare(name, u->m, u->d, u->r, 5, &worst);
+    return u->d != NULL;
+}
+
+static void urdf_case_close(urdf_case *u)
+{
+    sd_dynamics_free(u->d);
+    sd_model_free(u->m);
+    sd_ctx_free(u->ctx);
+    free(u->r);
+}
+
 TEST(test_urdf_tricky)
 {
-    or_robot *r = malloc(sizeof *r);
-    char err[256];
-    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
-    sd_model *m;
-    sd_dynamics *d = NULL;
-    double worst = 0;
-    CHECK_MSG(or_robot_from_urdf(r, tricky_urdf, strlen(tricky_urdf), err, sizeof err) == 0, "%s", err);
-    CHECK_EQ_INT(r->ncoords, 3);
-    m = sd_model_read_urdf(ctx, "tricky.urdf", tricky_urdf, strlen(tricky_urdf));
-    CHECK_MSG(m != NULL, "%s", sd_ctx_errmsg(ctx));
-    if (m) d = sd_model_derive(m, NULL);
-    CHECK_MSG(d != NULL, "%s", sd_ctx_errmsg(ctx));
-    if (d) compare("tricky.urdf", m, d, r, 5, &worst);
-    sd_dynamics_free(d);
-    sd_model_free(m);
-    sd_ctx_free(ctx);
-    free(r);
+    urdf_case u;
+    urdf_case_open(&u, "tricky.urdf", tricky_urdf, 3);
+    urdf_case_close(&u);
 }
 
 /* A massless link with an inertia (issue 11, item 2): a foot on a fixed
@@ -316,30 +337,14 @@ static const char *const massless_urdf =
 
 TEST(test_urdf_massless_inertia)
 {
-    or_robot *r = malloc(sizeof *r);
-    char err[256];
-    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
-    sd_model *m;
-    sd_dynamics *d = NULL;
-    double worst = 0;
-    CHECK_MSG(or_robot_from_urdf(r, massless_urdf, strlen(massless_urdf), err, sizeof err) == 0,
-              "%s", err);
-    CHECK_EQ_INT(r->ncoords, 2);
-    m = sd_model_read_urdf(ctx, "massless.urdf", massless_urdf, strlen(massless_urdf));
-    CHECK_MSG(m != NULL, "%s", sd_ctx_errmsg(ctx));
-    if (m) d = sd_model_derive(m, NULL);
-    CHECK_MSG(d != NULL, "%s", sd_ctx_errmsg(ctx));
-    if (d) {
+    urdf_case u;
+    if (urdf_case_open(&u, "massless.urdf", massless_urdf, 2)) {
         /* only the sensor's inertia acts on the ankle coordinate */
         double q[2] = {0.3, -0.7}, Mo[4];
-        compare("massless.urdf", m, d, r, 5, &worst);
-        or_crba(r, q, Mo);
+        or_crba(u.r, q, Mo);
         CHECK_MSG(Mo[3] > 0.0039, "oracle M[1][1] = %g lacks the sensor's inertia", Mo[3]);
     }
-    sd_dynamics_free(d);
-    sd_model_free(m);
-    sd_ctx_free(ctx);
-    free(r);
+    urdf_case_close(&u);
 }
 
 /* Real-world-shaped files (tests/urdf/): a SolidWorks-exporter arm and a
