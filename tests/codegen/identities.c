@@ -22,16 +22,7 @@ static int is_float(void) { return sizeof(R) == sizeof(float); }
 static double tol(void) { return is_float() ? 1e-4 : 1e-12; }
 
 #include "random_params.h"
-
-static void random_state(R *q, R *qd, R *qdd)
-{
-    int i;
-    for (i = 0; i < N; i++) {
-        q[i] = (R)test_rng_uniform(&rng_state, -3.0, 3.0);
-        qd[i] = (R)test_rng_uniform(&rng_state, -2.0, 2.0);
-        qdd[i] = (R)test_rng_uniform(&rng_state, -2.0, 2.0);
-    }
-}
+#include "random_state.h"
 
 /* Cholesky in double: 1 if positive definite */
 static int is_pd(const R *M)
@@ -51,15 +42,6 @@ static int is_pd(const R *M)
         }
     }
     return 1;
-}
-
-static double maxabs(const R *v, int n)
-{
-    double m = 0.0;
-    int i;
-    for (i = 0; i < n; i++)
-        if (fabs((double)v[i]) > m) m = fabs((double)v[i]);
-    return m;
 }
 
 TEST(random_states)

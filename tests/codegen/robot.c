@@ -45,24 +45,7 @@ static int is_float(void) { return sizeof(R) == sizeof(float); }
 static double eps(void) { return is_float() ? (double)FLT_EPSILON : DBL_EPSILON; }
 static double oracle_tol(void) { return is_float() ? 1e-4 : 1e-9; }
 
-static void random_state(R *q, R *qd, R *qdd)
-{
-    int i;
-    for (i = 0; i < N; i++) {
-        q[i] = (R)test_rng_uniform(&rng_state, -3.0, 3.0);
-        qd[i] = (R)test_rng_uniform(&rng_state, -2.0, 2.0);
-        qdd[i] = (R)test_rng_uniform(&rng_state, -2.0, 2.0);
-    }
-}
-
-static double maxabs(const R *v, int n)
-{
-    double m = 0.0;
-    int i;
-    for (i = 0; i < n; i++)
-        if (fabs((double)v[i]) > m) m = fabs((double)v[i]);
-    return m;
-}
+#include "random_state.h"
 
 /* eigenvalues of the symmetric M (in double) by cyclic Jacobi; ev ascending
  * is not needed, only the extremes */
