@@ -22,14 +22,6 @@
 
 
 static uint64_t rng_state = 0x9E3779B97F4A7C15ull;
-static double urand(void) /* [0, 1) */
-{
-    rng_state ^= rng_state << 13;
-    rng_state ^= rng_state >> 7;
-    rng_state ^= rng_state << 17;
-    return (double)(rng_state >> 11) / 9007199254740992.0;
-}
-static double srand1(double a) { return (2 * urand() - 1) * a; }
 
 typedef struct evalset {
     size_t n, nsyms;
@@ -133,9 +125,9 @@ static void compare(const char *what, sd_model *m, sd_dynamics *d, const or_robo
         double *M = out, *C = out + n * n, *V = C + n * n, *G = V + n, *D = G + n, *tau = D + n;
         double e, sc, h = 1e-6;
         for (i = 0; i < n; i++) {
-            q[i] = srand1(3.0);
-            qd[i] = srand1(2.0);
-            qdd[i] = srand1(2.0);
+            q[i] = test_rng_symmetric(&rng_state, 3.0);
+            qd[i] = test_rng_symmetric(&rng_state, 2.0);
+            qdd[i] = test_rng_symmetric(&rng_state, 2.0);
         }
         CHECK(evalset_run(&es, d->ctx, q, qd, qdd, out));
         or_crba(r, q, Mo);
@@ -276,25 +268,46 @@ static const char *const tricky_urdf =
     "<joint name=\"je\" type=\"revolute\"><parent link=\"d\"/><child link=\"e\"/><axis xyz=\"0.2 -0.3 0.9\"/></joint>\n"
     "</robot>\n";
 
+/* A URDF text read by the oracle (ncoords coordinates) and by symdyn,
+ * derived and compared at 5 states. */
+typedef struct urdf_case {
+    or_robot *r;
+    sd_ctx *ctx;
+    sd_model *m;
+    sd_dynamics *d;
+} urdf_case;
+
+/* 1 when both read it and the dynamics were compared (u->d derived). */
+static int urdf_case_open(urdf_case *u, const char *name, const char *urdf, int ncoords)
+{
+    char err[256];
+    double worst = 0;
+    memset(u, 0, sizeof *u);
+    u->r = malloc(sizeof *u->r);
+    u->ctx = sd_ctx_new(NULL, NULL);
+    CHECK_MSG(or_robot_from_urdf(u->r, urdf, strlen(urdf), err, sizeof err) == 0, "%s", err);
+    CHECK_EQ_INT(u->r->ncoords, ncoords);
+    u->m = sd_model_read_urdf(u->ctx, name, urdf, strlen(urdf));
+    CHECK_MSG(u->m != NULL, "%s", sd_ctx_errmsg(u->ctx));
+    if (u->m) u->d = sd_model_derive(u->m, NULL);
+    CHECK_MSG(u->d != NULL, "%s", sd_ctx_errmsg(u->ctx));
+    if (u->d) compare(name, u->m, u->d, u->r, 5, &worst);
+    return u->d != NULL;
+}
+
+static void urdf_case_close(urdf_case *u)
+{
+    sd_dynamics_free(u->d);
+    sd_model_free(u->m);
+    sd_ctx_free(u->ctx);
+    free(u->r);
+}
+
 TEST(test_urdf_tricky)
 {
-    or_robot *r = malloc(sizeof *r);
-    char err[256];
-    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
-    sd_model *m;
-    sd_dynamics *d = NULL;
-    double worst = 0;
-    CHECK_MSG(or_robot_from_urdf(r, tricky_urdf, strlen(tricky_urdf), err, sizeof err) == 0, "%s", err);
-    CHECK_EQ_INT(r->ncoords, 3);
-    m = sd_model_read_urdf(ctx, "tricky.urdf", tricky_urdf, strlen(tricky_urdf));
-    CHECK_MSG(m != NULL, "%s", sd_ctx_errmsg(ctx));
-    if (m) d = sd_model_derive(m, NULL);
-    CHECK_MSG(d != NULL, "%s", sd_ctx_errmsg(ctx));
-    if (d) compare("tricky.urdf", m, d, r, 5, &worst);
-    sd_dynamics_free(d);
-    sd_model_free(m);
-    sd_ctx_free(ctx);
-    free(r);
+    urdf_case u;
+    urdf_case_open(&u, "tricky.urdf", tricky_urdf, 3);
+    urdf_case_close(&u);
 }
 
 /* A massless link with an inertia (issue 11, item 2): a foot on a fixed
@@ -324,30 +337,14 @@ static const char *const massless_urdf =
 
 TEST(test_urdf_massless_inertia)
 {
-    or_robot *r = malloc(sizeof *r);
-    char err[256];
-    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
-    sd_model *m;
-    sd_dynamics *d = NULL;
-    double worst = 0;
-    CHECK_MSG(or_robot_from_urdf(r, massless_urdf, strlen(massless_urdf), err, sizeof err) == 0,
-              "%s", err);
-    CHECK_EQ_INT(r->ncoords, 2);
-    m = sd_model_read_urdf(ctx, "massless.urdf", massless_urdf, strlen(massless_urdf));
-    CHECK_MSG(m != NULL, "%s", sd_ctx_errmsg(ctx));
-    if (m) d = sd_model_derive(m, NULL);
-    CHECK_MSG(d != NULL, "%s", sd_ctx_errmsg(ctx));
-    if (d) {
+    urdf_case u;
+    if (urdf_case_open(&u, "massless.urdf", massless_urdf, 2)) {
         /* only the sensor's inertia acts on the ankle coordinate */
         double q[2] = {0.3, -0.7}, Mo[4];
-        compare("massless.urdf", m, d, r, 5, &worst);
-        or_crba(r, q, Mo);
+        or_crba(u.r, q, Mo);
         CHECK_MSG(Mo[3] > 0.0039, "oracle M[1][1] = %g lacks the sensor's inertia", Mo[3]);
     }
-    sd_dynamics_free(d);
-    sd_model_free(m);
-    sd_ctx_free(ctx);
-    free(r);
+    urdf_case_close(&u);
 }
 
 /* Real-world-shaped files (tests/urdf/): a SolidWorks-exporter arm and a
@@ -498,18 +495,18 @@ static void random_model(int nb, int tree, int simplify)
         or_body b;
         or_pose t;
         char name[32];
-        int kind = (int)(urand() * 5); /* 0-1 revolute, 2 revolute general axis, 3 prismatic, 4 fixed */
+        int kind = (int)(test_rng_uniform(&rng_state, 0, 1) * 5); /* 0-1 revolute, 2 revolute general axis, 3 prismatic, 4 fixed */
         memset(&b, 0, sizeof b);
         memset(x, 0, sizeof x);
-        b.parent = tree ? (int)(urand() * (i + 1)) - 1 : i - 1;
+        b.parent = tree ? (int)(test_rng_uniform(&rng_state, 0, 1) * (i + 1)) - 1 : i - 1;
         b.mult = 1;
         if (i == 0 && kind == 4) kind = 0;
         /* pre: translations and rotations about random elementary axes */
         or_pose_identity(&b.pre);
         for (int k = 0; k < 3; k++) {
-            double v = srand1(0.5);
-            int ax = (int)(urand() * 3);
-            int rot = urand() < 0.5;
+            double v = test_rng_symmetric(&rng_state, 0.5);
+            int ax = (int)(test_rng_uniform(&rng_state, 0, 1) * 3);
+            int rot = test_rng_uniform(&rng_state, 0, 1) < 0.5;
             x[nx].kind = (sd_xform_kind)((rot ? SD_ROT_X : SD_TRANS_X) + ax);
             x[nx++].amount = R(ctx, rot ? v * 4 : v);
             if (rot) {
@@ -536,8 +533,8 @@ static void random_model(int nb, int tree, int simplify)
             r->ncoords = (size_t)ci + 1;
             q = sd_model_q(m, (size_t)ci);
             if (kind <= 1 || kind == 3) {
-                int ax = (int)(urand() * 3);
-                double sgn = urand() < 0.5 ? -1 : 1;
+                int ax = (int)(test_rng_uniform(&rng_state, 0, 1) * 3);
+                double sgn = test_rng_uniform(&rng_state, 0, 1) < 0.5 ? -1 : 1;
                 b.type = kind == 3 ? OR_PRISMATIC : OR_REVOLUTE;
                 b.axis[ax] = sgn;
                 x[nx].kind = (sd_xform_kind)((kind == 3 ? SD_TRANS_X : SD_ROT_X) + ax);
@@ -545,7 +542,7 @@ static void random_model(int nb, int tree, int simplify)
             } else {
                 double a[3], nn;
                 do {
-                    for (int k = 0; k < 3; k++) a[k] = srand1(1);
+                    for (int k = 0; k < 3; k++) a[k] = test_rng_symmetric(&rng_state, 1);
                     nn = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
                 } while (nn < 0.2);
                 b.type = OR_REVOLUTE;
@@ -561,7 +558,7 @@ static void random_model(int nb, int tree, int simplify)
         /* post: a translation and a rotation */
         or_pose_identity(&b.post);
         {
-            double tx = srand1(0.5), ang = srand1(3);
+            double tx = test_rng_symmetric(&rng_state, 0.5), ang = test_rng_symmetric(&rng_state, 3);
             x[nx].kind = SD_TRANS_Y;
             x[nx++].amount = R(ctx, tx);
             or_pose_trans(&t, 0, tx, 0), or_pose_then(&b.post, &t);
@@ -576,11 +573,11 @@ static void random_model(int nb, int tree, int simplify)
         {
             sd_expr *com[3], *I[9];
             double w[3], pts[3][3];
-            b.mass = 0.5 + 2 * urand();
-            for (int k = 0; k < 3; k++) b.com[k] = srand1(0.4), com[k] = R(ctx, b.com[k]);
+            b.mass = 0.5 + 2 * test_rng_uniform(&rng_state, 0, 1);
+            for (int k = 0; k < 3; k++) b.com[k] = test_rng_symmetric(&rng_state, 0.4), com[k] = R(ctx, b.com[k]);
             for (int k = 0; k < 3; k++) {
                 w[k] = b.mass / 3 * 0.3;
-                for (int l = 0; l < 3; l++) pts[k][l] = srand1(0.3);
+                for (int l = 0; l < 3; l++) pts[k][l] = test_rng_symmetric(&rng_state, 0.3);
             }
             for (int a = 0; a < 3; a++)
                 for (int c = 0; c < 3; c++) {
@@ -596,8 +593,8 @@ static void random_model(int nb, int tree, int simplify)
             CHECK_MSG(sd_model_add_body(m, name, frames[i], R(ctx, b.mass), com, I) == SD_OK, "%s",
                       sd_ctx_errmsg(ctx));
         }
-        if (b.coord >= 0 && urand() < 0.5) {
-            b.damping = urand();
+        if (b.coord >= 0 && test_rng_uniform(&rng_state, 0, 1) < 0.5) {
+            b.damping = test_rng_uniform(&rng_state, 0, 1);
             CHECK(sd_model_add_viscous(m, (size_t)b.coord, R(ctx, b.damping)) == SD_OK);
         }
         or_robot_add(r, &b);
