@@ -45,6 +45,7 @@ typedef struct cands {
     size_t exact_below; /* costs below this must be exact (normal form test) */
     size_t ratio;       /* and below ratio * (best + 1) (choose_mass: alt test) */
     int dag; /* the generator cannot lower these: compare DAG sizes instead */
+    int normal_whole; /* a candidate is its normal form, every entry computed whole */
 } cands;
 
 /* Operations of the generated code for v[0..count) together.  Where the
@@ -128,19 +129,46 @@ static void cands_add_normal(cands *cs, size_t k)
 {
     sd_expr **v;
     size_t i;
-    int changed = 0;
+    int changed = 0, whole = 1;
+    /* The normal form is canonical: once one candidate's is whole, that of
+     * any other equal quantity is the same or gives up at the bound, and
+     * neither is a new candidate.  Computing them anyway was most of the
+     * derivation of small planar chains (chain5-pm: 4 of 5 normal forms of
+     * M and C, 80% of its time). */
+    if (cs->normal_whole) return;
     if (k >= cs->nc || !cs->v[k][0] || cs->cost[k] > NORMAL_MAX_OPS * cs->count) return;
     v = cands_new(cs);
     if (!v) return;
     i = 0;
     if (sd__normal_bounded_n(cs->ctx, cs->count, cs->v[k], v, ENTRY_BOUND) == SD_OK)
-        for (; i < cs->count; i++) changed |= v[i] != cs->v[k][i];
+        for (; i < cs->count; i++) changed |= v[i] != cs->v[k][i], whole &= sd__is_normal(v[i]);
+    /* and no later cost need be exact for a normal form's test */
+    if (i == cs->count && whole) cs->normal_whole = 1, cs->exact_below = 0;
     if (!changed && i == cs->count) {
         sd__exprs_free(cs->ctx, v, cs->count);
         cs->nc--;
         return;
     }
     cands_done(cs);
+}
+
+/* The normal forms of candidates 0..nc, smallest DAG first: the smallest
+ * is the cheapest to expand (the Christoffel C of a normal M is almost
+ * normal already), and once one is whole the others are not computed
+ * (cands_add_normal).  Where one is whole the order changes no choice;
+ * where none is, only a tie in cost between two different forms could. */
+static void cands_add_normals(cands *cs)
+{
+    size_t nc = cs->nc, size[MAX_CAND], k, t;
+    int tried[MAX_CAND] = {0};
+    for (k = 0; k < nc; k++) size[k] = sd_expr_dag_size_n(cs->ctx, cs->count, cs->v[k]);
+    for (t = 0; t < nc; t++) {
+        size_t pick = nc;
+        for (k = 0; k < nc; k++)
+            if (!tried[k] && (pick == nc || size[k] < size[pick])) pick = k;
+        tried[pick] = 1;
+        cands_add_normal(cs, pick);
+    }
 }
 
 static sd_expr **cands_best(const cands *cs) { return cs->v[cs->best]; }
@@ -303,10 +331,7 @@ sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int sim
         christoffel(ctx, n, altM, d->q, d->qd, half, v);
         cands_done(&cs);
     }
-    if (simplify) {
-        size_t k, nc = cs.nc;
-        for (k = 0; k < nc; k++) cands_add_normal(&cs, k);
-    }
+    if (simplify) cands_add_normals(&cs);
     for (plane = 0; plane < 2; plane++) {
         if (rec && (v = cands_new(&cs)) != NULL) {
             sd__composite_mc(m, plane, NULL, v);
