@@ -363,6 +363,8 @@ typedef struct dstate {
     sd_expr **terms;   /* scratch: the terms of one entry of M */
     sd_expr **dK;      /* dK/dqd_i of the extra kinetic terms */
     sd_expr **altM;    /* the runner-up form of M (choose_mass) */
+    sd_expr **nfbuf;   /* whole normal forms of M, C (n x n), G, D, V (n), or [0] NULL */
+    sd_expr **MN, **CN, **GN, **DN, **VN, **proxy; /* into nf; proxy: scratch, n */
     sd_expr *K, *T, *U, *Rt;
 } dstate;
 
@@ -429,7 +431,12 @@ static sd_status ds_init(dstate *s, sd_model *m, const sd_derive_opts *opts)
     s->terms = sd__exprs_new(ctx, s->nterms_cap);
     s->dK = sd__exprs_new(ctx, n);
     s->altM = sd__exprs_new(ctx, nn);
-    if (!s->altM || !d->q || !d->qd || !d->qdd || !d->M || !d->C || !d->G || !d->D || !d->V ||
+    s->nfbuf = sd__exprs_new(ctx, 2 * nn + 4 * n);
+    if (s->nfbuf) {
+        s->MN = s->nfbuf, s->CN = s->MN + nn, s->GN = s->CN + nn, s->DN = s->GN + n;
+        s->VN = s->DN + n, s->proxy = s->VN + n;
+    }
+    if (!s->altM || !s->nfbuf || !d->q || !d->qd || !d->qdd || !d->M || !d->C || !d->G || !d->D || !d->V ||
         !d->tau || !s->fs || !s->jwbuf || !s->items || !s->jvbuf || !s->terms || !s->dK)
         return ds_fail(s);
     for (i = 0; i < n; i++) {
@@ -452,6 +459,7 @@ static void ds_free(dstate *s, int keep)
     sd__exprs_free(ctx, s->terms, s->nterms_cap);
     sd__exprs_free(ctx, s->dK, s->n);
     sd__exprs_free(ctx, s->altM, s->nn);
+    sd__exprs_free(ctx, s->nfbuf, 2 * s->nn + 4 * s->n);
     sd__line_frames_free(s->lf);
     if (!keep) sd_dynamics_free(s->d);
 }
@@ -542,7 +550,7 @@ static sd_status stage_mass_matrix(dstate *s)
             d->M[i * n + j] = sd_expr_add_n(ctx, nt, s->terms);
             d->M[j * n + i] = d->M[i * n + j];
         }
-    if (sd_ctx_status(ctx) != SD_OK || sd__choose_mass(m, s->lf, d, s->simplify, s->ne, s->rec, s->altM) != SD_OK)
+    if (sd_ctx_status(ctx) != SD_OK || sd__choose_mass(m, s->lf, d, s->simplify, s->ne, s->rec, s->altM, s->MN) != SD_OK)
         return ds_fail(s);
     return SD_OK;
 }
@@ -677,7 +685,7 @@ static sd_status stage_gravity(dstate *s)
     s->U = sd_expr_add_n(ctx, nt, ut);
     sd__exprs_free(ctx, ut, cap);
     for (i = 0; i < s->n; i++) s->d->G[i] = sd_expr_diff(ctx, s->U, s->d->q[i]);
-    return sd__choose_gravity(m, s->lf, s->d, s->simplify, s->ne) != SD_OK ? ds_fail(s) : SD_OK;
+    return sd__choose_gravity(m, s->lf, s->d, s->simplify, s->ne, s->GN) != SD_OK ? ds_fail(s) : SD_OK;
 }
 
 /* C qd from the Newton-Euler recursion: O(n) nodes where sum_jk
@@ -694,8 +702,25 @@ static sd_status stage_gravity(dstate *s)
  * M. */
 static sd_status stage_coriolis(dstate *s)
 {
-    if (sd__choose_coriolis(s->m, s->lf, s->d, s->simplify, s->ne, s->rec, s->half, s->altM) != SD_OK) return ds_fail(s);
-    if (s->simplify && sd__choose_normal(s->ctx, s->d->V, s->n) != SD_OK) return ds_fail(s);
+    sd_ctx *ctx = s->ctx;
+    size_t n = s->n, i, j;
+    sd_expr **t = s->proxy, **pv = NULL;
+    if (sd__choose_coriolis(s->m, s->lf, s->d, s->simplify, s->ne, s->rec, s->half, s->altM, s->CN) != SD_OK)
+        return ds_fail(s);
+    if (!s->simplify) return SD_OK;
+    /* V = C qd: made of the normal C, its normal form is the sum of that C's
+     * entries times the velocities (forms.c, cands_proxy) */
+    if (s->CN[0] && (pv = sd__exprs_new(ctx, n)) != NULL) {
+        for (i = 0; i < n; i++) {
+            for (j = 0; j < n; j++) t[j] = sd_expr_mul(ctx, s->CN[i * n + j], s->d->qd[j]);
+            pv[i] = sd_expr_add_n(ctx, n, t);
+        }
+    }
+    if (sd_ctx_status(ctx) != SD_OK || sd__choose_normal(ctx, s->d->V, n, pv, s->VN) != SD_OK) {
+        sd__exprs_free(ctx, pv, n);
+        return ds_fail(s);
+    }
+    sd__exprs_free(ctx, pv, n);
     return SD_OK;
 }
 
@@ -717,8 +742,28 @@ static sd_status stage_dissipation(dstate *s)
     }
     for (i = 0; i < s->n; i++) s->d->D[i] = sd_expr_diff(ctx, Rt, s->d->qd[i]);
     s->Rt = Rt;
-    if (s->simplify && sd__choose_normal(ctx, s->d->D, s->n) != SD_OK) return ds_fail(s);
+    if (s->simplify && sd__choose_normal(ctx, s->d->D, s->n, NULL, s->DN) != SD_OK) return ds_fail(s);
     return SD_OK;
+}
+
+/* The normal form of tau where it pays, by way of M qdd + V + G + D where
+ * all four have whole normal forms (forms.c, cands_proxy). */
+static sd_status tau_normal(dstate *s)
+{
+    sd_ctx *ctx = s->ctx;
+    size_t n = s->n, i, j;
+    sd_expr **t = sd__exprs_new(ctx, n + 3), **pt = NULL;
+    sd_status st;
+    if (!t) return ds_fail(s);
+    if (s->MN[0] && s->VN[0] && s->GN[0] && s->DN[0] && (pt = s->proxy) != NULL)
+        for (i = 0; i < n; i++) {
+            for (j = 0; j < n; j++) t[j] = sd_expr_mul(ctx, s->MN[i * n + j], s->d->qdd[j]);
+            t[n] = s->VN[i], t[n + 1] = s->GN[i], t[n + 2] = s->DN[i];
+            pt[i] = sd_expr_add_n(ctx, n + 3, t);
+        }
+    sd__exprs_free(ctx, t, n + 3);
+    st = sd_ctx_status(ctx);
+    return st == SD_OK ? sd__choose_normal(ctx, s->d->tau, n, pt, NULL) : st;
 }
 
 /* tau by symbolic Newton-Euler: for an n-joint arm a DAG of O(n) nodes
@@ -736,9 +781,9 @@ static sd_status stage_tau_energies(dstate *s)
         return ds_fail(s);
     }
     for (i = 0; i < s->n; i++) d->tau[i] = sd_expr_add(ctx, d->tau[i], d->D[i]);
-    if (s->simplify && sd__choose_normal(ctx, d->tau, s->n) != SD_OK) return ds_fail(s);
+    if (s->simplify && tau_normal(s) != SD_OK) return ds_fail(s);
     if (s->simplify) {
-        if (sd__choose_normal(ctx, &s->T, 1) != SD_OK || sd__choose_normal(ctx, &s->U, 1) != SD_OK)
+        if (sd__choose_normal(ctx, &s->T, 1, NULL, NULL) != SD_OK || sd__choose_normal(ctx, &s->U, 1, NULL, NULL) != SD_OK)
             return ds_fail(s);
     }
     d->T = s->T;

@@ -46,6 +46,7 @@ typedef struct cands {
     size_t ratio;       /* and below ratio * (best + 1) (choose_mass: alt test) */
     int dag; /* the generator cannot lower these: compare DAG sizes instead */
     int normal_whole; /* a candidate is its normal form, every entry computed whole */
+    size_t whole;     /* which one */
 } cands;
 
 /* Operations of the generated code for v[0..count) together.  Where the
@@ -143,7 +144,7 @@ static void cands_add_normal(cands *cs, size_t k)
     if (sd__normal_bounded_n(cs->ctx, cs->count, cs->v[k], v, ENTRY_BOUND) == SD_OK)
         for (; i < cs->count; i++) changed |= v[i] != cs->v[k][i], whole &= sd__is_normal(v[i]);
     /* and no later cost need be exact for a normal form's test */
-    if (i == cs->count && whole) cs->normal_whole = 1, cs->exact_below = 0;
+    if (i == cs->count && whole) cs->normal_whole = 1, cs->exact_below = 0, cs->whole = changed ? cs->nc - 1 : k;
     if (!changed && i == cs->count) {
         sd__exprs_free(cs->ctx, v, cs->count);
         cs->nc--;
@@ -172,6 +173,53 @@ static void cands_add_normals(cands *cs)
 }
 
 static sd_expr **cands_best(const cands *cs) { return cs->v[cs->best]; }
+
+/* The whole normal form of the set into nf (count entries), or nf[0] NULL:
+ * for the normal forms of the quantities made of this one (cands_proxy). */
+static void cands_whole(const cands *cs, sd_expr **nf)
+{
+    if (!nf) return;
+    if (cs->normal_whole && sd_ctx_status(cs->ctx) == SD_OK)
+        memcpy(nf, cs->v[cs->whole], cs->count * sizeof *nf);
+    else
+        nf[0] = NULL;
+}
+
+/* The normal form of candidate 0 by way of proxy, an equal quantity made of
+ * whole normal forms (tau of M qdd + V + G + D, V of C qd): that is the
+ * same polynomial, made in a fraction of the time of expanding a
+ * Newton-Euler DAG.  Where it costs no less than candidate 0, the normal
+ * form of candidate 0 itself would be the same or give up (the normal form
+ * is canonical), and is not computed: 1.  Else (0) that one is tried as
+ * before, so a normal form is only ever chosen as the direct one.  Only a
+ * normal form that gives up on some entries and not on others could tell
+ * the two apart. */
+static int cands_proxy(cands *cs, sd_expr *const *proxy)
+{
+    sd_expr **v;
+    size_t i, keep = cs->exact_below;
+    int whole = 1;
+    if (!proxy || cs->nc != 1 || !cs->v[0][0] || cs->cost[0] > NORMAL_MAX_OPS * cs->count) return 0;
+    for (i = 0; i < cs->count; i++)
+        if (!proxy[i]) return 0;
+    if (!(v = cands_new(cs))) return 0;
+    if (sd__normal_bounded_n(cs->ctx, cs->count, proxy, v, ENTRY_BOUND) != SD_OK) return 0;
+    for (i = 0; i < cs->count; i++) whole &= sd__is_normal(v[i]);
+    if (!whole) {
+        sd__exprs_free(cs->ctx, v, cs->count);
+        cs->nc--;
+        return 0;
+    }
+    cs->exact_below = 0;
+    cands_done(cs);
+    if (cs->best == 0) {
+        cs->normal_whole = 1, cs->whole = 1;
+        return 1;
+    }
+    sd__exprs_free(cs->ctx, v, cs->count);
+    cs->nc--, cs->best = 0, cs->exact_below = keep;
+    return 0;
+}
 
 static void cands_free(cands *cs)
 {
@@ -246,7 +294,7 @@ static void tri_put(size_t n, sd_expr *const *tri, sd_expr **M)
 #define ALT_MAX_RATIO 2
 
 sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne, int rec,
-                              sd_expr **alt)
+                              sd_expr **alt, sd_expr **nf)
 {
     sd_ctx *ctx = m->ctx;
     size_t n = d->n, nt = n * (n + 1) / 2, i, j, e;
@@ -292,6 +340,10 @@ sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplif
         size_t a = cs.best == 1 ? (cs.nc > 2 ? 2 : 0) : 1;
         if (cs.cost[a] / ALT_MAX_RATIO <= cs.cost[cs.best]) tri_put(n, cs.v[a], alt);
     }
+    if (nf) {
+        nf[0] = NULL;
+        if (cs.normal_whole && sd_ctx_status(ctx) == SD_OK) tri_put(n, cs.v[cs.whole], nf);
+    }
     cands_free(&cs);
     sd__exprs_free(ctx, tacc, n);
     return sd_ctx_status(ctx);
@@ -305,7 +357,7 @@ sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplif
  * (the Panda's M needs ~15000). */
 #define CHR_BUDGET 1000000
 sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne,
-                                 int rec, sd_expr *half, sd_expr *const *altM)
+                                 int rec, sd_expr *half, sd_expr *const *altM, sd_expr **nf)
 {
     sd_ctx *ctx = m->ctx;
     size_t n = d->n, nn = n * n, i, j, msize;
@@ -343,6 +395,7 @@ sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int sim
         }
     }
     if (sd_ctx_status(ctx) == SD_OK && cs.nc > 0) memcpy(d->C, cands_best(&cs), nn * sizeof *d->C);
+    cands_whole(&cs, nf);
     cands_free(&cs);
     if (!ne && sd_ctx_status(ctx) == SD_OK) {
         /* V = C qd, row by row */
@@ -358,7 +411,7 @@ sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int sim
 }
 
 /* The smaller of v and its normal form, in place. */
-sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count)
+sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd_expr *const *proxy, sd_expr **nf)
 {
     cands cs;
     sd_expr **c;
@@ -366,16 +419,17 @@ sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count)
     if ((c = cands_new(&cs)) != NULL) {
         memcpy(c, v, count * sizeof *v);
         cands_done(&cs);
-        cands_add_normal(&cs, 0);
+        if (!cands_proxy(&cs, proxy)) cands_add_normal(&cs, 0);
     }
     if (sd_ctx_status(ctx) == SD_OK && cs.nc > 0) memcpy(v, cands_best(&cs), count * sizeof *v);
+    cands_whole(&cs, nf);
     cands_free(&cs);
     return sd_ctx_status(ctx);
 }
 
 /* G: dU/dq (in d->G on entry) and the Newton-Euler tau of gravity and
  * potential terms alone, and their normal forms. */
-sd_status sd__choose_gravity(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne)
+sd_status sd__choose_gravity(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne, sd_expr **nf)
 {
     sd_ctx *ctx = m->ctx;
     size_t n = d->n;
@@ -391,6 +445,7 @@ sd_status sd__choose_gravity(sd_model *m, sd_model *lf, sd_dynamics *d, int simp
     if (simplify) cands_add_normal(&cs, 0);
     if (simplify) cands_add_normal(&cs, 1);
     if (sd_ctx_status(ctx) == SD_OK && cs.nc > 0) memcpy(d->G, cands_best(&cs), n * sizeof *d->G);
+    cands_whole(&cs, nf);
     cands_free(&cs);
     return sd_ctx_status(ctx);
 }

@@ -36,19 +36,25 @@ static inline void sd__exprs_free(sd_ctx *ctx, sd_expr **v, size_t n)
     if (v) sd_ctx_dealloc(ctx, v, (n ? n : 1) * sizeof(sd_expr *));
 }
 
+/* Each sd__choose_* with an nf (NULL: not wanted) leaves there the
+ * quantity's normal form where one was computed whole, else nf[0] NULL:
+ * the quantities made of it take their normal form from it (proxy). */
+
 /* M (in d->M on entry: the Jacobian form) as the cheapest of its forms,
  * lf: m on frames along its axes or NULL; *alt: the runner-up form where
- * its Christoffel C may still win (n x n), else NULL. */
+ * its Christoffel C may still win (n x n), else NULL; nf n x n. */
 sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne, int rec,
-                          sd_expr **alt);
+                          sd_expr **alt, sd_expr **nf);
 /* d->C and d->V (= C qd) from the cheapest form of C; altM from
  * sd__choose_mass; half the expression 1/2. */
 sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne,
-                              int rec, sd_expr *half, sd_expr *const *altM);
-/* v[0..count) replaced by its normal form where that is cheaper. */
-sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count);
+                              int rec, sd_expr *half, sd_expr *const *altM, sd_expr **nf);
+/* v[0..count) replaced by its normal form where that is cheaper; proxy
+ * (or NULL): the same quantity made of whole normal forms, whose normal
+ * form is the cheaper to compute. */
+sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd_expr *const *proxy, sd_expr **nf);
 /* d->G (dU/dq on entry) as the cheapest of its forms. */
-sd_status sd__choose_gravity(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne);
+sd_status sd__choose_gravity(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne, sd_expr **nf);
 /* tau[0..n): the Newton-Euler tau of m, or of lf where that is cheaper. */
 sd_status sd__choose_tau(sd_model *m, sd_model *lf, size_t n, sd_expr **tau);
 
