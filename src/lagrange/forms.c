@@ -186,18 +186,17 @@ static void cands_whole(const cands *cs, sd_expr **nf)
 }
 
 /* The normal form of candidate 0 by way of proxy, an equal quantity made of
- * whole normal forms (tau of M qdd + V + G + D, V of C qd): that is the
- * same polynomial, made in a fraction of the time of expanding a
- * Newton-Euler DAG.  Where it costs no less than candidate 0, the normal
- * form of candidate 0 itself would be the same or give up (the normal form
- * is canonical), and is not computed: 1.  Else (0) that one is tried as
- * before, so a normal form is only ever chosen as the direct one.  Only a
- * normal form that gives up on some entries and not on others could tell
- * the two apart. */
+ * whole normal forms (tau of M qdd + V + G + D, V of C qd, T of
+ * 1/2 qd^T M qd): the normal form is canonical, so that is the same
+ * polynomial, made in a fraction of the time of expanding a Newton-Euler
+ * DAG.  1 if it is whole (then it is the candidate), else 0: the normal
+ * form of candidate 0 itself is then tried.  Only where the direct one
+ * would have given up at its bound on some entries can the choice differ
+ * from the direct one's. */
 static int cands_proxy(cands *cs, sd_expr *const *proxy)
 {
     sd_expr **v;
-    size_t i, keep = cs->exact_below;
+    size_t i;
     int whole = 1;
     if (!proxy || cs->nc != 1 || !cs->v[0][0] || cs->cost[0] > NORMAL_MAX_OPS * cs->count) return 0;
     for (i = 0; i < cs->count; i++)
@@ -212,13 +211,8 @@ static int cands_proxy(cands *cs, sd_expr *const *proxy)
     }
     cs->exact_below = 0;
     cands_done(cs);
-    if (cs->best == 0) {
-        cs->normal_whole = 1, cs->whole = 1;
-        return 1;
-    }
-    sd__exprs_free(cs->ctx, v, cs->count);
-    cs->nc--, cs->best = 0, cs->exact_below = keep;
-    return 0;
+    cs->normal_whole = 1, cs->whole = 1;
+    return 1;
 }
 
 static void cands_free(cands *cs)
