@@ -1,8 +1,10 @@
 /* tests/test_normal_share.c -- the normal forms shared between calls
- * (normal.c, "Swelled normal forms" and sd__normal_bounded_n) change no
- * result: every model derived with them and with every normal form
- * computed on its own, in full, gives the same M, C, G, tau, T and U node
- * for node (the two runs in contexts of their own); the 7-joint arms are left out for time (the bench's rows and the
+ * (normal.c, "Swelled normal forms" and sd__normal_bounded_n) and between
+ * the candidate forms of forms.c (one whole normal form stands for the
+ * others; those of V and tau by way of C qd and M qdd + V + G + D) change
+ * no result: every model derived with them and with every normal form
+ * computed on its own, in full, gives the same M, C, G, V, tau, T, U and L
+ * node for node (the two runs in contexts of their own); the 7-joint arms are left out for time (the bench's rows and the
  * golden files cover them).  Planar chains of 8 links, whose frame entries swell past the
  * bound of the composition, are where the records are used. */
 #include <stdio.h>
@@ -67,8 +69,10 @@ static void check_same(const char *path, const char *text, const char *label)
         CHECK_MSG(same_n(&on, &off, n * n, on.d->M, off.d->M), "%s: M differs", label);
         CHECK_MSG(same_n(&on, &off, n * n, on.d->C, off.d->C), "%s: C differs", label);
         CHECK_MSG(same_n(&on, &off, n, on.d->G, off.d->G), "%s: G differs", label);
+        CHECK_MSG(same_n(&on, &off, n, on.d->V, off.d->V), "%s: V differs", label);
         CHECK_MSG(same_n(&on, &off, n, on.d->tau, off.d->tau), "%s: tau differs", label);
         CHECK_MSG(same(on.ctx, on.d->T, off.ctx, off.d->T) && same(on.ctx, on.d->U, off.ctx, off.d->U), "%s: T or U differs", label);
+        CHECK_MSG(same(on.ctx, on.d->L, off.ctx, off.d->L), "%s: L differs", label);
     }
     release(&on);
     release(&off);
@@ -110,6 +114,21 @@ static void chain_text(char *buf, size_t cap, int n, int rigid)
     }
 }
 
+/* The bench's small chains, where the candidates' normal forms are all
+ * computed whole (chain5-pm: 4 of its 5 are the same polynomial). */
+TEST(small_chains)
+{
+    static char buf[8192];
+    char label[32];
+    int n, rigid;
+    for (rigid = 0; rigid < 2; rigid++)
+        for (n = 2; n <= 5; n++) {
+            chain_text(buf, sizeof buf, n, rigid);
+            snprintf(label, sizeof label, "chain%d-%s", n, rigid ? "rl" : "pm");
+            check_same(NULL, buf, label);
+        }
+}
+
 TEST(long_chains)
 {
     static char buf[8192];
@@ -122,6 +141,7 @@ TEST(long_chains)
 int main(void)
 {
     RUN(every_model);
+    RUN(small_chains);
     RUN(long_chains);
     return TEST_REPORT();
 }

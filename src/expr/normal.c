@@ -776,6 +776,8 @@ sd_expr *sd__normal_work(sd_ctx *ctx, sd_expr *e, size_t max_terms, size_t *work
 
 int sd__is_normal(const sd_expr *e) { return e && (e->flags & SD_F_NORMAL); }
 
+int sd__normal_shared(const sd_ctx *ctx) { return !ctx->normal_share_off; }
+
 int sd_expr_equal(sd_ctx *ctx, sd_expr *a, sd_expr *b)
 {
     sd_expr *d, *n;

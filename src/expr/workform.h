@@ -26,6 +26,9 @@ sd_status sd__normal_bounded_n(sd_ctx *ctx, size_t count, sd_expr *const *in, sd
 /* 1 if e is a (bounded) normal form that was computed whole: an entry of
  * sd__normal_bounded_n that gave up at its bound is not. */
 int sd__is_normal(const sd_expr *e);
+/* 0 where the tests ask for every normal form computed on its own, in
+ * full (test_normal_share): then forms.c takes none from another. */
+int sd__normal_shared(const sd_ctx *ctx);
 sd_expr *sd__compact_work(sd_ctx *ctx, sd_expr *e, size_t nstate, sd_expr *const *state,
                           size_t max_terms, size_t *work);
 

@@ -136,7 +136,7 @@ static void cands_add_normal(cands *cs, size_t k)
      * neither is a new candidate.  Computing them anyway was most of the
      * derivation of small planar chains (chain5-pm: 4 of 5 normal forms of
      * M and C, 80% of its time). */
-    if (cs->normal_whole) return;
+    if (cs->normal_whole && sd__normal_shared(cs->ctx)) return;
     if (k >= cs->nc || !cs->v[k][0] || cs->cost[k] > NORMAL_MAX_OPS * cs->count) return;
     v = cands_new(cs);
     if (!v) return;
@@ -199,7 +199,7 @@ static int cands_proxy(cands *cs, sd_expr *const *proxy)
     sd_expr **v;
     size_t i;
     int whole = 1;
-    if (!proxy || cs->nc != 1 || !cs->v[0][0] || cs->cost[0] > NORMAL_MAX_OPS * cs->count) return 0;
+    if (!proxy || !sd__normal_shared(cs->ctx) || cs->nc != 1 || !cs->v[0][0] || cs->cost[0] > NORMAL_MAX_OPS * cs->count) return 0;
     for (i = 0; i < cs->count; i++)
         if (!proxy[i]) return 0;
     if (!(v = cands_new(cs))) return 0;
