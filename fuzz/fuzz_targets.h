@@ -82,13 +82,13 @@ static inline int fuzz_print_all(sd_ctx *ctx, sd_expr *e)
     memset(&co, 0, sizeof co);
     co.sym_name = fuzz_c_sym;
     sd_buf_init(&b, ctx);
-    if (sd_print_text(&b, e) != SD_OK && sd_ctx_status(ctx) == SD_OK) bad = 1;
+    if (sd_print_text(e, &b) != SD_OK && sd_ctx_status(ctx) == SD_OK) bad = 1;
     sd_buf_free(&b);
     sd_buf_init(&b, ctx);
-    if (sd_print_latex(&b, e) != SD_OK && sd_ctx_status(ctx) == SD_OK) bad = 1;
+    if (sd_print_latex(e, &b) != SD_OK && sd_ctx_status(ctx) == SD_OK) bad = 1;
     sd_buf_free(&b);
     sd_buf_init(&b, ctx);
-    if (sd_print_c(&b, e, &co) != SD_OK && sd_ctx_status(ctx) == SD_OK) bad = 1;
+    if (sd_print_c(e, &co, &b) != SD_OK && sd_ctx_status(ctx) == SD_OK) bad = 1;
     sd_buf_free(&b);
     if (bad) fuzz_report("print", "a printer failed without setting the context status");
     return bad;
@@ -127,7 +127,7 @@ static inline int fuzz_roundtrip_one(const uint8_t *data, size_t size)
     if (e) {
         sd_buf b;
         sd_buf_init(&b, ctx);
-        if (sd_print_text(&b, e) == SD_OK && !b.failed) {
+        if (sd_print_text(e, &b) == SD_OK && !b.failed) {
             const char *txt = b.data ? b.data : "";
             sd_expr *e2 = sd_parse(ctx, txt, b.len, NULL);
 #if FUZZ_SKIP_KNOWN
@@ -148,7 +148,7 @@ static inline int fuzz_roundtrip_one(const uint8_t *data, size_t size)
             if (e2 && e2 != e) {
                 sd_buf b2;
                 sd_buf_init(&b2, ctx);
-                sd_print_text(&b2, e2);
+                sd_print_text(e2, &b2);
                 fprintf(stderr, "fuzz: roundtrip mismatch\n  printed: %s\n  reparsed: %s\n", txt,
                         b2.data ? b2.data : "(null)");
                 sd_buf_free(&b2);

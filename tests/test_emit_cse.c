@@ -253,12 +253,12 @@ static size_t tree_text_len(const sd_dynamics *d)
     size_t i, n = d->n, len;
     sd_buf_init(&b, d->ctx);
     for (i = 0; i < n * n; i++) {
-        sd_print_text(&b, d->M_compact ? d->M_compact[i] : d->M[i]);
-        sd_print_text(&b, d->C_compact ? d->C_compact[i] : d->C[i]);
+        sd_print_text(d->M_compact ? d->M_compact[i] : d->M[i], &b);
+        sd_print_text(d->C_compact ? d->C_compact[i] : d->C[i], &b);
     }
     for (i = 0; i < n; i++) {
-        sd_print_text(&b, d->G_compact ? d->G_compact[i] : d->G[i]);
-        sd_print_text(&b, d->tau_compact ? d->tau_compact[i] : d->tau[i]);
+        sd_print_text(d->G_compact ? d->G_compact[i] : d->G[i], &b);
+        sd_print_text(d->tau_compact ? d->tau_compact[i] : d->tau[i], &b);
     }
     len = b.len;
     sd_buf_free(&b);

@@ -55,7 +55,7 @@ static void check_example(const char *path, size_t n, const char *const *refs)
             if (eq != 1) {
                 sd_buf b;
                 sd_buf_init(&b, ctx);
-                sd_print_text(&b, d->tau[i]);
+                sd_print_text(d->tau[i], &b);
                 fprintf(stderr, "  got %s\n", b.len ? b.data : "(null)");
                 sd_buf_free(&b);
             }

@@ -51,7 +51,7 @@ static int equals_text(sd_ctx *ctx, sd_expr *e, const char *want)
         sd_buf b;
         sd_buf_init(&b, ctx);
         if (e)
-            sd_print_text(&b, e);
+            sd_print_text(e, &b);
         fprintf(stderr, "  got %s, want %s\n", b.data ? b.data : "(null)", want);
         sd_buf_free(&b);
     }

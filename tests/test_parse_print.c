@@ -32,14 +32,14 @@ static const char *text(const sd_expr *e)
 {
     sd_buf b;
     sd_buf_init(&b, ctx);
-    return keep(&b, sd_print_text(&b, e));
+    return keep(&b, sd_print_text(e, &b));
 }
 
 static const char *latex(const sd_expr *e)
 {
     sd_buf b;
     sd_buf_init(&b, ctx);
-    return keep(&b, sd_print_latex(&b, e));
+    return keep(&b, sd_print_latex(e, &b));
 }
 
 static const char *cexpr(const sd_expr *e, int use_float)
@@ -49,7 +49,7 @@ static const char *cexpr(const sd_expr *e, int use_float)
     memset(&o, 0, sizeof o);
     o.use_float = use_float;
     sd_buf_init(&b, ctx);
-    return keep(&b, sd_print_c(&b, e, &o));
+    return keep(&b, sd_print_c(e, &o, &b));
 }
 
 /* Expects sd_parse(s) to fail with SD_EPARSE at line:col and a message
@@ -624,28 +624,28 @@ TEST(c_number)
     size_t i;
     for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         sd_buf_init(&b, ctx);
-        sd_print_c_number(&b, sd_expr_rational(ctx, cases[i].n, cases[i].d), cases[i].fl);
+        sd_print_c_number(sd_expr_rational(ctx, cases[i].n, cases[i].d), &(sd_c_opts){.use_float = cases[i].fl}, &b);
         CHECK_STR(b.data, cases[i].want);
         sd_buf_free(&b);
     }
     sd_buf_init(&b, ctx);
-    sd_print_c_number(&b, sd_expr_real(ctx, 0.1), 0);
+    sd_print_c_number(sd_expr_real(ctx, 0.1), NULL, &b);
     CHECK(b.data && strtod(b.data, NULL) == 0.1);
     sd_buf_free(&b);
     sd_buf_init(&b, ctx);
-    CHECK_EQ_INT(sd_print_c_number(&b, sd_expr_real(ctx, -2.5), 1), SD_OK);
+    CHECK_EQ_INT(sd_print_c_number(sd_expr_real(ctx, -2.5), &(sd_c_opts){.use_float = 1}, &b), SD_OK);
     CHECK_STR(b.data, "(-2.5f)");
     sd_buf_free(&b);
     /* its one error channel, as every printer's: the status, and the
      * message in the context */
     sd_buf_init(&b, ctx);
-    CHECK_EQ_INT(sd_print_c_number(&b, sd_expr_sym(ctx, "x"), 0), SD_EINVAL);
+    CHECK_EQ_INT(sd_print_c_number(sd_expr_sym(ctx, "x"), NULL, &b), SD_EINVAL);
     CHECK(strstr(sd_ctx_errmsg(ctx), "not a number") != NULL);
     CHECK_EQ_INT(b.len, 0);
     sd_ctx_clear_error(ctx);
-    CHECK_EQ_INT(sd_print_c_number(&b, NULL, 0), SD_EINVAL);
+    CHECK_EQ_INT(sd_print_c_number(NULL, NULL, &b), SD_EINVAL);
     sd_ctx_clear_error(ctx);
-    CHECK_EQ_INT(sd_print_c_number(NULL, sd_expr_int(ctx, 1), 0), SD_EINVAL);
+    CHECK_EQ_INT(sd_print_c_number(sd_expr_int(ctx, 1), NULL, NULL), SD_EINVAL);
     sd_buf_free(&b);
     /* the shortest decimal that reads back (issue 13) */
     {
@@ -658,7 +658,7 @@ TEST(c_number)
                   {1.0 / 3.0, 0, "0.3333333333333333"}, {1e-300, 0, "1e-300"}};
         for (i = 0; i < sizeof sh / sizeof sh[0]; i++) {
             sd_buf_init(&b, ctx);
-            sd_print_c_number(&b, sd_expr_real(ctx, sh[i].v), sh[i].fl);
+            sd_print_c_number(sd_expr_real(ctx, sh[i].v), &(sd_c_opts){.use_float = sh[i].fl}, &b);
             CHECK_STR(b.data, sh[i].want);
             sd_buf_free(&b);
         }
@@ -734,17 +734,17 @@ TEST(c_symbols)
     memset(&o, 0, sizeof o);
     o.sym_name = cname;
     sd_buf_init(&b, ctx);
-    CHECK_EQ_INT(sd_print_c(&b, P("q1_dot^2*sin(q1)"), &o), SD_OK);
+    CHECK_EQ_INT(sd_print_c(P("q1_dot^2*sin(q1)"), &o, &b), SD_OK);
     CHECK_STR(b.data, "qd[0]*qd[0]*sin(q[0])");
     b.len = 0;
-    CHECK_EQ_INT(sd_print_c(&b, P("q1 + m"), &o), SD_EINVAL);
+    CHECK_EQ_INT(sd_print_c(P("q1 + m"), &o, &b), SD_EINVAL);
     CHECK(strstr(sd_ctx_errmsg(ctx), "'m'") != NULL);
     sd_ctx_clear_error(ctx);
     sd_buf_free(&b);
     sd_buf_init(&b, ctx);
-    CHECK_EQ_INT(sd_print_text(&b, NULL), SD_EINVAL);
-    CHECK_EQ_INT(sd_print_latex(&b, NULL), SD_EINVAL);
-    CHECK_EQ_INT(sd_print_c(&b, NULL, NULL), SD_EINVAL);
+    CHECK_EQ_INT(sd_print_text(NULL, &b), SD_EINVAL);
+    CHECK_EQ_INT(sd_print_latex(NULL, &b), SD_EINVAL);
+    CHECK_EQ_INT(sd_print_c(NULL, NULL, &b), SD_EINVAL);
     sd_ctx_clear_error(ctx);
     sd_buf_free(&b);
 }
@@ -757,7 +757,7 @@ TEST(print_depth)
     int i;
     for (i = 0; i < 5000; i++) e = sd_expr_func(ctx, SD_FN_EXP, e);
     sd_buf_init(&b, ctx);
-    CHECK_EQ_INT(sd_print_text(&b, e), SD_EINVAL);
+    CHECK_EQ_INT(sd_print_text(e, &b), SD_EINVAL);
     sd_ctx_clear_error(ctx);
     sd_buf_free(&b);
 }

@@ -14,7 +14,7 @@ static const char *text_of(test_fixture *f, const sd_expr *e)
 {
     f->b.len = 0;
     if (f->b.data) f->b.data[0] = '\0';
-    CHECK(sd_print_text(&f->b, e) == SD_OK);
+    CHECK(sd_print_text(e, &f->b) == SD_OK);
     return f->b.data ? f->b.data : "";
 }
 

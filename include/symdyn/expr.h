@@ -44,10 +44,10 @@
  *    document; sd_codegen_opts: float), so that it has a name at the call
  *    and a field can be added with 0 meaning "as before".
  *  - Arguments: the object worked on first, inputs next, then the options,
- *    outputs last (an sd_buf to append to, an array or struct to fill).  The
- *    printers sd_print_text / _latex / _c / _c_number keep their older order
- *    (the buffer first) and sd_print_c_number its use_float flag: changing
- *    them would silently break every caller.
+ *    outputs last (an sd_buf to append to, an array or struct to fill),
+ *    the printers sd_print_text / _latex / _c / _c_number too (they took
+ *    the buffer first before 0.2; an old call passes an sd_buf * where an
+ *    sd_expr * is now, which every C compiler reports).
  *  - const: an input the function only reads is const.  Expressions are
  *    immutable through every handle, so an inspector that takes a
  *    `const sd_expr *` returns the plain `sd_expr *` of a child: the node is
@@ -450,12 +450,12 @@ SD_API sd_expr *sd_parse(sd_ctx *ctx, const char *text, size_t len, const sd_par
  * significant digits, which sd_parse reads as the exact decimal they show
  * (within 1 ulp of the real, but an exact number, not a real node): the
  * text syntax has no literal for "floating-point". */
-SD_API sd_status sd_print_text(sd_buf *buf, const sd_expr *e);
+SD_API sd_status sd_print_text(const sd_expr *e, sd_buf *buf);
 
 /* LaTeX (amsmath): theta1 -> \theta_{1}, I_m -> I_{m}, theta1_dot ->
  * \dot{\theta}_{1}, theta1_ddot -> \ddot{\theta}_{1}, \frac{}{}, \sin,
  * sin(x)^2 as \sin^{2}\theta, products without \cdot. */
-SD_API sd_status sd_print_latex(sd_buf *buf, const sd_expr *e);
+SD_API sd_status sd_print_latex(const sd_expr *e, sd_buf *buf);
 
 /* C expressions.  The caller maps symbols to C lvalues; functions print as
  * math.h calls with the `f` suffix for float (sinf). */
@@ -465,14 +465,14 @@ typedef struct sd_c_opts {
     const char *(*sym_name)(void *ud, const sd_expr *sym);
     void *ud;
 } sd_c_opts;
-SD_API sd_status sd_print_c(sd_buf *buf, const sd_expr *e, const sd_c_opts *opts);
+SD_API sd_status sd_print_c(const sd_expr *e, const sd_c_opts *opts, sd_buf *buf);
 /* A numeric literal in C syntax: integers as 3.0, rationals whose
  * denominator is 2^a 5^b as their exact decimal, other rationals as
  * (n.0/d.0), reals and pi with 17 digits, a negative one in parentheses,
- * with the float suffix when asked.  A num that is no number (SD_NUM,
- * SD_REAL, pi) is SD_EINVAL.  (It used to return void: a caller that
- * ignores the status is unchanged.) */
-SD_API sd_status sd_print_c_number(sd_buf *buf, const sd_expr *num, int use_float);
+ * with the float suffix when opts->use_float is set (opts may be NULL:
+ * double; sym_name is not used).  A num that is no number (SD_NUM,
+ * SD_REAL, pi) is SD_EINVAL. */
+SD_API sd_status sd_print_c_number(const sd_expr *num, const sd_c_opts *opts, sd_buf *buf);
 
 /* The listings of results that come as text or LaTeX (sd_kinematics_emit,
  * sd_base_emit_beta, sd_linearization_print). */

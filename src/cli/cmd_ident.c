@@ -64,7 +64,7 @@ static void put_base(sd_buf *out, const sd_model *m, const sd_base *B, int latex
         sd_buf_puts(out, "standard parameters pi (bodies: about the frame origin, in frame axes):\n");
         for (k = 0; k < r->nstd; k++) {
             sd_buf_printf(out, "  %-16s = ", r->names[k]);
-            sd_print_text(out, r->pi[k]);
+            sd_print_text(r->pi[k], out);
             sd_buf_puts(out, "\n");
         }
         sd_buf_puts(out, "\nbase parameters beta = K pi (tau = Y_b beta + tau0):\n");

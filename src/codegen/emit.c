@@ -28,7 +28,7 @@ static sd_status put_text(sd_buf *b, sd_expr *e)
         sd_buf_puts(b, "0");
         return SD_OK;
     }
-    return sd_print_text(b, e);
+    return sd_print_text(e, b);
 }
 
 static sd_status check_dyn(const sd_dynamics *d, const sd_buf *out)
@@ -485,7 +485,7 @@ sd_status sd_emit_text(const sd_dynamics *d, sd_buf *out)
         if (!def) st = cse_status(d->ctx);
         else {
             sd_buf_printf(out, "%s%zu = ", c.prefix, i + 1);
-            if ((st = sd_print_text(out, def)) == SD_OK) sd_buf_puts(out, "\n");
+            if ((st = sd_print_text(def, out)) == SD_OK) sd_buf_puts(out, "\n");
         }
     }
     for (i = 0; st == SD_OK && i < nroots; i++) {
@@ -538,7 +538,7 @@ static sd_status latex_definitions(sd_buf *out, cse *c)
             break;
         }
         lhs.len = 0;
-        if ((st = sd_print_latex(&lhs, c->wsym[k])) != SD_OK) break;
+        if ((st = sd_print_latex(c->wsym[k], &lhs)) != SD_OK) break;
         if (k) sd_buf_puts(out, " \\\\\n");
         st = sd__latex_row(out, c->ctx, lhs.data, "", def);
     }

@@ -16,7 +16,7 @@ static sd_status put_latex(sd_buf *b, sd_expr *e)
         sd_buf_puts(b, "0");
         return SD_OK;
     }
-    return sd_print_latex(b, e);
+    return sd_print_latex(e, b);
 }
 
 /* text for the LaTeX body: the special characters of a model name escaped */
@@ -263,7 +263,7 @@ static sd_status tw_factors(term_writer *w, sd_ctx *ctx, sd_expr *t)
     w->tmp.len = 0;
     if (w->tmp.data) w->tmp.data[0] = 0;
     if (!sd_expr_is_one(sd_expr_coef(t))) {
-        if ((st = sd_print_latex(&w->tmp, sd_expr_coef(t))) != SD_OK) return st;
+        if ((st = sd_print_latex(sd_expr_coef(t), &w->tmp)) != SD_OK) return st;
         if (w->tmp.data && strcmp(w->tmp.data, "-1") == 0) w->tmp.len = 1, w->tmp.data[1] = 0;
         else sd_buf_putn(&w->tmp, " ", 1);
     }
@@ -277,7 +277,7 @@ static sd_status tw_factors(term_writer *w, sd_ctx *ctx, sd_expr *t)
             st = sd_ctx_status(ctx);
             break;
         }
-        if ((st = sd_print_latex(&f, x)) != SD_OK || f.failed || !f.data) break;
+        if ((st = sd_print_latex(x, &f)) != SD_OK || f.failed || !f.data) break;
         if (i == 0) {
             sd_buf_puts(&w->tmp, f.data);
             st = tw_flush(w);
@@ -309,7 +309,7 @@ static sd_status tw_term(term_writer *w, sd_ctx *ctx, sd_expr *t, int depth)
     sd_buf scratch, tail;
     sd_expr *rest;
     char *head;
-    if ((st = sd_print_latex(&w->tmp, t)) != SD_OK) return st;
+    if ((st = sd_print_latex(t, &w->tmp)) != SD_OK) return st;
     if (w->tmp.failed) return SD_ENOMEM;
     if (depth >= TW_MAX_DEPTH || sd_expr_kind(t) != SD_MUL || !w->tmp.data ||
         sd__latex_width(w->tmp.data) + w->indent <= tw_limit(w))
@@ -324,12 +324,12 @@ static sd_status tw_term(term_writer *w, sd_ctx *ctx, sd_expr *t, int depth)
             continue;
         if (!sd_expr_is_one(x)) { /* a positive integer power: \Bigl( ... \Bigr)^{k} */
             scratch.len = 0;
-            if (sd_print_latex(&scratch, x) != SD_OK || !scratch.data ||
+            if (sd_print_latex(x, &scratch) != SD_OK || !scratch.data ||
                 strspn(scratch.data, "0123456789") != strlen(scratch.data))
                 continue;
         }
         scratch.len = 0;
-        if (sd_print_latex(&scratch, b) != SD_OK || !scratch.data) continue;
+        if (sd_print_latex(b, &scratch) != SD_OK || !scratch.data) continue;
         bw = sd__latex_width(scratch.data);
         if (bw > bestw) bestw = bw, best = i;
     }
@@ -344,12 +344,12 @@ static sd_status tw_term(term_writer *w, sd_ctx *ctx, sd_expr *t, int depth)
         tail.len = 0;
         if (!sd_expr_is_one(x)) {
             sd_buf_puts(&tail, "^{");
-            st = sd_print_latex(&tail, x); /* digits: checked when chosen */
+            st = sd_print_latex(x, &tail); /* digits: checked when chosen */
             sd_buf_puts(&tail, "}");
         }
     }
     scratch.len = 0;
-    if (!rest || (st = sd_print_latex(&scratch, rest)) != SD_OK || scratch.failed) {
+    if (!rest || (st = sd_print_latex(rest, &scratch)) != SD_OK || scratch.failed) {
         sd_buf_free(&scratch);
         sd_buf_free(&tail);
         return rest ? (st != SD_OK ? st : SD_ENOMEM) : sd_ctx_status(ctx);
@@ -374,7 +374,7 @@ static sd_status tw_sum(term_writer *w, sd_ctx *ctx, sd_expr *e, int depth)
     if (!e) return sd_ctx_status(ctx) != SD_OK ? sd_ctx_status(ctx) : SD_ENOMEM;
     if (sd_expr_kind(e) != SD_ADD) return tw_term(w, ctx, e, depth);
     if (!sd_expr_is_zero(sd_expr_coef(e))) {
-        if ((st = sd_print_latex(&w->tmp, sd_expr_coef(e))) != SD_OK) return st;
+        if ((st = sd_print_latex(sd_expr_coef(e), &w->tmp)) != SD_OK) return st;
         if ((st = tw_flush(w)) != SD_OK) return st;
     }
     for (i = 0; i < sd_expr_npairs(e); i++) {
@@ -424,25 +424,25 @@ sd_status sd__latex_equation(sd_buf *out, const sd_dynamics *d, size_t i)
          * alone may fit where the term does not (Furuta's tau_1 ran 1.4 pt
          * off the page); a later term opened so could leave its "\Bigl("
          * at the end of a line */
-        if (sd_expr_kind(mij) == SD_ADD && sd_print_latex(&scratch, mij) == SD_OK && scratch.data) {
+        if (sd_expr_kind(mij) == SD_ADD && sd_print_latex(mij, &scratch) == SD_OK && scratch.data) {
             wide = sd__latex_width(scratch.data) > LINE_WIDTH;
             sd_buf_puts(&scratch, "()");
-            if (w.first && sd_print_latex(&scratch, d->qdd[j]) == SD_OK && scratch.data)
+            if (w.first && sd_print_latex(d->qdd[j], &scratch) == SD_OK && scratch.data)
                 wide = wide || sd__latex_width(scratch.data) + w.indent > tw_limit(&w);
         }
         if (wide) {
             /* too wide for one line: its terms across lines */
             scratch.len = 0;
-            if ((st = sd_print_latex(&scratch, d->qdd[j])) != SD_OK) break;
+            if ((st = sd_print_latex(d->qdd[j], &scratch)) != SD_OK) break;
             st = tw_group(&w, ctx, "", NULL, mij, scratch.data, 0);
             continue;
         } else if (sd_expr_kind(mij) == SD_ADD) {
             sd_buf_puts(&w.tmp, "\\left(");
-            if ((st = sd_print_latex(&w.tmp, mij)) != SD_OK) break;
+            if ((st = sd_print_latex(mij, &w.tmp)) != SD_OK) break;
             sd_buf_puts(&w.tmp, "\\right) ");
-            st = sd_print_latex(&w.tmp, d->qdd[j]);
+            st = sd_print_latex(d->qdd[j], &w.tmp);
         } else {
-            st = sd_print_latex(&w.tmp, sd_expr_mul(ctx, mij, d->qdd[j]));
+            st = sd_print_latex(sd_expr_mul(ctx, mij, d->qdd[j]), &w.tmp);
         }
         if (st == SD_OK) st = tw_flush(&w);
     }
@@ -601,14 +601,14 @@ static sd_status put_latex_equation_named(sd_buf *out, const sd_dynamics *d,
         if (!e || sd_expr_is_zero(e)) continue;
         sd__latex_entry_label(lbl, sizeof lbl, lb->M, i < j ? i : j, i < j ? j : i, n, n);
         sd_buf_printf(&w.tmp, "%s ", lbl);
-        if ((st = sd_print_latex(&w.tmp, d->qdd[j])) == SD_OK) st = tw_flush(&w);
+        if ((st = sd_print_latex(d->qdd[j], &w.tmp)) == SD_OK) st = tw_flush(&w);
     }
     for (j = 0; j < n && st == SD_OK; j++) {
         e = sd__latex_pick(d->C, d->C_compact, i * n + j);
         if (!e || sd_expr_is_zero(e)) continue;
         sd__latex_entry_label(lbl, sizeof lbl, lb->C, i, j, n, n);
         sd_buf_printf(&w.tmp, "%s ", lbl);
-        if ((st = sd_print_latex(&w.tmp, d->qd[j])) == SD_OK) st = tw_flush(&w);
+        if ((st = sd_print_latex(d->qd[j], &w.tmp)) == SD_OK) st = tw_flush(&w);
     }
     e = sd__latex_pick(d->G, d->G_compact, i);
     if (st == SD_OK && e && !sd_expr_is_zero(e)) {
@@ -640,7 +640,7 @@ static int latex_head_taken(const sd_dynamics *d, sd_buf *tmp, const char *head)
                                : k % 3 == 1 ? sd_model_qd(m, k / 3) : sd_model_qdd(m, k / 3);
         const char *s;
         tmp->len = 0;
-        if (sd_print_latex(tmp, e) != SD_OK || !tmp->data) continue;
+        if (sd_print_latex(e, tmp) != SD_OK || !tmp->data) continue;
         s = tmp->data;
         if (strncmp(s, "\\dot{", 5) == 0) s += 5;
         else if (strncmp(s, "\\ddot{", 6) == 0) s += 6;
@@ -676,7 +676,7 @@ static int latex_label_taken(const sd_dynamics *d, sd_buf *tmp, const char *head
                                              : sd_model_q(m, i - sd_model_nparams(m));
         const char *s;
         tmp->len = 0;
-        if (sd_print_latex(tmp, e) != SD_OK || !tmp->data) continue;
+        if (sd_print_latex(e, tmp) != SD_OK || !tmp->data) continue;
         s = tmp->data;
         if (strncmp(s, head, hl) != 0 || strncmp(s + hl, "_{", 2) != 0) continue;
         for (k = hl + 2; s[k] >= '0' && s[k] <= '9'; k++) continue;

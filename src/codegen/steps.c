@@ -70,7 +70,7 @@ static int printable(steps *s, sd_expr *e)
     if (!e) return 1;
     if (sd_expr_dag_size(s->ctx, e) > LONG_NODES) return 0;
     s->probe.len = 0;
-    if (sd_print_latex(&s->probe, e) != SD_OK || !s->probe.data) return 0;
+    if (sd_print_latex(e, &s->probe) != SD_OK || !s->probe.data) return 0;
     return sd__latex_width(s->probe.data) <= s->width;
 }
 
@@ -139,7 +139,7 @@ static sd_status row(steps *s, const char *lhs, const char *between, sd_expr *e,
 static const char *latex_of(steps *s, sd_expr *e)
 {
     s->lbl.len = 0;
-    if (sd_print_latex(&s->lbl, e) != SD_OK || !s->lbl.data) return "";
+    if (sd_print_latex(e, &s->lbl) != SD_OK || !s->lbl.data) return "";
     return s->lbl.data;
 }
 

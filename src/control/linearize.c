@@ -249,7 +249,7 @@ static int check_equilibrium(const sd_dynamics *d, sd_expr **res)
         if (!sd_expr_is_zero(r))
             bad = 1;
         sd_buf_printf(&b, "%s%s: ", i ? ", " : "", sd_expr_name(d->q[i]));
-        sd_print_text(&b, sd_expr_compact(ctx, r, 0, NULL));
+        sd_print_text(sd_expr_compact(ctx, r, 0, NULL), &b);
     }
     if (bad && sd_ctx_status(ctx) == SD_OK)
         sd_ctx_error(ctx, SD_EINVAL,
@@ -443,9 +443,9 @@ static void put_entry(sd_buf *b, const sd_linearization *lin, int latex, int isA
     if (lin->symbolic) {
         sd_expr *e = isA ? lin->A[idx] : lin->B[idx];
         if (latex)
-            sd_print_latex(b, e);
+            sd_print_latex(e, b);
         else
-            sd_print_text(b, e);
+            sd_print_text(e, b);
     } else {
         double v = isA ? lin->Anum[idx] : lin->Bnum[idx];
         sd_buf_printf(b, "%.10g", v == 0 ? 0.0 : v);

@@ -339,7 +339,7 @@ static size_t text_len(sd_ctx *ctx, const sd_expr *e)
     sd_buf b;
     size_t n;
     sd_buf_init(&b, ctx);
-    n = sd_print_text(&b, e) == SD_OK ? b.len : (size_t)-1;
+    n = sd_print_text(e, &b) == SD_OK ? b.len : (size_t)-1;
     sd_buf_free(&b);
     return n;
 }
@@ -402,7 +402,7 @@ static sd_expr *times_sum(st *s, const poly *Qb, const poly *I)
         /* printed with a leading minus: the minus goes in front */
         sd_buf b;
         sd_buf_init(&b, s->ctx);
-        if (sd_print_text(&b, in) == SD_OK && b.len && b.data[0] == '-') {
+        if (sd_print_text(in, &b) == SD_OK && b.len && b.data[0] == '-') {
             ci = cf_neg(ci);
             in = sd_expr_neg(s->ctx, in);
         }

@@ -99,8 +99,9 @@ static void put_ncoef_mag(sd_buf *b, const sd__ncoef *k, int fl)
     else put_qmag(b, k->mag, k->den, fl);
 }
 
-sd_status sd_print_c_number(sd_buf *buf, const sd_expr *num, int use_float)
+sd_status sd_print_c_number(const sd_expr *num, const sd_c_opts *opts, sd_buf *buf)
 {
+    const int use_float = opts ? opts->use_float : 0;
     sd__ncoef k;
     if (!buf) return SD_EINVAL;
     if (!num) return sd_ctx_error(buf->ctx, SD_EINVAL, "sd_print_c_number: NULL number");
@@ -243,7 +244,7 @@ static void c_name(sd__printer *C, const sd_expr *e)
     const sd_c_opts *o = opts_of(C);
     const char *s = e->u.s.name;
     if (e->kind == SD_CONST) {
-        sd_print_c_number(C->b, e, use_float(C));
+        sd_print_c_number(e, opts_of(C), C->b);
         return;
     }
     if (o && o->sym_name) {
@@ -259,7 +260,7 @@ static void c_name(sd__printer *C, const sd_expr *e)
 static void c_number(sd__printer *C, const sd_expr *e, int need)
 {
     (void)need; /* a negative literal is parenthesised anywhere */
-    sd_print_c_number(C->b, e, use_float(C));
+    sd_print_c_number(e, opts_of(C), C->b);
 }
 
 static void c_mag(sd__printer *C, const sd__ncoef *k) { put_ncoef_mag(C->b, k, use_float(C)); }
@@ -294,7 +295,7 @@ static const sd__syntax c_syntax = {
     "(", ")", 0, NULL, c_mag, c_number, c_name, c_func, c_pow, c_prod,
 };
 
-sd_status sd_print_c(sd_buf *buf, const sd_expr *e, const sd_c_opts *opts)
+sd_status sd_print_c(const sd_expr *e, const sd_c_opts *opts, sd_buf *buf)
 {
     return sd__print_run(buf, e, &c_syntax, opts, "sd_print_c");
 }

@@ -375,7 +375,7 @@ static const sd__syntax latex_syntax = {
     "\\left(", "\\right)", 0, NULL, put_mag, NULL, lx_name, lx_func1, lx_pow, lx_prod,
 };
 
-sd_status sd_print_latex(sd_buf *buf, const sd_expr *e)
+sd_status sd_print_latex(const sd_expr *e, sd_buf *buf)
 {
     return sd__print_run(buf, e, &latex_syntax, NULL, "sd_print_latex");
 }

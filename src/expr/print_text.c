@@ -207,7 +207,7 @@ static const sd__syntax text_syntax = {
     "(", ")", 1, mag_prec, put_mag_any, NULL, pr_name, pr_func, pr_pow, pr_prod,
 };
 
-sd_status sd_print_text(sd_buf *buf, const sd_expr *e)
+sd_status sd_print_text(const sd_expr *e, sd_buf *buf)
 {
     return sd__print_run(buf, e, &text_syntax, NULL, "sd_print_text");
 }

@@ -38,8 +38,8 @@ static void put_coef(sd_buf *b, sd_expr *c, int latex)
         }
     }
     if (sd_expr_kind(c) == SD_ADD) sd_buf_puts(b, latex ? "\\left(" : "(");
-    if (latex) sd_print_latex(b, c);
-    else sd_print_text(b, c);
+    if (latex) sd_print_latex(c, b);
+    else sd_print_text(c, b);
     if (sd_expr_kind(c) == SD_ADD) sd_buf_puts(b, latex ? "\\right)" : ")");
 }
 
@@ -116,7 +116,7 @@ static void put_beta(sd_buf *out, const sd_base *B, size_t j, int latex, size_t 
                 sd_buf_puts(out, neg2 != neg ? " - " : " + ");
             }
             first = 0;
-            if (latex) sd_print_latex(out, r->sym[k2]);
+            if (latex) sd_print_latex(r->sym[k2], out);
             else sd_buf_puts(out, r->names[k2]);
             width += strlen(r->names[k2]) + 3;
         }

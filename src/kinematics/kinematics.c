@@ -111,8 +111,8 @@ fail:
 
 static void put_expr(sd_buf *b, sd_expr *e, int latex)
 {
-    if (latex) sd_print_latex(b, e);
-    else sd_print_text(b, e);
+    if (latex) sd_print_latex(e, b);
+    else sd_print_text(e, b);
 }
 
 static sd_status emit_frame(const sd_kinematics *k, const sd_frame_kin *fk, int latex, sd_buf *b)

@@ -300,7 +300,7 @@ sd_status sd_dynamics_check(const sd_dynamics *d, int *passed, sd_buf *report)
         if (r == 0) {
             sd_buf txt;
             sd_buf_init(&txt, c.ctx);
-            if (diff) sd_print_text(&txt, diff);
+            if (diff) sd_print_text(diff, &txt);
             sd_buf_printf(report,
                           "check failed: %s: el_residual - tau of coordinate %s is not 0 but "
                           "%.400s%s\n",

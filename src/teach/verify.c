@@ -163,9 +163,9 @@ static void put_expr(vr *V, sd_expr *e)
 {
     if (!e) return;
     if (V->latex)
-        sd_print_latex(V->out, e);
+        sd_print_latex(e, V->out);
     else
-        sd_print_text(V->out, e);
+        sd_print_text(e, V->out);
 }
 
 /* Number of terms of a normal form. */
@@ -199,9 +199,9 @@ static int prints_negative(vr *V, sd_expr *e)
     int neg;
     sd_buf_init(&b, V->ctx);
     if (V->latex)
-        sd_print_latex(&b, e);
+        sd_print_latex(e, &b);
     else
-        sd_print_text(&b, e);
+        sd_print_text(e, &b);
     neg = b.data && b.data[0] == '-';
     sd_buf_free(&b);
     return neg;
