@@ -3,9 +3,9 @@
  *
  * Sums and products are built by collectors: the (coefficient, term) or
  * (exponent, base) pairs of all inputs are gathered into one array (sums and
- * products flattened), sorted by sd_expr_cmp with a stable merge sort that
- * skips merging already ordered halves (so the sorted pair lists of existing
- * sums are merged in linear time), and like entries are merged by pointer
+ * products flattened), sorted by sd_expr_cmp with a stable natural merge sort
+ * (the sorted pair lists of existing sums are runs taken as they are, and
+ * merged in linear time or less), and like entries are merged by pointer
  * equality (hash-consing makes equal terms the same node).
  *
  * Choices beyond expr_internal.h:
@@ -36,11 +36,18 @@ typedef struct pair_t {
 
 #define LOCAL_PAIRS 32
 
+/* Blocks of pairs known to be in order (a sum's or product's own pairs,
+ * flattened into the collector), so the sort need not compare inside them;
+ * more blocks than this are found by comparing, as any other run. */
+#define COLL_BLOCKS 16
+
 typedef struct coll_t {
     sd_ctx *ctx;
     pair_t *p;
     size_t n, cap;
     sd_expr *coef;
+    size_t nblk;
+    size_t blk[COLL_BLOCKS][2]; /* [start, end) */
     pair_t local[LOCAL_PAIRS];
 } coll_t;
 
@@ -61,6 +68,16 @@ static void coll_init(coll_t *s, sd_ctx *ctx, sd_expr *coef)
     s->n = 0;
     s->cap = LOCAL_PAIRS;
     s->coef = coef;
+    s->nblk = 0;
+}
+
+/* The pairs pushed since start are in strictly increasing order. */
+static void coll_block(coll_t *s, size_t start)
+{
+    if (s->n - start < 2 || s->nblk == COLL_BLOCKS) return;
+    s->blk[s->nblk][0] = start;
+    s->blk[s->nblk][1] = s->n;
+    s->nblk++;
 }
 
 static void coll_free(coll_t *s)
@@ -103,54 +120,95 @@ static int coll_push(coll_t *s, sd_expr *c, sd_expr *a)
     return 0;
 }
 
-/* Stable top-down merge sort by a; halves that are already in order are not
- * merged, so concatenated sorted runs cost O(n) comparisons per level only
- * where they overlap. */
-static void msort(pair_t *p, pair_t *tmp, size_t n)
+/* The first index in p[lo, hi) whose term compares above x (upper: x's
+ * equals stay before it) or at least x (!upper); p[lo, hi) is in order. */
+static size_t coll_bound(const pair_t *p, size_t lo, size_t hi, const sd_expr *x, int upper)
 {
-    size_t h, i, j, k;
-    if (n < 2) return;
-    if (n <= 8) {
-        for (i = 1; i < n; i++) {
-            pair_t x = p[i];
-            for (j = i; j > 0 && sd_expr_cmp(p[j - 1].a, x.a) > 0; j--) p[j] = p[j - 1];
-            p[j] = x;
-        }
-        return;
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        int c = sd_expr_cmp(p[mid].a, x);
+        if (upper ? c <= 0 : c < 0) lo = mid + 1;
+        else hi = mid;
     }
-    h = n / 2;
-    msort(p, tmp, h);
-    msort(p + h, tmp, n - h);
-    if (sd_expr_cmp(p[h - 1].a, p[h].a) <= 0) return;
-    memcpy(tmp, p, h * sizeof *p);
+    return lo;
+}
+
+/* Merges the ordered runs p[lo, mid) and p[mid, hi), stably (equal terms
+ * keep their order: the coefficients of equal terms are summed in it, and
+ * reals round by order).  The heads of the left run that precede the right
+ * one and the tails of the right run that follow the left one stay where
+ * they are, so sums that barely interleave (a - b of two sorted sums)
+ * cost a few comparisons beyond the pairs that do. */
+static void coll_merge_runs(pair_t *p, pair_t *tmp, size_t lo, size_t mid, size_t hi)
+{
+    size_t i, j, k, a, b;
+    if (sd_expr_cmp(p[mid - 1].a, p[mid].a) <= 0) return;
+    a = coll_bound(p, lo, mid, p[mid].a, 1);
+    b = coll_bound(p, mid, hi, p[mid - 1].a, 0);
+    memcpy(tmp, p + a, (mid - a) * sizeof *p);
     i = 0;
-    j = h;
-    k = 0;
-    while (i < h && j < n) {
+    j = mid;
+    k = a;
+    while (i < mid - a && j < b) {
         if (sd_expr_cmp(p[j].a, tmp[i].a) < 0) p[k++] = p[j++];
         else p[k++] = tmp[i++];
     }
-    while (i < h) p[k++] = tmp[i++];
+    while (i < mid - a) p[k++] = tmp[i++];
 }
 
+/* A stable natural merge sort by a: the collector's pairs are mostly a few
+ * ordered runs (the pairs of existing sums, products of one factor each in
+ * order), found without comparing inside the recorded blocks, then merged
+ * pairwise.  Equal terms keep their order, as in any stable sort, so the
+ * result is that of every stable sort by sd_expr_cmp. */
 static int coll_sort(coll_t *s)
 {
     pair_t local[LOCAL_PAIRS], *tmp = local;
-    size_t half = s->n / 2 + 1;
-    size_t i;
-    /* skip the sort entirely when the pairs already are in order */
-    for (i = 1; i < s->n; i++)
-        if (sd_expr_cmp(s->p[i - 1].a, s->p[i].a) > 0) break;
-    if (i >= s->n) return 0;
-    if (half > LOCAL_PAIRS) {
-        tmp = (pair_t *)s->ctx->alloc(s->ctx->ud, NULL, 0, half * sizeof(pair_t));
-        if (!tmp) {
+    size_t runs_local[LOCAL_PAIRS + 1], *runs = runs_local;
+    size_t n = s->n, nruns = 0, i, b = 0, w;
+    void *mem = NULL;
+    size_t memsz = 0;
+    if (n < 2) return 0;
+    if (n <= 8) {
+        /* few pairs (most products): insertion beats finding runs */
+        for (i = 1; i < n; i++) {
+            pair_t x = s->p[i];
+            for (w = i; w > 0 && sd_expr_cmp(s->p[w - 1].a, x.a) > 0; w--) s->p[w] = s->p[w - 1];
+            s->p[w] = x;
+        }
+        s->nblk = 0;
+        return 0;
+    }
+    if (n > LOCAL_PAIRS) {
+        memsz = n * sizeof(pair_t) + (n + 1) * sizeof(size_t);
+        mem = s->ctx->alloc(s->ctx->ud, NULL, 0, memsz);
+        if (!mem) {
             sd__fail(s->ctx, SD_ENOMEM, NULL);
             return -1;
         }
+        tmp = mem;
+        runs = (size_t *)(tmp + n);
     }
-    msort(s->p, tmp, s->n);
-    if (tmp != local) s->ctx->alloc(s->ctx->ud, tmp, half * sizeof(pair_t), 0);
+    runs[nruns++] = 0;
+    for (i = 1; i < n; i++) {
+        while (b < s->nblk && s->blk[b][1] <= i) b++;
+        if (b < s->nblk && s->blk[b][0] < i) {
+            i = s->blk[b][1] - 1; /* inside the block: in order */
+            continue;
+        }
+        if (sd_expr_cmp(s->p[i - 1].a, s->p[i].a) > 0) runs[nruns++] = i;
+    }
+    runs[nruns] = n;
+    while (nruns > 1) {
+        for (i = 0, w = 0; i < nruns; i += 2, w++) {
+            if (i + 1 < nruns) coll_merge_runs(s->p, tmp, runs[i], runs[i + 1], runs[i + 2]);
+            runs[w] = runs[i];
+        }
+        runs[w] = n;
+        nruns = w;
+    }
+    if (mem) s->ctx->alloc(s->ctx->ud, mem, memsz, 0);
+    s->nblk = 0; /* the blocks are merged into the order now */
     return 0;
 }
 
@@ -186,7 +244,7 @@ static sd_expr *strip_coef(sd_ctx *ctx, sd_expr *t)
 static int sum_add(coll_t *s, sd_expr *c, sd_expr *t)
 {
     sd_ctx *ctx = s->ctx;
-    size_t i;
+    size_t i, start;
     if (!c || !t) return -1;
     if (sd__num_is_zero(c)) return 0;
     switch ((sd_kind)t->kind) {
@@ -197,16 +255,18 @@ static int sum_add(coll_t *s, sd_expr *c, sd_expr *t)
     case SD_ADD:
         s->coef = sd__num_add(ctx, s->coef, sd__num_mul(ctx, c, t->u.v.coef));
         if (!s->coef || coll_reserve(s, t->n) != 0) return -1;
+        start = s->n;
         if (is_exact(c, 1)) {
             for (i = 0; i < t->n; i++) {
                 s->p[s->n].c = t->u.v.c[i];
                 s->p[s->n].a = t->u.v.a[i];
                 s->n++;
             }
-            return 0;
+        } else {
+            for (i = 0; i < t->n; i++)
+                if (coll_push(s, sd__num_mul(ctx, c, t->u.v.c[i]), t->u.v.a[i]) != 0) return -1;
         }
-        for (i = 0; i < t->n; i++)
-            if (coll_push(s, sd__num_mul(ctx, c, t->u.v.c[i]), t->u.v.a[i]) != 0) return -1;
+        coll_block(s, start);
         return 0;
     case SD_MUL:
         if (!is_exact(t->u.v.coef, 1)) {
@@ -317,7 +377,7 @@ static sd_expr *mul_frac_power(sd_ctx *ctx, sd_expr *f, sd_expr *k);
 static int prod_add(coll_t *s, sd_expr *e, sd_expr *f)
 {
     sd_ctx *ctx = s->ctx;
-    size_t i;
+    size_t i, start;
     if (!e || !f) return -1;
     if (is_exact(e, 0)) return 0;
     if (sd__num_is_zero(e)) { /* x^0.0 = 1.0 */
@@ -344,10 +404,12 @@ static int prod_add(coll_t *s, sd_expr *e, sd_expr *f)
             sd_expr *fc = is_exact(e, 1) ? f->u.v.coef : sd__num_pow(ctx, f->u.v.coef, e);
             s->coef = sd__num_mul(ctx, s->coef, fc);
             if (!s->coef || coll_reserve(s, f->n) != 0) return -1;
+            start = s->n;
             for (i = 0; i < f->n; i++) {
                 sd_expr *x = is_exact(e, 1) ? f->u.v.c[i] : sd__num_mul(ctx, f->u.v.c[i], e);
                 if (coll_push(s, x, f->u.v.a[i]) != 0) return -1;
             }
+            coll_block(s, start);
             return 0;
         }
         return prod_add(s, ctx->one, mul_frac_power(ctx, f, e));
