@@ -32,16 +32,16 @@ static void lin_free(ir *r)
     sd_ctx_dealloc(r->ctx, r->lc, r->lccap * sizeof *r->lc);
     sd_ctx_dealloc(r->ctx, r->ld, r->ldcap * sizeof *r->ld);
     sd_ctx_dealloc(r->ctx, r->lhead, r->lheadcap * sizeof *r->lhead);
-    sd_ctx_dealloc(r->ctx, r->lnext, r->lentcap * sizeof *r->lnext);
-    sd_ctx_dealloc(r->ctx, r->lrec, r->lreccap * sizeof *r->lrec);
+    sd_ctx_dealloc(r->ctx, r->lent, r->lentcap * sizeof *r->lent);
     r->lr = NULL;
     r->lstamp = NULL;
     r->lt = NULL;
     r->lc = NULL;
     r->ld = NULL;
-    r->lhead = r->lnext = r->lrec = NULL;
+    r->lhead = NULL;
+    r->lent = NULL;
     r->lrn = r->lrcap = r->lpn = r->lpcap = r->ldcap = r->lheadcap = r->lentn = r->lentcap = 0;
-    r->lstampcap = r->lccap = r->lreccap = 0;
+    r->lstampcap = r->lccap = 0;
 }
 
 void sd__ir_init(ir *r, sd_ctx *ctx, const sd_memo *syms, int fl, int libm_trig, int allowed)

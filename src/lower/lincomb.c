@@ -63,12 +63,10 @@ static void lin_record(ir *r, const int *T, sd_expr *const *C, size_t n, sv val)
             sd__ir_grow(r, (void **)&r->ld, &r->ldcap, sizeof *r->ld, nc))
             return;
     }
-    if (r->lentn + n > r->lentcap || r->lentn + n > r->lreccap) {
+    if (r->lentn + n > r->lentcap) {
         size_t nc = r->lentcap ? r->lentcap * 2 : 1024;
         while (nc < r->lentn + n) nc *= 2;
-        if (sd__ir_grow(r, (void **)&r->lnext, &r->lentcap, sizeof *r->lnext, nc) ||
-            sd__ir_grow(r, (void **)&r->lrec, &r->lreccap, sizeof *r->lrec, nc))
-            return;
+        if (sd__ir_grow(r, (void **)&r->lent, &r->lentcap, sizeof *r->lent, nc)) return;
     }
     if (r->lheadcap < r->cap) {
         old = r->lheadcap;
@@ -84,8 +82,9 @@ static void lin_record(ir *r, const int *T, sd_expr *const *C, size_t n, sv val)
         r->lt[r->lpn + i] = T[i];
         r->lc[r->lpn + i] = C[i];
         r->ld[r->lpn + i] = coef_double(C[i]);
-        r->lnext[r->lentn] = r->lhead[T[i]];
-        r->lrec[r->lentn] = (int)r->lrn;
+        r->lent[r->lentn].next = r->lhead[T[i]];
+        r->lent[r->lentn].rec = (int)r->lrn;
+        r->lent[r->lentn].len = n;
         r->lhead[T[i]] = (int)r->lentn++;
     }
     r->lpn += n;
@@ -218,13 +217,15 @@ static int lin_find(ir *r, const int *T, sd_expr *const *C, const double *Cd, in
     for (i = 0; i < n && budget; i++) {
         int e;
         if (own[i] >= 0 || (size_t)T[i] >= r->lheadcap) continue;
-        for (e = r->lhead[T[i]]; e >= 0 && budget; e = r->lnext[e], budget--) {
-            int rec = r->lrec[e];
-            size_t len = r->lr[rec].len, score;
+        for (e = r->lhead[T[i]]; e >= 0 && budget; e = r->lent[e].next, budget--) {
+            int rec = r->lent[e].rec;
+            size_t len = r->lent[e].len, score;
             sd_expr *k;
+            /* before the stamp: a record too long or too short now stays
+             * so (nfree is fixed, bestscore only grows), stamped or not */
+            if (len > nfree || 2 * len <= bestscore) continue;
             if (r->lstamp[rec] == r->stamp) continue;
             r->lstamp[rec] = r->stamp;
-            if (len > nfree || 2 * len <= bestscore) continue;
             k = lin_subset(r, rec, T, C, Cd, own, n, 0, 0);
             if (!k) continue;
             score = 2 * len - (num_is(k, 1) || num_is(k, -1) ? 0 : 1);

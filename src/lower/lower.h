@@ -61,7 +61,7 @@ typedef struct ir {
     sd_memo extra;  /* anysym: symbol -> input index, in order of first use */
     /* linear combinations already computed: record i has the pairs
      * (lt, lc)[lr[i].off .. +len] sorted by term node, value lr[i].val;
-     * lhead[node] / lnext / lrec chain the records containing a term */
+     * lhead[node] / lent[].next chain the records containing a term */
     struct linrec *lr;
     size_t lrn, lrcap;
     int *lt;
@@ -70,11 +70,11 @@ typedef struct ir {
     size_t lpn, lpcap, ldcap;
     int *lhead;
     size_t lheadcap;
-    int *lnext, *lrec;
+    struct linent *lent;
     size_t lentn, lentcap;
     unsigned *lstamp;
     unsigned stamp;
-    size_t lstampcap, lccap, lreccap;
+    size_t lstampcap, lccap;
     struct rootlist *collect; /* non-NULL: lowering only lists the roots it would lower */
 } ir;
 
@@ -89,6 +89,14 @@ typedef struct linrec {
     size_t off, len;
     int v, neg;
 } linrec;
+
+/* One record in the chain of one of its terms, with the record's length:
+ * the search rejects most records by length, and one entry is then one
+ * memory access where the entry, the record and its stamp were three. */
+typedef struct linent {
+    int next, rec;
+    size_t len;
+} linent;
 
 typedef struct outv {
     const char *arr; /* output array; NULL: the return value */
