@@ -153,10 +153,9 @@ static int poly_rehash(st *s, poly *p, size_t ncap)
     return 1;
 }
 
-/* Adds c * monomial (already sorted, merged, reduced) to p. */
-int sd__poly_insert(st *s, poly *p, cf c, const fac *f, size_t n)
+/* Adds c * monomial (already sorted, merged, reduced; h its mono_hash) to p. */
+static int poly_insert_h(st *s, poly *p, cf c, const fac *f, size_t n, uint32_t h)
 {
-    uint32_t h;
     size_t j;
     term *t;
     if (cf_is_zero(c)) return 1;
@@ -168,7 +167,6 @@ int sd__poly_insert(st *s, poly *p, cf c, const fac *f, size_t n)
     if (p->icap < 2 * (p->nt + 1) + 8) {
         if (!poly_rehash(s, p, p->icap ? p->icap * 2 : 16)) return 0;
     }
-    h = sd__mono_hash(f, n);
     j = h & (p->icap - 1);
     while (p->idx[j]) {
         t = &p->t[p->idx[j] - 1];
@@ -205,6 +203,12 @@ check:
         return 0;
     }
     return 1;
+}
+
+int sd__poly_insert(st *s, poly *p, cf c, const fac *f, size_t n)
+{
+    p->raw = 1;
+    return poly_insert_h(s, p, c, f, n, sd__mono_hash(f, n));
 }
 
 static int exp_add(st *s, int32_t an, int32_t ad, int32_t bn, int32_t bd, int32_t *rn, int32_t *rd)
@@ -265,7 +269,7 @@ static int insert_numfold(st *s, poly *p, cf c, const fac *f, size_t n)
     for (i = 0; i < n; i++) {
         if (s->atoms[f[i].atom].kind == A_NUM && (f[i].en >= f[i].ed || f[i].en < 0)) need = 1;
     }
-    if (!need) return sd__poly_insert(s, p, c, f, n);
+    if (!need) return poly_insert_h(s, p, c, f, n, sd__mono_hash(f, n));
     GROW(s, s->tmp3, s->ctmp3, n + 1);
     for (i = 0; i < n; i++) {
         fac g = f[i];
@@ -279,7 +283,7 @@ static int insert_numfold(st *s, poly *p, cf c, const fac *f, size_t n)
         }
         s->tmp3[k++] = g;
     }
-    return sd__poly_insert(s, p, c, s->tmp3, k);
+    return poly_insert_h(s, p, c, s->tmp3, k, sd__mono_hash(s->tmp3, k));
 }
 
 static int64_t binom(int64_t m, int64_t j, int *ovf)
@@ -412,7 +416,11 @@ int sd__poly_addto(st *s, poly *dst, const poly *src, cf k)
     size_t i;
     for (i = 0; i < src->nt; i++) {
         const term *t = &src->t[i];
-        if (!sd__add_term(s, dst, cf_mul(k, t->c), src->f + t->off, t->len)) return 0;
+        /* the terms of a poly made by sd__add_term are reduced already and
+         * keep their hash; scaling changes neither */
+        if (!(src->raw ? sd__add_term(s, dst, cf_mul(k, t->c), src->f + t->off, t->len)
+                       : poly_insert_h(s, dst, cf_mul(k, t->c), src->f + t->off, t->len, t->h)))
+            return 0;
     }
     return 1;
 }

@@ -169,6 +169,9 @@ typedef struct poly {
     size_t nf, cfac;
     uint32_t *idx; /* open addressing over term index + 1, while building */
     size_t icap;
+    /* some term came in by sd__poly_insert as it was: it may hold sin(A)^2
+     * or a whole power of a number, which sd__add_term would have reduced */
+    int raw;
 } poly;
 
 enum { A_PLAIN = 0, A_SIN, A_COS, A_NUM };
