@@ -476,6 +476,7 @@ static int kind_rank(const sd_expr *e)
 
 static int cmp_number(const sd_expr *a, const sd_expr *b)
 {
+    if (a == b) return 0; /* most coefficients compared are one hash-consed number */
     if (a->kind != b->kind) return (int)a->kind - (int)b->kind;
     if (a->kind == SD_NUM) return sd__num_cmp(a, b);
     if (a->u.r < b->u.r) return -1;

@@ -50,8 +50,9 @@ static int trig_multiple(st *s, uint32_t is, int64_t m, poly **pc, poly **ps)
     int64_t i, j;
     uint32_t ic = s->atoms[is].partner;
     poly *c, *sp;
-    memset(T, 0, sizeof(T));
-    memset(U, 0, sizeof(U));
+    /* rows 0..k are all the recurrence reads (m is 1 almost always) */
+    memset(T, 0, (size_t)(k + 1) * sizeof(T[0]));
+    memset(U, 0, (size_t)(k + 1) * sizeof(U[0]));
     T[0][0] = 1;
     T[1][1] = 1;
     U[0][0] = 1;
