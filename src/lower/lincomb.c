@@ -42,6 +42,29 @@ static double coef_double(sd_expr *c)
     return a >= 1e-150 && a <= 1e150 ? x : NAN;
 }
 
+/* Entries jumped over per skip pointer made, at most: bounds the cost of a
+ * record; a shorter jump is only a shorter skip. */
+#define LIN_SKIP_JUMPS 32
+
+/* Links the entry r->lentn of record rec (length len) before entry h. */
+static void lin_chain(ir *r, int h, int rec, size_t len)
+{
+    linent *E = &r->lent[r->lentn];
+    int x, j;
+    unsigned d;
+    E->next = h;
+    E->rec = rec;
+    E->len = (unsigned)len;
+    for (x = h, d = 1, j = 0; x >= 0 && r->lent[x].len >= len && j < LIN_SKIP_JUMPS; j++)
+        d += r->lent[x].skip_long, x = r->lent[x].longer;
+    E->longer = x;
+    E->skip_long = d;
+    for (x = h, d = 1, j = 0; x >= 0 && r->lent[x].len <= len && j < LIN_SKIP_JUMPS; j++)
+        d += r->lent[x].skip_short, x = r->lent[x].shorter;
+    E->shorter = x;
+    E->skip_short = d;
+}
+
 static void lin_record(ir *r, const int *T, sd_expr *const *C, size_t n, sv val)
 {
     size_t i, old;
@@ -82,9 +105,7 @@ static void lin_record(ir *r, const int *T, sd_expr *const *C, size_t n, sv val)
         r->lt[r->lpn + i] = T[i];
         r->lc[r->lpn + i] = C[i];
         r->ld[r->lpn + i] = coef_double(C[i]);
-        r->lent[r->lentn].next = r->lhead[T[i]];
-        r->lent[r->lentn].rec = (int)r->lrn;
-        r->lent[r->lentn].len = n;
+        lin_chain(r, r->lhead[T[i]], (int)r->lrn, n);
         r->lhead[T[i]] = (int)r->lentn++;
     }
     r->lpn += n;
@@ -217,13 +238,24 @@ static int lin_find(ir *r, const int *T, sd_expr *const *C, const double *Cd, in
     for (i = 0; i < n && budget; i++) {
         int e;
         if (own[i] >= 0 || (size_t)T[i] >= r->lheadcap) continue;
-        for (e = r->lhead[T[i]]; e >= 0 && budget; e = r->lent[e].next, budget--) {
-            int rec = r->lent[e].rec;
-            size_t len = r->lent[e].len, score;
+        e = r->lhead[T[i]];
+        while (e >= 0 && budget) {
+            const linent *E = &r->lent[e];
+            int rec = E->rec;
+            size_t len = E->len, score, skip;
             sd_expr *k;
             /* before the stamp: a record too long or too short now stays
-             * so (nfree is fixed, bestscore only grows), stamped or not */
-            if (len > nfree || 2 * len <= bestscore) continue;
+             * so (nfree is fixed, bestscore only grows), stamped or not;
+             * so do the entries it leads past, which cost the budget what
+             * visiting them one by one did */
+            if (len > nfree || 2 * len <= bestscore) {
+                skip = len > nfree ? E->skip_long : E->skip_short;
+                e = len > nfree ? E->longer : E->shorter;
+                budget = skip < budget ? budget - skip : 0;
+                continue;
+            }
+            e = E->next;
+            budget--;
             if (r->lstamp[rec] == r->stamp) continue;
             r->lstamp[rec] = r->stamp;
             k = lin_subset(r, rec, T, C, Cd, own, n, 0, 0);

@@ -92,10 +92,15 @@ typedef struct linrec {
 
 /* One record in the chain of one of its terms, with the record's length:
  * the search rejects most records by length, and one entry is then one
- * memory access where the entry, the record and its stamp were three. */
+ * memory access where the entry, the record and its stamp were three.
+ * longer / shorter lead past the entries after this one that are at least
+ * / at most as long (skip_long / skip_short of them, this one included):
+ * where this one is too long or too short for the search, so are those. */
 typedef struct linent {
     int next, rec;
-    size_t len;
+    unsigned len;
+    int longer, shorter;
+    unsigned skip_long, skip_short;
 } linent;
 
 typedef struct outv {
