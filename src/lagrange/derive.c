@@ -492,10 +492,21 @@ static sd_status stage_masses(dstate *s)
             int c;
             t[0] = f->p[r];
             for (c = 0; c < 3; c++) t[c + 1] = sd_expr_mul(ctx, f->R[r * 3 + c], b->com[c]);
-            it->pos[r] = nb(ctx, sd_expr_add_n(ctx, 4, t), FRAME_BOUND);
+            it->pos[r] = sd_expr_add_n(ctx, 4, t);
         }
         it->frame = f;
         it->inertia = b->inertia;
+    }
+    /* the bodies' positions at once: they share their frames' origins */
+    if (m->bodies.n) {
+        size_t nb3 = 3 * m->bodies.n;
+        sd_expr **bp = sd__exprs_new(ctx, nb3);
+        if (!bp) return ds_fail(s);
+        for (i = 0; i < nb3; i++) bp[i] = s->items[m->points.n + i / 3].pos[i % 3];
+        if (sd__normal_bounded_n(ctx, nb3, bp, bp, FRAME_BOUND) == SD_OK)
+            for (i = 0; i < nb3; i++) s->items[m->points.n + i / 3].pos[i % 3] = bp[i];
+        sd__exprs_free(ctx, bp, nb3);
+        if (sd_ctx_status(ctx) != SD_OK) return ds_fail(s);
     }
     for (i = 0; i < s->nitems; i++) {
         mass_item *it = &s->items[i];
