@@ -649,6 +649,9 @@ void sd__st_init(st *s, sd_ctx *ctx, int mode, size_t max_terms)
 
 void sd__st_free(st *s)
 {
+    size_t i;
+    for (i = 0; i < s->nall; i++) sd__poly_free(s, s->all[i]);
+    sd_ctx_dealloc(s->ctx, s->all, s->call * sizeof(poly *));
     sd_ctx_dealloc(s->ctx, s->atoms, s->catoms * sizeof(atom));
     sd_ctx_dealloc(s->ctx, s->tmp1, s->ctmp1 * sizeof(fac));
     sd_ctx_dealloc(s->ctx, s->tmp2, s->ctmp2 * sizeof(fac));
@@ -657,7 +660,6 @@ void sd__st_free(st *s)
     sd__memo_free(s->ctx, &s->atom_memo);
     sd__memo_free(s->ctx, &s->angle_memo);
     sd__memo_free(s->ctx, &s->pmemo);
-    sd__st_arena_free(s);
 }
 
 /* pi must be known as the pi atom before any argument is analysed, since

@@ -7,120 +7,28 @@
 /* ------------------------------------------------------------------------ */
 /* Polynomials                                                               */
 
-#define ARENA_MIN_BLOCK ((size_t)64 << 10)
-#define ARENA_MAX_BLOCK ((size_t)4 << 20)
-#define ARENA_ALIGN 16
-
-/* Pieces are powers of two from ARENA_ALIGN bytes, so that a poly's array
- * left behind when it doubles, or its index when it is finished, is taken
- * again by the next array of its size: without that the arena held twice
- * what the polys use (chain20-rl: 92 MB peak against 54 MB). */
-static unsigned arena_class(size_t n, size_t *size)
+void sd__poly_free(st *s, poly *p)
 {
-    size_t sz = ARENA_ALIGN;
-    unsigned c = 0;
-    while (sz < n) {
-        sz <<= 1;
-        c++;
-    }
-    *size = sz;
-    return c;
-}
-
-void *sd__st_arena(st *s, size_t n)
-{
-    size_t sz;
-    unsigned c = arena_class(n, &sz);
-    char *r;
-    if (c >= SD__ARENA_CLASSES) {
-        s->failed = 1;
-        return NULL;
-    }
-    if (s->ar_free[c]) {
-        r = s->ar_free[c];
-        s->ar_free[c] = *(void **)r;
-        return r;
-    }
-    if ((size_t)(s->ar_end - s->ar_cur) < sz) {
-        size_t bsz = s->ar_size ? 2 * s->ar_size : ARENA_MIN_BLOCK;
-        char *b;
-        if (bsz > ARENA_MAX_BLOCK) bsz = ARENA_MAX_BLOCK;
-        if (bsz < sz + ARENA_ALIGN) bsz = sz + ARENA_ALIGN;
-        b = sd_ctx_alloc(s->ctx, bsz);
-        if (!b) {
-            s->failed = 1;
-            return NULL;
-        }
-        *(void **)b = s->ar_last;
-        *(size_t *)(b + sizeof(void *)) = bsz;
-        s->ar_last = b;
-        s->ar_size = bsz;
-        s->ar_cur = b + ARENA_ALIGN;
-        s->ar_end = b + bsz;
-    }
-    r = s->ar_cur;
-    s->ar_cur += sz;
-    return r;
-}
-
-/* p, a piece of n bytes from sd__st_arena, to be taken again. */
-static void arena_give(st *s, void *p, size_t n)
-{
-    size_t sz;
-    unsigned c = arena_class(n, &sz);
     if (!p) return;
-    *(void **)p = s->ar_free[c];
-    s->ar_free[c] = p;
+    sd_ctx_dealloc(s->ctx, p->t, p->ct * sizeof(term));
+    sd_ctx_dealloc(s->ctx, p->f, p->cfac * sizeof(fac));
+    sd_ctx_dealloc(s->ctx, p->idx, p->icap * sizeof(uint32_t));
+    sd_ctx_dealloc(s->ctx, p, sizeof(poly));
 }
-
-int sd__st_arena_grow(st *s, void **p, size_t *cap, size_t need, size_t elem)
-{
-    size_t nc = *cap ? *cap : 8;
-    void *q;
-    if (need <= *cap) return 1;
-    while (nc < need) nc *= 2;
-    q = sd__st_arena(s, nc * elem);
-    if (!q) return 0;
-    if (*cap) {
-        memcpy(q, *p, *cap * elem);
-        arena_give(s, *p, *cap * elem);
-    }
-    *p = q;
-    *cap = nc;
-    return 1;
-}
-
-/* The arena's blocks back to the context. */
-void sd__st_arena_free(st *s)
-{
-    while (s->ar_last) {
-        char *b = s->ar_last;
-        s->ar_last = *(void **)b;
-        sd_ctx_dealloc(s->ctx, b, *(size_t *)(b + sizeof(void *)));
-    }
-    s->ar_cur = s->ar_end = NULL;
-    s->ar_size = 0;
-    memset(s->ar_free, 0, sizeof s->ar_free);
-}
-
-#define AGROW(s, arr, cap, need)                                                      \
-    do {                                                                              \
-        if ((need) > (cap)) {                                                         \
-            void *agrow_p_ = (arr);                                                   \
-            if (!sd__st_arena_grow((s), &agrow_p_, &(cap), (need), sizeof(*(arr))))  \
-                return 0;                                                             \
-            (arr) = agrow_p_;                                                         \
-        }                                                                             \
-    } while (0)
 
 poly *sd__poly_new(st *s)
 {
     poly *p;
     if (!st_ok(s)) return NULL;
     if (!st_work(s)) return NULL;
-    p = sd__st_arena(s, sizeof(poly));
-    if (!p) return NULL;
+    GROWN(s, s->all, s->call, s->nall + 1);
+    p = sd_ctx_alloc(s->ctx, sizeof(poly));
+    if (!p) {
+        s->failed = 1;
+        return NULL;
+    }
     memset(p, 0, sizeof(*p));
+    s->all[s->nall++] = p;
     return p;
 }
 
@@ -138,16 +46,19 @@ uint32_t sd__mono_hash(const fac *f, size_t n)
 
 static int poly_rehash(st *s, poly *p, size_t ncap)
 {
-    uint32_t *ni = sd__st_arena(s, ncap * sizeof(uint32_t));
+    uint32_t *ni = sd_ctx_alloc(s->ctx, ncap * sizeof(uint32_t));
     size_t i;
-    if (!ni) return 0;
+    if (!ni) {
+        s->failed = 1;
+        return 0;
+    }
     memset(ni, 0, ncap * sizeof(uint32_t));
     for (i = 0; i < p->nt; i++) {
         size_t j = p->t[i].h & (ncap - 1);
         while (ni[j]) j = (j + 1) & (ncap - 1);
         ni[j] = (uint32_t)(i + 1);
     }
-    arena_give(s, p->idx, p->icap * sizeof(uint32_t));
+    sd_ctx_dealloc(s->ctx, p->idx, p->icap * sizeof(uint32_t));
     p->idx = ni;
     p->icap = ncap;
     return 1;
@@ -182,11 +93,11 @@ static int poly_insert_h(st *s, poly *p, cf c, const fac *f, size_t n, uint32_t 
         }
         j = (j + 1) & (p->icap - 1);
     }
-    AGROW(s, p->t, p->ct, p->nt + 1);
+    GROW(s, p->t, p->ct, p->nt + 1);
     /* At least one slot even for a constant term: a poly with terms then
      * always has f != NULL, so p->f + t->off is never arithmetic on NULL
      * (UB, reported by clang -fsanitize=pointer-overflow). */
-    AGROW(s, p->f, p->cfac, p->nf + n ? p->nf + n : 1);
+    GROW(s, p->f, p->cfac, p->nf + n ? p->nf + n : 1);
     if (n) memcpy(p->f + p->nf, f, n * sizeof(fac));
     t = &p->t[p->nt];
     t->c = c;
@@ -383,7 +294,7 @@ void sd__poly_finish(st *s, poly *p)
     p->nt = k;
     p->nlive = k;
     p->nf = nf;
-    arena_give(s, p->idx, p->icap * sizeof(uint32_t));
+    sd_ctx_dealloc(s->ctx, p->idx, p->icap * sizeof(uint32_t));
     p->idx = NULL;
     p->icap = 0;
 }

@@ -38,7 +38,6 @@
 
 #define SIMP_MAX_DEPTH 4000 /* recursion bound on node nesting */
 #define SIMP_MAX_MULT 32    /* largest integer angle multiple expanded */
-#define SD__ARENA_CLASSES 48 /* piece sizes of a poly arena: 16 bytes to 2^51 */
 
 /* ------------------------------------------------------------------------ */
 /* Coefficients                                                              */
@@ -199,14 +198,8 @@ typedef struct st {
     sd_memo atom_memo;  /* node -> atom index + 1 */
     sd_memo angle_memo; /* angle node -> sin atom index + 1 */
     sd_memo pmemo;      /* node -> poly* */
-    /* The polys' arena: every poly lives until the call ends, so its
-     * storage is bumped from blocks of the context's allocator and freed
-     * with them (allocating and growing each poly's arrays was a fifth of
-     * a normal form's time). */
-    char *ar_cur, *ar_end;
-    void *ar_free[SD__ARENA_CLASSES]; /* pieces given back, by size class */
-    void *ar_last;     /* the newest block; each begins with the previous one */
-    size_t ar_size;    /* the size of the newest block */
+    poly **all;         /* every poly made, freed at the end */
+    size_t nall, call;
     fac *tmp1, *tmp2, *tmp3, *tmp4;
     size_t ctmp1, ctmp2, ctmp3, ctmp4;
     int pi_atom; /* index of pi, -1 until seen */
@@ -259,15 +252,6 @@ static inline void *st_grow(st *s, void *p, size_t *cap, size_t need, size_t ele
         }                                                                             \
     } while (0)
 
-/* n bytes of the arena of s (aligned for any element), or NULL (s failed). */
-void *sd__st_arena(st *s, size_t n);
-/* *p (*cap elements of elem bytes, in the arena) grown to hold need; 0 on
- * failure.  The old storage goes back to the arena for the next piece of
- * its size. */
-int sd__st_arena_grow(st *s, void **p, size_t *cap, size_t need, size_t elem);
-/* Every piece of the arena back to the context (in sd__st_free). */
-void sd__st_arena_free(st *s);
-
 #define GROWN(s, arr, cap, need)                                                      \
     do {                                                                              \
         if ((need) > (cap)) {                                                         \
@@ -278,6 +262,7 @@ void sd__st_arena_free(st *s);
     } while (0)
 
 /* ---- poly.c: building polys, atoms, polys back into nodes ---- */
+void sd__poly_free(st *s, poly *p);
 poly *sd__poly_new(st *s);
 uint32_t sd__mono_hash(const fac *f, size_t n);
 int sd__poly_insert(st *s, poly *p, cf c, const fac *f, size_t n);
