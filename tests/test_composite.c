@@ -252,6 +252,87 @@ static void check_line_frames(const char *what, sd_model *m)
     sd__line_frames_free(lf);
 }
 
+/* The regrouped inertias (sd__regrouped) against the model's own: M and C
+ * of both composite forms, tau and G of both Newton-Euler forms (the
+ * moments form on the second-moment regrouping), to 1e-12 of
+ * each quantity's scale at random states and at rest at q = 0 (where G
+ * must not lose its relative accuracy to a cancellation). */
+#define REGROUP_TOL 1e-12
+static void check_regroup(const char *what, sd_model *m)
+{
+    sd_ctx *ctx = sd_model_ctx(m);
+    size_t n = sd_model_ncoords(m), nn = n * n, nr = 6 * nn + 6 * n, i, k, st;
+    unsigned all = SD__RNEA_STATIC | SD__RNEA_VEL | SD__RNEA_ACC;
+    sd_model *lf = sd__line_frames(m), *rg, *rgm;
+    sd_expr **roots, **syms;
+    double *vals, *out;
+    CHECK_MSG(lf != NULL || sd_model_nparams(m) > 0, "%s: no line frames (%s)", what, sd_ctx_errmsg(ctx));
+    if (!lf) return;
+    rg = sd__regrouped(lf, 0), rgm = sd__regrouped(lf, 1);
+    CHECK_MSG(rg && rgm, "%s: %s", what, sd_ctx_errmsg(ctx));
+    if (!rg || !rgm) {
+        sd__line_frames_free(lf);
+        return;
+    }
+    roots = calloc(nr, sizeof *roots), out = malloc(nr * sizeof *out);
+    syms = malloc(3 * n * sizeof *syms), vals = malloc(3 * n * sizeof *vals);
+    /* M, C: the model's, then the regrouped in both forms; tau, G likewise */
+    CHECK(sd__composite_mc(m, 0, roots, roots + nn) == SD_OK);
+    CHECK(sd__composite_mc(rg, 0, roots + 2 * nn, roots + 3 * nn) == SD_OK);
+    CHECK(sd__composite_mc(rg, 1, roots + 4 * nn, roots + 5 * nn) == SD_OK);
+    CHECK(sd__rnea(m, all, roots + 6 * nn) == SD_OK);
+    CHECK(sd__rnea(rg, all, roots + 6 * nn + n) == SD_OK);
+    CHECK(sd__rnea_moments(rgm, all, roots + 6 * nn + 2 * n) == SD_OK);
+    CHECK(sd__rnea(m, SD__RNEA_STATIC, roots + 6 * nn + 3 * n) == SD_OK);
+    CHECK(sd__rnea(rg, SD__RNEA_STATIC, roots + 6 * nn + 4 * n) == SD_OK);
+    CHECK(sd__rnea_moments(rgm, SD__RNEA_STATIC, roots + 6 * nn + 5 * n) == SD_OK);
+    for (i = 0; i < n; i++) syms[i] = sd_model_q(m, i), syms[n + i] = sd_model_qd(m, i), syms[2 * n + i] = sd_model_qdd(m, i);
+    for (st = 0; st < 4 && sd_ctx_status(ctx) == SD_OK; st++) {
+        double worst = 0;
+        for (i = 0; i < 3 * n; i++) vals[i] = st == 3 ? 0 : 3 * srand1();
+        if (sd_expr_eval_n(ctx, nr, roots, 3 * n, syms, vals, out) != SD_OK) {
+            CHECK_MSG(0, "%s: %s", what, sd_ctx_errmsg(ctx));
+            break;
+        }
+        for (k = 0; k < 2; k++) { /* M, then C */
+            double sc = scale_of(out + k * nn, nn);
+            for (i = 0; i < nn; i++) {
+                double e = fmax(fabs(out[k * nn + i] - out[(2 + k) * nn + i]), fabs(out[k * nn + i] - out[(4 + k) * nn + i]));
+                if (e / sc > worst) worst = e / sc;
+            }
+        }
+        for (k = 0; k < 2; k++) { /* tau, then G: at rest both are G */
+            const double *ref = out + 6 * nn + 3 * k * n;
+            double sc = scale_of(ref, n);
+            for (i = 0; i < n; i++) {
+                double e = fmax(fabs(ref[i] - ref[n + i]), fabs(ref[i] - ref[2 * n + i]));
+                if (e / sc > worst) worst = e / sc;
+            }
+        }
+        CHECK_MSG(worst <= REGROUP_TOL, "%s state %zu: regrouped inertias differ by %g", what, st, worst);
+    }
+    free(roots), free(out), free(syms), free(vals);
+    sd__line_frames_free(lf);
+}
+
+static void check_regroup_generated(const char *what, sd_model *m, void *arg)
+{
+    (void)arg;
+    check_regroup(what, m);
+}
+
+/* Revolute chains (all masses regrouped to the base), prismatic joints
+ * (skew ones are three translations: no regrouping through them), fixed
+ * joints, trees. */
+TEST(composite_regroup_generated)
+{
+    static const gen_robot_spec specs[] = {{1, 7, 0, 0}, {2, 7, 0, 0}, {3, 7, 0, 0}, {4, 7, 0, 0},
+                                           {5, 7, 0, 0}, {6, 7, 0, 0}, {12, 7, 0, GEN_ROBOT_PRISMATIC | GEN_ROBOT_FIXED},
+                                           {13, 9, 1, GEN_ROBOT_FIXED}, {14, 8, 1, GEN_ROBOT_PRISMATIC | GEN_ROBOT_FIXED},
+                                           {15, 6, 0, GEN_ROBOT_PRISMATIC}};
+    gen_robot_each(specs, sizeof specs / sizeof specs[0], check_regroup_generated, NULL);
+}
+
 TEST(composite_numeric_robots)
 {
     static const char *const files[] = {"examples/robots/puma560.sdm", "examples/robots/puma560_symbolic.sdm",
@@ -264,7 +345,7 @@ TEST(composite_numeric_robots)
         sd_ctx *ctx = sd_ctx_new(NULL, NULL);
         sd_model *m = sd_model_load(ctx, files[k]);
         /* shared/ is beside the checkout, not in it: absent in some builds */
-        if (m) check_numeric(files[k], m), check_line_frames(files[k], m);
+        if (m) check_numeric(files[k], m), check_line_frames(files[k], m), check_regroup(files[k], m);
         else CHECK_MSG(strncmp(files[k], "../", 3) == 0, "%s: %s", files[k], sd_ctx_errmsg(ctx));
         sd_model_free(m);
         sd_ctx_free(ctx);
@@ -358,6 +439,7 @@ int main(void)
     RUN(composite_symbolic_small_models);
     RUN(composite_numeric_robots);
     RUN(composite_numeric_generated);
+    RUN(composite_regroup_generated);
     RUN(composite_line_frames_symbolic);
     RUN(composite_coupled_coordinates);
     RUN(composite_not_applicable);

@@ -2,7 +2,7 @@
  * tests/test_rnea_deriv.c -- d tau / dq and d tau / dqd of the recursion
  * (src/lagrange/rnea_deriv.c) against the differentiated tau of
  * sd_dynamics_derivatives_new: symbolically equal on the small models
- * (n <= 3), equal to 1e-12 (relative to the largest entry) at random states
+ * (n <= 3) whose every form is exact, equal to 1e-12 (relative to the largest entry) at random states
  * on every example and robot and on seeded generic chains and trees
  * (tests/gen_robot.h: skew axes, prismatic joints split into translations,
  * fixed joints, branching), and d tau / dqd = 0 at qd = 0 without friction.
@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "gen_robot_each.h"
+#include "lagrange/rnea.h"
 #include "lagrange/rnea_deriv.h"
 #include "model_list.h"
 #include "sim/tape.h"
@@ -42,6 +43,7 @@ static void check_dynamics(const char *what, sd_model *mod, sd_dynamics *d, unsi
     double *x = calloc(nin + 1, sizeof *x), *out = calloc(4 * nn + 1, sizeof *out);
     sd__tape *tape = NULL;
     int frictionless = 1;
+    sd_model *lf;
     CHECK_MSG(dd && rec && roots && in && x && out, "%s: %s", what, sd_ctx_errmsg(ctx));
     if (!dd || !rec || !roots || !in || !x || !out) goto done;
     CHECK_MSG(sd__rnea_derivatives(mod, rec, rec + nn) == SD_OK, "%s: %s", what, sd_ctx_errmsg(ctx));
@@ -58,12 +60,15 @@ static void check_dynamics(const char *what, sd_model *mod, sd_dynamics *d, unsi
         frictionless &= !d->D || sd_expr_is_zero(d->D[i]);
     }
     for (i = 0; i < np; i++) in[3 * n + i] = sd_model_param(mod, i);
-    if (n <= 3) {
+    lf = sd__line_frames(mod);
+    /* tau on frames along the axes (line_frames.c) has rounded constants */
+    if (n <= 3 && !lf) {
         symbolic++;
         for (i = 0; i < 2 * nn; i++)
             CHECK_MSG(sd_expr_equal(ctx, roots[i], roots[2 * nn + i]) == 1, "%s: d tau / d%s entry %zu", what,
                       i < nn ? "q" : "qd", i % nn);
     }
+    sd__line_frames_free(lf);
     tape = sd__tape_new(ctx, nin, in, 4 * nn, roots);
     CHECK_MSG(tape != NULL, "%s: %s", what, sd_ctx_errmsg(ctx));
     for (trial = 0; tape && trial < 8; trial++) {

@@ -224,6 +224,7 @@ sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplif
     size_t n = d->n, nt = n * (n + 1) / 2, i, j, e;
     int plane;
     sd_expr **v, **tacc = sd__exprs_new(ctx, n);
+    sd_model *rg = sd__regrouped(lf, 0); /* never larger than lf's M on the robots measured */
     cands cs;
     cands_init(&cs, ctx, nt, simplify);
     cs.ratio = ALT_MAX_RATIO;
@@ -246,9 +247,9 @@ sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplif
             sd__exprs_free(ctx, full, n * n);
             cands_done(&cs);
         }
-        if (lf && (v = cands_new(&cs)) != NULL) {
+        if (rg && (v = cands_new(&cs)) != NULL) {
             sd_expr **full = sd__exprs_new(ctx, n * n);
-            if (full && sd__composite_mc(lf, plane, full, NULL) == SD_OK) tri_get(n, full, v);
+            if (full && sd__composite_mc(rg, plane, full, NULL) == SD_OK) tri_get(n, full, v);
             sd__exprs_free(ctx, full, n * n);
             cands_done(&cs);
         }
@@ -283,6 +284,7 @@ sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int sim
     size_t n = d->n, nn = n * n, i, j, msize;
     int plane;
     sd_expr **v;
+    sd_model *rg = sd__regrouped(lf, 0); /* as in choose_mass */
     cands cs;
     if (ne && sd__rnea(m, SD__RNEA_VEL, d->V) != SD_OK) return sd_ctx_status(ctx);
     cands_init(&cs, ctx, nn, simplify);
@@ -312,8 +314,8 @@ sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int sim
             sd__composite_mc(m, plane, NULL, v);
             cands_done(&cs);
         }
-        if (lf && (v = cands_new(&cs)) != NULL) {
-            sd__composite_mc(lf, plane, NULL, v);
+        if (rg && (v = cands_new(&cs)) != NULL) {
+            sd__composite_mc(rg, plane, NULL, v);
             cands_done(&cs);
         }
     }
@@ -363,6 +365,12 @@ sd_status sd__choose_gravity(sd_model *m, sd_model *lf, sd_dynamics *d, int simp
     }
     if (ne && (v = cands_new(&cs)) != NULL && sd__rnea(m, SD__RNEA_STATIC, v) == SD_OK) cands_done(&cs);
     if (lf && (v = cands_new(&cs)) != NULL && sd__rnea(lf, SD__RNEA_STATIC, v) == SD_OK) cands_done(&cs);
+    /* Not the regrouped inertias (sd__regrouped): their G is smaller (a
+     * generic 7-joint chain: 222, not 421), but their first moments are
+     * sums of masses times link offsets, and at rest near q = 0 the iiwa's
+     * G of 0.0134 lost 4.5e-15 to their rounding, over the 1e-12 relative
+     * of the numerics tests.  Their tau (a generic 7-joint chain: 991 to
+     * 1000, not 1137 to 1152) likewise, 1.1e-14 on 0.0095 at rest. */
     if (simplify) cands_add_normal(&cs, 0);
     if (simplify) cands_add_normal(&cs, 1);
     if (sd_ctx_status(ctx) == SD_OK && cs.nc > 0) memcpy(d->G, cands_best(&cs), n * sizeof *d->G);

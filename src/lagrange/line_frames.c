@@ -28,6 +28,7 @@
 #include "lagrange/frames.h"
 #include "lagrange/rnea.h"
 
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -38,7 +39,7 @@
 
 /* x_to = R x_from + p */
 typedef struct rigid {
-    double R[9], p[3];
+    long double R[9], p[3];
 } rigid;
 
 typedef struct lfctx {
@@ -47,9 +48,18 @@ typedef struct lfctx {
     rigid *fend; /* per frame: old frame coordinates -> new frame coordinates */
 } lfctx;
 
-static int num(sd_ctx *ctx, sd_expr *e, double *v)
+/* The value of a constant: an exact rational (what URDF decimals are)
+ * to long double precision, so that the constants computed from it (the
+ * angles above all: sin(q + theta0) for a q near a multiple of pi is
+ * small) are good to the last bit of a double. */
+static int num(sd_ctx *ctx, sd_expr *e, long double *v)
 {
-    return e && sd_expr_eval(ctx, e, 0, NULL, NULL, v) == SD_OK && isfinite(*v);
+    double d;
+    int64_t nu, de;
+    if (!e || sd_expr_eval(ctx, e, 0, NULL, NULL, &d) != SD_OK || !isfinite(d)) return 0;
+    *v = d;
+    if (sd_expr_kind(e) == SD_NUM) sd_expr_num_value(e, &nu, &de), *v = (long double)nu / (long double)de;
+    return 1;
 }
 
 static void rigid_id(rigid *t)
@@ -59,9 +69,9 @@ static void rigid_id(rigid *t)
     for (k = 0; k < 3; k++) t->p[k] = 0;
 }
 
-static void mat_vec(const double *R, int transpose, const double *v, double *out)
+static void mat_vec(const long double *R, int transpose, const long double *v, long double *out)
 {
-    double r[3];
+    long double r[3];
     int i;
     for (i = 0; i < 3; i++)
         r[i] = transpose ? R[i] * v[0] + R[3 + i] * v[1] + R[6 + i] * v[2]
@@ -70,28 +80,28 @@ static void mat_vec(const double *R, int transpose, const double *v, double *out
 }
 
 /* C = A B (transpose_a: A^T B), 3x3 row-major; C may alias neither. */
-static void mat_mul(const double *A, int transpose_a, const double *B, double *C)
+static void mat_mul(const long double *A, int transpose_a, const long double *B, long double *C)
 {
     int i, k, q;
     for (i = 0; i < 3; i++)
         for (k = 0; k < 3; k++) {
-            double s = 0;
+            long double s = 0;
             for (q = 0; q < 3; q++) s += (transpose_a ? A[q * 3 + i] : A[i * 3 + q]) * B[q * 3 + k];
             C[i * 3 + k] = s;
         }
 }
 
-static void cross(const double *a, const double *b, double *out)
+static void cross(const long double *a, const long double *b, long double *out)
 {
-    double r[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+    long double r[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
     memcpy(out, r, sizeof r);
 }
 
-static double dot(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+static long double dot(const long double *a, const long double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
-static double unit(double *v)
+static long double unit(long double *v)
 {
-    double n = sqrt(dot(v, v));
+    long double n = sqrtl(dot(v, v));
     int k;
     if (n > LF_EPS)
         for (k = 0; k < 3; k++) v[k] /= n;
@@ -100,9 +110,9 @@ static double unit(double *v)
 
 /* The elementary rotation about x, y, z (k = 0, 1, 2) or about u, as parent
  * = R child. */
-static void rot(int k, const double *u, double th, double *R)
+static void rot(int k, const long double *u, long double th, long double *R)
 {
-    double c = cos(th), s = sin(th), a[3] = {0, 0, 0};
+    long double c = cosl(th), s = sinl(th), a[3] = {0, 0, 0};
     int i, j;
     if (k < 3) a[k] = 1;
     else memcpy(a, u, sizeof a);
@@ -114,7 +124,7 @@ static void rot(int k, const double *u, double th, double *R)
 }
 
 /* The axis of x as a unit vector; 0 if a component is not a number. */
-static int xaxis(sd_ctx *ctx, const sd_xform *x, double *u)
+static int xaxis(sd_ctx *ctx, const sd_xform *x, long double *u)
 {
     int k;
     u[0] = u[1] = u[2] = 0;
@@ -135,7 +145,7 @@ static long xcoord(const sd_model *m, const sd_xform *x)
 {
     size_t j;
     long k = -1;
-    double v;
+    long double v;
     for (j = 0; j < m->coords.n; j++) {
         sd_expr *d;
         if (!sd_expr_has(m->ctx, x->amount, m->coords.v[j].q)) continue;
@@ -151,17 +161,17 @@ static long xcoord(const sd_model *m, const sd_xform *x)
  * to some coordinates, the result maps its child side there. */
 static void compose_const(sd_ctx *ctx, rigid *t, const sd_xform *x)
 {
-    double u[3], a = 0;
+    long double u[3], a = 0;
     int k;
     num(ctx, x->amount, &a);
     xaxis(ctx, x, u);
     if (sd__xform_is_rotation(x)) {
-        double R[9], TR[9];
+        long double R[9], TR[9];
         rot(x->kind == SD_ROT_AXIS ? 3 : (int)x->kind - (int)SD_ROT_X, u, a, R);
         mat_mul(t->R, 0, R, TR);
         memcpy(t->R, TR, sizeof TR);
     } else {
-        double d[3] = {a * u[0], a * u[1], a * u[2]}, e[3];
+        long double d[3] = {a * u[0], a * u[1], a * u[2]}, e[3];
         mat_vec(t->R, 0, d, e);
         for (k = 0; k < 3; k++) t->p[k] += e[k];
     }
@@ -171,14 +181,14 @@ static void compose_const(sd_ctx *ctx, rigid *t, const sd_xform *x)
  * transforms before k of frame fi, in the coordinates that acc maps the
  * current ones to; along the first child frame that reaches one.  0 if no
  * joint follows (a leaf). */
-static int next_line(const lfctx *c, size_t fi, size_t k, rigid *acc, double *p, double *v)
+static int next_line(const lfctx *c, size_t fi, size_t k, rigid *acc, long double *p, long double *v)
 {
     const sd__frame *f = &c->m->frames.v[fi];
     size_t i;
     for (; k < f->n; k++) {
         const sd_xform *x = &f->x[k];
         if (xcoord(c->m, x) >= 0) {
-            double u[3];
+            long double u[3];
             xaxis(c->ctx, x, u);
             memcpy(p, acc->p, sizeof acc->p);
             mat_vec(acc->R, 0, u, v);
@@ -195,7 +205,23 @@ static int next_line(const lfctx *c, size_t fi, size_t k, rigid *acc, double *p,
 }
 
 /* Denominator of the constant angles: exact rationals to 5e-16 rad. */
-#define LF_ANGLE_DEN 1125899906842624LL /* 2^50 */
+#define LF_ANGLE_DEN 1152921504606846976LL /* 2^60 */
+
+#define LF_PI 3.14159265358979323846264338327950288L
+
+/* An angle as lf_angle writes it (0 below LF_EPS). */
+static long double lf_round(long double v)
+{
+    return fabsl(v) < LF_EPS ? 0 : (long double)llroundl(v * (long double)LF_ANGLE_DEN) / (long double)LF_ANGLE_DEN;
+}
+
+/* An angle as an exact rational, good to 1e-18 rad: in sin(q + theta0)
+ * near q + theta0 = 0 an error of the angle is an error of the sine (of a
+ * torque at rest), which a double's 1e-16 rad is at 1e-12 relative. */
+static sd_expr *lf_angle(sd_ctx *ctx, long double v)
+{
+    return sd_expr_rational(ctx, llroundl(v * (long double)LF_ANGLE_DEN), LF_ANGLE_DEN);
+}
 
 /* A constant transform into out unless it is the identity.  An angle is an
  * exact rational, not a double: cos and sin of an exact number stay
@@ -204,14 +230,13 @@ static int next_line(const lfctx *c, size_t fi, size_t k, rigid *acc, double *p,
  * and every force and acceleration component along a joint axis (which no
  * joint rotation multiplies by a sine or cosine of a coordinate) would be
  * flattened into one sum over all the joints beyond it. */
-static void put(sd_ctx *ctx, sd_xform *out, size_t *n, sd_xform_kind kind, double v)
+static void put(sd_ctx *ctx, sd_xform *out, size_t *n, sd_xform_kind kind, long double v)
 {
     int angle = kind == SD_ROT_X || kind == SD_ROT_Y || kind == SD_ROT_Z;
-    if (fabs(v) < LF_EPS) return;
+    if (fabsl(v) < LF_EPS) return;
     memset(&out[*n], 0, sizeof *out);
     out[*n].kind = kind;
-    out[*n].amount = angle ? sd_expr_rational(ctx, llround(v * (double)LF_ANGLE_DEN), LF_ANGLE_DEN)
-                           : sd_expr_real(ctx, v);
+    out[*n].amount = angle ? lf_angle(ctx, v) : sd_expr_real(ctx, (double)v);
     (*n)++;
 }
 
@@ -222,31 +247,31 @@ static void joint(const lfctx *c, size_t fi, size_t k, rigid *t, sd_xform *out, 
 {
     sd_ctx *ctx = c->ctx;
     const sd_xform *x = &c->m->frames.v[fi].x[k];
-    double u[3], w[3], o[3], ob[3], E[9], Rb[9], Ra[9], Rt[9], Q[9], tq[3], d[3];
-    double h, alpha, beta, th0 = 0;
+    long double u[3], w[3], o[3], ob[3], E[9], Rb[9], Ra[9], Rt[9], Q[9], tq[3], d[3];
+    long double h, alpha, beta, th0 = 0;
     int revolute = sd__xform_is_rotation(x), j;
     xaxis(ctx, x, u);
     mat_vec(t->R, 0, u, w);
     unit(w);
-    h = sqrt(w[0] * w[0] + w[1] * w[1]);
+    h = sqrtl(w[0] * w[0] + w[1] * w[1]);
     /* the origin: the foot on the axis of the common normal with the
      * current z axis; for (nearly) parallel axes, in the current xy plane */
     {
-        double s = h > 1e-6 ? (w[2] * t->p[2] - dot(t->p, w)) / (1 - w[2] * w[2]) : -t->p[2] / w[2];
+        long double s = h > 1e-6 ? (w[2] * t->p[2] - dot(t->p, w)) / (1 - w[2] * w[2]) : -t->p[2] / w[2];
         for (j = 0; j < 3; j++) o[j] = t->p[j] + s * w[j];
     }
     /* Rz(beta) Rx(alpha) takes z to the axis; beta puts x along the common
      * normal (the offset, for parallel axes) */
     if (h < 1e-12) {
-        alpha = w[2] > 0 ? 0 : 3.14159265358979323846;
-        beta = sqrt(o[0] * o[0] + o[1] * o[1]) > LF_EPS ? atan2(o[1], o[0]) : 0;
+        alpha = w[2] > 0 ? 0 : LF_PI;
+        beta = sqrtl(o[0] * o[0] + o[1] * o[1]) > LF_EPS ? atan2l(o[1], o[0]) : 0;
     } else {
-        alpha = atan2(h, w[2]);
-        beta = atan2(w[0], -w[1]);
+        alpha = atan2l(h, w[2]);
+        beta = atan2l(w[0], -w[1]);
     }
     /* as put() writes them */
-    beta = fabs(beta) < LF_EPS ? 0 : (double)llround(beta * (double)LF_ANGLE_DEN) / (double)LF_ANGLE_DEN;
-    alpha = fabs(alpha) < LF_EPS ? 0 : (double)llround(alpha * (double)LF_ANGLE_DEN) / (double)LF_ANGLE_DEN;
+    beta = lf_round(beta);
+    alpha = lf_round(alpha);
     rot(2, NULL, beta, Rb);
     rot(0, NULL, alpha, Ra);
     mat_mul(Rb, 0, Ra, E);
@@ -259,7 +284,7 @@ static void joint(const lfctx *c, size_t fi, size_t k, rigid *t, sd_xform *out, 
     if (revolute) {
         /* the angle offset puts x along the common normal with the next axis */
         rigid acc;
-        double p[3], v[3], xa[3], y[3], pz;
+        long double p[3], v[3], xa[3], y[3], pz;
         rigid_id(&acc);
         if (next_line(c, fi, k + 1, &acc, p, v)) {
             cross(u, v, xa);
@@ -270,13 +295,12 @@ static void joint(const lfctx *c, size_t fi, size_t k, rigid *t, sd_xform *out, 
             }
             mat_vec(t->R, 0, xa, y);
             mat_vec(E, 1, y, y);
-            if (fabs(y[0]) + fabs(y[1]) > LF_EPS) th0 = atan2(y[1], y[0]);
-            if (fabs(th0) < LF_EPS) th0 = 0;
+            if (fabsl(y[0]) + fabsl(y[1]) > LF_EPS) th0 = lf_round(atan2l(y[1], y[0]));
         }
     }
     memset(&out[*n], 0, sizeof *out);
     out[*n].kind = revolute ? SD_ROT_Z : SD_TRANS_Z;
-    out[*n].amount = th0 != 0 ? sd_expr_add(ctx, x->amount, sd_expr_real(ctx, th0)) : x->amount;
+    out[*n].amount = th0 != 0 ? sd_expr_add(ctx, x->amount, lf_angle(ctx, th0)) : x->amount;
     (*n)++;
     /* old child side = Q new frame + tq, Q = R^T E Rz(th0), tq = R^T (o - p) */
     rot(2, NULL, th0, Rb);
@@ -294,7 +318,7 @@ static void joint(const lfctx *c, size_t fi, size_t k, rigid *t, sd_xform *out, 
 static int numeric_model(const sd_model *m)
 {
     size_t i, k;
-    double v, u[3];
+    long double v, u[3];
     if (m->points.n || m->kinetic.n) return 0;
     for (i = 0; i < m->frames.n; i++)
         for (k = 0; k < m->frames.v[i].n; k++)
@@ -314,7 +338,7 @@ static int numeric_model(const sd_model *m)
 /* A body in the new coordinates of its frame: c' = R c + p, I' = R I R^T. */
 static void move_body(sd_ctx *ctx, const rigid *t, sd__body *b)
 {
-    double c[3], I[9], RI[9], RIR[9];
+    long double c[3], I[9], RI[9], RIR[9];
     int k;
     for (k = 0; k < 3; k++) num(ctx, b->com[k], &c[k]);
     for (k = 0; k < 9; k++) num(ctx, b->inertia[k], &I[k]);
@@ -324,12 +348,12 @@ static void move_body(sd_ctx *ctx, const rigid *t, sd__body *b)
         int r = k / 3, q = k % 3;
         RIR[k] = RI[r * 3] * t->R[q * 3] + RI[r * 3 + 1] * t->R[q * 3 + 1] + RI[r * 3 + 2] * t->R[q * 3 + 2];
     }
-    for (k = 0; k < 3; k++) b->com[k] = sd_expr_real(ctx, fabs(c[k] + t->p[k]) < LF_EPS ? 0 : c[k] + t->p[k]);
+    for (k = 0; k < 3; k++) b->com[k] = sd_expr_real(ctx, fabsl(c[k] + t->p[k]) < LF_EPS ? 0 : (double)(c[k] + t->p[k]));
     /* symmetric to the last bit */
     for (k = 0; k < 9; k++) {
         int r = k / 3, q = k % 3;
-        double e = r <= q ? RIR[k] : RIR[q * 3 + r];
-        b->inertia[k] = sd_expr_real(ctx, fabs(e) < LF_EPS * LF_EPS ? 0 : e);
+        long double e = r <= q ? RIR[k] : RIR[q * 3 + r];
+        b->inertia[k] = sd_expr_real(ctx, fabsl(e) < LF_EPS * LF_EPS ? 0 : (double)e);
     }
 }
 
@@ -339,6 +363,10 @@ typedef struct lfmodel {
     sd_model m;
     sd_xform *x;
     size_t nx;
+    sd_expr **mom; /* a twin's bodies' moments, SD__MOMENTS a body */
+    size_t nmom;
+    sd_model *twin[2]; /* sd__regrouped, built on first use */
+    int shared;        /* a twin: the frames are its line-frames model's */
 } lfmodel;
 
 void sd__line_frames_free(sd_model *m)
@@ -347,8 +375,11 @@ void sd__line_frames_free(sd_model *m)
     sd_ctx *ctx;
     if (!lf) return;
     ctx = lf->m.ctx;
+    sd__line_frames_free(lf->twin[0]);
+    sd__line_frames_free(lf->twin[1]);
     if (lf->x) sd_ctx_dealloc(ctx, lf->x, lf->nx * sizeof *lf->x);
-    if (lf->m.frames.v) sd_ctx_dealloc(ctx, lf->m.frames.v, lf->m.frames.cap * sizeof *lf->m.frames.v);
+    if (lf->mom) sd_ctx_dealloc(ctx, lf->mom, lf->nmom * sizeof *lf->mom);
+    if (lf->m.frames.v && !lf->shared) sd_ctx_dealloc(ctx, lf->m.frames.v, lf->m.frames.cap * sizeof *lf->m.frames.v);
     if (lf->m.bodies.v) sd_ctx_dealloc(ctx, lf->m.bodies.v, lf->m.bodies.cap * sizeof *lf->m.bodies.v);
     sd_ctx_dealloc(ctx, lf, sizeof *lf);
 }
@@ -363,6 +394,9 @@ sd_model *sd__line_frames(sd_model *m)
     lf = sd_ctx_alloc(ctx, sizeof *lf);
     if (!lf) return NULL;
     lf->m = *m;
+    lf->mom = NULL, lf->nmom = 0;
+    lf->twin[0] = lf->twin[1] = NULL;
+    lf->shared = 0;
     /* a joint becomes at most five constant transforms and itself */
     lf->nx = 1;
     for (i = 0; i < nf; i++) lf->nx += 6 * m->frames.v[i].n;
@@ -403,4 +437,263 @@ sd_model *sd__line_frames(sd_model *m)
         return NULL;
     }
     return &lf->m;
+}
+
+/*
+ * Regrouping (Khalil & Dombre, "Modeling, identification and control of
+ * robots", ch. 9; Gautier & Khalil 1990).  On these frames joint j is Rz or
+ * Tz at the end of its frame.  For a rotation, the part of what frame j
+ * carries that is symmetric about z, S = {m, (0, 0, MZ), diag(YY, YY, 0)}
+ * about the origin, has S s = 0 for the joint's motion s and does not change
+ * under the rotation: it moves with the parent as well as with the link, so
+ * it is carried over to the parent frame's end (through the constant
+ * transforms between), and the link keeps R = {0, (MX, MY, 0),
+ * [[XX - YY, XY, XZ], [XY, 0, YZ], [XZ, YZ, ZZ]]}.  For a translation, the
+ * rotational part {0, 0, Ibar} is S (a translation moves neither it nor its
+ * parent's rotation).  From the leaves to the base: what reaches the world
+ * never moves and is dropped, and the first moving joint keeps only what
+ * its torque sees (ZZ, and MX, MY where gravity is not along its axis, for a
+ * rotation; the mass for a translation).  M, C, G and tau are unchanged (U
+ * and the momenta are not: only the recursions over moments take these
+ * bodies), with the masses zero and a third of the inertia numbers gone.
+ */
+
+/* An inertia about a frame origin; the sums in long double, rounded once. */
+typedef struct lfin {
+    long double m, h[3], I[9];
+} lfin;
+
+static void in_add(lfin *a, const lfin *b)
+{
+    int k;
+    a->m += b->m;
+    for (k = 0; k < 3; k++) a->h[k] += b->h[k];
+    for (k = 0; k < 9; k++) a->I[k] += b->I[k];
+}
+
+/* J from the child side of the constant transform x to its parent side:
+ * h' = L h, I' = L I L^T through a rotation, and through a translation r
+ * h' = h + m r, I' = I + 2 (h.r) 1 - (h r^T + r h^T) + m (|r|^2 1 - r r^T)
+ * (spatial.c's formulas, on numbers). */
+static void in_through(sd_ctx *ctx, const sd_xform *x, lfin *J)
+{
+    long double u[3], a = 0, R[9], t[9], hr = 0, rr = 0, r[3];
+    int i, k, q;
+    num(ctx, x->amount, &a);
+    xaxis(ctx, x, u);
+    if (sd__xform_is_rotation(x)) {
+        long double h[3];
+        rot(x->kind == SD_ROT_AXIS ? 3 : (int)x->kind - (int)SD_ROT_X, u, a, R);
+        for (i = 0; i < 3; i++) h[i] = R[3 * i] * J->h[0] + R[3 * i + 1] * J->h[1] + R[3 * i + 2] * J->h[2];
+        memcpy(J->h, h, sizeof h);
+        for (i = 0; i < 3; i++)
+            for (k = 0; k < 3; k++)
+                for (t[3 * i + k] = 0, q = 0; q < 3; q++) t[3 * i + k] += R[3 * i + q] * J->I[3 * q + k];
+        for (i = 0; i < 3; i++)
+            for (k = 0; k < 3; k++)
+                for (J->I[3 * i + k] = 0, q = 0; q < 3; q++) J->I[3 * i + k] += t[3 * i + q] * R[3 * k + q];
+        return;
+    }
+    for (k = 0; k < 3; k++) r[k] = a * u[k], hr += J->h[k] * r[k], rr += r[k] * r[k];
+    for (i = 0; i < 3; i++)
+        for (k = 0; k < 3; k++)
+            J->I[3 * i + k] += (i == k ? 2 * hr + J->m * rr : 0) - J->h[i] * r[k] - r[i] * J->h[k] - J->m * r[i] * r[k];
+    for (k = 0; k < 3; k++) J->h[k] += J->m * r[k];
+}
+
+/* A body's inertia about its frame origin: h = m c, I = Ic + m (|c|^2 1 - c c^T). */
+static void in_body(sd_ctx *ctx, const sd__body *b, lfin *J)
+{
+    long double v, c[3], cc = 0;
+    int k;
+    num(ctx, b->mass, &v);
+    J->m = v;
+    for (k = 0; k < 3; k++) num(ctx, b->com[k], &v), c[k] = v, J->h[k] = J->m * c[k], cc += c[k] * c[k];
+    for (k = 0; k < 9; k++) {
+        num(ctx, b->inertia[k], &v);
+        J->I[k] = v + J->m * ((k % 4 == 0 ? cc : 0) - c[k / 3] * c[k % 3]);
+    }
+}
+
+/* The joint a regrouping passes: the last transform of frame f if it is
+ * the frame's only moving one, a rotation about or translation along z;
+ * else NULL (the frame keeps all it carries). */
+static const sd_xform *end_joint(const sd_model *m, const sd__frame *f)
+{
+    size_t k;
+    if (f->n == 0 || (f->x[f->n - 1].kind != SD_ROT_Z && f->x[f->n - 1].kind != SD_TRANS_Z)) return NULL;
+    for (k = 0; k < f->n; k++)
+        if ((xcoord(m, &f->x[k]) >= 0) != (k == f->n - 1)) return NULL;
+    return &f->x[f->n - 1];
+}
+
+/* 1 if gravity has a component across z at the parent side of frame fi's
+ * joint, whose ancestors do not move (or if gravity is not a number). */
+static int gravity_across(const sd_model *m, size_t fi)
+{
+    long double g[3], R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, u[3], a, L[9], T[9];
+    int i, k;
+    for (k = 0; k < 3; k++) {
+        g[k] = 0;
+        if (m->gravity[k] && !num(m->ctx, m->gravity[k], &g[k])) return 1;
+    }
+    /* R: world = R (the joint's parent side), composed from the world down */
+    for (; (int)fi >= 0; fi = (size_t)m->frames.v[fi].parent) {
+        const sd__frame *f = &m->frames.v[fi];
+        for (i = (int)f->n; i-- > 0;) {
+            if (!sd__xform_is_rotation(&f->x[i]) || xcoord(m, &f->x[i]) >= 0) continue;
+            a = 0;
+            num(m->ctx, f->x[i].amount, &a);
+            xaxis(m->ctx, &f->x[i], u);
+            rot(f->x[i].kind == SD_ROT_AXIS ? 3 : (int)f->x[i].kind - (int)SD_ROT_X, u, a, L);
+            mat_mul(L, 0, R, T);
+            memcpy(R, T, sizeof T);
+        }
+        if (f->parent < 0) break;
+    }
+    mat_vec(R, 1, g, g);
+    return fabsl(g[0]) + fabsl(g[1]) > 1e-12 * (fabsl(g[0]) + fabsl(g[1]) + fabsl(g[2]));
+}
+
+/* Rounded once; what is rounding noise of the sums that made it (below a
+ * few units in the last place of scale) is the zero of the design, and a
+ * short decimal (sums of products of a URDF's decimals, along axes at
+ * right angles) is that decimal, exact: it prints as the user's numbers
+ * do, not as 17 digits. */
+static sd_expr *in_put(sd_ctx *ctx, long double v, long double scale)
+{
+    long double x, p = 1;
+    int k;
+    if (fabsl(v) <= 8 * LDBL_EPSILON * scale) return sd_expr_int(ctx, 0);
+    for (k = 0; k <= 12; k++, p *= 10) {
+        x = v * p;
+        if (fabsl(x) < 1e15L && fabsl(x - roundl(x)) <= 64 * LDBL_EPSILON * fabsl(x))
+            return sd_expr_rational(ctx, (int64_t)llroundl(x), (int64_t)llroundl(p));
+    }
+    return sd_expr_real(ctx, (double)v);
+}
+
+/* 1 if frame i moves: a coordinate in it or towards the base. */
+static int frame_moves(const sd_model *m, size_t i)
+{
+    size_t k;
+    for (;;) {
+        const sd__frame *f = &m->frames.v[i];
+        for (k = 0; k < f->n; k++)
+            if (xcoord(m, &f->x[k]) >= 0) return 1;
+        if (f->parent < 0) return 0;
+        i = (size_t)f->parent;
+    }
+}
+
+/* Frame i keeps R of what it carries, J (in its end coordinates); S passes
+ * to its parent's end, into carry[parent]. */
+static void regroup_frame(const sd_model *m, size_t i, int second, lfin *J, lfin *carry)
+{
+    const sd__frame *f = &m->frames.v[i];
+    const sd_xform *x = end_joint(m, f);
+    lfin S;
+    size_t k;
+    int first = f->parent < 0 || !frame_moves(m, (size_t)f->parent);
+    memset(&S, 0, sizeof S);
+    for (k = 0; k < f->n && !x; k++)
+        if (xcoord(m, &f->x[k]) >= 0) return; /* a joint, but not one at the end */
+    if (!x) {
+        S = *J; /* fixed to the parent (or to the world: dropped) */
+        memset(J, 0, sizeof *J);
+    } else if (x->kind == SD_ROT_Z) {
+        /* diag(a, a, 0): a = YY zeroes Ibar_yy, a = (XX + YY - ZZ)/2 the
+         * second moment int z^2 dm */
+        long double a = second ? (J->I[0] + J->I[4] - J->I[8]) / 2 : J->I[4];
+        S.m = J->m, S.h[2] = J->h[2], S.I[0] = S.I[4] = a;
+        J->m = 0, J->h[2] = 0, J->I[0] -= a, J->I[4] -= a;
+        if (!second) J->I[4] = 0;
+        if (first) {
+            /* only ZZ counts: diag(0, ZZ, ZZ) is int x^2 dm = ZZ alone */
+            long double zz = J->I[8];
+            int across = gravity_across(m, i);
+            memset(J->I, 0, sizeof J->I);
+            J->I[8] = zz;
+            if (second) J->I[4] = zz;
+            if (!across) J->h[0] = J->h[1] = 0;
+        }
+    } else {
+        memcpy(S.I, J->I, sizeof S.I);
+        memset(J->I, 0, sizeof J->I);
+        if (first) J->h[0] = J->h[1] = J->h[2] = 0;
+    }
+    if (f->parent < 0) return;
+    for (k = x ? f->n - 1 : f->n; k-- > 0;) in_through(m->ctx, &f->x[k], &S);
+    in_add(&carry[f->parent], &S);
+}
+
+/* tw's bodies: those of m regrouped, into arrays of tw's own. */
+static void regroup(const sd_model *m, int second, lfmodel *tw)
+{
+    sd_ctx *ctx = m->ctx;
+    size_t nf = m->frames.n, i, k, nb = 0;
+    lfin *J = sd_ctx_alloc(ctx, (nf ? nf : 1) * sizeof *J);
+    sd__body *bodies = tw->m.bodies.v = sd_ctx_alloc(ctx, (nf ? nf : 1) * sizeof *bodies);
+    sd_expr **mom = tw->mom = sd_ctx_alloc(ctx, SD__MOMENTS * (nf ? nf : 1) * sizeof *mom), *zero = sd_expr_int(ctx, 0);
+    tw->m.bodies.n = 0, tw->m.bodies.cap = nf ? nf : 1;
+    tw->nmom = SD__MOMENTS * (nf ? nf : 1);
+    if (!J || !bodies || !mom || !zero) {
+        if (sd_ctx_status(ctx) == SD_OK) sd_ctx_error(ctx, SD_ENOMEM, "out of memory");
+        if (J) sd_ctx_dealloc(ctx, J, (nf ? nf : 1) * sizeof *J);
+        return;
+    }
+    memset(J, 0, (nf ? nf : 1) * sizeof *J);
+    for (i = 0; i < m->bodies.n; i++) {
+        lfin b;
+        in_body(ctx, &m->bodies.v[i], &b);
+        in_add(&J[m->bodies.v[i].frame], &b);
+    }
+    /* children have larger indices than their parents */
+    for (i = nf; i-- > 0;) regroup_frame(m, i, second, &J[i], J);
+    for (i = 0; i < nf; i++) {
+        sd__body *b = &bodies[nb];
+        long double hs = 0, Is = 0, Phi[9], half_tr = (J[i].I[0] + J[i].I[4] + J[i].I[8]) / 2;
+        int any = J[i].m != 0;
+        for (k = 0; k < 3; k++) hs = fmaxl(hs, fabsl(J[i].h[k]));
+        for (k = 0; k < 9; k++) Is = fmaxl(Is, fabsl(J[i].I[k]));
+        if (!any && hs == 0 && Is == 0) continue;
+        memset(b, 0, sizeof *b);
+        b->name = m->frames.v[i].name;
+        b->frame = (int)i;
+        b->mass = in_put(ctx, J[i].m, fabsl(J[i].m));
+        for (k = 0; k < 3; k++) b->com[k] = zero;
+        for (k = 0; k < 9; k++) b->inertia[k] = zero;
+        b->moments = mom + SD__MOMENTS * nb;
+        for (k = 0; k < 3; k++) b->moments[k] = in_put(ctx, J[i].h[k], hs);
+        /* symmetric to the last bit, as move_body leaves it */
+        for (k = 0; k < 9; k++) {
+            size_t up = k / 3 <= k % 3 ? k : (k % 3) * 3 + k / 3;
+            Phi[k] = (k % 4 == 0 ? half_tr : 0) - J[i].I[up];
+            b->moments[3 + k] = in_put(ctx, J[i].I[up], Is);
+            b->moments[12 + k] = in_put(ctx, Phi[k], Is);
+        }
+        nb++;
+    }
+    tw->m.bodies.n = nb;
+    sd_ctx_dealloc(ctx, J, (nf ? nf : 1) * sizeof *J);
+}
+
+sd_model *sd__regrouped(sd_model *m, int second)
+{
+    lfmodel *lf = (lfmodel *)m, *tw;
+    sd_ctx *ctx;
+    if (!lf) return NULL;
+    second = second != 0;
+    if (lf->twin[second]) return lf->twin[second];
+    ctx = lf->m.ctx;
+    if (sd_ctx_status(ctx) != SD_OK || (tw = sd_ctx_alloc(ctx, sizeof *tw)) == NULL) return NULL;
+    memset(tw, 0, sizeof *tw);
+    tw->m = lf->m;
+    tw->shared = 1;
+    regroup(&lf->m, second, tw);
+    if (sd_ctx_status(ctx) != SD_OK) {
+        sd__line_frames_free(&tw->m);
+        return NULL;
+    }
+    return lf->twin[second] = &tw->m;
 }

@@ -782,6 +782,7 @@ sd_status sd_model_add_body(sd_model *m, const char *name, int frame, sd_expr *m
     }
     b.frame = frame;
     b.mass = mass;
+    b.moments = NULL;
     for (k = 0; k < 3; k++) b.com[k] = com[k];
     for (k = 0; k < 9; k++) b.inertia[k] = inertia[k];
     b.name = sd__strdup(m->ctx, name, strlen(name));

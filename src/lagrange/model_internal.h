@@ -48,7 +48,15 @@ typedef struct sd__body {
     char *name;
     int frame;
     sd_expr *mass, *com[3], *inertia[9];
+    /* NULL, or SD__MOMENTS: the first moment h, the inertia about the
+     * frame origin Ibar and the second moment int r r^T dm = tr(Ibar)/2 1 -
+     * Ibar (row-major), which stand for mass * com and the inertia.  The
+     * regrouped bodies of sd__regroup have them, whose mass is 0 where h
+     * is not (no centre of mass); only the recursions over moments
+     * (rnea.c, spatial.c) take such bodies. */
+    sd_expr **moments;
 } sd__body;
+#define SD__MOMENTS 21
 
 typedef struct sd__motor {
     size_t coord;

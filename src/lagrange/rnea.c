@@ -189,14 +189,19 @@ static void body_wrench_moments(rctx *r, const sd__body *b, const rstate *s, sd_
     sd_ctx *ctx = r->ctx;
     sd_expr *h[3], *Phi[9], *U[9], *t[3], *half_tr;
     int i, j;
-    sd__scale3(ctx, b->mass, b->com, h);
-    half_tr = sd_expr_mul(ctx, sd_expr_rational(ctx, 1, 2),
-                          sd_expr_add_n(ctx, 3, (sd_expr *[]){b->inertia[0], b->inertia[4], b->inertia[8]}));
-    for (i = 0; i < 3; i++)
-        for (j = 0; j < 3; j++) {
-            sd_expr *d = sd_expr_sub(ctx, sd_expr_mul(ctx, h[i], b->com[j]), b->inertia[3 * i + j]);
-            Phi[3 * i + j] = i == j ? sd_expr_add(ctx, half_tr, d) : d;
-        }
+    if (b->moments) {
+        memcpy(h, b->moments, sizeof h);
+        memcpy(Phi, b->moments + 12, sizeof Phi);
+    } else {
+        sd__scale3(ctx, b->mass, b->com, h);
+        half_tr = sd_expr_mul(ctx, sd_expr_rational(ctx, 1, 2),
+                              sd_expr_add_n(ctx, 3, (sd_expr *[]){b->inertia[0], b->inertia[4], b->inertia[8]}));
+        for (i = 0; i < 3; i++)
+            for (j = 0; j < 3; j++) {
+                sd_expr *d = sd_expr_sub(ctx, sd_expr_mul(ctx, h[i], b->com[j]), b->inertia[3 * i + j]);
+                Phi[3 * i + j] = i == j ? sd_expr_add(ctx, half_tr, d) : d;
+            }
+    }
     sd__scale3(ctx, b->mass, s->a, t);
     sd__add3(ctx, f, t);
     point_accel(ctx, s, h, t);
@@ -217,7 +222,7 @@ static void body_wrench(rctx *r, const sd__body *b, const rstate *s, sd_expr **f
 {
     sd_ctx *ctx = r->ctx;
     sd_expr *ac[3], *t[3], *t2[3], *Iw[3], *F[3];
-    if (r->moments) {
+    if (r->moments || b->moments) {
         body_wrench_moments(r, b, s, f, nm);
         return;
     }

@@ -44,5 +44,14 @@ sd_status sd__composite_mc(sd_model *m, int plane, sd_expr **M, sd_expr **C);
  * For the recursions above; free with sd__line_frames_free. */
 sd_model *sd__line_frames(sd_model *m);
 void sd__line_frames_free(sd_model *lf);
+/* lf (an sd__line_frames copy) with its bodies regrouped: at most one
+ * body a frame, with moments (model_internal.h) and mass 0 where no
+ * joint's motion sees it, the same M, C, G and tau (line_frames.c).
+ * second: the part each rotation cannot see is taken where it zeroes a
+ * second moment (int z^2 dm: for sd__rnea_moments), else where it zeroes
+ * an inertia (Ibar_yy: for sd__composite_mc).  Built on the first call,
+ * owned and freed by lf; NULL for NULL or on error.  Only for the
+ * recursions: sd__rnea, sd__rnea_moments, sd__composite_mc. */
+sd_model *sd__regrouped(sd_model *lf, int second);
 
 #endif

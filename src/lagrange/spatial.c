@@ -160,6 +160,11 @@ void sd__body_inertia(sd_ctx *ctx, const sd__body *b, int factored, sd__inertia 
     sd_expr *cc, *c2, *zero = sd_expr_int(ctx, 0);
     int r;
     a->m = b->mass;
+    if (b->moments) {
+        memcpy(a->h, b->moments, sizeof a->h);
+        memcpy(a->I, b->moments + 3, sizeof a->I);
+        return;
+    }
     sd__scale3(ctx, b->mass, b->com, a->h);
     /* Ibar = Ic + m (|c|^2 1 - c c^T), without the factor 2 of sym_outer:
      * a mass near the largest double must not overflow here before it
