@@ -359,15 +359,9 @@ static int lower_trig_offset(ir *r, sd_expr *e)
         return -1;
     k = sd_expr_pair_num(arg, 0), c = sd_expr_coef(arg);
     if (sd_expr_kind(c) != SD_NUM && sd_expr_kind(c) != SD_REAL) return -1;
-    /* counting (anysym, no names) takes every symbol for the coordinate it
-     * is in the derivation's forms, so that their counts are the header's */
-    if (sd_expr_kind(sd_expr_pair_expr(arg, 0)) != SD_SYM) return -1;
-    if (!sym_code(r, sd_expr_pair_expr(arg, 0), &code)) {
-        if (!r->anysym) return -1;
-        code = -1;
-    } else if (code >> 24 != V_Q || !(r->allowed & (1 << V_Q))) {
+    if (sd_expr_kind(sd_expr_pair_expr(arg, 0)) != SD_SYM || !sym_code(r, sd_expr_pair_expr(arg, 0), &code) ||
+        code >> 24 != V_Q || !(r->allowed & (1 << V_Q)))
         return -1;
-    }
     if (sd_expr_kind(k) != SD_NUM) return -1;
     sd_expr_num_value(k, &nu, &de);
     if (de != 1 || (nu != 1 && nu != -1)) return -1;
@@ -376,8 +370,7 @@ static int lower_trig_offset(ir *r, sd_expr *e)
     A = fn == SD_FN_SIN ? cosl(v) : -sinl(v);
     B = fn == SD_FN_SIN ? sinl(v) : cosl(v);
     if (nu < 0) A = -A;
-    x = code >= 0 ? sd__ir_var(r, V_Q, code & 0xffffff) : sd__lower(r, sd_expr_pair_expr(arg, 0)).v;
-    if (x < 0) return -1;
+    x = sd__ir_var(r, V_Q, code & 0xffffff);
     s = sd__ir_bin(r, OP_MUL, sd__ir_mat(r, sd__sv_number(r, sd_expr_real(r->ctx, (double)A))),
                    sd__ir_call(r, SD_FN_SIN, x));
     co = sd__ir_bin(r, OP_MUL, sd__ir_mat(r, sd__sv_number(r, sd_expr_real(r->ctx, (double)B))),
