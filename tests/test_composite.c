@@ -284,7 +284,7 @@ static void check_regroup(const char *what, sd_model *m)
     for (i = 0; i < n; i++) syms[i] = sd_model_q(m, i), syms[n + i] = sd_model_qd(m, i), syms[2 * n + i] = sd_model_qdd(m, i);
     for (st = 0; st < 4 && sd_ctx_status(ctx) == SD_OK; st++) {
         double worst = 0;
-        for (i = 0; i < 3 * n; i++) vals[i] = st == 3 ? 0 : 3 * srand1();
+        for (i = 0; i < 3 * n; i++) vals[i] = st == 3 ? 0 : 3 * test_rng_symmetric(&rng, 1);
         if (sd_expr_eval_n(ctx, nr, roots, 3 * n, syms, vals, out) != SD_OK) {
             CHECK_MSG(0, "%s: %s", what, sd_ctx_errmsg(ctx));
             break;
