@@ -485,7 +485,7 @@ static int emit_function(const gen *g, const job *jb, ir *r, const outs *os, pro
                          const plan *pl, const int *anchor, sd_buf *b)
 {
     size_t i, ko, ka = 0;
-    int used = 0, pass, c, tcount = 0, first = 1, uses_sincos = 0, fn = jb->fn;
+    int used = 0, pass, c, tcount = 0, first = 1, uses_sincos = 0, fn = jb->fn, trig;
     unsigned char sincos_done[SINCOS_SEEN_BYTES];
     const char *P = g->prefix;
     const char *outarr = jb->x ? NULL : fn == F_MASS ? "M" : fn == F_CORIOLIS ? "C" : fn == F_GRAVITY ? "G"
@@ -526,7 +526,7 @@ static int emit_function(const gen *g, const job *jb, ir *r, const outs *os, pro
             i = pass == 1 && pl->ord ? (size_t)pl->ord[t] : t;
             k = &r->nd[i];
             id = (int)i;
-            if (!p->live[i] || k->op < OP_ADD || sd__ir_is_trig_of_q(r, id) != (pass == 0)) continue;
+            if (!p->live[i] || k->op < OP_ADD || !sd__cg_in_pass(r, pl, i, pass)) continue;
             if (k->op == OP_CHECK) {
                 sd_buf_printf(b, "    if (!%s_fd_pivot_ok((%s)", P, g->fl ? "float" : "double");
                 put_operand(b, g, r, p, k->a);
@@ -538,7 +538,8 @@ static int emit_function(const gen *g, const job *jb, ir *r, const outs *os, pro
                 continue;
             }
             if (sd__cg_is_inlined(r, p, id)) continue;
-            if (pass == 0 && !g->libm_trig) {
+            trig = sd__ir_is_trig_of_q(r, id);
+            if (trig && !g->libm_trig) {
                 /* one kernel call gives both; the first of the pair declares them */
                 int j = r->nd[k->a].vi;
                 if (!sd__sincos_first(sincos_done, j)) continue;
@@ -547,7 +548,7 @@ static int emit_function(const gen *g, const job *jb, ir *r, const outs *os, pro
                 uses_sincos = 1;
                 continue;
             }
-            if (pass == 0) {
+            if (trig) {
                 sd_buf_printf(b, "    const %s_real ", P);
                 put_operand(b, g, r, p, id);
                 sd_buf_puts(b, " = ");
@@ -657,7 +658,13 @@ static sd_status do_function(const gen *g, const job *j, sd_buf *b, sd_function_
         plan pl;
         memset(&pl, 0, sizeof pl);
         pl.early = stores_early(j) ? &bos : NULL;
-        if (!j->x && j->fn == F_FORWARD && sd__cg_dfs_order(g, &br, &p, &bos, &pl) != 0) st = SD_ENOMEM;
+        if (!j->x && j->fn == F_FORWARD) {
+            if (sd__cg_dfs_order(g, &br, &p, &bos, &pl) != 0) st = SD_ENOMEM;
+        } else if (!pl.early && !(j->x && j->x->status) && ops->add + ops->mul + ops->div > g->max_inline) {
+            /* (a status function's pivot tests stay in id order, before
+             * the reciprocals of their pivots) */
+            if (sd__cg_body_order(g, &br, &p, &pl) != 0) st = SD_ENOMEM;
+        }
         if (st == SD_OK) fs->live = sd__cg_max_live(g, &br, &p, &pl);
         if (sd_ctx_status(g->ctx) != SD_OK) st = sd_ctx_status(g->ctx); /* its out of memory */
         estimate(g, bos.n, p.nsincos, fs);

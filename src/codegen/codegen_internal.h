@@ -135,12 +135,20 @@ typedef struct plan {
     const outs *early;
     int *ord;
     size_t nord, ordsz;
+    int trig_in_ord; /* ord lists the sines and cosines too, each pair where its
+                      * body's block starts (sd__cg_body_order) */
 } plan;
 /* 1 if temporary id is printed inside its one user instead of as a line */
 int sd__cg_is_inlined(const ir *r, const prog *p, int id);
 /* forward_dynamics' order: each temporary right before the first test or
  * result that needs it (fills pl->ord); -1 on out of memory */
 int sd__cg_dfs_order(const gen *g, const ir *r, const prog *p, const outs *os, plan *pl);
+/* a function over the inline budget with its outputs stored at the end: the
+ * statements by body (the newest coordinate each reads), sines and cosines
+ * included (fills pl->ord); -1 on out of memory */
+int sd__cg_body_order(const gen *g, const ir *r, const prog *p, plan *pl);
+/* 1 if node i is printed in pass 0 (sines and cosines first) or 1 of pl */
+int sd__cg_in_pass(const ir *r, const plan *pl, size_t i, int pass);
 /* per output of os, the temporary after which it is stored when stores are
  * early (*nbytes: the array's size for sd_ctx_dealloc); NULL on out of memory */
 int *sd__cg_early_anchors(const gen *g, const ir *r, const prog *p, const outs *os, size_t *nbytes);

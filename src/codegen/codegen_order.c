@@ -97,6 +97,63 @@ int sd__cg_dfs_order(const gen *g, const ir *r, const prog *p, const outs *os, p
     return 0;
 }
 
+/* The order of a long function whose outputs are stored at the end (tau,
+ * G, ...): by body, that is by the newest coordinate a statement reads
+ * (each node after the operands it reads, then by id), the sine and cosine
+ * of a coordinate at the head of its block.  The IR has no bodies, but on a
+ * tree whose joints are numbered parents first (as URDF files and the
+ * generated robots are) the block of q[k] is body k's step of the forward
+ * pass and the sums of the backward pass that body k completes, so values
+ * die as the recursion leaves a body instead of living to the end: the
+ * sines and cosines, all live at once from the top in id order, are each
+ * live for one block.  -1 on out of memory. */
+int sd__cg_body_order(const gen *g, const ir *r, const prog *p, plan *pl)
+{
+    size_t n = r->n, i, nk = g->n + 2, ksz = (n + 1) * sizeof(int), csz = (nk + 1) * sizeof(size_t);
+    int *key = sd_ctx_alloc(g->ctx, ksz);
+    size_t *cnt = sd_ctx_alloc(g->ctx, csz);
+    pl->ordsz = (n + 1) * sizeof(int);
+    pl->ord = sd_ctx_alloc(g->ctx, pl->ordsz);
+    pl->nord = 0;
+    pl->trig_in_ord = 1;
+    if (!key || !cnt || !pl->ord) {
+        if (key) sd_ctx_dealloc(g->ctx, key, ksz);
+        if (cnt) sd_ctx_dealloc(g->ctx, cnt, csz);
+        if (pl->ord) sd_ctx_dealloc(g->ctx, pl->ord, pl->ordsz);
+        pl->ord = NULL;
+        return -1;
+    }
+    /* key + 1: 0 for what reads no coordinate (operands have smaller ids) */
+    memset(cnt, 0, csz);
+    for (i = 0; i < n; i++) {
+        const irn *x = &r->nd[i];
+        int b = x->op != OP_NEG && x->op != OP_CALL ? x->b : -1;
+        if (x->op == OP_NUM) key[i] = 0;
+        else if (x->op == OP_VAR) key[i] = x->vc == V_P ? 0 : x->vi + 1;
+        else key[i] = x->a >= 0 && (b < 0 || key[x->a] > key[b]) ? key[x->a] : b >= 0 ? key[b] : 0;
+        if (p->live[i] && x->op >= OP_ADD && x->op != OP_CHECK && !sd__cg_is_inlined(r, p, (int)i))
+            cnt[key[i] + 1]++;
+    }
+    for (i = 0; i < nk; i++) cnt[i + 1] += cnt[i];
+    for (i = 0; i < n; i++) {
+        const irn *x = &r->nd[i];
+        if (p->live[i] && x->op >= OP_ADD && x->op != OP_CHECK && !sd__cg_is_inlined(r, p, (int)i))
+            pl->ord[cnt[key[i]]++] = (int)i;
+    }
+    pl->nord = cnt[nk - 1];
+    sd_ctx_dealloc(g->ctx, key, ksz);
+    sd_ctx_dealloc(g->ctx, cnt, csz);
+    return 0;
+}
+
+/* 1 if node i is printed in pass `pass` of the plan's order: the sines and
+ * cosines in pass 0 (before the rest) unless the order places them. */
+int sd__cg_in_pass(const ir *r, const plan *pl, size_t i, int pass)
+{
+    if (pl->trig_in_ord) return pass == 1;
+    return sd__ir_is_trig_of_q(r, (int)i) == (pass == 0);
+}
+
 static int cmp_anchor(const void *a, const void *b)
 {
     const int *x = a, *y = b;
@@ -147,8 +204,8 @@ static size_t lifetimes(const ir *r, const prog *p, const plan *pl, size_t *at, 
             const irn *k;
             i = pass == 1 && pl->ord ? (size_t)pl->ord[t] : t;
             k = &r->nd[i];
-            if (!p->live[i] || k->op < OP_ADD || k->op == OP_CHECK ||
-                sd__ir_is_trig_of_q(r, (int)i) != (pass == 0) || sd__cg_is_inlined(r, p, (int)i))
+            if (!p->live[i] || k->op < OP_ADD || k->op == OP_CHECK || !sd__cg_in_pass(r, pl, i, pass) ||
+                sd__cg_is_inlined(r, p, (int)i))
                 continue;
             at[i] = pos++;
         }
