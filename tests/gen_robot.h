@@ -36,7 +36,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#define GEN_ROBOT_MAX_JOINTS 64
+#define GEN_ROBOT_MAX_JOINTS 128
 
 enum { GEN_ROBOT_PRISMATIC = 1, GEN_ROBOT_FIXED = 2 };
 

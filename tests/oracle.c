@@ -466,8 +466,17 @@ int or_robot_from_urdf(or_robot *r, const char *text, size_t len, char *err, siz
         return -1;
     }
     for (size_t e = sd__xml_child(&d, 0, NULL); e != SD_XML_NONE; e = sd__xml_next(&d, e, NULL)) {
-        if (strcmp(d.elems[e].name, "link") == 0 && nl < OR_MAX) links[nl++] = e;
-        if (strcmp(d.elems[e].name, "joint") == 0 && nj < OR_MAX) joints[nj++] = e;
+        int is_link = strcmp(d.elems[e].name, "link") == 0, is_joint = strcmp(d.elems[e].name, "joint") == 0;
+        /* a robot over the limit is refused, not cut short: its last
+         * links missing, every comparison failed as a wrong header */
+        if ((is_link && nl == OR_MAX) || (is_joint && nj == OR_MAX)) {
+            snprintf(err, errlen, "more than %d links or joints", OR_MAX);
+            sd__xml_free(&d);
+            sd_ctx_free(ctx);
+            return -1;
+        }
+        if (is_link) links[nl++] = e;
+        if (is_joint) joints[nj++] = e;
     }
     /* coordinates: moving joints without <mimic>, in file order */
     for (i = 0; i < nj; i++) {

@@ -21,7 +21,8 @@
 
 #include <stddef.h>
 
-#define OR_MAX 64
+/* links of a robot, the base included: the generated trees of 128 joints */
+#define OR_MAX 136
 
 enum { OR_REVOLUTE = 0, OR_PRISMATIC, OR_FIXED };
 
