@@ -45,7 +45,8 @@ static const int fn_args[SD_CODEGEN_NFUNCS] = {
 #define VARIANT_COMPACT 1   /* the *_compact forms of the dynamics */
 #define VARIANT_COMPOSE 2   /* inverse dynamics as M qdd + V + G + D, T as 1/2 qd^T M qd */
 #define VARIANT_PRELOWER 4  /* sums lowered smallest first (prelower) */
-#define NVARIANTS 8
+#define VARIANT_REVERSED 8  /* forward_dynamics over the inline budget: M factored leaves first */
+#define NVARIANTS 16
 
 /* A function of the header: one of the fixed ones (fn) or an optional one
  * (x != NULL, codegen_extra.c). */
@@ -107,7 +108,7 @@ static int build_forward(const gen *g, int variant, ir *r, outs *os)
     if (!mem) return sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
     memset(mem, 0xff, sz); /* -1: no node, also where a failure stops early */
     y = mem + 3 * nn + n;
-    sd__cg_forward_qdd(g, variant & VARIANT_COMPACT, r, mem, mem + nn, mem + 2 * nn, mem + 3 * nn, y);
+    sd__cg_forward_qdd(g, variant & VARIANT_COMPACT, variant & VARIANT_REVERSED, r, mem, mem + nn, mem + 2 * nn, mem + 3 * nn, y);
     for (i = 0; i < n; i++) sd__outs_add(r, os, "qdd", i, y[i], 0);
     sd_ctx_dealloc(g->ctx, mem, sz);
     return r->failed ? -1 : 0;
@@ -118,6 +119,7 @@ static int build_pass(const gen *g, int fn, int variant, ir *r, outs *os)
     const sd_dynamics *d = g->d;
     size_t n = g->n, i, j;
     os->n = 0;
+    if ((variant & VARIANT_REVERSED) && fn != F_FORWARD) return 1;
     if ((variant & VARIANT_COMPOSE) && fn != F_INVERSE && fn != F_KINETIC) return 1;
     if ((variant & VARIANT_COMPACT) && fn != F_INVERSE && fn != F_FORWARD) {
         sd_expr **c = fn == F_MASS ? d->M_compact : fn == F_CORIOLIS ? d->C_compact
@@ -623,16 +625,25 @@ static sd_status do_function(const gen *g, const job *j, sd_buf *b, sd_function_
     ir r, br;
     outs os, bos;
     prog p;
-    sd_op_counts cnt;
+    sd_op_counts cnt, best_ops;
     sd_status st = SD_OK;
+    memset(&best_ops, 0, sizeof best_ops);
     memset(&os, 0, sizeof os);
     memset(&bos, 0, sizeof bos);
     for (variant = 0; variant < job_nvariants(j); variant++) {
-        int rc = build(g, j, variant, &r, &os), keep = 0;
+        int rc, keep = 0;
+        /* the reversed factorisation only over the budget (after the
+         * variants without it), so that every header within it stays as
+         * it was */
+        if (!j->x && (variant & VARIANT_REVERSED) &&
+            (j->fn != F_FORWARD || best < 0 || best_ops.add + best_ops.mul + best_ops.div <= g->max_inline))
+            continue;
+        rc = build(g, j, variant, &r, &os);
         if (rc == 0 && sd__prog_analyse(&r, &os, &p, &cnt) == 0) {
             if (best < 0 || sd__op_cost(&cnt) < best_cost) {
                 keep = 1;
                 best_cost = sd__op_cost(&cnt);
+                best_ops = cnt;
             }
             sd__prog_free(g->ctx, &p);
         }

@@ -47,7 +47,7 @@ static int build_forward_derivatives(const gen *g, const cg_func *f, size_t form
     qdd = inv + n;
     col = qdd + n;
     out = col + n; /* 3 n x n: dqdd_dq, dqdd_dqd, Minv */
-    sd__cg_forward_qdd(g, 0, r, A, X, L, inv, qdd);
+    sd__cg_forward_qdd(g, 0, 0, r, A, X, L, inv, qdd);
     for (i = 0; i < n && !r->failed; i++)
         if (sd__memo_put_int(g->ctx, &r->memo, d->qdd[i], qdd[i] * 2))
             sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);

@@ -114,9 +114,11 @@ sd_expr *sd__cg_pick(sd_expr **plain, sd_expr **compact, size_t i, int compact_f
 void sd__cg_ldl_factor(ir *r, size_t n, const int *A, int *X, int *L, int *inv);
 void sd__cg_ldl_solve(ir *r, size_t n, const int *X, const int *L, const int *inv, int *y);
 /* qdd = M^-1 (tau - V - G - D) by the above, as forward_dynamics (form:
- * plain, or the compact entries where present with `compact`): A, X, L
- * (n x n) and inv (n) receive M's lower half and its factor. */
-void sd__cg_forward_qdd(const gen *g, int compact, ir *r, int *A, int *X, int *L, int *inv, int *qdd);
+ * plain, or the compact entries where present with `compact`; `reversed`:
+ * the coordinates factored in reverse order, no fill-in on a tree numbered
+ * parents first): A, X, L (n x n) and inv (n) receive M's lower half and
+ * its factor (in the factorisation's order). */
+void sd__cg_forward_qdd(const gen *g, int compact, int reversed, ir *r, int *A, int *X, int *L, int *inv, int *qdd);
 
 /* A parameter name that the header renames (codegen_names.c): a C keyword,
  * a name or macro of the C library, a generated name, a macro of prefix P. */

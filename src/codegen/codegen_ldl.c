@@ -49,8 +49,13 @@ void sd__cg_ldl_factor(ir *r, size_t n, const int *A, int *X, int *L, int *inv)
         if (!c || !(sd_expr_number_to_double(c) > 0.0)) sd__ir_check(r, X[j * n + j], tol);
         /* a reciprocal only where it saves divisions (column not empty) */
         inv[j] = nz ? sd__ir_bin(r, OP_DIV, sd__ir_int(r, 1), X[j * n + j]) : -1;
+        /* an exact zero stays one: times a pivot that is a number it would
+         * fold to the real 0.0, which the lowering keeps as an operand
+         * (0.0 * x is not 0 for an infinite x), and every entry it meets
+         * would be filled in */
         for (i = j + 1; i < n; i++)
-            L[i * n + j] = nz ? sd__ir_bin(r, OP_MUL, X[i * n + j], inv[j]) : sd__ir_int(r, 0);
+            L[i * n + j] = nz && !sd__ir_lit_is(r, X[i * n + j], 0) ? sd__ir_bin(r, OP_MUL, X[i * n + j], inv[j])
+                                                                      : sd__ir_int(r, 0);
     }
 }
 
@@ -69,21 +74,37 @@ void sd__cg_ldl_solve(ir *r, size_t n, const int *X, const int *L, const int *in
 }
 
 /* qdd = M^-1 (tau - (V + G + D)) as forward_dynamics computes it; each
- * tau_i - b_i right after b_i, which fixes the order of the temporaries */
-void sd__cg_forward_qdd(const gen *g, int compact, ir *r, int *A, int *X, int *L, int *inv, int *qdd)
+ * tau_i - b_i right after b_i, which fixes the order of the temporaries.
+ * reversed: M factored with its coordinates in reverse order, M = L^T D L
+ * as Featherstone's LTDL: where joints are numbered parents first, entry
+ * (i, j) of M is structurally zero unless one joint is the other's
+ * ancestor, and eliminating the leaves first creates no entry that M does
+ * not have (the factor of a tree costs N d^2, not N^3). */
+void sd__cg_forward_qdd(const gen *g, int compact, int reversed, ir *r, int *A, int *X, int *L, int *inv, int *qdd)
 {
     const sd_dynamics *d = g->d;
     size_t n = g->n, i, j;
+    /* lowered in M's order either way: the lowering shares sums in the
+     * order it meets them, as mass_matrix meets them */
     for (i = 0; i < n; i++)
-        for (j = 0; j <= i; j++)
-            A[i * n + j] = sd__ir_mat(r, sd__lower_or_zero(r, sd__cg_pick(d->M, d->M_compact, i * n + j, compact)));
+        for (j = 0; j <= i; j++) {
+            int v = sd__ir_mat(r, sd__lower_or_zero(r, sd__cg_pick(d->M, d->M_compact, i * n + j, compact)));
+            if (reversed) A[(n - 1 - j) * n + (n - 1 - i)] = v;
+            else A[i * n + j] = v;
+        }
     for (i = 0; i < n; i++) {
+        size_t a = reversed ? n - 1 - i : i;
         sv t = sd__lower_or_zero(r, d->V ? d->V[i] : NULL);
         t = sd__sv_add(r, t, sd__lower_or_zero(r, sd__cg_pick(d->G, d->G_compact, i, compact)));
         t = sd__sv_add(r, t, sd__lower_or_zero(r, sd__cg_pick(d->D, d->D_compact, i, compact)));
         t.neg ^= 1;
-        qdd[i] = sd__ir_mat(r, sd__sv_add(r, sd__sv_make(sd__ir_var(r, V_TAU, (int)i), 0), t));
+        qdd[a] = sd__ir_mat(r, sd__sv_add(r, sd__sv_make(sd__ir_var(r, V_TAU, (int)i), 0), t));
     }
     sd__cg_ldl_factor(r, n, A, X, L, inv);
     if (!r->failed) sd__cg_ldl_solve(r, n, X, L, inv, qdd);
+    for (i = 0; reversed && i < n / 2; i++) {
+        int t = qdd[i];
+        qdd[i] = qdd[n - 1 - i];
+        qdd[n - 1 - i] = t;
+    }
 }
