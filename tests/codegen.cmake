@@ -86,7 +86,8 @@ endfunction()
 # (extra arguments: options of `symdyn c`, e.g. --float): generated twice
 # (codegen_same_<p>: byte-identical), the strict compile as an object
 # (codegen_strict_<p>, extra compile options in _cg_strict_extra), the
-# same with clang (codegen_clang_<p>) and the nm check (codegen_nm_<p>).
+# same with clang (codegen_clang_<p>, unless _cg_no_clang) and the nm check
+# (codegen_nm_<p>).
 # Sets _h (the header) and _ut (its under_test.h folder) for the caller.
 function(_cg_header_checks model p)
   set(_h ${_cg_dir}/${p}.h)
@@ -117,7 +118,7 @@ function(_cg_header_checks model p)
     target_compile_options(codegen_strict_${p} PRIVATE ${_cg_strict_flags} ${_cg_strict_extra})
     set_target_properties(codegen_strict_${p} PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
 
-    if(SYMDYN_CLANG AND NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    if(SYMDYN_CLANG AND NOT CMAKE_C_COMPILER_ID MATCHES "Clang" AND NOT _cg_no_clang)
       add_test(NAME codegen_clang_${p}
         COMMAND ${SYMDYN_CLANG} -std=c99 ${_cg_strict_flags} -I${_ut}
           -c ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/strict.c -o ${_cg_dir}/clang_${p}.o)
@@ -385,6 +386,48 @@ if(TARGET codegen_robot_oracle AND EXISTS ${_hum} AND NOT SYMDYN_SANITIZE AND SY
   target_include_directories(codegen_strict_${_p}_f PRIVATE ${_cg_dir}/ut_${_p}_f)
   target_compile_options(codegen_strict_${_p}_f PRIVATE ${_cg_strict_flags} -O0 -g0)
   set_target_properties(codegen_strict_${_p}_f PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+  set(_cg_strict_extra "")
+  set(_cg_no_user "")
+endif()
+# Generated trees (tests/gen_robot.h, seed 3; the benchmark's tree rows), the
+# URDF written at build time by gen_robot:
+#   codegen_*_gen_tree64  the 64-joint tree at the default budget (inverse
+#                         dynamics, G, T and U over it, so in body order,
+#                         codegen_order.c; forward_dynamics factored leaves
+#                         first): strict, nm, regeneration and the oracle at
+#                         200 states, all at -O0 as the humanoid's; no clang
+#                         compile (16 s for its 4 MB: the humanoid's and the
+#                         12-joint tree's cover the same code), not in the
+#                         sanitizer build (7 s of CPU a generation there is a
+#                         minute)
+#   codegen_*_gen_tree12_s  a 12-joint tree with every function over the
+#                         budget (--max-inline-ops 1): the same checks, also
+#                         under the sanitizers
+function(_cg_gen_tree njoints out)
+  add_custom_command(OUTPUT ${out}
+    COMMAND ${SYMDYN_SH} -c "\"$0\" 3 $1 tree > \"$2\"" $<TARGET_FILE:gen_robot> ${njoints} ${out}
+    DEPENDS gen_robot COMMENT "gen_robot 3 ${njoints} tree" VERBATIM)
+endfunction()
+if(TARGET codegen_robot_oracle AND SYMDYN_SH)
+  set(_cg_strict_extra -O0 -g0)
+  set(_cg_no_user 1)
+  foreach(_nt 64 12)
+    if(_nt STREQUAL "64" AND SYMDYN_SANITIZE)
+      continue()
+    endif()
+    set(_tree ${_cg_dir}/gen_tree${_nt}.urdf)
+    _cg_gen_tree(${_nt} ${_tree})
+    if(_nt STREQUAL "64")
+      set(_p gen_tree64)
+      set(_cg_no_clang 1)
+      _cg_header_checks(${_tree} ${_p})
+      set(_cg_no_clang "")
+    else()
+      set(_p gen_tree${_nt}_s)
+      _cg_header_checks(${_tree} ${_p} --max-inline-ops 1)
+    endif()
+    _cg_robot_test(${_p} ${_tree})
+  endforeach()
   set(_cg_strict_extra "")
   set(_cg_no_user "")
 endif()
