@@ -11,7 +11,9 @@
  * humanoid examples/robots/large/humanoid32.urdf, with the op counts of
  * every function; N-link planar chains (N = 2..max-n) built through the C
  * model API, once with point masses ("pm") and once with rigid links
- * ("rl"); then any files named on the command line.
+ * ("rl"); generated trees of 16, 32, 64 and 128 joints (header bytes and
+ * the op counts of every function: how the header grows with the bodies);
+ * then any files named on the command line.
  *
  * Every row is measured in a child process (fork) so that its peak RSS
  * (wait4 ru_maxrss) is its own and a row that runs away can be stopped by
@@ -52,6 +54,8 @@ typedef struct row_spec {
     int n;              /* chains: number of links; generated robots: joints */
     uint64_t seed;      /* generated robots (tests/gen_robot.h) */
     int zaxes;          /* generated robots: every joint axis replaced by 0 0 1 */
+    int tree;           /* generated robots: a tree rather than a chain */
+    int timeout;        /* seconds for this row, 0: --timeout */
     int all_ops;        /* print the op counts of every function under the row */
     char path[512];     /* files */
     char label[64];
@@ -205,7 +209,7 @@ static sd_model *make_model(sd_ctx *ctx, const row_spec *spec)
     case SRC_CHAIN_PM: return build_chain(ctx, spec->n, 0);
     case SRC_CHAIN_RL: return build_chain(ctx, spec->n, 1);
     case SRC_GEN: {
-        gen_robot_spec g = {spec->seed, spec->n, 0, 0};
+        gen_robot_spec g = {spec->seed, spec->n, spec->tree, 0};
         size_t len;
         char *text = gen_robot_urdf(&g, &len), *z = text && spec->zaxes ? z_axes(text) : NULL;
         sd_model *m = text && (z || !spec->zaxes)
@@ -387,7 +391,7 @@ static int measure(const row_spec *spec, const options *opt, row_result *r, long
     }
     if (pid == 0) {
         close(p[0]);
-        alarm((unsigned)opt->timeout);
+        alarm((unsigned)(spec->timeout ? spec->timeout : opt->timeout));
         run_row(spec, opt, p[1]);
         close(p[1]);
         _exit(0);
@@ -417,7 +421,7 @@ static int measure(const row_spec *spec, const options *opt, row_result *r, long
         if (!r->error[0])
             snprintf(r->error, sizeof r->error, "%s after %d s",
                      WTERMSIG(status) == SIGALRM ? "timeout" : strsignal(WTERMSIG(status)),
-                     opt->timeout);
+                     spec->timeout ? spec->timeout : opt->timeout);
         return 1;
     }
     return 0;
@@ -665,6 +669,7 @@ typedef struct bench_state {
     double t_start;
     int skip_simp_pm, skip_simp_rl;
     int skip_chain_pm, skip_chain_rl;
+    int skip_trees;     /* a smaller tree ran out of time */
     int failures;
 } bench_state;
 
@@ -688,6 +693,11 @@ static void do_row(bench_state *bs, row_spec *spec)
     print_row(spec, opt, &r, rss);
     /* A chain row that took half its timeout predicts a timeout for the
      * next size: drop the simplified derivation first, then the kind. */
+    if (spec->src == SRC_GEN) {
+        bs->skip_trees |= spec->tree && killed;
+        if (r.error[0] && !killed) bs->failures++;
+        return;
+    }
     if (!killed && spec->src != SRC_FILE && elapsed > 0.5 * opt->timeout) {
         int *simp = spec->src == SRC_CHAIN_PM ? &bs->skip_simp_pm : &bs->skip_simp_rl;
         int *chain = spec->src == SRC_CHAIN_PM ? &bs->skip_chain_pm : &bs->skip_chain_rl;
@@ -866,7 +876,7 @@ int main(int argc, char **argv)
 #endif
     }
 
-    bench_state bs = {&opt, now_s(), 0, 0, 0, 0, 0};
+    bench_state bs = {&opt, now_s(), 0, 0, 0, 0, 0, 0};
     if (opt.commands) return command_table(&opt) ? 1 : 0;
     if (!opt.csv)
         printf("symdyn %s benchmark: median of %d run(s), fresh context each, %s time; "
@@ -950,6 +960,27 @@ int main(int argc, char **argv)
             }
             do_row(&bs, &spec);
         }
+    }
+
+    /* Issue 17: generated trees (seed 3, as tests/codegen.cmake's
+     * gen_tree64), for the growth of the header with the bodies; each has
+     * ten times the row timeout (64 joints: about 15 s of CPU), and the
+     * ladder stops at the first that runs out of it. */
+    for (int n = 16; n <= 128; n *= 2) {
+        row_spec spec;
+        memset(&spec, 0, sizeof spec);
+        spec.src = SRC_GEN;
+        spec.n = n;
+        spec.seed = 3;
+        spec.tree = 1;
+        spec.all_ops = 1;
+        spec.timeout = 10 * opt.timeout;
+        snprintf(spec.label, sizeof spec.label, "gen_robot 3 %d tree", n);
+        if (bs.skip_trees) {
+            if (!opt.csv) printf("%-26s     skipped: a smaller tree was too slow\n", spec.label);
+            continue;
+        }
+        do_row(&bs, &spec);
     }
 
     for (int i = first_file; i < argc; i++) {
