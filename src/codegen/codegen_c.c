@@ -634,9 +634,11 @@ static sd_status do_function(const gen *g, const job *j, sd_buf *b, sd_function_
         int rc, keep = 0;
         /* the reversed factorisation only over the budget (after the
          * variants without it), so that every header within it stays as
-         * it was */
+         * it was, and of the best of those alone: each try builds the
+         * whole function again, the biggest of the header */
         if (!j->x && (variant & VARIANT_REVERSED) &&
-            (j->fn != F_FORWARD || best < 0 || best_ops.add + best_ops.mul + best_ops.div <= g->max_inline))
+            (j->fn != F_FORWARD || best < 0 || (variant & ~VARIANT_REVERSED) != best ||
+             best_ops.add + best_ops.mul + best_ops.div <= g->max_inline))
             continue;
         rc = build(g, j, variant, &r, &os);
         if (rc == 0 && sd__prog_analyse(&r, &os, &p, &cnt) == 0) {
