@@ -45,7 +45,12 @@ static const int fn_args[SD_CODEGEN_NFUNCS] = {
 #define VARIANT_COMPACT 1   /* the *_compact forms of the dynamics */
 #define VARIANT_COMPOSE 2   /* inverse dynamics as M qdd + V + G + D, T as 1/2 qd^T M qd */
 #define VARIANT_PRELOWER 4  /* sums lowered smallest first (prelower) */
-#define VARIANT_REVERSED 8  /* forward_dynamics over the inline budget: M factored leaves first */
+#define VARIANT_REVERSED 8  /* forward_dynamics of more than REVERSED_MIN_OPS: M factored leaves first */
+/* The size from which forward_dynamics also tries the reversed factorisation:
+ * every example's and arm's is below it, so their headers stay as they were.
+ * Not the inline budget, which changes the printing only: a header over it
+ * computes the same bits (codegen_same_values_kuka_iiwa_urdf). */
+#define REVERSED_MIN_OPS 2500
 #define NVARIANTS 16
 
 /* A function of the header: one of the fixed ones (fn) or an optional one
@@ -632,13 +637,13 @@ static sd_status do_function(const gen *g, const job *j, sd_buf *b, sd_function_
     memset(&bos, 0, sizeof bos);
     for (variant = 0; variant < job_nvariants(j); variant++) {
         int rc, keep = 0;
-        /* the reversed factorisation only over the budget (after the
-         * variants without it), so that every header within it stays as
-         * it was, and of the best of those alone: each try builds the
-         * whole function again, the biggest of the header */
+        /* the reversed factorisation only for a big forward_dynamics
+         * (after the variants without it), and of the best of those alone:
+         * each try builds the whole function again, the biggest of the
+         * header */
         if (!j->x && (variant & VARIANT_REVERSED) &&
             (j->fn != F_FORWARD || best < 0 || (variant & ~VARIANT_REVERSED) != best ||
-             best_ops.add + best_ops.mul + best_ops.div <= g->max_inline))
+             best_ops.add + best_ops.mul + best_ops.div <= REVERSED_MIN_OPS))
             continue;
         rc = build(g, j, variant, &r, &os);
         if (rc == 0 && sd__prog_analyse(&r, &os, &p, &cnt) == 0) {
