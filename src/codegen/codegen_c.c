@@ -45,7 +45,13 @@ static const int fn_args[SD_CODEGEN_NFUNCS] = {
 #define VARIANT_COMPACT 1   /* the *_compact forms of the dynamics */
 #define VARIANT_COMPOSE 2   /* inverse dynamics as M qdd + V + G + D, T as 1/2 qd^T M qd */
 #define VARIANT_PRELOWER 4  /* sums lowered smallest first (prelower) */
-#define NVARIANTS 8
+#define VARIANT_REVERSED 8  /* forward_dynamics of more than REVERSED_MIN_OPS: M factored leaves first */
+/* The size from which forward_dynamics also tries the reversed factorisation:
+ * every example's and arm's is below it, so their headers stay as they were.
+ * Not the inline budget, which changes the printing only: a header over it
+ * computes the same bits (codegen_same_values_kuka_iiwa_urdf). */
+#define REVERSED_MIN_OPS 2500
+#define NVARIANTS 16
 
 /* A function of the header: one of the fixed ones (fn) or an optional one
  * (x != NULL, codegen_extra.c). */
@@ -107,7 +113,7 @@ static int build_forward(const gen *g, int variant, ir *r, outs *os)
     if (!mem) return sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
     memset(mem, 0xff, sz); /* -1: no node, also where a failure stops early */
     y = mem + 3 * nn + n;
-    sd__cg_forward_qdd(g, variant & VARIANT_COMPACT, r, mem, mem + nn, mem + 2 * nn, mem + 3 * nn, y);
+    sd__cg_forward_qdd(g, variant & VARIANT_COMPACT, variant & VARIANT_REVERSED, r, mem, mem + nn, mem + 2 * nn, mem + 3 * nn, y);
     for (i = 0; i < n; i++) sd__outs_add(r, os, "qdd", i, y[i], 0);
     sd_ctx_dealloc(g->ctx, mem, sz);
     return r->failed ? -1 : 0;
@@ -118,6 +124,7 @@ static int build_pass(const gen *g, int fn, int variant, ir *r, outs *os)
     const sd_dynamics *d = g->d;
     size_t n = g->n, i, j;
     os->n = 0;
+    if ((variant & VARIANT_REVERSED) && fn != F_FORWARD) return 1;
     if ((variant & VARIANT_COMPOSE) && fn != F_INVERSE && fn != F_KINETIC) return 1;
     if ((variant & VARIANT_COMPACT) && fn != F_INVERSE && fn != F_FORWARD) {
         sd_expr **c = fn == F_MASS ? d->M_compact : fn == F_CORIOLIS ? d->C_compact
@@ -485,7 +492,7 @@ static int emit_function(const gen *g, const job *jb, ir *r, const outs *os, pro
                          const plan *pl, const int *anchor, sd_buf *b)
 {
     size_t i, ko, ka = 0;
-    int used = 0, pass, c, tcount = 0, first = 1, uses_sincos = 0, fn = jb->fn;
+    int used = 0, pass, c, tcount = 0, first = 1, uses_sincos = 0, fn = jb->fn, trig;
     unsigned char sincos_done[SINCOS_SEEN_BYTES];
     const char *P = g->prefix;
     const char *outarr = jb->x ? NULL : fn == F_MASS ? "M" : fn == F_CORIOLIS ? "C" : fn == F_GRAVITY ? "G"
@@ -526,7 +533,7 @@ static int emit_function(const gen *g, const job *jb, ir *r, const outs *os, pro
             i = pass == 1 && pl->ord ? (size_t)pl->ord[t] : t;
             k = &r->nd[i];
             id = (int)i;
-            if (!p->live[i] || k->op < OP_ADD || sd__ir_is_trig_of_q(r, id) != (pass == 0)) continue;
+            if (!p->live[i] || k->op < OP_ADD || !sd__cg_in_pass(r, pl, i, pass)) continue;
             if (k->op == OP_CHECK) {
                 sd_buf_printf(b, "    if (!%s_fd_pivot_ok((%s)", P, g->fl ? "float" : "double");
                 put_operand(b, g, r, p, k->a);
@@ -538,7 +545,8 @@ static int emit_function(const gen *g, const job *jb, ir *r, const outs *os, pro
                 continue;
             }
             if (sd__cg_is_inlined(r, p, id)) continue;
-            if (pass == 0 && !g->libm_trig) {
+            trig = sd__ir_is_trig_of_q(r, id);
+            if (trig && !g->libm_trig) {
                 /* one kernel call gives both; the first of the pair declares them */
                 int j = r->nd[k->a].vi;
                 if (!sd__sincos_first(sincos_done, j)) continue;
@@ -547,7 +555,7 @@ static int emit_function(const gen *g, const job *jb, ir *r, const outs *os, pro
                 uses_sincos = 1;
                 continue;
             }
-            if (pass == 0) {
+            if (trig) {
                 sd_buf_printf(b, "    const %s_real ", P);
                 put_operand(b, g, r, p, id);
                 sd_buf_puts(b, " = ");
@@ -622,16 +630,27 @@ static sd_status do_function(const gen *g, const job *j, sd_buf *b, sd_function_
     ir r, br;
     outs os, bos;
     prog p;
-    sd_op_counts cnt;
+    sd_op_counts cnt, best_ops;
     sd_status st = SD_OK;
+    memset(&best_ops, 0, sizeof best_ops);
     memset(&os, 0, sizeof os);
     memset(&bos, 0, sizeof bos);
     for (variant = 0; variant < job_nvariants(j); variant++) {
-        int rc = build(g, j, variant, &r, &os), keep = 0;
+        int rc, keep = 0;
+        /* the reversed factorisation only for a big forward_dynamics
+         * (after the variants without it), and of the best of those alone:
+         * each try builds the whole function again, the biggest of the
+         * header */
+        if (!j->x && (variant & VARIANT_REVERSED) &&
+            (j->fn != F_FORWARD || best < 0 || (variant & ~VARIANT_REVERSED) != best ||
+             best_ops.add + best_ops.mul + best_ops.div <= REVERSED_MIN_OPS))
+            continue;
+        rc = build(g, j, variant, &r, &os);
         if (rc == 0 && sd__prog_analyse(&r, &os, &p, &cnt) == 0) {
             if (best < 0 || sd__op_cost(&cnt) < best_cost) {
                 keep = 1;
                 best_cost = sd__op_cost(&cnt);
+                best_ops = cnt;
             }
             sd__prog_free(g->ctx, &p);
         }
@@ -657,7 +676,13 @@ static sd_status do_function(const gen *g, const job *j, sd_buf *b, sd_function_
         plan pl;
         memset(&pl, 0, sizeof pl);
         pl.early = stores_early(j) ? &bos : NULL;
-        if (!j->x && j->fn == F_FORWARD && sd__cg_dfs_order(g, &br, &p, &bos, &pl) != 0) st = SD_ENOMEM;
+        if (!j->x && j->fn == F_FORWARD) {
+            if (sd__cg_dfs_order(g, &br, &p, &bos, &pl) != 0) st = SD_ENOMEM;
+        } else if (!pl.early && !(j->x && j->x->status) && ops->add + ops->mul + ops->div > g->max_inline) {
+            /* (a status function's pivot tests stay in id order, before
+             * the reciprocals of their pivots) */
+            if (sd__cg_body_order(g, &br, &p, &pl) != 0) st = SD_ENOMEM;
+        }
         if (st == SD_OK) fs->live = sd__cg_max_live(g, &br, &p, &pl);
         if (sd_ctx_status(g->ctx) != SD_OK) st = sd_ctx_status(g->ctx); /* its out of memory */
         estimate(g, bos.n, p.nsincos, fs);

@@ -114,9 +114,11 @@ sd_expr *sd__cg_pick(sd_expr **plain, sd_expr **compact, size_t i, int compact_f
 void sd__cg_ldl_factor(ir *r, size_t n, const int *A, int *X, int *L, int *inv);
 void sd__cg_ldl_solve(ir *r, size_t n, const int *X, const int *L, const int *inv, int *y);
 /* qdd = M^-1 (tau - V - G - D) by the above, as forward_dynamics (form:
- * plain, or the compact entries where present with `compact`): A, X, L
- * (n x n) and inv (n) receive M's lower half and its factor. */
-void sd__cg_forward_qdd(const gen *g, int compact, ir *r, int *A, int *X, int *L, int *inv, int *qdd);
+ * plain, or the compact entries where present with `compact`; `reversed`:
+ * the coordinates factored in reverse order, no fill-in on a tree numbered
+ * parents first): A, X, L (n x n) and inv (n) receive M's lower half and
+ * its factor (in the factorisation's order). */
+void sd__cg_forward_qdd(const gen *g, int compact, int reversed, ir *r, int *A, int *X, int *L, int *inv, int *qdd);
 
 /* A parameter name that the header renames (codegen_names.c): a C keyword,
  * a name or macro of the C library, a generated name, a macro of prefix P. */
@@ -135,12 +137,20 @@ typedef struct plan {
     const outs *early;
     int *ord;
     size_t nord, ordsz;
+    int trig_in_ord; /* ord lists the sines and cosines too, each pair where its
+                      * body's block starts (sd__cg_body_order) */
 } plan;
 /* 1 if temporary id is printed inside its one user instead of as a line */
 int sd__cg_is_inlined(const ir *r, const prog *p, int id);
 /* forward_dynamics' order: each temporary right before the first test or
  * result that needs it (fills pl->ord); -1 on out of memory */
 int sd__cg_dfs_order(const gen *g, const ir *r, const prog *p, const outs *os, plan *pl);
+/* a function over the inline budget with its outputs stored at the end: the
+ * statements by body (the newest coordinate each reads), sines and cosines
+ * included (fills pl->ord); -1 on out of memory */
+int sd__cg_body_order(const gen *g, const ir *r, const prog *p, plan *pl);
+/* 1 if node i is printed in pass 0 (sines and cosines first) or 1 of pl */
+int sd__cg_in_pass(const ir *r, const plan *pl, size_t i, int pass);
 /* per output of os, the temporary after which it is stored when stores are
  * early (*nbytes: the array's size for sd_ctx_dealloc); NULL on out of memory */
 int *sd__cg_early_anchors(const gen *g, const ir *r, const prog *p, const outs *os, size_t *nbytes);
