@@ -56,6 +56,7 @@ static int num(sd_ctx *ctx, sd_expr *e, long double *v)
 {
     double d;
     int64_t nu, de;
+    *v = 0; /* callers that ignore a failure read a defined 0, never garbage */
     if (!e || sd_expr_eval(ctx, e, 0, NULL, NULL, &d) != SD_OK || !isfinite(d)) return 0;
     *v = d;
     if (sd_expr_kind(e) == SD_NUM) sd_expr_num_value(e, &nu, &de), *v = (long double)nu / (long double)de;
