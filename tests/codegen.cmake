@@ -274,21 +274,27 @@ endforeach()
 #                         numeric oracle of tests/oracle.c (1e-9 double,
 #                         1e-4 float), compiled at -O0: it checks numbers,
 #                         not warnings, and -O2 of a 700 kB header is slow
-# codegen_robot_<p>: tests/codegen/robot.c on header <p> (_h, _ut of
-# _cg_header_checks) of the robot file `rel` (repo-relative)
+# _cg_oracle_program(<target> <source> <p> <rel>): the program <source>
+# (tests/codegen/) on header <p> (_h, _ut of _cg_header_checks) of the robot
+# file `rel`, linked with the numeric oracle, at flags of its own (-O0: it
+# checks numbers); after the header's strict compile, whose errors read better
+function(_cg_oracle_program target source p rel)
+  add_executable(${target} ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/${source} ${_h})
+  target_include_directories(${target} PRIVATE ${_ut} ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  target_compile_definitions(${target} PRIVATE ROBOT_MODEL="${rel}")
+  target_compile_options(${target} PRIVATE -O0 -g0)
+  target_link_libraries(${target} PRIVATE codegen_robot_oracle symdyn_flags m)
+  if(TARGET codegen_strict_${p})
+    add_dependencies(${target} codegen_strict_${p})
+  endif()
+endfunction()
+# codegen_robot_<p>: tests/codegen/robot.c on header <p> of the robot file `rel` (repo-relative)
 function(_cg_robot_test p rel)
   # a program at flags of its own: the same in every build (SYMDYN_TEST_OWN_FLAGS)
   if(NOT SYMDYN_TEST_OWN_FLAGS)
     return()
   endif()
-  add_executable(codegen_robot_${p} ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/robot.c ${_h})
-  target_include_directories(codegen_robot_${p} PRIVATE ${_ut} ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-  target_compile_definitions(codegen_robot_${p} PRIVATE ROBOT_MODEL="${rel}")
-  target_compile_options(codegen_robot_${p} PRIVATE -O0 -g0)
-  target_link_libraries(codegen_robot_${p} PRIVATE codegen_robot_oracle symdyn_flags m)
-  if(TARGET codegen_strict_${p})
-    add_dependencies(codegen_robot_${p} codegen_strict_${p})
-  endif()
+  _cg_oracle_program(codegen_robot_${p} robot.c ${p} ${rel})
   add_test(NAME codegen_robot_${p} COMMAND codegen_robot_${p}
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 endfunction()
@@ -477,14 +483,7 @@ if(TARGET codegen_robot_oracle)
     if(NOT SYMDYN_TEST_OWN_FLAGS)
       continue()
     endif()
-    add_executable(codegen_kinreg_${_p} ${CMAKE_CURRENT_SOURCE_DIR}/tests/codegen/kinreg.c ${_h})
-    target_include_directories(codegen_kinreg_${_p} PRIVATE ${_ut} ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-    target_compile_definitions(codegen_kinreg_${_p} PRIVATE ROBOT_MODEL="${_rel}")
-    target_compile_options(codegen_kinreg_${_p} PRIVATE -O0 -g0)
-    target_link_libraries(codegen_kinreg_${_p} PRIVATE codegen_robot_oracle symdyn_flags m)
-    if(TARGET codegen_strict_${_p})
-      add_dependencies(codegen_kinreg_${_p} codegen_strict_${_p})
-    endif()
+    _cg_oracle_program(codegen_kinreg_${_p} kinreg.c ${_p} ${_rel})
     add_test(NAME codegen_kinematics_${_p} COMMAND codegen_kinreg_${_p} kin
       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
     add_test(NAME codegen_regressor_${_p} COMMAND codegen_kinreg_${_p} reg
