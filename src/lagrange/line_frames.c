@@ -633,17 +633,18 @@ static void regroup(const sd_model *m, int second, lfmodel *tw)
 {
     sd_ctx *ctx = m->ctx;
     size_t nf = m->frames.n, i, k, nb = 0;
-    lfin *J = sd_ctx_alloc(ctx, (nf ? nf : 1) * sizeof *J);
-    sd__body *bodies = tw->m.bodies.v = sd_ctx_alloc(ctx, (nf ? nf : 1) * sizeof *bodies);
-    sd_expr **mom = tw->mom = sd_ctx_alloc(ctx, SD__MOMENTS * (nf ? nf : 1) * sizeof *mom), *zero = sd_expr_int(ctx, 0);
-    tw->m.bodies.n = 0, tw->m.bodies.cap = nf ? nf : 1;
-    tw->nmom = SD__MOMENTS * (nf ? nf : 1);
+    const size_t cap = nf ? nf : 1; /* never a zero-size allocation */
+    lfin *J = sd_ctx_alloc(ctx, cap * sizeof *J);
+    sd__body *bodies = tw->m.bodies.v = sd_ctx_alloc(ctx, cap * sizeof *bodies);
+    sd_expr **mom = tw->mom = sd_ctx_alloc(ctx, SD__MOMENTS * cap * sizeof *mom), *zero = sd_expr_int(ctx, 0);
+    tw->m.bodies.n = 0, tw->m.bodies.cap = cap;
+    tw->nmom = SD__MOMENTS * cap;
     if (!J || !bodies || !mom || !zero) {
         if (sd_ctx_status(ctx) == SD_OK) sd_ctx_error(ctx, SD_ENOMEM, "out of memory");
-        if (J) sd_ctx_dealloc(ctx, J, (nf ? nf : 1) * sizeof *J);
+        if (J) sd_ctx_dealloc(ctx, J, cap * sizeof *J);
         return;
     }
-    memset(J, 0, (nf ? nf : 1) * sizeof *J);
+    memset(J, 0, cap * sizeof *J);
     for (i = 0; i < m->bodies.n; i++) {
         lfin b;
         in_body(ctx, &m->bodies.v[i], &b);
@@ -676,7 +677,7 @@ static void regroup(const sd_model *m, int second, lfmodel *tw)
         nb++;
     }
     tw->m.bodies.n = nb;
-    sd_ctx_dealloc(ctx, J, (nf ? nf : 1) * sizeof *J);
+    sd_ctx_dealloc(ctx, J, cap * sizeof *J);
 }
 
 sd_model *sd__regrouped(sd_model *m, int second)
