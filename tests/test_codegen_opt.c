@@ -1,8 +1,10 @@
 /* tests/test_codegen_opt.c -- sd_codegen_count_ops and the lowering of
  * linear combinations (common coefficients factored, computed sums reused),
  * checked against the emitted code of real models. */
+#include <stdint.h>
 #include <string.h>
 
+#include "lower/lower.h"
 #include "symdyn/symdyn.h"
 #include "test.h"
 
@@ -94,31 +96,75 @@ TEST(matches_stats)
     sd_ctx_free(ctx);
 }
 
+/* The derivation's count of a form (sd__count_ops_below with the
+ * coordinates, forms.c) is the header's: on the iiwa's line frames every
+ * joint is Rz(q + theta0), whose sine and cosine the header takes from the
+ * kernel by the addition theorem.  Without the coordinates the count saw
+ * one addition each, fewer operations than the header has. */
+TEST(derivation_counts_offsets_as_header)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    sd_model *m = sd_model_load(ctx, "examples/robots/kuka_iiwa.urdf");
+    sd_dynamics *d = m ? sd_model_derive(m, NULL) : NULL;
+    CHECK_MSG(d != NULL, "%s", sd_ctx_errmsg(ctx));
+    if (d) {
+        sd_function_stats st[SD_CODEGEN_NFUNCS];
+        sd_op_counts with, without;
+        sd_memo coords;
+        int over;
+        CHECK_EQ_INT(sd_codegen_stats(d, NULL, st), SD_OK);
+        CHECK_EQ_INT(sd__coords_memo(ctx, &coords, d->n, d->q), 0);
+        CHECK_EQ_INT(sd__count_ops_below(ctx, d->n, d->tau, &coords, 0, SIZE_MAX, &with, &over), SD_OK);
+        CHECK_EQ_INT(sd__count_ops_below(ctx, d->n, d->tau, NULL, 0, SIZE_MAX, &without, &over), SD_OK);
+        if (!d->tau_compact) CHECK_EQ_INT(total(&with), total(&st[4].ops));
+        CHECK(total(&without) < total(&with));
+        sd__memo_free(ctx, &coords);
+        sd_dynamics_free(d);
+    }
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+}
+
 /* A joint angle with a constant offset, as line frames and URDF exports
  * make them: sin(q + c) and cos(q + c) are the kernel's one call on q and
- * the addition theorem (lower.c), never math calls of their own. */
+ * the addition theorem (lower.c), 3 operations, never math calls of their
+ * own; with libm one call of q + c.  The derivation
+ * counts the kernel's price, so on this pendulum it takes G's normal form,
+ * a cos q - b sin q: 3 operations against 4 for m g l cos(q + c), the form
+ * whose header is checked with libm, the derivation without simplification. */
 TEST(angle_offset_through_kernel)
 {
     static const char text[] = "model offset\ncoord q revolute\ngravity 0, -9.81, 0\n"
                                "point bob mass 2 at 0.7*cos(q + 0.3), 0.7*sin(q + 0.3), 0\n";
     sd_ctx *ctx = sd_ctx_new(NULL, NULL);
     sd_model *m = sd_model_read(ctx, "offset.sdm", text, sizeof text - 1);
-    sd_dynamics *d = m ? sd_model_derive(m, NULL) : NULL;
-    CHECK_MSG(d != NULL, "%s", sd_ctx_errmsg(ctx));
-    if (d) {
+    sd_derive_opts plain;
+    sd_dynamics *d = m ? sd_model_derive(m, NULL) : NULL, *raw;
+    memset(&plain, 0, sizeof plain);
+    plain.simplify = SD_SIMPLIFY_OFF;
+    raw = m ? sd_model_derive(m, &plain) : NULL;
+    CHECK_MSG(d != NULL && raw != NULL, "%s", sd_ctx_errmsg(ctx));
+    if (d && raw) {
         sd_function_stats st[SD_CODEGEN_NFUNCS];
         sd_codegen_opts libm;
         int k;
         CHECK_EQ_INT(sd_codegen_stats(d, NULL, st), SD_OK);
         for (k = 0; k < SD_CODEGEN_NFUNCS; k++) CHECK_MSG(st[k].ops.call <= 1, "%s: %zu calls", st[k].name, st[k].ops.call);
-        CHECK_EQ_INT((int)st[2].ops.call, 1); /* gravity: m g l cos(q + c) */
+        CHECK_EQ_INT((int)st[2].ops.call, 1);
+        CHECK_EQ_INT((int)total(&st[2].ops), 3);
+        /* m g l cos(q + c): the kernel's call, 3 operations and the product */
+        CHECK_EQ_INT(sd_codegen_stats(raw, NULL, st), SD_OK);
+        CHECK_EQ_INT((int)st[2].ops.call, 1);
+        CHECK_EQ_INT((int)total(&st[2].ops), 4);
         /* with libm's sin and cos the offset stays in the argument */
         memset(&libm, 0, sizeof libm);
         libm.libm_trig = 1;
-        CHECK_EQ_INT(sd_codegen_stats(d, &libm, st), SD_OK);
+        CHECK_EQ_INT(sd_codegen_stats(raw, &libm, st), SD_OK);
         CHECK_EQ_INT((int)st[2].ops.call, 1);
-        sd_dynamics_free(d);
+        CHECK_EQ_INT((int)total(&st[2].ops), 2);
     }
+    sd_dynamics_free(d);
+    sd_dynamics_free(raw);
     sd_model_free(m);
     sd_ctx_free(ctx);
 }
@@ -129,6 +175,7 @@ int main(void)
     RUN(subsets_reused);
     RUN(edge_cases);
     RUN(matches_stats);
+    RUN(derivation_counts_offsets_as_header);
     RUN(angle_offset_through_kernel);
     return TEST_REPORT();
 }

@@ -1123,5 +1123,5 @@ sd_status sd_codegen_count_ops(sd_ctx *ctx, size_t n, sd_expr *const *roots,
     int over;
     if (!ctx) return SD_EINVAL;
     if (!out || (n && !roots)) return sd_ctx_error(ctx, SD_EINVAL, "codegen: NULL argument");
-    return sd__count_ops_below(ctx, n, roots, opts && opts->use_float, SIZE_MAX, out, &over);
+    return sd__count_ops_below(ctx, n, roots, NULL, opts && opts->use_float, SIZE_MAX, out, &over);
 }

@@ -125,7 +125,7 @@ static size_t pair_cost(const gen *g, size_t nn, sd_expr **roots)
 {
     sd_op_counts c;
     int over;
-    if (sd__count_ops_below(g->ctx, 2 * nn, roots, g->fl, SIZE_MAX, &c, &over) != SD_OK)
+    if (sd__count_ops_below(g->ctx, 2 * nn, roots, NULL, g->fl, SIZE_MAX, &c, &over) != SD_OK)
         return (size_t)-1;
     return c.add + c.mul + c.div;
 }

@@ -355,6 +355,7 @@ typedef struct dstate {
     int ne; /* the Newton-Euler forms apply (ne_applies) */
     int rec; /* and the composite recursion (sd__composite_applies) */
     sd_model *lf; /* m on frames along its axes (sd__line_frames), or NULL */
+    sd_memo coords; /* the coordinates, for the counts of the forms (sd__coords_memo) */
     sd_expr *z, *half;
     fstate *fs;        /* per frame: world rotation, origin, angular Jacobian */
     sd_expr **jwbuf;   /* storage of the frames' Jw */
@@ -444,7 +445,7 @@ static sd_status ds_init(dstate *s, sd_model *m, const sd_derive_opts *opts)
         d->qd[i] = m->coords.v[i].qd;
         d->qdd[i] = m->coords.v[i].qdd;
     }
-    return SD_OK;
+    return sd__coords_memo(ctx, &s->coords, n, d->q) ? ds_fail(s) : SD_OK;
 }
 
 /* The one cleanup: the scratch arrays always, the dynamics unless kept. */
@@ -461,6 +462,7 @@ static void ds_free(dstate *s, int keep)
     sd__exprs_free(ctx, s->altM, s->nn);
     sd__exprs_free(ctx, s->nfbuf, 2 * s->nn + 4 * s->n);
     sd__line_frames_free(s->lf);
+    sd__memo_free(ctx, &s->coords);
     if (!keep) sd_dynamics_free(s->d);
 }
 
@@ -561,7 +563,7 @@ static sd_status stage_mass_matrix(dstate *s)
             d->M[i * n + j] = sd_expr_add_n(ctx, nt, s->terms);
             d->M[j * n + i] = d->M[i * n + j];
         }
-    if (sd_ctx_status(ctx) != SD_OK || sd__choose_mass(m, s->lf, d, s->simplify, s->ne, s->rec, s->altM, s->MN) != SD_OK)
+    if (sd_ctx_status(ctx) != SD_OK || sd__choose_mass(m, s->lf, d, s->simplify, s->ne, s->rec, s->altM, s->MN, &s->coords) != SD_OK)
         return ds_fail(s);
     return SD_OK;
 }
@@ -696,7 +698,7 @@ static sd_status stage_gravity(dstate *s)
     s->U = sd_expr_add_n(ctx, nt, ut);
     sd__exprs_free(ctx, ut, cap);
     for (i = 0; i < s->n; i++) s->d->G[i] = sd_expr_diff(ctx, s->U, s->d->q[i]);
-    return sd__choose_gravity(m, s->lf, s->d, s->simplify, s->ne, s->GN) != SD_OK ? ds_fail(s) : SD_OK;
+    return sd__choose_gravity(m, s->lf, s->d, s->simplify, s->ne, s->GN, &s->coords) != SD_OK ? ds_fail(s) : SD_OK;
 }
 
 /* C qd from the Newton-Euler recursion: O(n) nodes where sum_jk
@@ -716,7 +718,8 @@ static sd_status stage_coriolis(dstate *s)
     sd_ctx *ctx = s->ctx;
     size_t n = s->n, i, j;
     sd_expr **t = s->proxy, **pv = NULL;
-    if (sd__choose_coriolis(s->m, s->lf, s->d, s->simplify, s->ne, s->rec, s->half, s->altM, s->CN) != SD_OK)
+    if (sd__choose_coriolis(s->m, s->lf, s->d, s->simplify, s->ne, s->rec, s->half, s->altM, s->CN,
+                            &s->coords) != SD_OK)
         return ds_fail(s);
     if (!s->simplify) return SD_OK;
     /* V = C qd: made of the normal C, its normal form is the sum of that C's
@@ -727,7 +730,7 @@ static sd_status stage_coriolis(dstate *s)
             pv[i] = sd_expr_add_n(ctx, n, t);
         }
     }
-    if (sd_ctx_status(ctx) != SD_OK || sd__choose_normal(ctx, s->d->V, n, pv, s->VN) != SD_OK) {
+    if (sd_ctx_status(ctx) != SD_OK || sd__choose_normal(ctx, s->d->V, n, pv, s->VN, &s->coords) != SD_OK) {
         sd__exprs_free(ctx, pv, n);
         return ds_fail(s);
     }
@@ -753,7 +756,7 @@ static sd_status stage_dissipation(dstate *s)
     }
     for (i = 0; i < s->n; i++) s->d->D[i] = sd_expr_diff(ctx, Rt, s->d->qd[i]);
     s->Rt = Rt;
-    if (s->simplify && sd__choose_normal(ctx, s->d->D, s->n, NULL, s->DN) != SD_OK) return ds_fail(s);
+    if (s->simplify && sd__choose_normal(ctx, s->d->D, s->n, NULL, s->DN, &s->coords) != SD_OK) return ds_fail(s);
     return SD_OK;
 }
 
@@ -774,7 +777,7 @@ static sd_status tau_normal(dstate *s)
         }
     sd__exprs_free(ctx, t, n + 3);
     st = sd_ctx_status(ctx);
-    return st == SD_OK ? sd__choose_normal(ctx, s->d->tau, n, pt, NULL) : st;
+    return st == SD_OK ? sd__choose_normal(ctx, s->d->tau, n, pt, NULL, &s->coords) : st;
 }
 
 /* tau by symbolic Newton-Euler: for an n-joint arm a DAG of O(n) nodes
@@ -787,14 +790,15 @@ static sd_status stage_tau_energies(dstate *s)
     sd_dynamics *d = s->d;
     size_t i;
     if (s->ne) {
-        if (sd__choose_tau(s->m, s->lf, s->n, s->d->tau) != SD_OK) return ds_fail(s);
+        if (sd__choose_tau(s->m, s->lf, s->n, s->d->tau, &s->coords) != SD_OK) return ds_fail(s);
     } else if (assemble_tau(d) != SD_OK) {
         return ds_fail(s);
     }
     for (i = 0; i < s->n; i++) d->tau[i] = sd_expr_add(ctx, d->tau[i], d->D[i]);
     if (s->simplify && tau_normal(s) != SD_OK) return ds_fail(s);
     if (s->simplify) {
-        if (sd__choose_normal(ctx, &s->T, 1, NULL, NULL) != SD_OK || sd__choose_normal(ctx, &s->U, 1, NULL, NULL) != SD_OK)
+        if (sd__choose_normal(ctx, &s->T, 1, NULL, NULL, &s->coords) != SD_OK ||
+            sd__choose_normal(ctx, &s->U, 1, NULL, NULL, &s->coords) != SD_OK)
             return ds_fail(s);
     }
     d->T = s->T;

@@ -39,6 +39,7 @@
 #define MAX_CAND 10 /* C: 6 of the Lagrangian and Newton-Euler, 4 recursive */
 typedef struct cands {
     sd_ctx *ctx;
+    const sd_memo *coords;
     size_t count, nc, best;
     sd_expr **v[MAX_CAND];
     size_t cost[MAX_CAND];
@@ -59,7 +60,7 @@ static size_t ops_cost(cands *cs, sd_expr *const *v, size_t limit)
     size_t k;
     if (!cs->dag) {
         int over;
-        sd_status st = sd__count_ops_below(cs->ctx, cs->count, v, 0, limit, &oc, &over);
+        sd_status st = sd__count_ops_below(cs->ctx, cs->count, v, cs->coords, 0, limit, &oc, &over);
         if (st == SD_OK) return oc.add + oc.mul + oc.div;
         if (st == SD_ENOMEM) return (size_t)-1;
         sd_ctx_clear_error(cs->ctx);
@@ -72,10 +73,11 @@ static size_t ops_cost(cands *cs, sd_expr *const *v, size_t limit)
 }
 
 /* simplify: normal forms of the candidates will be tried (cands_add_normal) */
-static void cands_init(cands *cs, sd_ctx *ctx, size_t count, int simplify)
+static void cands_init(cands *cs, sd_ctx *ctx, size_t count, int simplify, const sd_memo *coords)
 {
     memset(cs, 0, sizeof *cs);
     cs->ctx = ctx;
+    cs->coords = coords;
     cs->count = count;
     cs->exact_below = simplify ? NORMAL_MAX_OPS * count + 1 : 0;
 }
@@ -289,7 +291,7 @@ static void tri_put(size_t n, sd_expr *const *tri, sd_expr **M)
 #define ALT_MAX_RATIO 2
 
 sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne, int rec,
-                              sd_expr **alt, sd_expr **nf)
+                              sd_expr **alt, sd_expr **nf, const sd_memo *coords)
 {
     sd_ctx *ctx = m->ctx;
     size_t n = d->n, nt = n * (n + 1) / 2, i, j, e;
@@ -297,7 +299,7 @@ sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplif
     sd_expr **v, **tacc = sd__exprs_new(ctx, n);
     sd_model *rg = sd__regrouped(lf, 0); /* never larger than lf's M on the robots measured */
     cands cs;
-    cands_init(&cs, ctx, nt, simplify);
+    cands_init(&cs, ctx, nt, simplify, coords);
     cs.ratio = ALT_MAX_RATIO;
     if (!tacc) return sd_ctx_status(ctx);
     if ((v = cands_new(&cs)) != NULL) {
@@ -353,7 +355,8 @@ sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplif
  * (the Panda's M needs ~15000). */
 #define CHR_BUDGET 1000000
 sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne,
-                                 int rec, sd_expr *half, sd_expr *const *altM, sd_expr **nf)
+                                 int rec, sd_expr *half, sd_expr *const *altM, sd_expr **nf,
+                                 const sd_memo *coords)
 {
     sd_ctx *ctx = m->ctx;
     size_t n = d->n, nn = n * n, i, j, msize;
@@ -362,7 +365,7 @@ sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int sim
     sd_model *rg = sd__regrouped(lf, 0); /* as in choose_mass */
     cands cs;
     if (ne && sd__rnea(m, SD__RNEA_VEL, d->V) != SD_OK) return sd_ctx_status(ctx);
-    cands_init(&cs, ctx, nn, simplify);
+    cands_init(&cs, ctx, nn, simplify, coords);
     if (ne && (v = cands_new(&cs)) != NULL) {
         for (i = 0; i < n; i++)
             for (j = 0; j < n; j++)
@@ -408,11 +411,12 @@ sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int sim
 }
 
 /* The smaller of v and its normal form, in place. */
-sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd_expr *const *proxy, sd_expr **nf)
+sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd_expr *const *proxy, sd_expr **nf,
+                            const sd_memo *coords)
 {
     cands cs;
     sd_expr **c;
-    cands_init(&cs, ctx, count, 1);
+    cands_init(&cs, ctx, count, 1, coords);
     if ((c = cands_new(&cs)) != NULL) {
         memcpy(c, v, count * sizeof *v);
         cands_done(&cs);
@@ -426,13 +430,14 @@ sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd_expr *con
 
 /* G: dU/dq (in d->G on entry) and the Newton-Euler tau of gravity and
  * potential terms alone, and their normal forms. */
-sd_status sd__choose_gravity(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne, sd_expr **nf)
+sd_status sd__choose_gravity(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne, sd_expr **nf,
+                             const sd_memo *coords)
 {
     sd_ctx *ctx = m->ctx;
     size_t n = d->n;
     sd_expr **v;
     cands cs;
-    cands_init(&cs, ctx, n, simplify);
+    cands_init(&cs, ctx, n, simplify, coords);
     if ((v = cands_new(&cs)) != NULL) {
         memcpy(v, d->G, n * sizeof *v);
         cands_done(&cs);
@@ -455,23 +460,25 @@ sd_status sd__choose_gravity(sd_model *m, sd_model *lf, sd_dynamics *d, int simp
 
 /* The Newton-Euler tau of the model as it is and on frames along its axes,
  * the cheaper one in d->tau. */
-sd_status sd__choose_tau(sd_model *m, sd_model *lf, size_t n, sd_expr **tau)
+sd_status sd__choose_tau(sd_model *m, sd_model *lf, size_t n, sd_expr **tau, const sd_memo *coords)
 {
     unsigned all = SD__RNEA_STATIC | SD__RNEA_VEL | SD__RNEA_ACC;
     sd_expr **v;
     cands cs;
     if (!lf) return sd__rnea(m, all, tau);
-    cands_init(&cs, m->ctx, n, 0);
+    cands_init(&cs, m->ctx, n, 0, coords);
     if ((v = cands_new(&cs)) != NULL && sd__rnea(m, all, v) == SD_OK) cands_done(&cs);
     if ((v = cands_new(&cs)) != NULL && sd__rnea(lf, all, v) == SD_OK) cands_done(&cs);
     /* The moments form carries the line frames' rounded constants into
      * every product of U: where a torque cancels to a small value (the
-     * iiwa at rest near q3 = pi: 7.5e-15 on 6e-3) that shows at 1e-12
-     * relative, so it is taken only for a saving of more than 1/32. */
+     * iiwa at rest near q3 = pi: 7.5e-15 on 6e-3, before the line frames'
+     * offsets were exact in long double) that shows at 1e-12 relative, so
+     * it is taken only for a saving of more than 1/64 (the iiwa's 19 of
+     * 739, counted at the header's price of the angle offsets). */
     if (cs.nc > 0) {
         size_t prev = cs.best, prev_cost = cs.cost[cs.best];
         if ((v = cands_new(&cs)) != NULL && sd__rnea_moments(lf, all, v) == SD_OK) cands_done(&cs);
-        if (cs.best != prev && prev_cost < SIZE_MAX / 32 && cs.cost[cs.best] * 32 > prev_cost * 31) cs.best = prev;
+        if (cs.best != prev && prev_cost < SIZE_MAX / 64 && cs.cost[cs.best] * 64 > prev_cost * 63) cs.best = prev;
     }
     if (sd_ctx_status(m->ctx) == SD_OK && cs.nc > 0) memcpy(tau, cands_best(&cs), n * sizeof *v);
     cands_free(&cs);

@@ -7,6 +7,7 @@
 #ifndef SYMDYN_LAGRANGE_FORMS_H
 #define SYMDYN_LAGRANGE_FORMS_H
 
+#include "expr/ptrmap.h"
 #include "lagrange/model_internal.h"
 
 #include <string.h>
@@ -36,7 +37,9 @@ static inline void sd__exprs_free(sd_ctx *ctx, sd_expr **v, size_t n)
     if (v) sd_ctx_dealloc(ctx, v, (n ? n : 1) * sizeof(sd_expr *));
 }
 
-/* Each sd__choose_* with an nf (NULL: not wanted) leaves there the
+/* Each sd__choose_* counts with coords, the coordinates' map of
+ * sd__coords_memo (src/lower), so that a form is charged what the header
+ * spends on its angle offsets.  Each sd__choose_* with an nf (NULL: not wanted) leaves there the
  * quantity's normal form where one was computed whole, else nf[0] NULL:
  * the quantities made of it take their normal form from it (proxy). */
 
@@ -44,18 +47,21 @@ static inline void sd__exprs_free(sd_ctx *ctx, sd_expr **v, size_t n)
  * lf: m on frames along its axes or NULL; *alt: the runner-up form where
  * its Christoffel C may still win (n x n), else NULL; nf n x n. */
 sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne, int rec,
-                          sd_expr **alt, sd_expr **nf);
+                          sd_expr **alt, sd_expr **nf, const sd_memo *coords);
 /* d->C and d->V (= C qd) from the cheapest form of C; altM from
  * sd__choose_mass; half the expression 1/2. */
 sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne,
-                              int rec, sd_expr *half, sd_expr *const *altM, sd_expr **nf);
+                              int rec, sd_expr *half, sd_expr *const *altM, sd_expr **nf,
+                              const sd_memo *coords);
 /* v[0..count) replaced by its normal form where that is cheaper; proxy
  * (or NULL): the same quantity made of whole normal forms, whose normal
  * form is the cheaper to compute. */
-sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd_expr *const *proxy, sd_expr **nf);
+sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd_expr *const *proxy, sd_expr **nf,
+                            const sd_memo *coords);
 /* d->G (dU/dq on entry) as the cheapest of its forms. */
-sd_status sd__choose_gravity(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne, sd_expr **nf);
+sd_status sd__choose_gravity(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne, sd_expr **nf,
+                             const sd_memo *coords);
 /* tau[0..n): the Newton-Euler tau of m, or of lf where that is cheaper. */
-sd_status sd__choose_tau(sd_model *m, sd_model *lf, size_t n, sd_expr **tau);
+sd_status sd__choose_tau(sd_model *m, sd_model *lf, size_t n, sd_expr **tau, const sd_memo *coords);
 
 #endif

@@ -26,9 +26,35 @@ int sd__sincos_first(unsigned char seen[SINCOS_SEEN_BYTES], int j)
     return 1;
 }
 
+/* Charges live node id to c: the header's cost model, one for the liveness
+ * of prog_analyse and the early stop of count_once.  Through the kernel,
+ * sin and cos of one coordinate are one call, the first of them met (seen)
+ * charged; 1 if id is that call. */
+static int charge(const ir *r, int id, unsigned char seen[SINCOS_SEEN_BYTES], sd_op_counts *c)
+{
+    switch (r->nd[id].op) {
+    case OP_ADD:
+    case OP_SUB: c->add++; break;
+    case OP_MUL: c->mul++; break;
+    case OP_DIV: c->div++; break;
+    case OP_CALL:
+        if (!r->libm_trig && sd__ir_is_trig_of_q(r, id)) {
+            if (!sd__sincos_first(seen, r->nd[r->nd[id].a].vi)) return 0;
+            c->call++;
+            return 1;
+        }
+        c->call++;
+        break;
+    case OP_POW: c->call++; break;
+    default: break;
+    }
+    return 0;
+}
+
 int sd__prog_analyse(ir *r, const outs *os, prog *p, sd_op_counts *ops)
 {
     size_t i, n = r->n ? r->n : 1;
+    unsigned char seen[SINCOS_SEEN_BYTES];
     memset(p, 0, sizeof *p);
     p->n = n;
     p->live = sd_ctx_alloc(r->ctx, n);
@@ -47,6 +73,7 @@ int sd__prog_analyse(ir *r, const outs *os, prog *p, sd_op_counts *ops)
     memset(p->uses, 0, n * sizeof(int));
     memset(p->outuses, 0, n * sizeof(int));
     memset(p->tnum, 0xff, n * sizeof(int));
+    memset(seen, 0, sizeof seen);
     for (i = 0; i < os->n; i++) {
         int v = os->o[i].val;
         if (v >= 0) {
@@ -72,25 +99,7 @@ int sd__prog_analyse(ir *r, const outs *os, prog *p, sd_op_counts *ops)
                 p->uses[k->b]++;
             }
         }
-        switch (k->op) {
-        case OP_ADD:
-        case OP_SUB: ops->add++; break;
-        case OP_MUL: ops->mul++; break;
-        case OP_DIV: ops->div++; break;
-        case OP_CALL:
-        case OP_POW: ops->call++; break;
-        default: break;
-        }
-    }
-    /* through the kernel, sin and cos of one coordinate are one call */
-    if (!r->libm_trig) {
-        unsigned char seen[SINCOS_SEEN_BYTES];
-        memset(seen, 0, sizeof seen);
-        for (i = 0; i < r->n; i++) {
-            if (!p->live[i] || !sd__ir_is_trig_of_q(r, (int)i)) continue;
-            if (sd__sincos_first(seen, r->nd[r->nd[i].a].vi)) p->nsincos++;
-            else ops->call--;
-        }
+        p->nsincos += (size_t)charge(r, (int)i, seen, ops);
     }
     return 0;
 }
@@ -128,7 +137,8 @@ int sd__outs_add(ir *r, outs *os, const char *arr, size_t idx, int val, size_t c
 /* Operations of the live nodes reachable from id not yet marked (the
  * liveness of prog_analyse, built up root by root: a lower bound of the
  * final counts that only grows).  Explicit stack, no recursion. */
-static int mark_live(ir *r, unsigned char *live, int **stack, size_t *scap, int id, sd_op_counts *c)
+static int mark_live(ir *r, unsigned char *live, unsigned char seen[SINCOS_SEEN_BYTES], int **stack,
+                     size_t *scap, int id, sd_op_counts *c)
 {
     size_t sp = 0;
     if (id < 0 || live[id]) return 0;
@@ -136,17 +146,10 @@ static int mark_live(ir *r, unsigned char *live, int **stack, size_t *scap, int 
     if (*scap == 0 && sd__ir_grow(r, (void **)stack, scap, sizeof **stack, 256)) return -1;
     (*stack)[sp++] = id;
     while (sp) {
-        const irn *k = &r->nd[(*stack)[--sp]];
+        int at = (*stack)[--sp];
+        const irn *k = &r->nd[at];
         int kids[2], nk = 0, j;
-        switch (k->op) {
-        case OP_ADD:
-        case OP_SUB: c->add++; break;
-        case OP_MUL: c->mul++; break;
-        case OP_DIV: c->div++; break;
-        case OP_CALL:
-        case OP_POW: c->call++; break;
-        default: break;
-        }
+        charge(r, at, seen, c);
         if (k->op >= OP_ADD) {
             if (k->a >= 0) kids[nk++] = k->a;
             if (k->b >= 0 && k->op != OP_NEG && k->op != OP_CALL) kids[nk++] = k->b;
@@ -165,21 +168,22 @@ static int mark_live(ir *r, unsigned char *live, int **stack, size_t *scap, int 
  * with prelower.  Stops (returns 1, *out a lower bound) once the live
  * operations of the roots lowered so far reach climit (adds + muls + divs)
  * or wlimit (op_cost); 0 when done (*out exact), -1 on error. */
-static int count_once(sd_ctx *ctx, int fl, size_t n, sd_expr *const *roots, int pre, size_t climit,
-                      double wlimit, sd_op_counts *out)
+static int count_once(sd_ctx *ctx, const sd_memo *syms, int fl, size_t n, sd_expr *const *roots, int pre,
+                      size_t climit, double wlimit, sd_op_counts *out)
 {
     ir r;
     outs os;
     prog p;
     rootlist rs;
     size_t i, lcap = 0, scap = 0;
-    unsigned char *live = NULL;
+    unsigned char *live = NULL, seen[SINCOS_SEEN_BYTES];
     int *stack = NULL;
     int rc = 0;
     sd_op_counts part;
     memset(&os, 0, sizeof os);
     memset(&part, 0, sizeof part);
-    sd__ir_init(&r, ctx, NULL, fl, 0, (1 << V_NCLASS) - 1);
+    memset(seen, 0, sizeof seen);
+    sd__ir_init(&r, ctx, syms, fl, 0, (1 << V_NCLASS) - 1);
     r.anysym = 1;
     rs.e = (sd_expr **)roots;
     rs.n = rs.cap = n;
@@ -193,7 +197,7 @@ static int count_once(sd_ctx *ctx, int fl, size_t n, sd_expr *const *roots, int 
             if (sd__ir_grow(&r, (void **)&live, &lcap, 1, r.cap)) break;
             memset(live + old, 0, lcap - old);
         }
-        if (mark_live(&r, live, &stack, &scap, v, &part)) break;
+        if (mark_live(&r, live, seen, &stack, &scap, v, &part)) break;
         if (part.add + part.mul + part.div >= climit || sd__op_cost(&part) >= wlimit) {
             rc = 1;
             *out = part;
@@ -216,8 +220,17 @@ static int count_once(sd_ctx *ctx, int fl, size_t n, sd_expr *const *roots, int 
  * plain order on a tie) kept.  The prelower order stops as soon as it cannot
  * be cheaper than the plain one; with a limit both stop once they reach it
  * (the result is then >= limit whichever would have been kept). */
-sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, int use_float,
-                              size_t limit, sd_op_counts *out, int *over)
+int sd__coords_memo(sd_ctx *ctx, sd_memo *map, size_t n, sd_expr *const *q)
+{
+    size_t i;
+    sd__memo_init(map);
+    for (i = 0; i < n; i++)
+        if (sd__memo_put_int(ctx, map, q[i], V_Q << 24 | (int)i)) return -1;
+    return 0;
+}
+
+sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, const sd_memo *syms,
+                              int use_float, size_t limit, sd_op_counts *out, int *over)
 {
     sd_op_counts a, b;
     int ra, rb = 0;
@@ -227,16 +240,16 @@ sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, int 
     memset(&a, 0, sizeof a);
     memset(&b, 0, sizeof b);
     *over = 0;
-    ra = count_once(ctx, use_float, n, roots, 0, limit, HUGE_VAL, &a);
+    ra = count_once(ctx, syms, use_float, n, roots, 0, limit, HUGE_VAL, &a);
     if (ra == 0) {
         /* b is kept only if sd__op_cost(b) < sd__op_cost(a) */
-        rb = count_once(ctx, use_float, n, roots, 1, SIZE_MAX, sd__op_cost(&a), &b);
+        rb = count_once(ctx, syms, use_float, n, roots, 1, SIZE_MAX, sd__op_cost(&a), &b);
         if (rb == 1) b = a, rb = 2; /* b cannot win */
     } else if (ra == 1) {
-        rb = count_once(ctx, use_float, n, roots, 1, limit, HUGE_VAL, &b);
+        rb = count_once(ctx, syms, use_float, n, roots, 1, limit, HUGE_VAL, &b);
         /* a >= limit; b too, or b exact: then a (>= its partial) decides */
         if (rb == 0 && !(sd__op_cost(&b) < sd__op_cost(&a)))
-            ra = count_once(ctx, use_float, n, roots, 0, SIZE_MAX, HUGE_VAL, &a);
+            ra = count_once(ctx, syms, use_float, n, roots, 0, SIZE_MAX, HUGE_VAL, &a);
     }
     if (ra < 0 || rb < 0) return sd_ctx_status(ctx) ? sd_ctx_status(ctx) : SD_EINVAL;
     if (ra == 1 && rb == 1) {

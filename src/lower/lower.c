@@ -425,7 +425,8 @@ sv sd__lower(ir *r, sd_expr *e)
         int code;
         if (r->anysym && !sym_code(r, e, &code)) {
             if (!sd__memo_get_int(&r->extra, e, &code)) {
-                code = V_P << 24 | (int)r->extra.count;
+                /* past the indices of syms' parameters, so that no two symbols share one */
+                code = V_P << 24 | (int)((r->syms ? r->syms->count : 0) + r->extra.count);
                 if (sd__memo_put_int(r->ctx, &r->extra, e, code)) sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
             }
             if (!r->failed) res = sd__sv_make(sd__ir_var(r, code >> 24, code & 0xffffff), 0);

@@ -197,15 +197,24 @@ void sd__prog_free(sd_ctx *ctx, prog *p);
  * operations, a call 8). */
 double sd__op_cost(const sd_op_counts *o);
 
+/* The coordinates q[0..n) as the lowering knows them (symbol -> V_Q << 24 |
+ * index) into map, which the caller frees (sd__memo_free); -1 on out of
+ * memory (status set). */
+int sd__coords_memo(sd_ctx *ctx, sd_memo *map, size_t n, sd_expr *const *q);
+
 /* Operations of the generated code evaluating these roots together (every
  * symbol an input, NULL roots zeros): the cheaper of the two lowering orders
- * the generator tries.  May stop early once the result is known to be at
+ * the generator tries.  syms (NULL: none): the symbols whose class the
+ * lowering must know (sd__coords_memo, or a generator's own map): sin and
+ * cos of a coordinate plus a constant are then charged what the header's
+ * sincos kernel spends on them (lower_trig_offset), not one addition and a
+ * call as for an input of a math call.  May stop early once the result is known to be at
  * least `limit` operations (adds + muls + divs): then *over = 1 and *out
  * holds counts whose adds + muls + divs are >= limit (a lower bound of the
  * real figures).  Otherwise *over = 0 and *out is exact.  limit = SIZE_MAX
  * never stops early.  use_float: the target precision, which decides how
  * integer powers beyond the exact literals are split (expr/intpow.h). */
-sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, int use_float,
-                              size_t limit, sd_op_counts *out, int *over);
+sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, const sd_memo *syms,
+                              int use_float, size_t limit, sd_op_counts *out, int *over);
 
 #endif
