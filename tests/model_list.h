@@ -11,6 +11,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "symdyn/symdyn.h"
+
 #define MODEL_LIST_MAX 128
 
 static int model_list_cmp(const void *a, const void *b)
@@ -41,6 +43,25 @@ static size_t model_list(char *names[MODEL_LIST_MAX])
     }
     qsort(names, nn, sizeof *names, model_list_cmp);
     return nn;
+}
+
+/* fn(name, m, arg) for every model of the list that loads, each in a
+ * fresh context; returns how many loaded (one that does not is the
+ * caller's to count: some tests skip models). */
+typedef void model_list_fn(const char *name, sd_model *m, void *arg);
+static inline size_t model_list_each(model_list_fn *fn, void *arg)
+{
+    char *names[MODEL_LIST_MAX];
+    size_t nm = model_list(names), k, loaded = 0;
+    for (k = 0; k < nm; k++) {
+        sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+        sd_model *m = ctx ? sd_model_load(ctx, names[k]) : NULL;
+        if (m) fn(names[k], m, arg), loaded++;
+        sd_model_free(m);
+        sd_ctx_free(ctx);
+        free(names[k]);
+    }
+    return loaded;
 }
 
 #endif

@@ -71,17 +71,33 @@ TEST(edge_cases)
     sd_ctx_free(ctx);
 }
 
+/* The model at path, derived (NULL after a failed check). */
+static sd_dynamics *load_derived(sd_ctx *ctx, const char *path, sd_model **m)
+{
+    sd_dynamics *d;
+    *m = sd_model_load(ctx, path);
+    d = *m ? sd_model_derive(*m, NULL) : NULL;
+    CHECK_MSG(d != NULL, "%s: %s", path, sd_ctx_errmsg(ctx));
+    return d;
+}
+
 /* count_ops on a model's gravity vector is what sd_codegen_stats reports
- * for the gravity function when no compact form competes. */
+ * for the gravity function when no compact form competes.  And the
+ * derivation's count of a form (sd__count_ops_below with the coordinates,
+ * forms.c) is the header's: on the iiwa's line frames every joint is
+ * Rz(q + theta0), whose sine and cosine the header takes from the kernel
+ * by the addition theorem; without the coordinates the count sees one
+ * addition each, fewer operations than the header has. */
 TEST(matches_stats)
 {
     sd_ctx *ctx = sd_ctx_new(NULL, NULL);
-    sd_model *m = sd_model_load(ctx, "examples/robots/puma560.sdm");
-    sd_dynamics *d = m ? sd_model_derive(m, NULL) : NULL;
-    CHECK_MSG(d != NULL, "%s", sd_ctx_errmsg(ctx));
+    sd_model *m;
+    sd_dynamics *d = load_derived(ctx, "examples/robots/puma560.sdm", &m);
+    sd_function_stats st[SD_CODEGEN_NFUNCS];
+    sd_op_counts o, without;
+    sd_memo coords;
+    int over;
     if (d) {
-        sd_function_stats st[SD_CODEGEN_NFUNCS];
-        sd_op_counts o;
         CHECK_EQ_INT(sd_codegen_stats(d, NULL, st), SD_OK);
         CHECK_EQ_INT(sd_codegen_count_ops(ctx, d->n, d->G, NULL, &o), SD_OK);
         CHECK(total(&o) >= total(&st[2].ops));
@@ -93,31 +109,13 @@ TEST(matches_stats)
         sd_dynamics_free(d);
     }
     sd_model_free(m);
-    sd_ctx_free(ctx);
-}
-
-/* The derivation's count of a form (sd__count_ops_below with the
- * coordinates, forms.c) is the header's: on the iiwa's line frames every
- * joint is Rz(q + theta0), whose sine and cosine the header takes from the
- * kernel by the addition theorem.  Without the coordinates the count saw
- * one addition each, fewer operations than the header has. */
-TEST(derivation_counts_offsets_as_header)
-{
-    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
-    sd_model *m = sd_model_load(ctx, "examples/robots/kuka_iiwa.urdf");
-    sd_dynamics *d = m ? sd_model_derive(m, NULL) : NULL;
-    CHECK_MSG(d != NULL, "%s", sd_ctx_errmsg(ctx));
-    if (d) {
-        sd_function_stats st[SD_CODEGEN_NFUNCS];
-        sd_op_counts with, without;
-        sd_memo coords;
-        int over;
+    if ((d = load_derived(ctx, "examples/robots/kuka_iiwa.urdf", &m)) != NULL) {
         CHECK_EQ_INT(sd_codegen_stats(d, NULL, st), SD_OK);
         CHECK_EQ_INT(sd__coords_memo(ctx, &coords, d->n, d->q), 0);
-        CHECK_EQ_INT(sd__count_ops_below(ctx, d->n, d->tau, &coords, 0, SIZE_MAX, &with, &over), SD_OK);
+        CHECK_EQ_INT(sd__count_ops_below(ctx, d->n, d->tau, &coords, 0, SIZE_MAX, &o, &over), SD_OK);
         CHECK_EQ_INT(sd__count_ops_below(ctx, d->n, d->tau, NULL, 0, SIZE_MAX, &without, &over), SD_OK);
-        if (!d->tau_compact) CHECK_EQ_INT(total(&with), total(&st[4].ops));
-        CHECK(total(&without) < total(&with));
+        if (!d->tau_compact) CHECK_EQ_INT(total(&o), total(&st[4].ops));
+        CHECK(total(&without) < total(&o));
         sd__memo_free(ctx, &coords);
         sd_dynamics_free(d);
     }
@@ -128,10 +126,10 @@ TEST(derivation_counts_offsets_as_header)
 /* A joint angle with a constant offset, as line frames and URDF exports
  * make them: sin(q + c) and cos(q + c) are the kernel's one call on q and
  * the addition theorem (lower.c), 3 operations, never math calls of their
- * own; with libm one call of q + c.  The derivation
- * counts the kernel's price, so on this pendulum it takes G's normal form,
- * a cos q - b sin q: 3 operations against 4 for m g l cos(q + c), the form
- * whose header is checked with libm, the derivation without simplification. */
+ * own; with libm one call of q + c.  The derivation counts the kernel's
+ * price, so on this pendulum it takes G's normal form a cos q - b sin q
+ * (3 operations against 4 for m g l cos(q + c)); the form with the offset,
+ * whose libm header is checked, is the derivation's without simplification. */
 TEST(angle_offset_through_kernel)
 {
     static const char text[] = "model offset\ncoord q revolute\ngravity 0, -9.81, 0\n"
@@ -175,7 +173,6 @@ int main(void)
     RUN(subsets_reused);
     RUN(edge_cases);
     RUN(matches_stats);
-    RUN(derivation_counts_offsets_as_header);
     RUN(angle_offset_through_kernel);
     return TEST_REPORT();
 }

@@ -330,7 +330,9 @@ TEST(chain_latex)
         CHECK(strstr(t, "M(q) = \\begin{bmatrix}\n  M_{11} & M_{12}") != NULL);
         CHECK(strstr(t, "\\tau_{1} &= M_{11} \\ddot{q}_{1} + M_{12} \\ddot{q}_{2}") != NULL);
         CHECK(strstr(t, "M_{21}") == NULL); /* symmetric: the upper triangle's names */
-        CHECK(strstr(t, " + G_{1}") != NULL);
+        CHECK(strstr(t, " + G_{2}") != NULL);
+        /* q1 turns about gravity: its G is an exact 0, not an entry named */
+        CHECK(strstr(t, "G_{1}") == NULL);
         CHECK(strlen(t) > 12 && strcmp(t + strlen(t) - 15, "\\end{document}\n") == 0);
         CHECK_MSG(strlen(t) < 200000, "%zu bytes", strlen(t));
     }

@@ -429,7 +429,8 @@ sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd_expr *con
 }
 
 /* G: dU/dq (in d->G on entry) and the Newton-Euler tau of gravity and
- * potential terms alone, and their normal forms. */
+ * potential terms alone, their normal forms, and the static forces of the
+ * subtrees (statics.c). */
 sd_status sd__choose_gravity(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne, sd_expr **nf,
                              const sd_memo *coords)
 {
@@ -452,6 +453,10 @@ sd_status sd__choose_gravity(sd_model *m, sd_model *lf, sd_dynamics *d, int simp
      * 1000, not 1137 to 1152) likewise, 1.1e-14 on 0.0095 at rest. */
     if (simplify) cands_add_normal(&cs, 0);
     if (simplify) cands_add_normal(&cs, 1);
+    /* the static forces from the subtrees' masses and first moments, last:
+     * a tie keeps the forms above */
+    if (ne && (v = cands_new(&cs)) != NULL && sd__statics(m, v) == SD_OK) cands_done(&cs);
+    if (lf && (v = cands_new(&cs)) != NULL && sd__statics(lf, v) == SD_OK) cands_done(&cs);
     if (sd_ctx_status(ctx) == SD_OK && cs.nc > 0) memcpy(d->G, cands_best(&cs), n * sizeof *d->G);
     cands_whole(&cs, nf);
     cands_free(&cs);

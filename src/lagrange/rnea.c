@@ -354,6 +354,20 @@ done:
     return sd_ctx_status(ctx);
 }
 
+sd_status sd__rnea_others(sd_model *m, unsigned parts, sd_expr **tau)
+{
+    rctx r;
+    sd_expr **dth;
+    r.m = m, r.ctx = m->ctx, r.parts = parts, r.moments = 0, r.n = m->coords.n;
+    r.zero = sd_expr_int(m->ctx, 0);
+    dth = sd_ctx_alloc(m->ctx, (r.n ? r.n : 1) * sizeof *dth);
+    if (!dth || !r.zero)
+        return sd_ctx_status(m->ctx) != SD_OK ? sd_ctx_status(m->ctx) : sd_ctx_error(m->ctx, SD_ENOMEM, "out of memory");
+    other_terms(&r, tau, dth);
+    sd_ctx_dealloc(m->ctx, dth, (r.n ? r.n : 1) * sizeof *dth);
+    return sd_ctx_status(m->ctx);
+}
+
 sd_status sd__rnea(sd_model *m, unsigned parts, sd_expr **tau) { return rnea_run(m, parts, 0, tau); }
 
 sd_status sd__rnea_moments(sd_model *m, unsigned parts, sd_expr **tau) { return rnea_run(m, parts, 1, tau); }

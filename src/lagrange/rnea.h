@@ -23,6 +23,13 @@ sd_status sd__rnea(sd_model *m, unsigned parts, sd_expr **tau);
  * U = [dw/dt]x + [w]x^2: cheaper where bodies are numbers (rnea.c). */
 sd_status sd__rnea_moments(sd_model *m, unsigned parts, sd_expr **tau);
 
+/* tau[j] += the requested parts of the model's point masses, potential
+ * terms, motors and extra kinetic terms: what is not a body on a frame. */
+sd_status sd__rnea_others(sd_model *m, unsigned parts, sd_expr **tau);
+/* statics.c: tau[0..n) = G of model m from the subtrees' masses and first
+ * moments (the static forces of the Newton-Euler backward pass alone). */
+sd_status sd__statics(sd_model *m, sd_expr **tau);
+
 /* composite.c: 1 if every transform amount of m is a constant or c q_k +
  * const (c free of coordinates) and m has no point masses or extra kinetic
  * terms (with ne_applies of derive.c: what the
