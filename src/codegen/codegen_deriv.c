@@ -125,7 +125,9 @@ static size_t pair_cost(const gen *g, size_t nn, sd_expr **roots)
 {
     sd_op_counts c;
     int over;
-    if (sd__count_ops_below(g->ctx, 2 * nn, roots, NULL, g->fl, SIZE_MAX, &c, &over) != SD_OK)
+    /* the header's price of the angle offsets, as the derivation counts them */
+    const sd_memo *syms = g->libm_trig ? NULL : &g->syms;
+    if (sd__count_ops_below(g->ctx, 2 * nn, roots, syms, g->fl, SIZE_MAX, &c, &over) != SD_OK)
         return (size_t)-1;
     return c.add + c.mul + c.div;
 }
