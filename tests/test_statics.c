@@ -10,6 +10,7 @@
 #include <math.h>
 #include <stdint.h>
 
+#include "fixture.h"
 #include "gen_robot_each.h"
 #include "lagrange/rnea.h"
 #include "model_list.h"
@@ -25,6 +26,7 @@ static uint64_t rng = 0x9E3779B97F4A7C15ull;
 static void check_symbolic(const char *name, sd_model *m, void *arg)
 {
     sd_ctx *ctx = sd_model_ctx(m);
+    if (!m) return;
     size_t n = sd_model_ncoords(m), i;
     sd_dynamics *d = n <= 3 ? sd_model_derive(m, NULL) : NULL;
     sd_expr **g = calloc(n ? n : 1, sizeof *g);
@@ -42,6 +44,22 @@ TEST(statics_symbolic_examples)
     size_t covered = 0;
     model_list_each(check_symbolic, &covered);
     CHECK(covered >= 10);
+}
+
+/* A coordinate driving two transforms, one scaled, a prismatic joint, a
+ * point mass and a spring: every path of the statics, symbolically. */
+static const char coupled[] =
+    "model coupled\ncoord a revolute\ncoord b prismatic\nparam m1 m2 mp k l g\ngravity 0, -g, -g/3\n"
+    "frame f1 parent world : rotz(2*a + 1) transx(l)\nframe f2 parent f1 : transz(b) roty(a - b) transx(l) rotx(-a)\n"
+    "body b1 frame f1 mass m1 com l/2, 0, 1/5\nbody b2 frame f2 mass m2 com l, 1/3, 0 inertia 1, 2, 3, 1/5, 0, 1/7\n"
+    "point p mass mp at l*cos(a), b, 0\npotential 1/2*k*b^2\n";
+
+TEST(statics_coupled_coordinates)
+{
+    test_fixture f;
+    CHECK(test_fixture_open(&f, "coupled.sdm", coupled, 0));
+    if (f.m) check_symbolic("coupled.sdm", f.m, &(size_t){0});
+    test_fixture_close(&f);
 }
 
 static double scale_of(const double *v, size_t n)
@@ -130,6 +148,7 @@ TEST(statics_numeric_generated)
 int main(void)
 {
     RUN(statics_symbolic_examples);
+    RUN(statics_coupled_coordinates);
     RUN(statics_numeric_robots);
     RUN(statics_numeric_generated);
     return TEST_REPORT();
