@@ -309,8 +309,9 @@ sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplif
             for (j = 0; j <= i; j++) v[e++] = sd_expr_diff(ctx, tacc[i], d->qdd[j]);
         cands_done(&cs);
     }
-    if (simplify) cands_add_normal(&cs, 0);
-    if (simplify) cands_add_normal(&cs, 1);
+    /* the Newton-Euler form first where it is the smaller: chain5-rl's M
+     * took 0.7 ms to expand from it, 21 ms from the Jacobians */
+    if (simplify) cands_add_normals(&cs);
     for (plane = 0; plane < 2; plane++) {
         if (rec && (v = cands_new(&cs)) != NULL) {
             sd_expr **full = sd__exprs_new(ctx, n * n);
