@@ -727,7 +727,7 @@ static sd_status stage_coriolis(dstate *s)
             pv[i] = sd_expr_add_n(ctx, n, t);
         }
     }
-    if (sd_ctx_status(ctx) != SD_OK || sd__choose_normal(ctx, s->d->V, n, pv, s->VN) != SD_OK) {
+    if (sd_ctx_status(ctx) != SD_OK || sd__choose_normal(ctx, s->d->V, n, pv, 0, s->VN) != SD_OK) {
         sd__exprs_free(ctx, pv, n);
         return ds_fail(s);
     }
@@ -753,28 +753,33 @@ static sd_status stage_dissipation(dstate *s)
     }
     for (i = 0; i < s->n; i++) s->d->D[i] = sd_expr_diff(ctx, Rt, s->d->qd[i]);
     s->Rt = Rt;
-    if (s->simplify && sd__choose_normal(ctx, s->d->D, s->n, NULL, s->DN) != SD_OK) return ds_fail(s);
+    if (s->simplify && sd__choose_normal(ctx, s->d->D, s->n, NULL, 0, s->DN) != SD_OK) return ds_fail(s);
     return SD_OK;
 }
 
 /* The normal form of tau where it pays, by way of M qdd + V + G + D where
- * all four have whole normal forms (forms.c, cands_proxy). */
+ * all four have whole normal forms (forms.c, cands_proxy); its terms are
+ * theirs (the parts have no monomial in common but where a dissipation
+ * term is quadratic in the velocities: then fewer). */
 static sd_status tau_normal(dstate *s)
 {
     sd_ctx *ctx = s->ctx;
-    size_t n = s->n, i, j;
+    size_t n = s->n, i, j, terms = 0;
     sd_expr **t = sd__exprs_new(ctx, n + 3), **pt = NULL;
     sd_status st;
     if (!t) return ds_fail(s);
-    if (s->MN[0] && s->VN[0] && s->GN[0] && s->DN[0] && (pt = s->proxy) != NULL)
+    if (s->MN[0] && s->VN[0] && s->GN[0] && s->DN[0] && (pt = s->proxy) != NULL) {
         for (i = 0; i < n; i++) {
             for (j = 0; j < n; j++) t[j] = sd_expr_mul(ctx, s->MN[i * n + j], s->d->qdd[j]);
             t[n] = s->VN[i], t[n + 1] = s->GN[i], t[n + 2] = s->DN[i];
             pt[i] = sd_expr_add_n(ctx, n + 3, t);
         }
+        terms = sd__normal_terms(n * n, s->MN) + sd__normal_terms(n, s->VN) + sd__normal_terms(n, s->GN) +
+                sd__normal_terms(n, s->DN);
+    }
     sd__exprs_free(ctx, t, n + 3);
     st = sd_ctx_status(ctx);
-    return st == SD_OK ? sd__choose_normal(ctx, s->d->tau, n, pt, NULL) : st;
+    return st == SD_OK ? sd__choose_normal(ctx, s->d->tau, n, pt, terms, NULL) : st;
 }
 
 /* tau by symbolic Newton-Euler: for an n-joint arm a DAG of O(n) nodes
@@ -794,7 +799,7 @@ static sd_status stage_tau_energies(dstate *s)
     for (i = 0; i < s->n; i++) d->tau[i] = sd_expr_add(ctx, d->tau[i], d->D[i]);
     if (s->simplify && tau_normal(s) != SD_OK) return ds_fail(s);
     if (s->simplify) {
-        if (sd__choose_normal(ctx, &s->T, 1, NULL, NULL) != SD_OK || sd__choose_normal(ctx, &s->U, 1, NULL, NULL) != SD_OK)
+        if (sd__choose_normal(ctx, &s->T, 1, NULL, 0, NULL) != SD_OK || sd__choose_normal(ctx, &s->U, 1, NULL, 0, NULL) != SD_OK)
             return ds_fail(s);
     }
     d->T = s->T;

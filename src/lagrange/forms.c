@@ -408,8 +408,26 @@ sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int sim
     return sd_ctx_status(ctx);
 }
 
-/* The smaller of v and its normal form, in place. */
-sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd_expr *const *proxy, sd_expr **nf)
+size_t sd__normal_terms(size_t count, sd_expr *const *e)
+{
+    size_t i, t = 0;
+    for (i = 0; i < count; i++) {
+        if (sd_expr_kind(e[i]) == SD_ADD)
+            t += sd_expr_npairs(e[i]) + !sd_expr_is_zero(sd_expr_coef(e[i]));
+        else
+            t += !sd_expr_is_zero(e[i]);
+    }
+    return t;
+}
+
+/* The smaller of v and its normal form, in place.  A normal form of more
+ * terms than v has operations has never been the smaller (the examples,
+ * the planar chains up to 8 links, the robots: the winners had at most
+ * 0.36 terms per operation of v, chain4-rl's tau 429 terms for 116
+ * operations), and expanding and counting it was 40% of chain4-rl's
+ * derivation: with `terms` (0: unknown) it is not tried. */
+sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd_expr *const *proxy, size_t terms,
+                            sd_expr **nf)
 {
     cands cs;
     sd_expr **c;
@@ -417,7 +435,7 @@ sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd_expr *con
     if ((c = cands_new(&cs)) != NULL) {
         memcpy(c, v, count * sizeof *v);
         cands_done(&cs);
-        if (!cands_proxy(&cs, proxy)) cands_add_normal(&cs, 0);
+        if (terms <= cs.cost[0] && !cands_proxy(&cs, proxy)) cands_add_normal(&cs, 0);
     }
     if (sd_ctx_status(ctx) == SD_OK && cs.nc > 0) memcpy(v, cands_best(&cs), count * sizeof *v);
     cands_whole(&cs, nf);

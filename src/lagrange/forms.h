@@ -51,8 +51,12 @@ sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int sim
                               int rec, sd_expr *half, sd_expr *const *altM, sd_expr **nf);
 /* v[0..count) replaced by its normal form where that is cheaper; proxy
  * (or NULL): the same quantity made of whole normal forms, whose normal
- * form is the cheaper to compute. */
-sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd_expr *const *proxy, sd_expr **nf);
+ * form is the cheaper to compute; terms: how many terms that normal form
+ * has (sd__normal_terms of its parts), or 0 where not known. */
+sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd_expr *const *proxy, size_t terms,
+                            sd_expr **nf);
+/* The terms of the normal forms e[0..count) together. */
+size_t sd__normal_terms(size_t count, sd_expr *const *e);
 /* d->G (dU/dq on entry) as the cheapest of its forms. */
 sd_status sd__choose_gravity(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne, sd_expr **nf);
 /* tau[0..n): the Newton-Euler tau of m, or of lf where that is cheaper. */
