@@ -47,7 +47,11 @@ typedef struct cands {
     int dag; /* the generator cannot lower these: compare DAG sizes instead */
     int normal_whole; /* a candidate is its normal form, every entry computed whole */
     size_t whole;     /* which one */
+    int count_wide;   /* normal forms of more than WIDE_TERMS terms per operation are not counted */
 } cands;
+
+/* See cands_add_normal. */
+#define WIDE_TERMS 2
 
 /* Operations of the generated code for v[0..count) together.  Where the
  * generator refuses an expression (its error is not the derivation's:
@@ -78,6 +82,7 @@ static void cands_init(cands *cs, sd_ctx *ctx, size_t count, int simplify)
     cs->ctx = ctx;
     cs->count = count;
     cs->exact_below = simplify ? NORMAL_MAX_OPS * count + 1 : 0;
+    cs->count_wide = 1;
 }
 
 /* A new candidate's storage (NULL on error or when full). */
@@ -118,6 +123,19 @@ static void cands_done(cands *cs)
         if (cs->cost[i] < cs->cost[cs->best] || i == 0) cs->best = i;
 }
 
+/* A normal form of more than WIDE_TERMS terms per operation of the best
+ * form so far loses: on the examples, the planar chains of 2 to 8 links
+ * and the robots the winners had at most 0.9 and no normal form fewer
+ * operations than 0.3 per term, and counting the wide ones was half of
+ * chain6-rl's derivation (C: 3953 terms, 18 ms to count 1360 operations
+ * against 520).  Such a candidate stays uncounted: it is still the whole
+ * normal form that V and tau are made of (cands_whole). */
+static int too_wide(const cands *cs, sd_expr *const *v)
+{
+    return cs->count_wide && sd_ctx_status(cs->ctx) == SD_OK && cs->cost[cs->best] < SIZE_MAX / WIDE_TERMS &&
+           sd__normal_terms(cs->count, v) > WIDE_TERMS * cs->cost[cs->best];
+}
+
 /* Adds the normal form (bounded) of candidate k as a new candidate, unless
  * it changes nothing or k costs more than NORMAL_MAX_OPS operations per
  * entry: expanded entries that large have never been smaller than the DAG
@@ -150,7 +168,7 @@ static void cands_add_normal(cands *cs, size_t k)
         cs->nc--;
         return;
     }
-    cands_done(cs);
+    if (!too_wide(cs, v)) cands_done(cs);
 }
 
 /* The normal forms of candidates 0..nc, smallest DAG first: the smallest
@@ -211,7 +229,7 @@ static int cands_proxy(cands *cs, sd_expr *const *proxy)
         return 0;
     }
     cs->exact_below = 0;
-    cands_done(cs);
+    if (!too_wide(cs, v)) cands_done(cs);
     cs->normal_whole = 1, cs->whole = 1;
     return 1;
 }
@@ -299,6 +317,7 @@ sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplif
     cands cs;
     cands_init(&cs, ctx, nt, simplify);
     cs.ratio = ALT_MAX_RATIO;
+    cs.count_wide = 0; /* its cost decides the runner-up (alt) */
     if (!tacc) return sd_ctx_status(ctx);
     if ((v = cands_new(&cs)) != NULL) {
         tri_get(n, d->M, v);
