@@ -413,6 +413,16 @@ static poly *poly_powi(st *s, const poly *f, int64_t k)
     return st_ok(s) ? r : NULL;
 }
 
+/* p * f, p this conversion's own product so far: in place where both are
+ * one term (sd__poly_mul_mono). */
+static poly *mul_into(st *s, poly *p, const poly *f)
+{
+    int r;
+    if (!p || !f) return NULL;
+    r = sd__poly_mul_mono(s, p, f);
+    return r > 0 ? p : r < 0 ? NULL : sd__poly_mul(s, p, f);
+}
+
 static poly *to_poly_raw(st *s, sd_expr *e)
 {
     size_t i;
@@ -467,7 +477,7 @@ static poly *to_poly_raw(st *s, sd_expr *e)
                 if (f->nt == 1 || !expansion_fits(s, f->nt, x->u.q.num)) {
                     /* a monomial's power, or a sum kept as atom^k */
                     f = pow_poly(s, b, x->u.q.num, 1);
-                    p = sd__poly_mul(s, p, f);
+                    p = mul_into(s, p, f);
                 } else if (x->u.q.num > POW_SEQUENTIAL_MAX) {
                     p = sd__poly_mul(s, p, poly_powi(s, f, x->u.q.num));
                 } else {
@@ -487,7 +497,7 @@ static poly *to_poly_raw(st *s, sd_expr *e)
                 r = sd_expr_pow(s->ctx, bn, x);
                 f = opaque_or_poly(s, r, r != NULL);
             }
-            p = sd__poly_mul(s, p, f);
+            p = mul_into(s, p, f);
         }
         return p;
     }

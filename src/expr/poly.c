@@ -369,6 +369,56 @@ poly *sd__poly_mul(st *s, const poly *a, const poly *b)
     return p;
 }
 
+/* p *= f where both have one term and their product needs none of
+ * sd__add_term's reductions: the product's coefficient, monomial, hash and
+ * work charges are those of sd__poly_mul, but p, a poly of the caller's own,
+ * takes them in place.  Converting a normal form back into a poly multiplies
+ * one factor at a time, and a new poly per factor was a third of the
+ * conversion.  1 when done, 0 when not applicable (nothing changed), -1 on
+ * failure or when the work is spent. */
+int sd__poly_mul_mono(st *s, poly *p, const poly *f)
+{
+    const term *ta, *tb;
+    long len, i;
+    cf c;
+    if (p->nt != 1 || f->nt != 1 || !st_ok(s)) return 0;
+    ta = &p->t[0];
+    tb = &f->t[0];
+    {
+        void *q = st_grow(s, s->tmp1, &s->ctmp1, ta->len + tb->len + 1, sizeof(fac));
+        if (!q) return -1;
+        s->tmp1 = q;
+    }
+    len = sd__mono_mul(s, p->f + ta->off, ta->len, f->f + tb->off, tb->len, s->tmp1);
+    if (len < 0) return -1;
+    for (i = 0; i < len; i++) {
+        const fac *g = &s->tmp1[i];
+        int kind = s->atoms[g->atom].kind;
+        if (kind == A_NUM && (g->en >= g->ed || g->en < 0)) return 0;
+        if (s->mode == MODE_NORMAL && kind == A_SIN && g->ed == 1 && g->en >= 2) return 0;
+    }
+    c = cf_mul(cf_mul(cf_int(1), ta->c), tb->c);
+    if (!st_work(s)) return -1; /* sd__poly_new's */
+    if (cf_is_zero(c)) {
+        p->nt = p->nlive = p->nf = 0;
+        return 1;
+    }
+    if (!st_work(s)) return -1; /* the insertion's */
+    {
+        void *q = st_grow(s, p->f, &p->cfac, len ? (size_t)len : 1, sizeof(fac));
+        if (!q) return -1;
+        p->f = q;
+    }
+    if (len) memcpy(p->f, s->tmp1, (size_t)len * sizeof(fac));
+    p->t[0].c = c;
+    p->t[0].off = 0;
+    p->t[0].len = (uint32_t)len;
+    p->t[0].h = sd__mono_hash(p->f, (size_t)len);
+    p->nf = (size_t)len;
+    p->nlive = 1;
+    return 1;
+}
+
 /* a*b + k*c*d */
 poly *sd__poly_mul2(st *s, const poly *a, const poly *b, cf k, const poly *c, const poly *d)
 {

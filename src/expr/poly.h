@@ -273,6 +273,7 @@ poly *sd__poly_const(st *s, cf c);
 poly *sd__poly_mono(st *s, cf c, uint32_t a, int32_t en, int32_t ed);
 int sd__poly_addto(st *s, poly *dst, const poly *src, cf k);
 poly *sd__poly_mul(st *s, const poly *a, const poly *b);
+int sd__poly_mul_mono(st *s, poly *p, const poly *f);
 poly *sd__poly_mul2(st *s, const poly *a, const poly *b, cf k, const poly *c, const poly *d);
 long sd__atom_get(st *s, sd_expr *node, int kind);
 long sd__trig_pair(st *s, sd_expr *angle);
