@@ -48,7 +48,11 @@ typedef struct cands {
     int dag; /* the generator cannot lower these: compare DAG sizes instead */
     int normal_whole; /* a candidate is its normal form, every entry computed whole */
     size_t whole;     /* which one */
+    int count_wide;   /* normal forms of more than WIDE_TERMS terms per operation are not counted */
 } cands;
+
+/* See cands_add_normal. */
+#define WIDE_TERMS 2
 
 /* Operations of the generated code for v[0..count) together.  Where the
  * generator refuses an expression (its error is not the derivation's:
@@ -80,6 +84,7 @@ static void cands_init(cands *cs, sd_ctx *ctx, size_t count, int simplify, const
     cs->coords = coords;
     cs->count = count;
     cs->exact_below = simplify ? NORMAL_MAX_OPS * count + 1 : 0;
+    cs->count_wide = 1;
 }
 
 /* A new candidate's storage (NULL on error or when full). */
@@ -120,6 +125,19 @@ static void cands_done(cands *cs)
         if (cs->cost[i] < cs->cost[cs->best] || i == 0) cs->best = i;
 }
 
+/* A normal form of more than WIDE_TERMS terms per operation of the best
+ * form so far loses: on the examples, the planar chains of 2 to 8 links
+ * and the robots the winners had at most 0.9 and no normal form fewer
+ * operations than 0.3 per term, and counting the wide ones was half of
+ * chain6-rl's derivation (C: 3953 terms, 18 ms to count 1360 operations
+ * against 520).  Such a candidate stays uncounted: it is still the whole
+ * normal form that V and tau are made of (cands_whole). */
+static int too_wide(const cands *cs, sd_expr *const *v)
+{
+    return cs->count_wide && sd_ctx_status(cs->ctx) == SD_OK && cs->cost[cs->best] < SIZE_MAX / WIDE_TERMS &&
+           sd__normal_terms(cs->count, v) > WIDE_TERMS * cs->cost[cs->best];
+}
+
 /* Adds the normal form (bounded) of candidate k as a new candidate, unless
  * it changes nothing or k costs more than NORMAL_MAX_OPS operations per
  * entry: expanded entries that large have never been smaller than the DAG
@@ -152,7 +170,7 @@ static void cands_add_normal(cands *cs, size_t k)
         cs->nc--;
         return;
     }
-    cands_done(cs);
+    if (!too_wide(cs, v)) cands_done(cs);
 }
 
 /* The normal forms of candidates 0..nc, smallest DAG first: the smallest
@@ -213,7 +231,7 @@ static int cands_proxy(cands *cs, sd_expr *const *proxy)
         return 0;
     }
     cs->exact_below = 0;
-    cands_done(cs);
+    if (!too_wide(cs, v)) cands_done(cs);
     cs->normal_whole = 1, cs->whole = 1;
     return 1;
 }
@@ -301,6 +319,7 @@ sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplif
     cands cs;
     cands_init(&cs, ctx, nt, simplify, coords);
     cs.ratio = ALT_MAX_RATIO;
+    cs.count_wide = 0; /* its cost decides the runner-up (alt) */
     if (!tacc) return sd_ctx_status(ctx);
     if ((v = cands_new(&cs)) != NULL) {
         tri_get(n, d->M, v);
@@ -311,8 +330,9 @@ sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplif
             for (j = 0; j <= i; j++) v[e++] = sd_expr_diff(ctx, tacc[i], d->qdd[j]);
         cands_done(&cs);
     }
-    if (simplify) cands_add_normal(&cs, 0);
-    if (simplify) cands_add_normal(&cs, 1);
+    /* the Newton-Euler form first where it is the smaller: chain5-rl's M
+     * took 0.7 ms to expand from it, 21 ms from the Jacobians */
+    if (simplify) cands_add_normals(&cs);
     for (plane = 0; plane < 2; plane++) {
         if (rec && (v = cands_new(&cs)) != NULL) {
             sd_expr **full = sd__exprs_new(ctx, n * n);
@@ -410,9 +430,26 @@ sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int sim
     return sd_ctx_status(ctx);
 }
 
-/* The smaller of v and its normal form, in place. */
-sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd_expr *const *proxy, sd_expr **nf,
-                            const sd_memo *coords)
+size_t sd__normal_terms(size_t count, sd_expr *const *e)
+{
+    size_t i, t = 0;
+    for (i = 0; i < count; i++) {
+        if (sd_expr_kind(e[i]) == SD_ADD)
+            t += sd_expr_npairs(e[i]) + !sd_expr_is_zero(sd_expr_coef(e[i]));
+        else
+            t += !sd_expr_is_zero(e[i]);
+    }
+    return t;
+}
+
+/* The smaller of v and its normal form, in place.  A normal form of more
+ * terms than v has operations has never been the smaller (the examples,
+ * the planar chains up to 8 links, the robots: the winners had at most
+ * 0.36 terms per operation of v, chain4-rl's tau 429 terms for 116
+ * operations), and expanding and counting it was 40% of chain4-rl's
+ * derivation: with `terms` (0: unknown) it is not tried. */
+sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd_expr *const *proxy, size_t terms,
+                            sd_expr **nf, const sd_memo *coords)
 {
     cands cs;
     sd_expr **c;
@@ -420,7 +457,7 @@ sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd_expr *con
     if ((c = cands_new(&cs)) != NULL) {
         memcpy(c, v, count * sizeof *v);
         cands_done(&cs);
-        if (!cands_proxy(&cs, proxy)) cands_add_normal(&cs, 0);
+        if (terms <= cs.cost[0] && !cands_proxy(&cs, proxy)) cands_add_normal(&cs, 0);
     }
     if (sd_ctx_status(ctx) == SD_OK && cs.nc > 0) memcpy(v, cands_best(&cs), count * sizeof *v);
     cands_whole(&cs, nf);
