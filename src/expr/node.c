@@ -407,6 +407,12 @@ void sd__memo_free(sd_ctx *ctx, sd_memo *m)
     sd__memo_init(m);
 }
 
+void sd__memo_clear(sd_memo *m)
+{
+    if (m->slots) memset(m->slots, 0, m->cap * sizeof *m->slots);
+    m->count = 0;
+}
+
 void *sd__memo_get(const sd_memo *m, const void *k1, const void *k2)
 {
     size_t i, mask;

@@ -23,6 +23,9 @@ typedef struct sd_memo {
 
 void sd__memo_init(sd_memo *m);
 void sd__memo_free(sd_ctx *ctx, sd_memo *m);
+/* Empty, keeping the table: a map filled again to about the same size
+ * does not grow and rehash a second time. */
+void sd__memo_clear(sd_memo *m);
 /* NULL if absent. */
 void *sd__memo_get(const sd_memo *m, const void *k1, const void *k2);
 /* 0 on success, -1 on out of memory (status set). */

@@ -161,39 +161,47 @@ static int mark_live(ir *r, unsigned char *live, int **stack, size_t *scap, int 
     return 0;
 }
 
+/* The state both lowerings of one count share: the IR, reset between them
+ * (sd__ir_reset), and the liveness marks and stack of mark_live. */
+typedef struct counter {
+    ir r;
+    outs os;
+    unsigned char *live;
+    size_t lcap;
+    int *stack;
+    size_t scap;
+} counter;
+
 /* One lowering of the roots for sd_codegen_count_ops, in the plain order or
  * with prelower.  Stops (returns 1, *out a lower bound) once the live
  * operations of the roots lowered so far reach climit (adds + muls + divs)
  * or wlimit (op_cost); 0 when done (*out exact), -1 on error. */
-static int count_once(sd_ctx *ctx, int fl, size_t n, sd_expr *const *roots, int pre, size_t climit,
+static int count_once(counter *cn, size_t n, sd_expr *const *roots, int pre, size_t climit,
                       double wlimit, sd_op_counts *out)
 {
-    ir r;
-    outs os;
+    ir *r = &cn->r;
     prog p;
     rootlist rs;
-    size_t i, lcap = 0, scap = 0;
-    unsigned char *live = NULL;
-    int *stack = NULL;
+    size_t i;
     int rc = 0;
     sd_op_counts part;
-    memset(&os, 0, sizeof os);
     memset(&part, 0, sizeof part);
-    sd__ir_init(&r, ctx, NULL, fl, 0, (1 << V_NCLASS) - 1);
-    r.anysym = 1;
+    sd__ir_reset(r);
+    cn->os.n = 0;
+    if (cn->lcap) memset(cn->live, 0, cn->lcap);
     rs.e = (sd_expr **)roots;
     rs.n = rs.cap = n;
-    if (pre) sd__prelower(&r, &rs);
-    for (i = 0; i < n && !r.failed; i++) {
-        int v = sd__ir_mat(&r, sd__lower_or_zero(&r, roots[i]));
-        sd__outs_add(&r, &os, "r", i, v, 0);
-        if (v < 0 || r.failed || (climit == SIZE_MAX && wlimit == HUGE_VAL)) continue;
-        if (lcap < r.n) {
-            size_t old = lcap;
-            if (sd__ir_grow(&r, (void **)&live, &lcap, 1, r.cap)) break;
-            memset(live + old, 0, lcap - old);
+    if (pre) sd__prelower(r, &rs);
+    for (i = 0; i < n && !r->failed; i++) {
+        int v = sd__ir_mat(r, sd__lower_or_zero(r, roots[i]));
+        sd__outs_add(r, &cn->os, "r", i, v, 0);
+        if (v < 0 || r->failed || (climit == SIZE_MAX && wlimit == HUGE_VAL)) continue;
+        if (cn->lcap < r->n) {
+            size_t old = cn->lcap;
+            if (sd__ir_grow(r, (void **)&cn->live, &cn->lcap, 1, r->cap)) break;
+            memset(cn->live + old, 0, cn->lcap - old);
         }
-        if (mark_live(&r, live, &stack, &scap, v, &part)) break;
+        if (mark_live(r, cn->live, &cn->stack, &cn->scap, v, &part)) break;
         if (part.add + part.mul + part.div >= climit || sd__op_cost(&part) >= wlimit) {
             rc = 1;
             *out = part;
@@ -201,43 +209,55 @@ static int count_once(sd_ctx *ctx, int fl, size_t n, sd_expr *const *roots, int 
         }
     }
     if (rc == 0) {
-        if (r.failed || sd__prog_analyse(&r, &os, &p, out) != 0) rc = -1;
-        else sd__prog_free(ctx, &p);
+        if (r->failed || sd__prog_analyse(r, &cn->os, &p, out) != 0) rc = -1;
+        else sd__prog_free(r->ctx, &p);
     }
-    if (r.failed) rc = -1;
-    sd_ctx_dealloc(ctx, live, lcap);
-    sd_ctx_dealloc(ctx, stack, scap * sizeof *stack);
-    sd__ir_free(&r);
-    sd_ctx_dealloc(ctx, os.o, os.cap * sizeof *os.o);
+    if (r->failed) rc = -1;
     return rc;
 }
 
 /* Both orders of lowering sd_codegen_c tries, the cheaper (by op_cost, the
- * plain order on a tie) kept.  The prelower order stops as soon as it cannot
- * be cheaper than the plain one; with a limit both stop once they reach it
- * (the result is then >= limit whichever would have been kept). */
+ * plain order on a tie) kept.  The prelower order goes first, as it is the
+ * cheaper one on most sets of roots: the plain order then stops as soon as
+ * it costs more, which decides for prelower.  With a limit both stop once
+ * they reach it (the result is then >= limit whichever would have been
+ * kept: prelower's figure there, a lower bound). */
 sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, int use_float,
                               size_t limit, sd_op_counts *out, int *over)
 {
+    counter cn;
     sd_op_counts a, b;
-    int ra, rb = 0;
+    int ra = 0, rb;
     if (!ctx) return SD_EINVAL;
     if (!out || !over || (n && !roots)) return sd_ctx_error(ctx, SD_EINVAL, "codegen: NULL argument");
     memset(out, 0, sizeof *out);
     memset(&a, 0, sizeof a);
     memset(&b, 0, sizeof b);
+    memset(&cn, 0, sizeof cn);
     *over = 0;
-    ra = count_once(ctx, use_float, n, roots, 0, limit, HUGE_VAL, &a);
-    if (ra == 0) {
-        /* b is kept only if sd__op_cost(b) < sd__op_cost(a) */
-        rb = count_once(ctx, use_float, n, roots, 1, SIZE_MAX, sd__op_cost(&a), &b);
-        if (rb == 1) b = a, rb = 2; /* b cannot win */
-    } else if (ra == 1) {
-        rb = count_once(ctx, use_float, n, roots, 1, limit, HUGE_VAL, &b);
-        /* a >= limit; b too, or b exact: then a (>= its partial) decides */
-        if (rb == 0 && !(sd__op_cost(&b) < sd__op_cost(&a)))
-            ra = count_once(ctx, use_float, n, roots, 0, SIZE_MAX, HUGE_VAL, &a);
+    sd__ir_init(&cn.r, ctx, NULL, use_float, 0, (1 << V_NCLASS) - 1);
+    cn.r.anysym = 1;
+    rb = count_once(&cn, n, roots, 1, limit, HUGE_VAL, &b);
+    if (rb == 0) {
+        /* op_costs are whole numbers: the plain order wins unless it costs
+         * at least one more */
+        ra = count_once(&cn, n, roots, 0, SIZE_MAX, sd__op_cost(&b) + 1, &a);
+        if (ra == 1) a = b, ra = 2; /* a cannot win */
+    } else if (rb == 1) {
+        ra = count_once(&cn, n, roots, 0, limit, HUGE_VAL, &a);
+        /* b >= limit; a too, or a exact: then b (>= its partial) can only
+         * win if its exact figure is below a's */
+        if (ra == 0 && sd__op_cost(&b) < sd__op_cost(&a)) {
+            rb = count_once(&cn, n, roots, 1, SIZE_MAX, sd__op_cost(&a), &b);
+            if (rb == 1) b = a, rb = 2;
+        } else if (ra == 0) {
+            b = a, rb = 2;
+        }
     }
+    sd_ctx_dealloc(ctx, cn.live, cn.lcap);
+    sd_ctx_dealloc(ctx, cn.stack, cn.scap * sizeof *cn.stack);
+    sd_ctx_dealloc(ctx, cn.os.o, cn.os.cap * sizeof *cn.os.o);
+    sd__ir_free(&cn.r);
     if (ra < 0 || rb < 0) return sd_ctx_status(ctx) ? sd_ctx_status(ctx) : SD_EINVAL;
     if (ra == 1 && rb == 1) {
         *out = b;
@@ -247,4 +267,3 @@ sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, int 
     }
     return SD_OK;
 }
-

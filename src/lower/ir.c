@@ -67,6 +67,19 @@ void sd__ir_free(ir *r)
     r->cap = r->hcap = r->n = 0;
 }
 
+void sd__ir_reset(ir *r)
+{
+    r->n = 0;
+    r->depth = 0;
+    r->collect = NULL;
+    if (r->ht) memset(r->ht, 0, r->hcap * sizeof *r->ht);
+    sd__memo_clear(&r->memo);
+    sd__memo_clear(&r->extra);
+    r->lrn = r->lpn = r->lentn = 0;
+    if (r->lhead) memset(r->lhead, 0xff, r->lheadcap * sizeof *r->lhead);
+    /* r->stamp runs on: the stamps left are older than any search's */
+}
+
 static size_t irn_hash(const irn *k)
 {
     uint64_t h = 1469598103934665603ULL;

@@ -134,6 +134,10 @@ typedef struct prog {
 
 void sd__ir_init(ir *r, sd_ctx *ctx, const sd_memo *syms, int fl, int libm_trig, int allowed);
 void sd__ir_free(ir *r);
+/* r as sd__ir_init left it, but for its capacities and the memo of which
+ * expressions are constant (cmemo, the same for any lowering of them): a
+ * second lowering of the same roots reuses the tables without growing. */
+void sd__ir_reset(ir *r);
 /* Marks r failed and sets the context's error if none is set; returns -1. */
 int sd__ir_fail(ir *r, sd_status st, const char *msg, const char *arg);
 /* *p grows from *cap to ncap elements; -1 (r failed) on out of memory. */
