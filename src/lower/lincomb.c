@@ -65,7 +65,9 @@ static void lin_chain(ir *r, int h, int rec, size_t len)
     E->skip_short = d;
 }
 
-static void lin_record(ir *r, const int *T, sd_expr *const *C, size_t n, sv val)
+/* Records the pairs (T, C)[0..n) with value val; D: C as coef_double gives
+ * them, or NULL to compute them here. */
+static void lin_record(ir *r, const int *T, sd_expr *const *C, const double *D, size_t n, sv val)
 {
     size_t i, old;
     linrec *L;
@@ -104,7 +106,7 @@ static void lin_record(ir *r, const int *T, sd_expr *const *C, size_t n, sv val)
     for (i = 0; i < n; i++) {
         r->lt[r->lpn + i] = T[i];
         r->lc[r->lpn + i] = C[i];
-        r->ld[r->lpn + i] = coef_double(C[i]);
+        r->ld[r->lpn + i] = D ? D[i] : coef_double(C[i]);
         lin_chain(r, r->lhead[T[i]], (int)r->lrn, n);
         r->lhead[T[i]] = (int)r->lentn++;
     }
@@ -308,16 +310,16 @@ static void lin_record_owned(ir *r, const int *T, sd_expr *const *C, const int *
         }
         k++;
     }
-    lin_record(r, tt, cc, k, val);
+    lin_record(r, tt, cc, NULL, k, val);
 }
 
 /* sum C[i] * node T[i]; T sorted ascending without duplicates */
 sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
 {
-    size_t i, npc = 0, nfree = n, sz;
-    int *own, *rank, *order, *tt;
+    size_t i, npre, npc = 0, nfree = n, sz;
+    int *own, *rank, *order, *tt, *byrank, *pre, *mrg, *start;
     sd_expr **cc;
-    double *Cd;
+    double *Cd, *dd;
     lpiece *pc;
     sv acc = sd__sv_make(-1, 0);
     void *mem;
@@ -325,7 +327,7 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
     if (r->failed) return acc;
     if (n == 0) return sd__sv_make(sd__ir_int(r, 0), 0);
     if (n == 1) return sv_scaled(r, sd__sv_make(T[0], 0), C[0]);
-    sz = n * (4 * sizeof(int) + sizeof(sd_expr *) + sizeof(double) + sizeof(lpiece)) + 16;
+    sz = n * (7 * sizeof(int) + sizeof(sd_expr *) + 2 * sizeof(double) + sizeof(lpiece)) + (n + 1) * sizeof(int) + 16;
     mem = sd_ctx_alloc(r->ctx, sz);
     if (!mem) {
         sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
@@ -334,10 +336,15 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
     pc = mem;
     cc = (sd_expr **)(pc + n);
     Cd = (double *)(cc + n);
-    own = (int *)(Cd + n);
+    dd = Cd + n;
+    own = (int *)(dd + n);
     rank = own + n;
     order = rank + n;
     tt = order + n;
+    byrank = tt + n;
+    pre = byrank + n;
+    mrg = pre + n;
+    start = mrg + n;
     for (i = 0; i < n; i++) own[i] = -1, Cd[i] = coef_double(C[i]);
     /* recorded subsets, largest first */
     while (nfree >= 2 && npc < LIN_MAX_PIECES && !r->failed) {
@@ -406,12 +413,33 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
     }
     for (p = 0; p < (int)npc; p++)
         if (pc[p].group >= 0) rank[p] = rank[pc[p].group];
-    for (m = 0; m < nchain && !r->failed; m++) {
+    /* the pairs by rank, each rank's in pair order (a counting sort): a
+     * prefix is the one before merged with the pairs of its last piece,
+     * not a walk over all the pairs per prefix */
+    if (!r->failed) {
+        for (m = 0; m <= nchain; m++) start[m] = 0;
+        for (i = 0; i < n; i++) start[rank[own[i]] + 1]++;
+        for (m = 0; m < nchain; m++) start[m + 1] += start[m];
+        for (i = 0; i < n; i++) byrank[start[rank[own[i]]]++] = (int)i;
+        /* start[m] is now where rank m ends */
+    }
+    for (m = 0, npre = 0; m < nchain && !r->failed; m++) {
         lpiece *x = &pc[order[m]];
         sv t = sv_scaled(r, x->val, x->k);
         acc = m == 0 ? t : sd__sv_add(r, acc, t);
-        if (m > 0 && (m < LIN_PREFIX_MAX || m == nchain - 1))
-            lin_record_owned(r, T, C, own, n, rank, m, NULL, acc, tt, cc);
+        if (m == nchain - 1) {
+            if (m > 0) lin_record(r, T, C, Cd, n, acc);
+        } else if (m < LIN_PREFIX_MAX) {
+            size_t a = 0, b = m ? (size_t)start[m - 1] : 0, e = (size_t)start[m], j = 0;
+            int *sw;
+            while (a < npre || b < e)
+                mrg[j++] = b == e || (a < npre && pre[a] < byrank[b]) ? pre[a++] : byrank[b++];
+            sw = pre, pre = mrg, mrg = sw;
+            npre = j;
+            if (m == 0) continue;
+            for (j = 0; j < npre; j++) tt[j] = T[pre[j]], cc[j] = C[pre[j]], dd[j] = Cd[pre[j]];
+            lin_record(r, tt, cc, dd, npre, acc);
+        }
     }
     sd_ctx_dealloc(r->ctx, mem, sz);
     return acc;
