@@ -80,16 +80,18 @@ void sd__ir_reset(ir *r)
     /* r->stamp runs on: the stamps left are older than any search's */
 }
 
+/* Multiply-xor over the fields, one multiplication per word: the table
+ * only finds nodes (ids follow creation), so any good mix gives the same
+ * programs. */
 static size_t irn_hash(const irn *k)
 {
-    uint64_t h = 1469598103934665603ULL;
-    int f[6];
-    int i;
-    f[0] = k->op; f[1] = k->fn; f[2] = k->a; f[3] = k->b; f[4] = k->vc; f[5] = k->vi;
-    for (i = 0; i < 6; i++) h = (h ^ (uint64_t)(uint32_t)f[i]) * 1099511628211ULL;
+    uint64_t h = ((uint64_t)(uint32_t)k->op << 32 | (uint32_t)k->fn) * 0x9e3779b97f4a7c15ULL;
+    h ^= ((uint64_t)(uint32_t)k->a << 32 | (uint32_t)k->b) * 0xc2b2ae3d27d4eb4fULL;
+    h ^= ((uint64_t)(uint32_t)k->vc << 32 | (uint32_t)k->vi) * 0x165667b19e3779f9ULL;
     h ^= (uint64_t)sd__ptr_hash(k->num);
-    h *= 1099511628211ULL;
-    return (size_t)(h ^ (h >> 31));
+    h ^= h >> 29;
+    h *= 0xbf58476d1ce4e5b9ULL;
+    return (size_t)(h ^ (h >> 32));
 }
 
 static int irn_eq(const irn *x, const irn *y)
