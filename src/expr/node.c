@@ -72,15 +72,7 @@ void *sd__arena_alloc(sd_ctx *ctx, size_t size)
 }
 
 /* ------------------------------------------------------------------------ */
-/* Hashing                                                                   */
-
-static uint64_t mix64(uint64_t h, uint64_t v)
-{
-    h ^= v + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
-    h *= 0xff51afd7ed558ccdull;
-    h ^= h >> 32;
-    return h;
-}
+/* Hashing (the mixing step is ptrmap.h's sd__mix64)                        */
 
 static uint32_t fin32(uint64_t h)
 {
@@ -162,7 +154,7 @@ sd_expr *sd__mk_num(sd_ctx *ctx, int64_t num, int64_t den)
     uint32_t h;
     sd_expr *e;
     if (!ctx || ctx->status != SD_OK) return NULL;
-    h = fin32(mix64(mix64(SD_NUM + 1, (uint64_t)num), (uint64_t)den));
+    h = fin32(sd__mix64(sd__mix64(SD_NUM + 1, (uint64_t)num), (uint64_t)den));
     if (ctx->nbuckets)
         for (e = ctx->buckets[h & (ctx->nbuckets - 1)]; e; e = e->next)
             if (e->hash == h && e->kind == SD_NUM && e->u.q.num == num && e->u.q.den == den)
@@ -183,7 +175,7 @@ sd_expr *sd__mk_real(sd_ctx *ctx, double v)
     if (!ctx || ctx->status != SD_OK) return NULL;
     if (v == 0.0) v = 0.0; /* -0.0 -> 0.0 */
     bits = bits_of_double(v);
-    h = fin32(mix64(SD_REAL + 1, bits));
+    h = fin32(sd__mix64(SD_REAL + 1, bits));
     for (e = ctx->buckets[h & (ctx->nbuckets - 1)]; e; e = e->next)
         if (e->hash == h && e->kind == SD_REAL && bits_of_double(e->u.r) == bits) return e;
     e = node_new(ctx, h, SD_REAL, 0);
@@ -210,7 +202,7 @@ static sd_expr *mk_named(sd_ctx *ctx, sd_kind kind, const char *name, size_t len
     uint32_t h;
     sd_expr *e;
     char *copy;
-    h = fin32(mix64((uint64_t)kind + 1, str_hash(name, len)));
+    h = fin32(sd__mix64((uint64_t)kind + 1, str_hash(name, len)));
     for (e = ctx->buckets[h & (ctx->nbuckets - 1)]; e; e = e->next)
         if (e->hash == h && e->kind == kind && strncmp(e->u.s.name, name, len) == 0 &&
             e->u.s.name[len] == '\0')
@@ -264,7 +256,7 @@ sd_expr *sd__mk_func(sd_ctx *ctx, sd_fn fn, sd_expr *arg)
     uint32_t h;
     sd_expr *e;
     if (!ctx || ctx->status != SD_OK || !arg) return NULL;
-    h = fin32(mix64(mix64(SD_FUNC + 1, (uint64_t)fn), arg->hash));
+    h = fin32(sd__mix64(sd__mix64(SD_FUNC + 1, (uint64_t)fn), arg->hash));
     for (e = ctx->buckets[h & (ctx->nbuckets - 1)]; e; e = e->next)
         if (e->hash == h && e->kind == SD_FUNC && e->fn == fn && e->u.v.a[0] == arg) return e;
     e = node_new(ctx, h, SD_FUNC, sizeof(sd_expr *));
@@ -285,7 +277,7 @@ sd_expr *sd__mk_pow(sd_ctx *ctx, sd_expr *base, sd_expr *ex)
     uint32_t h;
     sd_expr *e;
     if (!ctx || ctx->status != SD_OK || !base || !ex) return NULL;
-    h = fin32(mix64(mix64(SD_POW + 1, base->hash), ex->hash));
+    h = fin32(sd__mix64(sd__mix64(SD_POW + 1, base->hash), ex->hash));
     for (e = ctx->buckets[h & (ctx->nbuckets - 1)]; e; e = e->next)
         if (e->hash == h && e->kind == SD_POW && e->u.v.a[0] == base && e->u.v.a[1] == ex)
             return e;
@@ -317,13 +309,13 @@ sd_expr *sd__mk_seq_strided(sd_ctx *ctx, sd_kind kind, sd_expr *coef, size_t n,
     sd_expr *e;
     if (!ctx || ctx->status != SD_OK || !coef) return NULL;
     if (n > UINT32_MAX) return sd__fail(ctx, SD_ENOMEM, NULL);
-    h64 = mix64((uint64_t)kind + 1, coef->hash);
+    h64 = sd__mix64((uint64_t)kind + 1, coef->hash);
     for (i = 0; i < n; i++) {
         if (!a[i * sa] || !c[i * sc]) return NULL;
-        h64 = mix64(h64, ((uint64_t)a[i * sa]->hash << 32) | c[i * sc]->hash);
+        h64 = sd__mix64(h64, ((uint64_t)a[i * sa]->hash << 32) | c[i * sc]->hash);
         mask |= a[i * sa]->symmask;
     }
-    h = fin32(mix64(h64, n));
+    h = fin32(sd__mix64(h64, n));
     for (e = ctx->buckets[h & (ctx->nbuckets - 1)]; e; e = e->next) {
         if (e->hash != h || e->kind != kind || e->n != n || e->u.v.coef != coef) continue;
         for (i = 0; i < n; i++)
@@ -389,12 +381,6 @@ void sd__nodes_free(sd_ctx *ctx)
 /* ------------------------------------------------------------------------ */
 /* Memo maps                                                                 */
 
-static size_t memo_hash(const void *k1, const void *k2)
-{
-    uint64_t h = mix64((uint64_t)(uintptr_t)k1, (uint64_t)(uintptr_t)k2);
-    return (size_t)(h ^ (h >> 29));
-}
-
 void sd__memo_init(sd_memo *m)
 {
     m->slots = NULL;
@@ -413,23 +399,11 @@ void sd__memo_clear(sd_memo *m)
     m->count = 0;
 }
 
-void *sd__memo_get(const sd_memo *m, const void *k1, const void *k2)
-{
-    size_t i, mask;
-    if (!m->cap) return NULL;
-    mask = m->cap - 1;
-    for (i = memo_hash(k1, k2) & mask;; i = (i + 1) & mask) {
-        const struct sd_memo_slot *s = &m->slots[i];
-        if (!s->k1) return NULL;
-        if (s->k1 == k1 && s->k2 == k2) return s->v;
-    }
-}
-
 static void memo_insert(struct sd_memo_slot *slots, size_t cap, const void *k1, const void *k2,
                         void *v, size_t *count)
 {
     size_t mask = cap - 1, i;
-    for (i = memo_hash(k1, k2) & mask;; i = (i + 1) & mask) {
+    for (i = sd__memo_hash(k1, k2) & mask;; i = (i + 1) & mask) {
         struct sd_memo_slot *s = &slots[i];
         if (!s->k1) {
             s->k1 = k1;

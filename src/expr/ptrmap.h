@@ -26,8 +26,35 @@ void sd__memo_free(sd_ctx *ctx, sd_memo *m);
 /* Empty, keeping the table: a map filled again to about the same size
  * does not grow and rehash a second time. */
 void sd__memo_clear(sd_memo *m);
-/* NULL if absent. */
-void *sd__memo_get(const sd_memo *m, const void *k1, const void *k2);
+
+/* The mixing step of the library's hashes (node.c's hash-consing too). */
+static inline uint64_t sd__mix64(uint64_t h, uint64_t v)
+{
+    h ^= v + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
+    h *= 0xff51afd7ed558ccdull;
+    h ^= h >> 32;
+    return h;
+}
+
+static inline size_t sd__memo_hash(const void *k1, const void *k2)
+{
+    uint64_t h = sd__mix64((uint64_t)(uintptr_t)k1, (uint64_t)(uintptr_t)k2);
+    return (size_t)(h ^ (h >> 29));
+}
+
+/* NULL if absent.  Inline: the lowering and the normal form look up a
+ * memo per node they visit. */
+static inline void *sd__memo_get(const sd_memo *m, const void *k1, const void *k2)
+{
+    size_t i, mask;
+    if (!m->cap) return NULL;
+    mask = m->cap - 1;
+    for (i = sd__memo_hash(k1, k2) & mask;; i = (i + 1) & mask) {
+        const struct sd_memo_slot *s = &m->slots[i];
+        if (!s->k1) return NULL;
+        if (s->k1 == k1 && s->k2 == k2) return s->v;
+    }
+}
 /* 0 on success, -1 on out of memory (status set). */
 int sd__memo_put(sd_ctx *ctx, sd_memo *m, const void *k1, const void *k2, void *v);
 
