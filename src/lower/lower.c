@@ -195,16 +195,20 @@ static sv lower_mul_vars(ir *r, sd_expr *e, cnum *k, sv *den_out)
     for (i = 0; i < np && !r->failed; i++) {
         sd_expr *x = sd_expr_pair_num(e, i), *base = sd_expr_pair_expr(e, i);
         int64_t xn = 0, xd = 0;
-        sv f;
-        int inv = 0;
-        if (is_const(r, base, 0)) {
+        sv f, known = sd__sv_make(-1, 0);
+        int inv = 0, memo;
+        /* a compound lowered before has symbols (sd__lower memoises no
+         * constant): its value, without asking is_const first */
+        if (sd_expr_kind(base) > SD_SYM && sd__memo_get_int(&r->memo, base, &memo))
+            known = sd__sv_make(memo >> 1, memo & 1);
+        if (known.v < 0 && is_const(r, base, 0)) {
             kv *= pow_ld(const_ld(base), x);
             folded = 1;
             continue;
         }
         if (sd_expr_kind(x) == SD_NUM) sd_expr_num_value(x, &xn, &xd);
         if (xd == 1 && xn != 0 && xn >= -64 && xn <= 64) {
-            sv b = sd__lower(r, base);
+            sv b = known.v >= 0 ? known : sd__lower(r, base);
             int64_t kk = xn < 0 ? -xn : xn;
             f = sd__sv_make(sd__ir_powi(r, b.v, kk), b.neg && (kk & 1));
             inv = xn < 0;
