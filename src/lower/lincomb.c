@@ -267,6 +267,9 @@ static int lin_find(ir *r, const int *T, sd_expr *const *C, const double *Cd, in
                 best = rec;
                 bestscore = score;
                 *kout = k;
+                /* no record can score more (len <= nfree): the rest of
+                 * the walk would only be charged to the budget */
+                if (score == 2 * nfree) return best;
             }
         }
     }
