@@ -3,6 +3,7 @@
  * checked against the emitted code of real models. */
 #include <string.h>
 
+#include "lower/lower.h"
 #include "symdyn/symdyn.h"
 #include "test.h"
 
@@ -94,6 +95,44 @@ TEST(matches_stats)
     sd_ctx_free(ctx);
 }
 
+/* A count below a limit: either the exact figures of the count without one
+ * (then the limit did not matter), or over, with figures at least the
+ * limit; a limit above the exact figure is never over.  Which order of
+ * lowering is counted first and where each stops must not show. */
+static void check_below(sd_ctx *ctx, size_t n, sd_expr *const *roots)
+{
+    sd_op_counts exact, o;
+    size_t c, lim[6], k;
+    int over;
+    CHECK_EQ_INT(sd__count_ops_below(ctx, n, roots, 0, SIZE_MAX, &exact, &over), SD_OK);
+    CHECK_EQ_INT(over, 0);
+    c = total(&exact);
+    lim[0] = 1, lim[1] = c / 2, lim[2] = c, lim[3] = c + 1, lim[4] = 2 * c + 1, lim[5] = c * 9 / 10;
+    for (k = 0; k < 6; k++) {
+        CHECK_EQ_INT(sd__count_ops_below(ctx, n, roots, 0, lim[k], &o, &over), SD_OK);
+        if (over) CHECK_MSG(total(&o) >= lim[k], "limit %zu: %zu", lim[k], total(&o));
+        else CHECK_MSG(memcmp(&o, &exact, sizeof o) == 0, "limit %zu: %zu, exact %zu", lim[k], total(&o), c);
+        if (lim[k] > c) CHECK_EQ_INT(over, 0);
+    }
+}
+
+TEST(counts_below_a_limit)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    sd_model *m = sd_model_load(ctx, "examples/robots/puma560_symbolic.sdm");
+    sd_dynamics *d = m ? sd_model_derive(m, NULL) : NULL;
+    CHECK_MSG(d != NULL, "%s", sd_ctx_errmsg(ctx));
+    if (d) {
+        check_below(ctx, d->n * d->n, d->M);
+        check_below(ctx, d->n * d->n, d->C);
+        check_below(ctx, d->n, d->G);
+        check_below(ctx, d->n, d->tau);
+        sd_dynamics_free(d);
+    }
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+}
+
 /* A joint angle with a constant offset, as line frames and URDF exports
  * make them: sin(q + c) and cos(q + c) are the kernel's one call on q and
  * the addition theorem (lower.c), never math calls of their own. */
@@ -129,6 +168,7 @@ int main(void)
     RUN(subsets_reused);
     RUN(edge_cases);
     RUN(matches_stats);
+    RUN(counts_below_a_limit);
     RUN(angle_offset_through_kernel);
     return TEST_REPORT();
 }
