@@ -27,21 +27,19 @@ int sd__ir_fail(ir *r, sd_status st, const char *msg, const char *arg)
 static void lin_free(ir *r)
 {
     sd_ctx_dealloc(r->ctx, r->lr, r->lrcap * sizeof *r->lr);
-    sd_ctx_dealloc(r->ctx, r->lstamp, r->lstampcap * sizeof *r->lstamp);
     sd_ctx_dealloc(r->ctx, r->lt, r->lpcap * sizeof *r->lt);
     sd_ctx_dealloc(r->ctx, r->lc, r->lccap * sizeof *r->lc);
     sd_ctx_dealloc(r->ctx, r->ld, r->ldcap * sizeof *r->ld);
     sd_ctx_dealloc(r->ctx, r->lhead, r->lheadcap * sizeof *r->lhead);
     sd_ctx_dealloc(r->ctx, r->lent, r->lentcap * sizeof *r->lent);
     r->lr = NULL;
-    r->lstamp = NULL;
     r->lt = NULL;
     r->lc = NULL;
     r->ld = NULL;
     r->lhead = NULL;
     r->lent = NULL;
     r->lrn = r->lrcap = r->lpn = r->lpcap = r->ldcap = r->lheadcap = r->lentn = r->lentcap = 0;
-    r->lstampcap = r->lccap = 0;
+    r->lccap = 0;
 }
 
 void sd__ir_init(ir *r, sd_ctx *ctx, const sd_memo *syms, int fl, int libm_trig, int allowed)
@@ -77,7 +75,6 @@ void sd__ir_reset(ir *r)
     sd__memo_clear(&r->extra);
     r->lrn = r->lpn = r->lentn = 0;
     if (r->lhead) memset(r->lhead, 0xff, r->lheadcap * sizeof *r->lhead);
-    /* r->stamp runs on: the stamps left are older than any search's */
 }
 
 /* Multiply-xor over the fields, one multiplication per word: the table

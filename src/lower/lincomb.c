@@ -46,8 +46,9 @@ static double coef_double(sd_expr *c)
  * record; a shorter jump is only a shorter skip. */
 #define LIN_SKIP_JUMPS 32
 
-/* Links the entry r->lentn of record rec (length len) before entry h. */
-static void lin_chain(ir *r, int h, int rec, size_t len)
+/* Links the entry r->lentn of record rec (length len) before entry h;
+ * lead: it is the entry of the record's first term. */
+static void lin_chain(ir *r, int h, int rec, size_t len, int lead)
 {
     linent *E = &r->lent[r->lentn];
     int x, j;
@@ -55,6 +56,7 @@ static void lin_chain(ir *r, int h, int rec, size_t len)
     E->next = h;
     E->rec = rec;
     E->len = (unsigned)len;
+    E->lead = lead;
     for (x = h, d = 1, j = 0; x >= 0 && r->lent[x].len >= len && j < LIN_SKIP_JUMPS; j++)
         d += r->lent[x].skip_long, x = r->lent[x].longer;
     E->longer = x;
@@ -72,13 +74,9 @@ static void lin_record(ir *r, const int *T, sd_expr *const *C, const double *D, 
     size_t i, old;
     linrec *L;
     if (n < 2 || val.v < 0 || r->failed || r->lpn + n > LIN_POOL_MAX) return;
-    if (r->lrn == r->lrcap || r->lrn == r->lstampcap) {
+    if (r->lrn == r->lrcap) {
         size_t nc = r->lrcap ? r->lrcap * 2 : 256;
-        old = r->lstampcap;
-        if (sd__ir_grow(r, (void **)&r->lr, &r->lrcap, sizeof *r->lr, nc) ||
-            sd__ir_grow(r, (void **)&r->lstamp, &r->lstampcap, sizeof *r->lstamp, nc))
-            return;
-        memset(r->lstamp + old, 0, (nc - old) * sizeof *r->lstamp);
+        if (sd__ir_grow(r, (void **)&r->lr, &r->lrcap, sizeof *r->lr, nc)) return;
     }
     if (r->lpn + n > r->lpcap || r->lpn + n > r->lccap || r->lpn + n > r->ldcap) {
         size_t nc = r->lpcap ? r->lpcap * 2 : 1024;
@@ -107,7 +105,7 @@ static void lin_record(ir *r, const int *T, sd_expr *const *C, const double *D, 
         r->lt[r->lpn + i] = T[i];
         r->lc[r->lpn + i] = C[i];
         r->ld[r->lpn + i] = D ? D[i] : coef_double(C[i]);
-        lin_chain(r, r->lhead[T[i]], (int)r->lrn, n);
+        lin_chain(r, r->lhead[T[i]], (int)r->lrn, n, i == 0);
         r->lhead[T[i]] = (int)r->lentn++;
     }
     r->lpn += n;
@@ -233,10 +231,6 @@ static int lin_find(ir *r, const int *T, sd_expr *const *C, const double *Cd, in
     int best = -1;
     size_t bestscore = 0;
     if (!r->lrn || !r->lhead) return -1;
-    if (++r->stamp == 0) {
-        memset(r->lstamp, 0, r->lstampcap * sizeof *r->lstamp);
-        r->stamp = 1;
-    }
     for (i = 0; i < n && budget; i++) {
         int e;
         if (own[i] >= 0 || (size_t)T[i] >= r->lheadcap) continue;
@@ -246,10 +240,10 @@ static int lin_find(ir *r, const int *T, sd_expr *const *C, const double *Cd, in
             int rec = E->rec;
             size_t len = E->len, score, skip;
             sd_expr *k;
-            /* before the stamp: a record too long or too short now stays
-             * so (nfree is fixed, bestscore only grows), stamped or not;
-             * so do the entries it leads past, which cost the budget what
-             * visiting them one by one did */
+            /* a record too long or too short now stays so (nfree is
+             * fixed, bestscore only grows); so do the entries it leads
+             * past, which cost the budget what visiting them one by one
+             * did */
             if (len > nfree || 2 * len <= bestscore) {
                 skip = len > nfree ? E->skip_long : E->skip_short;
                 e = len > nfree ? E->longer : E->shorter;
@@ -258,8 +252,11 @@ static int lin_find(ir *r, const int *T, sd_expr *const *C, const double *Cd, in
             }
             e = E->next;
             budget--;
-            if (r->lstamp[rec] == r->stamp) continue;
-            r->lstamp[rec] = r->stamp;
+            /* A subset is met first on the chain of its first term (the
+             * walk takes the terms in order), and a record met on another
+             * chain is either tested already or has its first term owned
+             * or missing: tested once, where it can succeed. */
+            if (!E->lead) continue;
             k = lin_subset(r, rec, T, C, Cd, own, n, 0, 0);
             if (!k) continue;
             score = 2 * len - (num_is(k, 1) || num_is(k, -1) ? 0 : 1);

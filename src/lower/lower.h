@@ -72,9 +72,7 @@ typedef struct ir {
     size_t lheadcap;
     struct linent *lent;
     size_t lentn, lentcap;
-    unsigned *lstamp;
-    unsigned stamp;
-    size_t lstampcap, lccap;
+    size_t lccap;
     struct rootlist *collect; /* non-NULL: lowering only lists the roots it would lower */
 } ir;
 
@@ -92,13 +90,16 @@ typedef struct linrec {
 
 /* One record in the chain of one of its terms, with the record's length:
  * the search rejects most records by length, and one entry is then one
- * memory access where the entry, the record and its stamp were three.
+ * memory access where the entry and the record were two.  lead: this is
+ * the chain of the record's first term, the only one the search tests it
+ * on.
  * longer / shorter lead past the entries after this one that are at least
  * / at most as long (skip_long / skip_short of them, this one included):
  * where this one is too long or too short for the search, so are those. */
 typedef struct linent {
     int next, rec;
     unsigned len;
+    int lead;
     int longer, shorter;
     unsigned skip_long, skip_short;
 } linent;
