@@ -223,9 +223,10 @@ static sd_expr *lin_subset(ir *r, int rec, const int *T, sd_expr *const *C, cons
     return k;
 }
 
-/* the largest recorded subset of the unowned pairs, or -1 */
+/* the largest recorded subset of the unowned pairs, or -1; *at: the
+ * position of its first term */
 static int lin_find(ir *r, const int *T, sd_expr *const *C, const double *Cd, int *own, size_t n,
-                    size_t nfree, sd_expr **kout)
+                    size_t nfree, sd_expr **kout, size_t *at)
 {
     size_t i, budget = LIN_SEARCH_BUDGET;
     int best = -1;
@@ -257,13 +258,15 @@ static int lin_find(ir *r, const int *T, sd_expr *const *C, const double *Cd, in
              * chain is either tested already or has its first term owned
              * or missing: tested once, where it can succeed. */
             if (!E->lead) continue;
-            k = lin_subset(r, rec, T, C, Cd, own, n, 0, 0);
+            /* its first term is T[i]: the pairs before cannot be in it */
+            k = lin_subset(r, rec, T + i, C + i, Cd + i, own + i, n - i, 0, 0);
             if (!k) continue;
             score = 2 * len - (num_is(k, 1) || num_is(k, -1) ? 0 : 1);
             if (score > bestscore) {
                 best = rec;
                 bestscore = score;
                 *kout = k;
+                *at = i;
                 /* no record can score more (len <= nfree): the rest of
                  * the walk would only be charged to the budget */
                 if (score == 2 * nfree) return best;
@@ -349,13 +352,14 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
     /* recorded subsets, largest first */
     while (nfree >= 2 && npc < LIN_MAX_PIECES && !r->failed) {
         sd_expr *k = NULL;
-        int rec = lin_find(r, T, C, Cd, own, n, nfree, &k);
+        size_t at = 0;
+        int rec = lin_find(r, T, C, Cd, own, n, nfree, &k, &at);
         if (rec < 0) break;
         if (r->lr[rec].len == n) {
             sd_ctx_dealloc(r->ctx, mem, sz);
             return sv_scaled(r, sd__sv_make(r->lr[rec].v, r->lr[rec].neg), k);
         }
-        lin_subset(r, rec, T, C, Cd, own, n, 1, (int)npc);
+        lin_subset(r, rec, T + at, C + at, Cd + at, own + at, n - at, 1, (int)npc);
         pc[npc].val = sd__sv_make(r->lr[rec].v, r->lr[rec].neg);
         pc[npc].k = k;
         pc[npc].group = -1;
