@@ -31,6 +31,9 @@ static void lin_free(ir *r)
     sd_ctx_dealloc(r->ctx, r->lc, r->lccap * sizeof *r->lc);
     sd_ctx_dealloc(r->ctx, r->ld, r->ldcap * sizeof *r->ld);
     sd_ctx_dealloc(r->ctx, r->lhead, r->lheadcap * sizeof *r->lhead);
+    sd_ctx_dealloc(r->ctx, r->lcnt, r->lcntcap * sizeof *r->lcnt);
+    r->lcnt = NULL;
+    r->lcntcap = 0;
     sd_ctx_dealloc(r->ctx, r->lent, r->lentcap * sizeof *r->lent);
     r->lr = NULL;
     r->lt = NULL;
@@ -75,6 +78,7 @@ void sd__ir_reset(ir *r)
     sd__memo_clear(&r->extra);
     r->lrn = r->lpn = r->lentn = 0;
     if (r->lhead) memset(r->lhead, 0xff, r->lheadcap * sizeof *r->lhead);
+    if (r->lcnt) memset(r->lcnt, 0, r->lcntcap * sizeof *r->lcnt);
 }
 
 /* Multiply-xor over the fields, one multiplication per word: the table

@@ -42,29 +42,16 @@ static double coef_double(sd_expr *c)
     return a >= 1e-150 && a <= 1e150 ? x : NAN;
 }
 
-/* Entries jumped over per skip pointer made, at most: bounds the cost of a
- * record; a shorter jump is only a shorter skip. */
-#define LIN_SKIP_JUMPS 32
-
 /* Links the entry r->lentn of record rec (length len) before entry h;
  * lead: it is the entry of the record's first term. */
 static void lin_chain(ir *r, int h, int rec, size_t len, int lead)
 {
     linent *E = &r->lent[r->lentn];
-    int x, j;
-    unsigned d;
-    E->next = h;
     E->rec = rec;
     E->len = (unsigned)len;
     E->lead = lead;
-    for (x = h, d = 1, j = 0; x >= 0 && r->lent[x].len >= len && j < LIN_SKIP_JUMPS; j++)
-        d += r->lent[x].skip_long, x = r->lent[x].longer;
-    E->longer = x;
-    E->skip_long = d;
-    for (x = h, d = 1, j = 0; x >= 0 && r->lent[x].len <= len && j < LIN_SKIP_JUMPS; j++)
-        d += r->lent[x].skip_short, x = r->lent[x].shorter;
-    E->shorter = x;
-    E->skip_short = d;
+    E->nextlead = h < 0 ? -1 : r->lent[h].lead ? h : r->lent[h].nextlead;
+    E->leaddist = h < 0 ? 0 : r->lent[h].lead ? 1 : 1 + r->lent[h].leaddist;
 }
 
 /* Records the pairs (T, C)[0..n) with value val; D: C as coef_double gives
@@ -96,6 +83,11 @@ static void lin_record(ir *r, const int *T, sd_expr *const *C, const double *D, 
         if (sd__ir_grow(r, (void **)&r->lhead, &r->lheadcap, sizeof *r->lhead, r->cap)) return;
         memset(r->lhead + old, 0xff, (r->cap - old) * sizeof *r->lhead);
     }
+    if (r->lcntcap < r->cap) {
+        old = r->lcntcap;
+        if (sd__ir_grow(r, (void **)&r->lcnt, &r->lcntcap, sizeof *r->lcnt, r->cap)) return;
+        memset(r->lcnt + old, 0, (r->cap - old) * sizeof *r->lcnt);
+    }
     L = &r->lr[r->lrn];
     L->off = r->lpn;
     L->len = n;
@@ -107,6 +99,7 @@ static void lin_record(ir *r, const int *T, sd_expr *const *C, const double *D, 
         r->ld[r->lpn + i] = D ? D[i] : coef_double(C[i]);
         lin_chain(r, r->lhead[T[i]], (int)r->lrn, n, i == 0);
         r->lhead[T[i]] = (int)r->lentn++;
+        r->lcnt[T[i]]++;
     }
     r->lpn += n;
     r->lrn++;
@@ -232,38 +225,35 @@ static int lin_find(ir *r, const int *T, sd_expr *const *C, const double *Cd, in
     int best = -1;
     size_t bestscore = 0;
     if (!r->lrn || !r->lhead) return -1;
+    /* Each entry of a walked chain costs the budget one, and a record is
+     * tested only on its first term's chain, where it can be a subset (the
+     * terms are walked in order: met on another chain it was tested already
+     * or its first term is owned or not in the sum).  So a chain is walked
+     * by its lead entries alone, each at its position in the chain: the
+     * records tested, and where the budget ends, are those of a walk of
+     * every entry. */
     for (i = 0; i < n && budget; i++) {
-        int e;
-        if (own[i] >= 0 || (size_t)T[i] >= r->lheadcap) continue;
+        int e, next;
+        size_t pos = 0, dist, cnt;
+        if (own[i] >= 0 || (size_t)T[i] >= r->lheadcap || (size_t)T[i] >= r->lcntcap) continue;
         e = r->lhead[T[i]];
-        while (e >= 0 && budget) {
+        cnt = (size_t)r->lcnt[T[i]];
+        if (e >= 0 && !r->lent[e].lead) pos = r->lent[e].leaddist, e = r->lent[e].nextlead;
+        for (; e >= 0 && pos < budget; pos += dist, e = next) {
             const linent *E = &r->lent[e];
-            int rec = E->rec;
-            size_t len = E->len, score, skip;
+            size_t len = E->len, score;
             sd_expr *k;
-            /* a record too long or too short now stays so (nfree is
-             * fixed, bestscore only grows); so do the entries it leads
-             * past, which cost the budget what visiting them one by one
-             * did */
-            if (len > nfree || 2 * len <= bestscore) {
-                skip = len > nfree ? E->skip_long : E->skip_short;
-                e = len > nfree ? E->longer : E->shorter;
-                budget = skip < budget ? budget - skip : 0;
-                continue;
-            }
-            e = E->next;
-            budget--;
-            /* A subset is met first on the chain of its first term (the
-             * walk takes the terms in order), and a record met on another
-             * chain is either tested already or has its first term owned
-             * or missing: tested once, where it can succeed. */
-            if (!E->lead) continue;
+            next = E->nextlead;
+            dist = E->leaddist;
+            /* too long or too short now stays so: nfree is fixed, bestscore
+             * only grows */
+            if (len > nfree || 2 * len <= bestscore) continue;
             /* its first term is T[i]: the pairs before cannot be in it */
-            k = lin_subset(r, rec, T + i, C + i, Cd + i, own + i, n - i, 0, 0);
+            k = lin_subset(r, E->rec, T + i, C + i, Cd + i, own + i, n - i, 0, 0);
             if (!k) continue;
             score = 2 * len - (num_is(k, 1) || num_is(k, -1) ? 0 : 1);
             if (score > bestscore) {
-                best = rec;
+                best = E->rec;
                 bestscore = score;
                 *kout = k;
                 *at = i;
@@ -272,6 +262,7 @@ static int lin_find(ir *r, const int *T, sd_expr *const *C, const double *Cd, in
                 if (score == 2 * nfree) return best;
             }
         }
+        budget -= cnt < budget ? cnt : budget;
     }
     return best;
 }

@@ -61,7 +61,8 @@ typedef struct ir {
     sd_memo extra;  /* anysym: symbol -> input index, in order of first use */
     /* linear combinations already computed: record i has the pairs
      * (lt, lc)[lr[i].off .. +len] sorted by term node, value lr[i].val;
-     * lhead[node] / lent[].next chain the records containing a term */
+     * lhead[node] heads the chain of the records containing a term
+     * (entries lent[], newest first), kept by its lead entries (linent) */
     struct linrec *lr;
     size_t lrn, lrcap;
     int *lt;
@@ -70,6 +71,8 @@ typedef struct ir {
     size_t lpn, lpcap, ldcap;
     int *lhead;
     size_t lheadcap;
+    int *lcnt; /* the length of lhead[node]'s chain */
+    size_t lcntcap;
     struct linent *lent;
     size_t lentn, lentcap;
     size_t lccap;
@@ -89,19 +92,15 @@ typedef struct linrec {
 } linrec;
 
 /* One record in the chain of one of its terms, with the record's length:
- * the search rejects most records by length, and one entry is then one
- * memory access where the entry and the record were two.  lead: this is
- * the chain of the record's first term, the only one the search tests it
- * on.
- * longer / shorter lead past the entries after this one that are at least
- * / at most as long (skip_long / skip_short of them, this one included):
- * where this one is too long or too short for the search, so are those. */
+ * lead: this is the chain of the record's first term, the only one the
+ * search tests it on; nextlead: the next entry of the chain that leads
+ * (-1 if none), leaddist entries further. */
 typedef struct linent {
-    int next, rec;
+    int rec;
     unsigned len;
     int lead;
-    int longer, shorter;
-    unsigned skip_long, skip_short;
+    int nextlead;
+    unsigned leaddist;
 } linent;
 
 typedef struct outv {
