@@ -70,31 +70,6 @@ TEST(edge_cases)
     sd_ctx_free(ctx);
 }
 
-/* count_ops on a model's gravity vector is what sd_codegen_stats reports
- * for the gravity function when no compact form competes. */
-TEST(matches_stats)
-{
-    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
-    sd_model *m = sd_model_load(ctx, "examples/robots/puma560.sdm");
-    sd_dynamics *d = m ? sd_model_derive(m, NULL) : NULL;
-    CHECK_MSG(d != NULL, "%s", sd_ctx_errmsg(ctx));
-    if (d) {
-        sd_function_stats st[SD_CODEGEN_NFUNCS];
-        sd_op_counts o;
-        CHECK_EQ_INT(sd_codegen_stats(d, NULL, st), SD_OK);
-        CHECK_EQ_INT(sd_codegen_count_ops(ctx, d->n, d->G, NULL, &o), SD_OK);
-        CHECK(total(&o) >= total(&st[2].ops));
-        if (!d->G_compact) CHECK_EQ_INT(total(&o), total(&st[2].ops));
-        /* the targets for the PUMA 560 with numeric parameters */
-        CHECK(total(&st[4].ops) < 700);
-        CHECK(total(&st[0].ops) < 388);
-        CHECK(total(&st[2].ops) < 57);
-        sd_dynamics_free(d);
-    }
-    sd_model_free(m);
-    sd_ctx_free(ctx);
-}
-
 /* A count below a limit: either the exact figures of the count without one
  * (then the limit did not matter), or over, with figures at least the
  * limit; a limit above the exact figure is never over.  Which order of
@@ -116,13 +91,26 @@ static void check_below(sd_ctx *ctx, size_t n, sd_expr *const *roots)
     }
 }
 
-TEST(counts_below_a_limit)
+/* count_ops on a model's gravity vector is what sd_codegen_stats reports
+ * for the gravity function when no compact form competes; the counts below
+ * a limit of its M, C, G and tau keep to check_below. */
+TEST(matches_stats)
 {
     sd_ctx *ctx = sd_ctx_new(NULL, NULL);
-    sd_model *m = sd_model_load(ctx, "examples/robots/puma560_symbolic.sdm");
+    sd_model *m = sd_model_load(ctx, "examples/robots/puma560.sdm");
     sd_dynamics *d = m ? sd_model_derive(m, NULL) : NULL;
     CHECK_MSG(d != NULL, "%s", sd_ctx_errmsg(ctx));
     if (d) {
+        sd_function_stats st[SD_CODEGEN_NFUNCS];
+        sd_op_counts o;
+        CHECK_EQ_INT(sd_codegen_stats(d, NULL, st), SD_OK);
+        CHECK_EQ_INT(sd_codegen_count_ops(ctx, d->n, d->G, NULL, &o), SD_OK);
+        CHECK(total(&o) >= total(&st[2].ops));
+        if (!d->G_compact) CHECK_EQ_INT(total(&o), total(&st[2].ops));
+        /* the targets for the PUMA 560 with numeric parameters */
+        CHECK(total(&st[4].ops) < 700);
+        CHECK(total(&st[0].ops) < 388);
+        CHECK(total(&st[2].ops) < 57);
         check_below(ctx, d->n * d->n, d->M);
         check_below(ctx, d->n * d->n, d->C);
         check_below(ctx, d->n, d->G);
@@ -168,7 +156,6 @@ int main(void)
     RUN(subsets_reused);
     RUN(edge_cases);
     RUN(matches_stats);
-    RUN(counts_below_a_limit);
     RUN(angle_offset_through_kernel);
     return TEST_REPORT();
 }
