@@ -81,13 +81,36 @@ static sd_dynamics *load_derived(sd_ctx *ctx, const char *path, sd_model **m)
     return d;
 }
 
+/* A count below a limit: either the exact figures of the count without one
+ * (then the limit did not matter), or over, with figures at least the
+ * limit; a limit above the exact figure is never over.  Which order of
+ * lowering is counted first and where each stops must not show. */
+static void check_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, const sd_memo *syms)
+{
+    sd_op_counts exact, o;
+    size_t c, lim[6], k;
+    int over;
+    CHECK_EQ_INT(sd__count_ops_below(ctx, n, roots, syms, 0, SIZE_MAX, &exact, &over), SD_OK);
+    CHECK_EQ_INT(over, 0);
+    c = total(&exact);
+    lim[0] = 1, lim[1] = c / 2, lim[2] = c, lim[3] = c + 1, lim[4] = 2 * c + 1, lim[5] = c * 9 / 10;
+    for (k = 0; k < 6; k++) {
+        CHECK_EQ_INT(sd__count_ops_below(ctx, n, roots, syms, 0, lim[k], &o, &over), SD_OK);
+        if (over) CHECK_MSG(total(&o) >= lim[k], "limit %zu: %zu", lim[k], total(&o));
+        else CHECK_MSG(memcmp(&o, &exact, sizeof o) == 0, "limit %zu: %zu, exact %zu", lim[k], total(&o), c);
+        if (lim[k] > c) CHECK_EQ_INT(over, 0);
+    }
+}
+
 /* count_ops on a model's gravity vector is what sd_codegen_stats reports
  * for the gravity function when no compact form competes.  And the
  * derivation's count of a form (sd__count_ops_below with the coordinates,
  * forms.c) is the header's: on the iiwa's line frames every joint is
  * Rz(q + theta0), whose sine and cosine the header takes from the kernel
  * by the addition theorem; without the coordinates the count sees one
- * addition each, fewer operations than the header has. */
+ * addition each, fewer operations than the header has.
+ * The counts below a limit of the PUMA's M, C, G and tau keep to
+ * check_below. */
 TEST(matches_stats)
 {
     sd_ctx *ctx = sd_ctx_new(NULL, NULL);
@@ -96,7 +119,7 @@ TEST(matches_stats)
     sd_function_stats st[SD_CODEGEN_NFUNCS];
     sd_op_counts o, without;
     sd_memo coords;
-    int over;
+    int over, k;
     if (d) {
         CHECK_EQ_INT(sd_codegen_stats(d, NULL, st), SD_OK);
         CHECK_EQ_INT(sd_codegen_count_ops(ctx, d->n, d->G, NULL, &o), SD_OK);
@@ -106,6 +129,15 @@ TEST(matches_stats)
         CHECK(total(&st[4].ops) < 700);
         CHECK(total(&st[0].ops) < 388);
         CHECK(total(&st[2].ops) < 57);
+        /* with the coordinates, as the derivation counts, and without */
+        CHECK_EQ_INT(sd__coords_memo(ctx, &coords, d->n, d->q), 0);
+        for (k = 0; k < 2; k++) {
+            check_below(ctx, d->n * d->n, d->M, k ? &coords : NULL);
+            check_below(ctx, d->n * d->n, d->C, k ? &coords : NULL);
+            check_below(ctx, d->n, d->G, k ? &coords : NULL);
+            check_below(ctx, d->n, d->tau, k ? &coords : NULL);
+        }
+        sd__memo_free(ctx, &coords);
         sd_dynamics_free(d);
     }
     sd_model_free(m);

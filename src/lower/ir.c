@@ -27,21 +27,22 @@ int sd__ir_fail(ir *r, sd_status st, const char *msg, const char *arg)
 static void lin_free(ir *r)
 {
     sd_ctx_dealloc(r->ctx, r->lr, r->lrcap * sizeof *r->lr);
-    sd_ctx_dealloc(r->ctx, r->lstamp, r->lstampcap * sizeof *r->lstamp);
     sd_ctx_dealloc(r->ctx, r->lt, r->lpcap * sizeof *r->lt);
     sd_ctx_dealloc(r->ctx, r->lc, r->lccap * sizeof *r->lc);
     sd_ctx_dealloc(r->ctx, r->ld, r->ldcap * sizeof *r->ld);
     sd_ctx_dealloc(r->ctx, r->lhead, r->lheadcap * sizeof *r->lhead);
+    sd_ctx_dealloc(r->ctx, r->lcnt, r->lcntcap * sizeof *r->lcnt);
+    r->lcnt = NULL;
+    r->lcntcap = 0;
     sd_ctx_dealloc(r->ctx, r->lent, r->lentcap * sizeof *r->lent);
     r->lr = NULL;
-    r->lstamp = NULL;
     r->lt = NULL;
     r->lc = NULL;
     r->ld = NULL;
     r->lhead = NULL;
     r->lent = NULL;
     r->lrn = r->lrcap = r->lpn = r->lpcap = r->ldcap = r->lheadcap = r->lentn = r->lentcap = 0;
-    r->lstampcap = r->lccap = 0;
+    r->lccap = 0;
 }
 
 void sd__ir_init(ir *r, sd_ctx *ctx, const sd_memo *syms, int fl, int libm_trig, int allowed)
@@ -67,16 +68,31 @@ void sd__ir_free(ir *r)
     r->cap = r->hcap = r->n = 0;
 }
 
+void sd__ir_reset(ir *r)
+{
+    r->n = 0;
+    r->depth = 0;
+    r->collect = NULL;
+    if (r->ht) memset(r->ht, 0, r->hcap * sizeof *r->ht);
+    sd__memo_clear(&r->memo);
+    sd__memo_clear(&r->extra);
+    r->lrn = r->lpn = r->lentn = 0;
+    if (r->lhead) memset(r->lhead, 0xff, r->lheadcap * sizeof *r->lhead);
+    if (r->lcnt) memset(r->lcnt, 0, r->lcntcap * sizeof *r->lcnt);
+}
+
+/* Multiply-xor over the fields, one multiplication per word: the table
+ * only finds nodes (ids follow creation), so any good mix gives the same
+ * programs. */
 static size_t irn_hash(const irn *k)
 {
-    uint64_t h = 1469598103934665603ULL;
-    int f[6];
-    int i;
-    f[0] = k->op; f[1] = k->fn; f[2] = k->a; f[3] = k->b; f[4] = k->vc; f[5] = k->vi;
-    for (i = 0; i < 6; i++) h = (h ^ (uint64_t)(uint32_t)f[i]) * 1099511628211ULL;
+    uint64_t h = ((uint64_t)(uint32_t)k->op << 32 | (uint32_t)k->fn) * 0x9e3779b97f4a7c15ULL;
+    h ^= ((uint64_t)(uint32_t)k->a << 32 | (uint32_t)k->b) * 0xc2b2ae3d27d4eb4fULL;
+    h ^= ((uint64_t)(uint32_t)k->vc << 32 | (uint32_t)k->vi) * 0x165667b19e3779f9ULL;
     h ^= (uint64_t)sd__ptr_hash(k->num);
-    h *= 1099511628211ULL;
-    return (size_t)(h ^ (h >> 31));
+    h ^= h >> 29;
+    h *= 0xbf58476d1ce4e5b9ULL;
+    return (size_t)(h ^ (h >> 32));
 }
 
 static int irn_eq(const irn *x, const irn *y)

@@ -42,41 +42,28 @@ static double coef_double(sd_expr *c)
     return a >= 1e-150 && a <= 1e150 ? x : NAN;
 }
 
-/* Entries jumped over per skip pointer made, at most: bounds the cost of a
- * record; a shorter jump is only a shorter skip. */
-#define LIN_SKIP_JUMPS 32
-
-/* Links the entry r->lentn of record rec (length len) before entry h. */
-static void lin_chain(ir *r, int h, int rec, size_t len)
+/* Links the entry r->lentn of record rec (length len) before entry h;
+ * lead: it is the entry of the record's first term. */
+static void lin_chain(ir *r, int h, int rec, size_t len, int lead)
 {
     linent *E = &r->lent[r->lentn];
-    int x, j;
-    unsigned d;
-    E->next = h;
     E->rec = rec;
     E->len = (unsigned)len;
-    for (x = h, d = 1, j = 0; x >= 0 && r->lent[x].len >= len && j < LIN_SKIP_JUMPS; j++)
-        d += r->lent[x].skip_long, x = r->lent[x].longer;
-    E->longer = x;
-    E->skip_long = d;
-    for (x = h, d = 1, j = 0; x >= 0 && r->lent[x].len <= len && j < LIN_SKIP_JUMPS; j++)
-        d += r->lent[x].skip_short, x = r->lent[x].shorter;
-    E->shorter = x;
-    E->skip_short = d;
+    E->lead = lead;
+    E->nextlead = h < 0 ? -1 : r->lent[h].lead ? h : r->lent[h].nextlead;
+    E->leaddist = h < 0 ? 0 : r->lent[h].lead ? 1 : 1 + r->lent[h].leaddist;
 }
 
-static void lin_record(ir *r, const int *T, sd_expr *const *C, size_t n, sv val)
+/* Records the pairs (T, C)[0..n) with value val; D: C as coef_double gives
+ * them, or NULL to compute them here. */
+static void lin_record(ir *r, const int *T, sd_expr *const *C, const double *D, size_t n, sv val)
 {
     size_t i, old;
     linrec *L;
     if (n < 2 || val.v < 0 || r->failed || r->lpn + n > LIN_POOL_MAX) return;
-    if (r->lrn == r->lrcap || r->lrn == r->lstampcap) {
+    if (r->lrn == r->lrcap) {
         size_t nc = r->lrcap ? r->lrcap * 2 : 256;
-        old = r->lstampcap;
-        if (sd__ir_grow(r, (void **)&r->lr, &r->lrcap, sizeof *r->lr, nc) ||
-            sd__ir_grow(r, (void **)&r->lstamp, &r->lstampcap, sizeof *r->lstamp, nc))
-            return;
-        memset(r->lstamp + old, 0, (nc - old) * sizeof *r->lstamp);
+        if (sd__ir_grow(r, (void **)&r->lr, &r->lrcap, sizeof *r->lr, nc)) return;
     }
     if (r->lpn + n > r->lpcap || r->lpn + n > r->lccap || r->lpn + n > r->ldcap) {
         size_t nc = r->lpcap ? r->lpcap * 2 : 1024;
@@ -96,6 +83,11 @@ static void lin_record(ir *r, const int *T, sd_expr *const *C, size_t n, sv val)
         if (sd__ir_grow(r, (void **)&r->lhead, &r->lheadcap, sizeof *r->lhead, r->cap)) return;
         memset(r->lhead + old, 0xff, (r->cap - old) * sizeof *r->lhead);
     }
+    if (r->lcntcap < r->cap) {
+        old = r->lcntcap;
+        if (sd__ir_grow(r, (void **)&r->lcnt, &r->lcntcap, sizeof *r->lcnt, r->cap)) return;
+        memset(r->lcnt + old, 0, (r->cap - old) * sizeof *r->lcnt);
+    }
     L = &r->lr[r->lrn];
     L->off = r->lpn;
     L->len = n;
@@ -104,9 +96,10 @@ static void lin_record(ir *r, const int *T, sd_expr *const *C, size_t n, sv val)
     for (i = 0; i < n; i++) {
         r->lt[r->lpn + i] = T[i];
         r->lc[r->lpn + i] = C[i];
-        r->ld[r->lpn + i] = coef_double(C[i]);
-        lin_chain(r, r->lhead[T[i]], (int)r->lrn, n);
+        r->ld[r->lpn + i] = D ? D[i] : coef_double(C[i]);
+        lin_chain(r, r->lhead[T[i]], (int)r->lrn, n, i == 0);
         r->lhead[T[i]] = (int)r->lentn++;
+        r->lcnt[T[i]]++;
     }
     r->lpn += n;
     r->lrn++;
@@ -223,50 +216,53 @@ static sd_expr *lin_subset(ir *r, int rec, const int *T, sd_expr *const *C, cons
     return k;
 }
 
-/* the largest recorded subset of the unowned pairs, or -1 */
+/* the largest recorded subset of the unowned pairs, or -1; *at: the
+ * position of its first term */
 static int lin_find(ir *r, const int *T, sd_expr *const *C, const double *Cd, int *own, size_t n,
-                    size_t nfree, sd_expr **kout)
+                    size_t nfree, sd_expr **kout, size_t *at)
 {
     size_t i, budget = LIN_SEARCH_BUDGET;
     int best = -1;
     size_t bestscore = 0;
     if (!r->lrn || !r->lhead) return -1;
-    if (++r->stamp == 0) {
-        memset(r->lstamp, 0, r->lstampcap * sizeof *r->lstamp);
-        r->stamp = 1;
-    }
+    /* Each entry of a walked chain costs the budget one, and a record is
+     * tested only on its first term's chain, where it can be a subset (the
+     * terms are walked in order: met on another chain it was tested already
+     * or its first term is owned or not in the sum).  So a chain is walked
+     * by its lead entries alone, each at its position in the chain: the
+     * records tested, and where the budget ends, are those of a walk of
+     * every entry. */
     for (i = 0; i < n && budget; i++) {
-        int e;
-        if (own[i] >= 0 || (size_t)T[i] >= r->lheadcap) continue;
+        int e, next;
+        size_t pos = 0, dist, cnt;
+        if (own[i] >= 0 || (size_t)T[i] >= r->lheadcap || (size_t)T[i] >= r->lcntcap) continue;
         e = r->lhead[T[i]];
-        while (e >= 0 && budget) {
+        cnt = (size_t)r->lcnt[T[i]];
+        if (e >= 0 && !r->lent[e].lead) pos = r->lent[e].leaddist, e = r->lent[e].nextlead;
+        for (; e >= 0 && pos < budget; pos += dist, e = next) {
             const linent *E = &r->lent[e];
-            int rec = E->rec;
-            size_t len = E->len, score, skip;
+            size_t len = E->len, score;
             sd_expr *k;
-            /* before the stamp: a record too long or too short now stays
-             * so (nfree is fixed, bestscore only grows), stamped or not;
-             * so do the entries it leads past, which cost the budget what
-             * visiting them one by one did */
-            if (len > nfree || 2 * len <= bestscore) {
-                skip = len > nfree ? E->skip_long : E->skip_short;
-                e = len > nfree ? E->longer : E->shorter;
-                budget = skip < budget ? budget - skip : 0;
-                continue;
-            }
-            e = E->next;
-            budget--;
-            if (r->lstamp[rec] == r->stamp) continue;
-            r->lstamp[rec] = r->stamp;
-            k = lin_subset(r, rec, T, C, Cd, own, n, 0, 0);
+            next = E->nextlead;
+            dist = E->leaddist;
+            /* too long or too short now stays so: nfree is fixed, bestscore
+             * only grows */
+            if (len > nfree || 2 * len <= bestscore) continue;
+            /* its first term is T[i]: the pairs before cannot be in it */
+            k = lin_subset(r, E->rec, T + i, C + i, Cd + i, own + i, n - i, 0, 0);
             if (!k) continue;
             score = 2 * len - (num_is(k, 1) || num_is(k, -1) ? 0 : 1);
             if (score > bestscore) {
-                best = rec;
+                best = E->rec;
                 bestscore = score;
                 *kout = k;
+                *at = i;
+                /* no record can score more (len <= nfree): the rest of
+                 * the walk would only be charged to the budget */
+                if (score == 2 * nfree) return best;
             }
         }
+        budget -= cnt < budget ? cnt : budget;
     }
     return best;
 }
@@ -308,16 +304,16 @@ static void lin_record_owned(ir *r, const int *T, sd_expr *const *C, const int *
         }
         k++;
     }
-    lin_record(r, tt, cc, k, val);
+    lin_record(r, tt, cc, NULL, k, val);
 }
 
 /* sum C[i] * node T[i]; T sorted ascending without duplicates */
 sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
 {
-    size_t i, npc = 0, nfree = n, sz;
-    int *own, *rank, *order, *tt;
+    size_t i, npre, npc = 0, nfree = n, sz;
+    int *own, *rank, *order, *tt, *byrank, *pre, *mrg, *start;
     sd_expr **cc;
-    double *Cd;
+    double *Cd, *dd;
     lpiece *pc;
     sv acc = sd__sv_make(-1, 0);
     void *mem;
@@ -325,7 +321,7 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
     if (r->failed) return acc;
     if (n == 0) return sd__sv_make(sd__ir_int(r, 0), 0);
     if (n == 1) return sv_scaled(r, sd__sv_make(T[0], 0), C[0]);
-    sz = n * (4 * sizeof(int) + sizeof(sd_expr *) + sizeof(double) + sizeof(lpiece)) + 16;
+    sz = n * (7 * sizeof(int) + sizeof(sd_expr *) + 2 * sizeof(double) + sizeof(lpiece)) + (n + 1) * sizeof(int) + 16;
     mem = sd_ctx_alloc(r->ctx, sz);
     if (!mem) {
         sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
@@ -334,21 +330,27 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
     pc = mem;
     cc = (sd_expr **)(pc + n);
     Cd = (double *)(cc + n);
-    own = (int *)(Cd + n);
+    dd = Cd + n;
+    own = (int *)(dd + n);
     rank = own + n;
     order = rank + n;
     tt = order + n;
+    byrank = tt + n;
+    pre = byrank + n;
+    mrg = pre + n;
+    start = mrg + n;
     for (i = 0; i < n; i++) own[i] = -1, Cd[i] = coef_double(C[i]);
     /* recorded subsets, largest first */
     while (nfree >= 2 && npc < LIN_MAX_PIECES && !r->failed) {
         sd_expr *k = NULL;
-        int rec = lin_find(r, T, C, Cd, own, n, nfree, &k);
+        size_t at = 0;
+        int rec = lin_find(r, T, C, Cd, own, n, nfree, &k, &at);
         if (rec < 0) break;
         if (r->lr[rec].len == n) {
             sd_ctx_dealloc(r->ctx, mem, sz);
             return sv_scaled(r, sd__sv_make(r->lr[rec].v, r->lr[rec].neg), k);
         }
-        lin_subset(r, rec, T, C, Cd, own, n, 1, (int)npc);
+        lin_subset(r, rec, T + at, C + at, Cd + at, own + at, n - at, 1, (int)npc);
         pc[npc].val = sd__sv_make(r->lr[rec].v, r->lr[rec].neg);
         pc[npc].k = k;
         pc[npc].group = -1;
@@ -406,12 +408,33 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
     }
     for (p = 0; p < (int)npc; p++)
         if (pc[p].group >= 0) rank[p] = rank[pc[p].group];
-    for (m = 0; m < nchain && !r->failed; m++) {
+    /* the pairs by rank, each rank's in pair order (a counting sort): a
+     * prefix is the one before merged with the pairs of its last piece,
+     * not a walk over all the pairs per prefix */
+    if (!r->failed) {
+        for (m = 0; m <= nchain; m++) start[m] = 0;
+        for (i = 0; i < n; i++) start[rank[own[i]] + 1]++;
+        for (m = 0; m < nchain; m++) start[m + 1] += start[m];
+        for (i = 0; i < n; i++) byrank[start[rank[own[i]]]++] = (int)i;
+        /* start[m] is now where rank m ends */
+    }
+    for (m = 0, npre = 0; m < nchain && !r->failed; m++) {
         lpiece *x = &pc[order[m]];
         sv t = sv_scaled(r, x->val, x->k);
         acc = m == 0 ? t : sd__sv_add(r, acc, t);
-        if (m > 0 && (m < LIN_PREFIX_MAX || m == nchain - 1))
-            lin_record_owned(r, T, C, own, n, rank, m, NULL, acc, tt, cc);
+        if (m == nchain - 1) {
+            if (m > 0) lin_record(r, T, C, Cd, n, acc);
+        } else if (m < LIN_PREFIX_MAX) {
+            size_t a = 0, b = m ? (size_t)start[m - 1] : 0, e = (size_t)start[m], j = 0;
+            int *sw;
+            while (a < npre || b < e)
+                mrg[j++] = b == e || (a < npre && pre[a] < byrank[b]) ? pre[a++] : byrank[b++];
+            sw = pre, pre = mrg, mrg = sw;
+            npre = j;
+            if (m == 0) continue;
+            for (j = 0; j < npre; j++) tt[j] = T[pre[j]], cc[j] = C[pre[j]], dd[j] = Cd[pre[j]];
+            lin_record(r, tt, cc, dd, npre, acc);
+        }
     }
     sd_ctx_dealloc(r->ctx, mem, sz);
     return acc;

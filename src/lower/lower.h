@@ -61,7 +61,8 @@ typedef struct ir {
     sd_memo extra;  /* anysym: symbol -> input index, in order of first use */
     /* linear combinations already computed: record i has the pairs
      * (lt, lc)[lr[i].off .. +len] sorted by term node, value lr[i].val;
-     * lhead[node] / lent[].next chain the records containing a term */
+     * lhead[node] heads the chain of the records containing a term
+     * (entries lent[], newest first), kept by its lead entries (linent) */
     struct linrec *lr;
     size_t lrn, lrcap;
     int *lt;
@@ -70,11 +71,11 @@ typedef struct ir {
     size_t lpn, lpcap, ldcap;
     int *lhead;
     size_t lheadcap;
+    int *lcnt; /* the length of lhead[node]'s chain */
+    size_t lcntcap;
     struct linent *lent;
     size_t lentn, lentcap;
-    unsigned *lstamp;
-    unsigned stamp;
-    size_t lstampcap, lccap;
+    size_t lccap;
     struct rootlist *collect; /* non-NULL: lowering only lists the roots it would lower */
 } ir;
 
@@ -91,16 +92,15 @@ typedef struct linrec {
 } linrec;
 
 /* One record in the chain of one of its terms, with the record's length:
- * the search rejects most records by length, and one entry is then one
- * memory access where the entry, the record and its stamp were three.
- * longer / shorter lead past the entries after this one that are at least
- * / at most as long (skip_long / skip_short of them, this one included):
- * where this one is too long or too short for the search, so are those. */
+ * lead: this is the chain of the record's first term, the only one the
+ * search tests it on; nextlead: the next entry of the chain that leads
+ * (-1 if none), leaddist entries further. */
 typedef struct linent {
-    int next, rec;
+    int rec;
     unsigned len;
-    int longer, shorter;
-    unsigned skip_long, skip_short;
+    int lead;
+    int nextlead;
+    unsigned leaddist;
 } linent;
 
 typedef struct outv {
@@ -134,6 +134,10 @@ typedef struct prog {
 
 void sd__ir_init(ir *r, sd_ctx *ctx, const sd_memo *syms, int fl, int libm_trig, int allowed);
 void sd__ir_free(ir *r);
+/* r as sd__ir_init left it, but for its capacities and the memo of which
+ * expressions are constant (cmemo, the same for any lowering of them): a
+ * second lowering of the same roots reuses the tables without growing. */
+void sd__ir_reset(ir *r);
 /* Marks r failed and sets the context's error if none is set; returns -1. */
 int sd__ir_fail(ir *r, sd_status st, const char *msg, const char *arg);
 /* *p grows from *cap to ncap elements; -1 (r failed) on out of memory. */
