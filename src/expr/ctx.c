@@ -9,6 +9,7 @@
 #include "expr/numfmt.h"
 
 #include <stdarg.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -321,12 +322,97 @@ void sd_buf_puts(sd_buf *b, const char *s)
     sd_buf_putn(b, s, strlen(s));
 }
 
+/* 1 if every conversion of fmt is one that put_simple writes: %s, %c, %%
+ * and integers (%d %u, with l, ll or z), no flags, width or precision. */
+static int simple_format(const char *fmt)
+{
+    const char *s = fmt;
+    while ((s = strchr(s, '%')) != NULL) {
+        s++;
+        if (*s == '%' || *s == 's' || *s == 'c' || *s == 'd' || *s == 'u') {
+            s++;
+            continue;
+        }
+        if (*s == 'z') s++;
+        else if (*s == 'l' && s[1] == 'l') s += 2;
+        else if (*s == 'l') s++;
+        else return 0;
+        if (*s != 'd' && *s != 'u') return 0;
+        s++;
+    }
+    return 1;
+}
+
+static void put_unsigned(sd_buf *b, unsigned long long v, int neg)
+{
+    char tmp[24];
+    size_t i = sizeof tmp;
+    do {
+        tmp[--i] = (char)('0' + v % 10);
+        v /= 10;
+    } while (v);
+    if (neg) tmp[--i] = '-';
+    sd_buf_putn(b, tmp + i, sizeof tmp - i);
+}
+
+static void put_signed(sd_buf *b, long long v)
+{
+    put_unsigned(b, v < 0 ? 0ULL - (unsigned long long)v : (unsigned long long)v, v < 0);
+}
+
+/* fmt (simple_format) as vsnprintf writes it: the generated code's
+ * statements are mostly names and integers, and glibc's vsnprintf costs
+ * about 800 instructions a call, more than the header's whole lowering of
+ * a small model. */
+static void put_simple(sd_buf *b, const char *fmt, va_list ap)
+{
+    const char *s = fmt, *pc;
+    while ((pc = strchr(s, '%')) != NULL) {
+        char c;
+        if (pc > s) sd_buf_putn(b, s, (size_t)(pc - s));
+        c = *++pc;
+        if (c == '%') {
+            sd_buf_putn(b, "%", 1);
+        } else if (c == 's') {
+            const char *a = va_arg(ap, const char *);
+            sd_buf_puts(b, a ? a : "(null)"); /* as glibc writes it */
+        } else if (c == 'c') {
+            char ch = (char)va_arg(ap, int);
+            sd_buf_putn(b, &ch, 1);
+        } else if (c == 'd') {
+            put_signed(b, va_arg(ap, int));
+        } else if (c == 'u') {
+            put_unsigned(b, va_arg(ap, unsigned), 0);
+        } else if (c == 'z') {
+            c = *++pc;
+            if (c == 'd') put_signed(b, (long long)va_arg(ap, ptrdiff_t));
+            else put_unsigned(b, va_arg(ap, size_t), 0);
+        } else if (pc[1] == 'l') {
+            pc += 2;
+            if (*pc == 'd') put_signed(b, va_arg(ap, long long));
+            else put_unsigned(b, va_arg(ap, unsigned long long), 0);
+        } else {
+            c = *++pc;
+            if (c == 'd') put_signed(b, va_arg(ap, long));
+            else put_unsigned(b, va_arg(ap, unsigned long), 0);
+        }
+        s = pc + 1;
+    }
+    sd_buf_puts(b, s);
+}
+
 void sd_buf_printf(sd_buf *b, const char *fmt, ...)
 {
     va_list ap;
     char tmp[256];
     int n;
     if (b->failed) return;
+    if (simple_format(fmt)) {
+        va_start(ap, fmt);
+        put_simple(b, fmt, ap);
+        va_end(ap);
+        return;
+    }
     va_start(ap, fmt);
     n = vsnprintf(tmp, sizeof tmp, fmt, ap);
     va_end(ap);
