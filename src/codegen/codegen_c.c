@@ -83,22 +83,39 @@ static int build_job_pass(const gen *g, const job *j, int variant, ir *r, outs *
     return j->x->build ? j->x->build(g, j->x, form, r, os) : sd__cg_lower_arrays(g, j->x, form, r, os);
 }
 
-static int build(const gen *g, const job *j, int variant, ir *r, outs *os)
+/* The roots variant would lower, in order (a pass that lowers nothing):
+ * 0, or 1 if the variant does not apply, -1 on error. */
+static int collect_roots(const gen *g, const job *j, int variant, rootlist *rs)
 {
-    rootlist rs;
+    ir r;
+    outs os;
     int rc;
-    memset(&rs, 0, sizeof rs);
-    sd__ir_init(r, g->ctx, &g->syms, g->fl, g->libm_trig, job_args(j));
-    r->collect = &rs;
-    rc = job_prelower(j, variant) ? build_job_pass(g, j, variant, r, os) : 0;
-    r->collect = NULL;
+    memset(&os, 0, sizeof os);
+    sd__ir_init(&r, g->ctx, &g->syms, g->fl, g->libm_trig, job_args(j));
+    r.collect = rs;
+    rc = build_job_pass(g, j, variant, &r, &os);
+    if (r.failed) rc = -1;
+    sd__ir_free(&r);
+    sd_ctx_dealloc(g->ctx, os.o, os.cap * sizeof *os.o);
+    return rc;
+}
+
+/* rs: the roots collect_roots listed for the variant, or NULL to list them
+ * here where the variant lowers its sums smallest first. */
+static int build(const gen *g, const job *j, int variant, ir *r, outs *os, const rootlist *rs)
+{
+    rootlist own;
+    int rc = 0;
+    memset(&own, 0, sizeof own);
+    if (!rs && job_prelower(j, variant)) rc = collect_roots(g, j, variant, &own);
     if (rc == 0) {
-        sd__ir_free(r);
         sd__ir_init(r, g->ctx, &g->syms, g->fl, g->libm_trig, job_args(j));
-        sd__prelower(r, &rs);
+        if (job_prelower(j, variant)) sd__prelower(r, rs ? rs : &own);
         rc = r->failed ? -1 : build_job_pass(g, j, variant, r, os);
+    } else {
+        sd__ir_init(r, g->ctx, &g->syms, g->fl, g->libm_trig, job_args(j));
     }
-    sd_ctx_dealloc(g->ctx, rs.e, rs.cap * sizeof *rs.e);
+    sd_ctx_dealloc(g->ctx, own.e, own.cap * sizeof *own.e);
     return rc;
 }
 
@@ -632,11 +649,17 @@ static sd_status do_function(const gen *g, const job *j, sd_buf *b, sd_function_
     prog p;
     sd_op_counts cnt, best_ops;
     sd_status st = SD_OK;
+    /* a fixed function's roots per variant but the prelower bit, which
+     * lowers the same roots in another order; rcs[v] - 2: collect_roots' */
+    rootlist roots[NVARIANTS];
+    int rcs[NVARIANTS];
+    memset(roots, 0, sizeof roots);
+    memset(rcs, 0, sizeof rcs);
     memset(&best_ops, 0, sizeof best_ops);
     memset(&os, 0, sizeof os);
     memset(&bos, 0, sizeof bos);
     for (variant = 0; variant < job_nvariants(j); variant++) {
-        int rc, keep = 0;
+        int rc, keep = 0, v = variant & ~VARIANT_PRELOWER;
         /* the reversed factorisation only for a big forward_dynamics
          * (after the variants without it), and of the best of those alone:
          * each try builds the whole function again, the biggest of the
@@ -645,7 +668,22 @@ static sd_status do_function(const gen *g, const job *j, sd_buf *b, sd_function_
             (j->fn != F_FORWARD || best < 0 || (variant & ~VARIANT_REVERSED) != best ||
              best_ops.add + best_ops.mul + best_ops.div <= REVERSED_MIN_OPS))
             continue;
-        rc = build(g, j, variant, &r, &os);
+        if (!j->x) {
+            if (!rcs[v]) rcs[v] = collect_roots(g, j, v, &roots[v]) + 2;
+            if (rcs[v] < 2) {
+                st = sd_ctx_status(g->ctx) ? sd_ctx_status(g->ctx) : SD_EINVAL;
+                break;
+            }
+            if (rcs[v] > 2) continue; /* does not apply */
+            /* compact entries that are all the plain ones build the same
+             * program as the plain variant, which won the tie already */
+            if ((v & VARIANT_COMPACT) && rcs[v & ~VARIANT_COMPACT] == 2 &&
+                roots[v].n == roots[v & ~VARIANT_COMPACT].n &&
+                (roots[v].n == 0 ||
+                 memcmp(roots[v].e, roots[v & ~VARIANT_COMPACT].e, roots[v].n * sizeof *roots[v].e) == 0))
+                continue;
+        }
+        rc = build(g, j, variant, &r, &os, j->x ? NULL : &roots[v]);
         if (rc == 0 && sd__prog_analyse(&r, &os, &p, &cnt) == 0) {
             if (best < 0 || sd__op_cost(&cnt) < best_cost) {
                 keep = 1;
@@ -698,6 +736,8 @@ static sd_status do_function(const gen *g, const job *j, sd_buf *b, sd_function_
         sd__prog_free(g->ctx, &p);
     }
     if (best >= 0) sd__ir_free(&br);
+    for (variant = 0; variant < NVARIANTS; variant++)
+        sd_ctx_dealloc(g->ctx, roots[variant].e, roots[variant].cap * sizeof *roots[variant].e);
     sd_ctx_dealloc(g->ctx, os.o, os.cap * sizeof *os.o);
     sd_ctx_dealloc(g->ctx, bos.o, bos.cap * sizeof *bos.o);
     return st;
