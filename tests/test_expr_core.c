@@ -4,7 +4,9 @@
 #include "expr/expr_internal.h"
 #include "test.h"
 
+#include <limits.h>
 #include <locale.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <time.h>
@@ -1006,6 +1008,78 @@ TEST(test_buf)
     sd_ctx_free(c);
 }
 
+/* sd_buf_printf writes %s, %c, %% and the integer conversions itself
+ * (ctx.c, put_simple): every one as snprintf writes it, at the ends of the
+ * ranges too, and a format with anything else still through vsnprintf. */
+TEST(test_buf_printf_simple)
+{
+    sd_ctx *c = sd_ctx_new(NULL, NULL);
+    sd_buf b;
+    char want[512];
+    sd_buf_init(&b, c);
+#define SAME(...)                                                                       \
+    do {                                                                                \
+        b.len = 0;                                                                      \
+        sd_buf_printf(&b, __VA_ARGS__);                                                 \
+        snprintf(want, sizeof want, __VA_ARGS__);                                       \
+        CHECK_STR(b.len ? b.data : "", want);                                           \
+    } while (0)
+    SAME("plain text, no conversion");
+    SAME("%d %d %d %d", 0, -1, INT_MAX, INT_MIN);
+    SAME("%u|%lu|%llu|%zu", UINT_MAX, ULONG_MAX, ULLONG_MAX, (size_t)-1);
+    SAME("%ld %lld %zd", LONG_MIN, LLONG_MIN, (ptrdiff_t)-42);
+    SAME("%s[%zu] = t%d;%c%%", "qdd", (size_t)12, 7, 'x');
+    SAME("%s%s", "", "tail");
+    SAME("100%% of %s", "it");
+    SAME("%5d|%-3s|%.3f|%x|%g", 42, "a", 1.5, 255u, 0.1); /* vsnprintf's */
+#undef SAME
+    sd_buf_free(&b);
+    sd_ctx_free(c);
+}
+
+/* The context keeps small freed blocks for reuse (ctx.c, the pool): a
+ * block keeps its bytes through reallocs across the pool's sizes and out of
+ * them, and a freed block is handed out again. */
+TEST(test_ctx_pool)
+{
+    sd_ctx *c = sd_ctx_new(NULL, NULL);
+    size_t sizes[] = {1, 8, 24, 25, 40, 100, 384, 520, 521, 4096, 30, 0}, i, k;
+    unsigned char *p = sd_ctx_alloc(c, 3), *q;
+    CHECK(p != NULL);
+    for (k = 0; k < 3; k++) p[k] = (unsigned char)(k + 1);
+    for (i = 0; sizes[i]; i++) {
+        size_t old = i ? sizes[i - 1] : 3, keep = old < sizes[i] ? old : sizes[i], bad = 0;
+        p = sd_ctx_realloc(c, p, old, sizes[i]);
+        CHECK(p != NULL);
+        if (!p) break;
+        for (k = 0; k < keep; k++) bad += p[k] != (unsigned char)(k + 1);
+        CHECK_MSG(bad == 0, "%zu bytes lost growing %zu -> %zu", bad, old, sizes[i]);
+        for (k = keep; k < sizes[i]; k++) p[k] = (unsigned char)(k + 1);
+    }
+    sd_ctx_dealloc(c, p, 30);
+    q = sd_ctx_alloc(c, 32);
+    if (c->pooled) CHECK(q == p); /* 30 and 32 bytes share a list (no pool under ASan) */
+    memset(q, 0xab, 32);
+    sd_ctx_dealloc(c, q, 32);
+    {
+        /* churn: every list in use and the bound on the kept bytes reached */
+        static void *kept[4000];
+        size_t nk = 0;
+        for (i = 0; i < 12000; i++) {
+            size_t sz = 1 + i * 7 % 600;
+            void *r = sd_ctx_alloc(c, sz);
+            CHECK(r != NULL);
+            if (!r) break;
+            memset(r, 1, sz);
+            if (i % 3 == 0) kept[nk++] = r;
+            else sd_ctx_dealloc(c, r, sz);
+        }
+        for (k = 0; k < nk; k++) sd_ctx_dealloc(c, kept[k], 1 + 3 * k * 7 % 600);
+    }
+    CHECK(sd_ctx_status(c) == SD_OK);
+    sd_ctx_free(c);
+}
+
 /* ---- speed ---- */
 
 TEST(test_speed)
@@ -1059,6 +1133,8 @@ int main(void)
     RUN(test_determinism);
     RUN(test_cmp);
     RUN(test_buf);
+    RUN(test_buf_printf_simple);
+    RUN(test_ctx_pool);
     RUN(test_speed);
     return TEST_REPORT();
 }

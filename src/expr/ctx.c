@@ -29,13 +29,29 @@ static void *default_alloc(void *ud, void *ptr, size_t osize, size_t nsize)
     return realloc(ptr, nsize);
 }
 
+/* Under AddressSanitizer every block goes to malloc, so that an overrun of
+ * a small block is reported rather than written into a pooled neighbour. */
+#if defined(__SANITIZE_ADDRESS__)
+#define POOL_DEFAULT 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define POOL_DEFAULT 0
+#endif
+#endif
+#ifndef POOL_DEFAULT
+#define POOL_DEFAULT 1
+#endif
+
 sd_ctx *sd_ctx_new(sd_alloc_fn alloc, void *ud)
 {
     sd_ctx *ctx;
+    /* a caller's allocator sees every request (fault injection counts them) */
+    int pooled = !alloc && POOL_DEFAULT;
     if (!alloc) alloc = default_alloc;
     ctx = (sd_ctx *)alloc(ud, NULL, 0, sizeof *ctx);
     if (!ctx) return NULL;
     memset(ctx, 0, sizeof *ctx);
+    ctx->pooled = pooled;
     ctx->alloc = alloc;
     ctx->ud = ud;
     ctx->status = SD_OK;
@@ -52,6 +68,8 @@ sd_ctx *sd_ctx_new(sd_alloc_fn alloc, void *ud)
     return ctx;
 }
 
+static void pool_free(sd_ctx *ctx);
+
 void sd_ctx_free(sd_ctx *ctx)
 {
     sd_alloc_fn alloc;
@@ -63,6 +81,7 @@ void sd_ctx_free(sd_ctx *ctx)
     sd__memo_free(ctx, &ctx->normal_memo);
     sd__memo_free(ctx, &ctx->swell_memo);
     sd__nodes_free(ctx);
+    pool_free(ctx);
     alloc = ctx->alloc;
     ud = ctx->ud;
     alloc(ud, ctx, sizeof *ctx, 0);
@@ -240,32 +259,94 @@ void *sd__fail(sd_ctx *ctx, sd_status st, const char *fmt, ...)
     return NULL;
 }
 
+/* The pool class of a block of size bytes, or -1 for a block that goes to
+ * the allocator.  Class c holds blocks of pool_size(c) bytes, 8 less than a
+ * multiple of 16: the sizes whose malloc chunks (a word of header, 16-byte
+ * steps) have no slack, so that a pooled block takes no more memory than
+ * malloc gave the request. */
+static int pool_class(const sd_ctx *ctx, size_t size)
+{
+    if (!ctx->pooled || size > SD__POOL_STEP * (SD__POOL_CLASSES - 1) + 24) return -1;
+    return size <= 24 ? 0 : (int)((size - 9) / SD__POOL_STEP);
+}
+
+static size_t pool_size(int c) { return (size_t)c * SD__POOL_STEP + 24; }
+
+static void pool_free(sd_ctx *ctx)
+{
+    int c;
+    for (c = 0; c < SD__POOL_CLASSES; c++) {
+        void *p = ctx->pool[c];
+        while (p) {
+            void *next;
+            memcpy(&next, p, sizeof next);
+            ctx->alloc(ctx->ud, p, pool_size(c), 0);
+            p = next;
+        }
+        ctx->pool[c] = NULL;
+    }
+    ctx->pool_bytes = 0;
+}
+
+/* Small blocks come from the pool's lists where they can: the derivation
+ * and the lowering allocate and free short-lived blocks of a few dozen
+ * bytes by the thousand (planar2.sdm: 21% of `symdyn c`'s instructions in
+ * malloc and free).  A freed small block stays in its list until the
+ * context is freed, up to SD__POOL_MAX_BYTES in all lists (glibc's free
+ * lists merge neighbours for other sizes; lists without a bound held 60 MB
+ * more at the peak of the 32-joint humanoid); other blocks go to malloc
+ * and back. */
 void *sd_ctx_alloc(sd_ctx *ctx, size_t size)
 {
     void *p;
+    int c;
     if (!ctx) return NULL;
     if (size == 0) size = 1;
-    p = ctx->alloc(ctx->ud, NULL, 0, size);
-    if (!p) sd__fail(ctx, SD_ENOMEM, NULL);
-    return p;
-}
-
-void *sd_ctx_realloc(sd_ctx *ctx, void *ptr, size_t osize, size_t nsize)
-{
-    void *p;
-    if (!ctx) return NULL;
-    if (nsize == 0) {
-        if (ptr) ctx->alloc(ctx->ud, ptr, osize, 0);
-        return NULL;
+    c = pool_class(ctx, size);
+    if (c >= 0 && ctx->pool[c]) {
+        p = ctx->pool[c];
+        memcpy(&ctx->pool[c], p, sizeof p);
+        ctx->pool_bytes -= pool_size(c);
+        return p;
     }
-    p = ctx->alloc(ctx->ud, ptr, ptr ? osize : 0, nsize);
+    p = ctx->alloc(ctx->ud, NULL, 0, c >= 0 ? pool_size(c) : size);
     if (!p) sd__fail(ctx, SD_ENOMEM, NULL);
     return p;
 }
 
 void sd_ctx_dealloc(sd_ctx *ctx, void *ptr, size_t size)
 {
-    if (ctx && ptr) ctx->alloc(ctx->ud, ptr, size, 0);
+    int c;
+    if (!ctx || !ptr) return;
+    c = pool_class(ctx, size);
+    if (c >= 0 && ctx->pool_bytes + pool_size(c) <= SD__POOL_MAX_BYTES) {
+        memcpy(ptr, &ctx->pool[c], sizeof ptr);
+        ctx->pool[c] = ptr;
+        ctx->pool_bytes += pool_size(c);
+        return;
+    }
+    ctx->alloc(ctx->ud, ptr, c >= 0 ? pool_size(c) : size, 0);
+}
+
+/* A pooled block grows and shrinks in place where malloc can (a copy and a
+ * free into the lists instead raised the 32-joint humanoid's peak by 9 MB:
+ * the freed small blocks split the heap). */
+void *sd_ctx_realloc(sd_ctx *ctx, void *ptr, size_t osize, size_t nsize)
+{
+    void *p;
+    int oc, nc;
+    if (!ctx) return NULL;
+    if (nsize == 0) {
+        sd_ctx_dealloc(ctx, ptr, osize);
+        return NULL;
+    }
+    if (!ptr) return sd_ctx_alloc(ctx, nsize);
+    oc = pool_class(ctx, osize);
+    nc = pool_class(ctx, nsize);
+    if (oc >= 0 && oc == nc) return ptr; /* the block has room */
+    p = ctx->alloc(ctx->ud, ptr, oc >= 0 ? pool_size(oc) : osize, nc >= 0 ? pool_size(nc) : nsize);
+    if (!p) sd__fail(ctx, SD_ENOMEM, NULL);
+    return p;
 }
 
 /* ------------------------------------------------------------------------ */

@@ -85,6 +85,10 @@ struct sd_expr {
 /* Distinct term bounds of normal forms counted apart (normal.c). */
 #define SD__NORMAL_BOUNDS 8
 
+#define SD__POOL_STEP 16
+#define SD__POOL_CLASSES 32
+#define SD__POOL_MAX_BYTES ((size_t)256 * 1024)
+
 struct sd_ctx {
     sd_alloc_fn alloc;
     void *ud;
@@ -120,6 +124,14 @@ struct sd_ctx {
     size_t arena_next;           /* size of the next arena block */
     uint64_t dt_mask;            /* symmask bits of symbols with a declared dt */
     char evalmsg[256];           /* message of the last failed sd_expr_eval */
+
+    /* small blocks of the default allocator freed for reuse (ctx.c,
+     * sd_ctx_alloc): pool[c] lists blocks of c * SD__POOL_STEP + 24
+     * bytes, linked through their first word, pool_bytes in all; pooled:
+     * the lists are used */
+    void *pool[SD__POOL_CLASSES];
+    size_t pool_bytes;
+    int pooled;
 };
 
 /* Allocation from the context's node arena (freed with the context). */
