@@ -392,6 +392,13 @@ fail:
 
 void sd_buf_putn(sd_buf *b, const char *s, size_t n)
 {
+    /* room already (b->failed leaves cap 0 or the last size): the common case */
+    if (n < b->cap - b->len && !b->failed) {
+        memcpy(b->data + b->len, s, n);
+        b->len += n;
+        b->data[b->len] = '\0';
+        return;
+    }
     if (buf_reserve(b, n) != 0) return;
     if (n) memcpy(b->data + b->len, s, n);
     b->len += n;
@@ -401,27 +408,6 @@ void sd_buf_putn(sd_buf *b, const char *s, size_t n)
 void sd_buf_puts(sd_buf *b, const char *s)
 {
     sd_buf_putn(b, s, strlen(s));
-}
-
-/* 1 if every conversion of fmt is one that put_simple writes: %s, %c, %%
- * and integers (%d %u, with l, ll or z), no flags, width or precision. */
-static int simple_format(const char *fmt)
-{
-    const char *s = fmt;
-    while ((s = strchr(s, '%')) != NULL) {
-        s++;
-        if (*s == '%' || *s == 's' || *s == 'c' || *s == 'd' || *s == 'u') {
-            s++;
-            continue;
-        }
-        if (*s == 'z') s++;
-        else if (*s == 'l' && s[1] == 'l') s += 2;
-        else if (*s == 'l') s++;
-        else return 0;
-        if (*s != 'd' && *s != 'u') return 0;
-        s++;
-    }
-    return 1;
 }
 
 static void put_unsigned(sd_buf *b, unsigned long long v, int neg)
@@ -441,15 +427,19 @@ static void put_signed(sd_buf *b, long long v)
     put_unsigned(b, v < 0 ? 0ULL - (unsigned long long)v : (unsigned long long)v, v < 0);
 }
 
-/* fmt (simple_format) as vsnprintf writes it: the generated code's
- * statements are mostly names and integers, and glibc's vsnprintf costs
- * about 800 instructions a call, more than the header's whole lowering of
- * a small model. */
-static void put_simple(sd_buf *b, const char *fmt, va_list ap)
+/* fmt as vsnprintf writes it where every conversion is %s, %c, %% or an
+ * integer (%d %u, with l, ll or z; no flags, width or precision): the
+ * generated code's statements are mostly names and integers, and glibc's
+ * vsnprintf costs about 800 instructions a call, more than the header's
+ * whole lowering of a small model.  Returns 0 at the first other
+ * conversion, with what it wrote taken back. */
+static int put_simple(sd_buf *b, const char *fmt, va_list ap)
 {
     const char *s = fmt, *pc;
-    while ((pc = strchr(s, '%')) != NULL) {
+    size_t start = b->len;
+    for (pc = s; *pc; pc++) {
         char c;
+        if (*pc != '%') continue;
         if (pc > s) sd_buf_putn(b, s, (size_t)(pc - s));
         c = *++pc;
         if (c == '%') {
@@ -464,22 +454,27 @@ static void put_simple(sd_buf *b, const char *fmt, va_list ap)
             put_signed(b, va_arg(ap, int));
         } else if (c == 'u') {
             put_unsigned(b, va_arg(ap, unsigned), 0);
-        } else if (c == 'z') {
-            c = *++pc;
-            if (c == 'd') put_signed(b, (long long)va_arg(ap, ptrdiff_t));
+        } else if (c == 'z' && (pc[1] == 'd' || pc[1] == 'u')) {
+            if (*++pc == 'd') put_signed(b, (long long)va_arg(ap, ptrdiff_t));
             else put_unsigned(b, va_arg(ap, size_t), 0);
-        } else if (pc[1] == 'l') {
+        } else if (c == 'l' && pc[1] == 'l' && (pc[2] == 'd' || pc[2] == 'u')) {
             pc += 2;
             if (*pc == 'd') put_signed(b, va_arg(ap, long long));
             else put_unsigned(b, va_arg(ap, unsigned long long), 0);
-        } else {
-            c = *++pc;
-            if (c == 'd') put_signed(b, va_arg(ap, long));
+        } else if (c == 'l' && (pc[1] == 'd' || pc[1] == 'u')) {
+            if (*++pc == 'd') put_signed(b, va_arg(ap, long));
             else put_unsigned(b, va_arg(ap, unsigned long), 0);
+        } else {
+            if (!b->failed) {
+                b->len = start;
+                if (b->data) b->data[start] = '\0';
+            }
+            return 0;
         }
         s = pc + 1;
     }
-    sd_buf_puts(b, s);
+    if (pc > s) sd_buf_putn(b, s, (size_t)(pc - s));
+    return 1;
 }
 
 void sd_buf_printf(sd_buf *b, const char *fmt, ...)
@@ -488,12 +483,10 @@ void sd_buf_printf(sd_buf *b, const char *fmt, ...)
     char tmp[256];
     int n;
     if (b->failed) return;
-    if (simple_format(fmt)) {
-        va_start(ap, fmt);
-        put_simple(b, fmt, ap);
-        va_end(ap);
-        return;
-    }
+    va_start(ap, fmt);
+    n = put_simple(b, fmt, ap);
+    va_end(ap);
+    if (n) return;
     va_start(ap, fmt);
     n = vsnprintf(tmp, sizeof tmp, fmt, ap);
     va_end(ap);
