@@ -269,7 +269,15 @@ static int put_decimal(sd_buf *b, int64_t nu, int64_t de, const char *f)
     if (mag > UINT64_MAX / (uint64_t)m) return 0;
     scaled = mag * (uint64_t)m;
     for (int i = 0; i < k; i++) p10 *= 10;
-    nd = snprintf(digits, sizeof digits, "%0*llu", k, (unsigned long long)(scaled % p10));
+    /* the k digits of the fraction, leading zeros included, by hand: a
+     * snprintf costs more than the rest of the statement's printing */
+    {
+        uint64_t frac = scaled % p10;
+        int w = k ? k : 1; /* as %0*llu: one digit at least */
+        for (nd = w; nd > 0; nd--, frac /= 10) digits[nd - 1] = (char)('0' + frac % 10);
+        nd = w;
+        digits[nd] = 0;
+    }
     while (nd > 1 && digits[nd - 1] == '0') digits[--nd] = 0;
     sd_buf_printf(b, "%s%llu.%s%s", nu < 0 ? "-" : "", (unsigned long long)(scaled / p10), digits, f);
     return 1;

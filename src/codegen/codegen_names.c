@@ -76,16 +76,20 @@ static int is_libc_macro_shape(const char *s)
     return 0;
 }
 
+/* (the first characters compared before the calls: about 300 names for
+ * each parameter of the model) */
 static int is_reserved(const char *s)
 {
     size_t i, len = strlen(s);
     for (i = 0; libc_names[i]; i++)
-        if (strcmp(s, libc_names[i]) == 0) return 1;
+        if (s[0] == libc_names[i][0] && strcmp(s, libc_names[i]) == 0) return 1;
     if (is_libc_macro_shape(s)) return 1;
     for (i = 0; c_keywords[i]; i++)
-        if (strcmp(s, c_keywords[i]) == 0) return 1;
+        if (s[0] == c_keywords[i][0] && strcmp(s, c_keywords[i]) == 0) return 1;
     for (i = 0; math_names[i]; i++) {
-        size_t l = strlen(math_names[i]);
+        size_t l;
+        if (s[0] != math_names[i][0]) continue;
+        l = strlen(math_names[i]);
         if (strcmp(s, math_names[i]) == 0) return 1;
         /* sinf, cosl, ... */
         if (len == l + 1 && (s[l] == 'f' || s[l] == 'l') && strncmp(s, math_names[i], l) == 0)
