@@ -98,9 +98,9 @@ typedef struct urdf {
     const char *path;
     sd_model *m;
     ulink *links;
-    size_t nlinks;
+    size_t nlinks, linkcap; /* read so far, allocated (an error stops early) */
     ujoint *joints;
-    size_t njoints;
+    size_t njoints, jointcap;
     size_t *order; /* scratch for sorting */
 } urdf;
 
@@ -377,6 +377,8 @@ static sd_status collect(urdf *u, size_t root)
         return uerr_at(u, SD_EINVAL, EL(u, root)->line, EL(u, root)->col, "robot has no links");
     u->links = sd_ctx_alloc(u->ctx, nl * sizeof *u->links);
     u->joints = nj ? sd_ctx_alloc(u->ctx, nj * sizeof *u->joints) : NULL;
+    u->linkcap = u->links ? nl : 0;
+    u->jointcap = u->joints ? nj : 0;
     if (!u->links || (nj && !u->joints)) return sd_ctx_status(u->ctx);
     memset(u->links, 0, nl * sizeof *u->links);
     if (nj) memset(u->joints, 0, nj * sizeof *u->joints);
@@ -891,11 +893,11 @@ static void cleanup(urdf *u)
     size_t i;
     if (u->links) {
         for (i = 0; i < u->nlinks; i++) free_str(u->ctx, u->links[i].ident);
-        sd_ctx_dealloc(u->ctx, u->links, u->nlinks * sizeof *u->links);
+        sd_ctx_dealloc(u->ctx, u->links, u->linkcap * sizeof *u->links);
     }
     if (u->joints) {
         for (i = 0; i < u->njoints; i++) free_str(u->ctx, u->joints[i].ident);
-        sd_ctx_dealloc(u->ctx, u->joints, u->njoints * sizeof *u->joints);
+        sd_ctx_dealloc(u->ctx, u->joints, u->jointcap * sizeof *u->joints);
     }
     if (u->order) sd_ctx_dealloc(u->ctx, u->order, u->nlinks * sizeof *u->order);
     sd__xml_free(&u->doc);
