@@ -126,8 +126,10 @@ typedef struct sd_expr sd_expr;
  */
 typedef void *(*sd_alloc_fn)(void *ud, void *ptr, size_t osize, size_t nsize);
 
-/* A new context.  alloc may be NULL for malloc/realloc/free.  Returns NULL
- * only if the context itself cannot be allocated. */
+/* A new context.  alloc may be NULL for malloc/realloc/free (the context
+ * then keeps small freed blocks for its own reuse, up to 256 KB, until
+ * sd_ctx_free).  Returns NULL only if the context itself cannot be
+ * allocated. */
 SD_API sd_ctx *sd_ctx_new(sd_alloc_fn alloc, void *ud);
 
 /* Frees the context and every node, memo table and string it owns.  NULL is
@@ -167,7 +169,9 @@ SD_API sd_status sd_ctx_error_at(sd_ctx *ctx, sd_status status, int line, int co
 
 /* Memory from the context's allocator, for layers built on the core.
  * sd_ctx_alloc returns NULL (and sets SD_ENOMEM) on failure.  sd_ctx_dealloc
- * takes the size the block was allocated with; NULL is allowed. */
+ * and sd_ctx_realloc take the size the block was allocated with (or last
+ * reallocated to): a small block goes back to the context's lists by that
+ * size.  NULL is allowed. */
 SD_API void *sd_ctx_alloc(sd_ctx *ctx, size_t size);
 SD_API void *sd_ctx_realloc(sd_ctx *ctx, void *ptr, size_t osize, size_t nsize);
 SD_API void sd_ctx_dealloc(sd_ctx *ctx, void *ptr, size_t size);

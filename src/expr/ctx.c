@@ -30,16 +30,42 @@ static void *default_alloc(void *ud, void *ptr, size_t osize, size_t nsize)
 }
 
 /* Under AddressSanitizer every block goes to malloc, so that an overrun of
- * a small block is reported rather than written into a pooled neighbour. */
+ * a small block is reported rather than written into a pooled neighbour;
+ * and every block freed or reallocated is checked to be freed with the
+ * size it was allocated with, which the pool relies on to put it back in
+ * its list (malloc ignores the size, so only this check sees a wrong one
+ * on the paths the fault-injection test does not take). */
 #if defined(__SANITIZE_ADDRESS__)
-#define POOL_DEFAULT 0
+#define SD_ASAN 1
 #elif defined(__has_feature)
 #if __has_feature(address_sanitizer)
+#define SD_ASAN 1
+#endif
+#endif
+
+#ifdef SD_ASAN
 #define POOL_DEFAULT 0
-#endif
-#endif
-#ifndef POOL_DEFAULT
+size_t __sanitizer_get_allocated_size(const volatile void *p);
+void __sanitizer_print_stack_trace(void);
+
+static void check_size(const sd_ctx *ctx, const void *ptr, size_t size)
+{
+    size_t have;
+    if (ctx->alloc != default_alloc || !ptr) return;
+    have = __sanitizer_get_allocated_size(ptr);
+    if (have == (size ? size : 1)) return;
+    fprintf(stderr, "symdyn: a block of %zu bytes freed as %zu bytes\n", have, size);
+    __sanitizer_print_stack_trace();
+    abort();
+}
+#else
 #define POOL_DEFAULT 1
+static void check_size(const sd_ctx *ctx, const void *ptr, size_t size)
+{
+    (void)ctx;
+    (void)ptr;
+    (void)size;
+}
 #endif
 
 sd_ctx *sd_ctx_new(sd_alloc_fn alloc, void *ud)
@@ -318,6 +344,7 @@ void sd_ctx_dealloc(sd_ctx *ctx, void *ptr, size_t size)
 {
     int c;
     if (!ctx || !ptr) return;
+    check_size(ctx, ptr, size);
     c = pool_class(ctx, size);
     if (c >= 0 && ctx->pool_bytes + pool_size(c) <= SD__POOL_MAX_BYTES) {
         memcpy(ptr, &ctx->pool[c], sizeof ptr);
@@ -341,6 +368,7 @@ void *sd_ctx_realloc(sd_ctx *ctx, void *ptr, size_t osize, size_t nsize)
         return NULL;
     }
     if (!ptr) return sd_ctx_alloc(ctx, nsize);
+    check_size(ctx, ptr, osize);
     oc = pool_class(ctx, osize);
     nc = pool_class(ctx, nsize);
     if (oc >= 0 && oc == nc) return ptr; /* the block has room */
