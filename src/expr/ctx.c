@@ -9,6 +9,7 @@
 #include "expr/numfmt.h"
 
 #include <stdarg.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -28,13 +29,55 @@ static void *default_alloc(void *ud, void *ptr, size_t osize, size_t nsize)
     return realloc(ptr, nsize);
 }
 
+/* Under AddressSanitizer every block goes to malloc, so that an overrun of
+ * a small block is reported rather than written into a pooled neighbour;
+ * and every block freed or reallocated is checked to be freed with the
+ * size it was allocated with, which the pool relies on to put it back in
+ * its list (malloc ignores the size, so only this check sees a wrong one
+ * on the paths the fault-injection test does not take). */
+#if defined(__SANITIZE_ADDRESS__)
+#define SD_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SD_ASAN 1
+#endif
+#endif
+
+#ifdef SD_ASAN
+#define POOL_DEFAULT 0
+size_t __sanitizer_get_allocated_size(const volatile void *p);
+void __sanitizer_print_stack_trace(void);
+
+static void check_size(const sd_ctx *ctx, const void *ptr, size_t size)
+{
+    size_t have;
+    if (ctx->alloc != default_alloc || !ptr) return;
+    have = __sanitizer_get_allocated_size(ptr);
+    if (have == (size ? size : 1)) return;
+    fprintf(stderr, "symdyn: a block of %zu bytes freed as %zu bytes\n", have, size);
+    __sanitizer_print_stack_trace();
+    abort();
+}
+#else
+#define POOL_DEFAULT 1
+static void check_size(const sd_ctx *ctx, const void *ptr, size_t size)
+{
+    (void)ctx;
+    (void)ptr;
+    (void)size;
+}
+#endif
+
 sd_ctx *sd_ctx_new(sd_alloc_fn alloc, void *ud)
 {
     sd_ctx *ctx;
+    /* a caller's allocator sees every request (fault injection counts them) */
+    int pooled = !alloc && POOL_DEFAULT;
     if (!alloc) alloc = default_alloc;
     ctx = (sd_ctx *)alloc(ud, NULL, 0, sizeof *ctx);
     if (!ctx) return NULL;
     memset(ctx, 0, sizeof *ctx);
+    ctx->pooled = pooled;
     ctx->alloc = alloc;
     ctx->ud = ud;
     ctx->status = SD_OK;
@@ -51,6 +94,8 @@ sd_ctx *sd_ctx_new(sd_alloc_fn alloc, void *ud)
     return ctx;
 }
 
+static void pool_free(sd_ctx *ctx);
+
 void sd_ctx_free(sd_ctx *ctx)
 {
     sd_alloc_fn alloc;
@@ -62,6 +107,7 @@ void sd_ctx_free(sd_ctx *ctx)
     sd__memo_free(ctx, &ctx->normal_memo);
     sd__memo_free(ctx, &ctx->swell_memo);
     sd__nodes_free(ctx);
+    pool_free(ctx);
     alloc = ctx->alloc;
     ud = ctx->ud;
     alloc(ud, ctx, sizeof *ctx, 0);
@@ -239,32 +285,96 @@ void *sd__fail(sd_ctx *ctx, sd_status st, const char *fmt, ...)
     return NULL;
 }
 
+/* The pool class of a block of size bytes, or -1 for a block that goes to
+ * the allocator.  Class c holds blocks of pool_size(c) bytes, 8 less than a
+ * multiple of 16: the sizes whose malloc chunks (a word of header, 16-byte
+ * steps) have no slack, so that a pooled block takes no more memory than
+ * malloc gave the request. */
+static int pool_class(const sd_ctx *ctx, size_t size)
+{
+    if (!ctx->pooled || size > SD__POOL_STEP * (SD__POOL_CLASSES - 1) + 24) return -1;
+    return size <= 24 ? 0 : (int)((size - 9) / SD__POOL_STEP);
+}
+
+static size_t pool_size(int c) { return (size_t)c * SD__POOL_STEP + 24; }
+
+static void pool_free(sd_ctx *ctx)
+{
+    int c;
+    for (c = 0; c < SD__POOL_CLASSES; c++) {
+        void *p = ctx->pool[c];
+        while (p) {
+            void *next;
+            memcpy(&next, p, sizeof next);
+            ctx->alloc(ctx->ud, p, pool_size(c), 0);
+            p = next;
+        }
+        ctx->pool[c] = NULL;
+    }
+    ctx->pool_bytes = 0;
+}
+
+/* Small blocks come from the pool's lists where they can: the derivation
+ * and the lowering allocate and free short-lived blocks of a few dozen
+ * bytes by the thousand (planar2.sdm: 21% of `symdyn c`'s instructions in
+ * malloc and free).  A freed small block stays in its list until the
+ * context is freed, up to SD__POOL_MAX_BYTES in all lists (glibc's free
+ * lists merge neighbours for other sizes; lists without a bound held 60 MB
+ * more at the peak of the 32-joint humanoid); other blocks go to malloc
+ * and back. */
 void *sd_ctx_alloc(sd_ctx *ctx, size_t size)
 {
     void *p;
+    int c;
     if (!ctx) return NULL;
     if (size == 0) size = 1;
-    p = ctx->alloc(ctx->ud, NULL, 0, size);
-    if (!p) sd__fail(ctx, SD_ENOMEM, NULL);
-    return p;
-}
-
-void *sd_ctx_realloc(sd_ctx *ctx, void *ptr, size_t osize, size_t nsize)
-{
-    void *p;
-    if (!ctx) return NULL;
-    if (nsize == 0) {
-        if (ptr) ctx->alloc(ctx->ud, ptr, osize, 0);
-        return NULL;
+    c = pool_class(ctx, size);
+    if (c >= 0 && ctx->pool[c]) {
+        p = ctx->pool[c];
+        memcpy(&ctx->pool[c], p, sizeof p);
+        ctx->pool_bytes -= pool_size(c);
+        return p;
     }
-    p = ctx->alloc(ctx->ud, ptr, ptr ? osize : 0, nsize);
+    p = ctx->alloc(ctx->ud, NULL, 0, c >= 0 ? pool_size(c) : size);
     if (!p) sd__fail(ctx, SD_ENOMEM, NULL);
     return p;
 }
 
 void sd_ctx_dealloc(sd_ctx *ctx, void *ptr, size_t size)
 {
-    if (ctx && ptr) ctx->alloc(ctx->ud, ptr, size, 0);
+    int c;
+    if (!ctx || !ptr) return;
+    check_size(ctx, ptr, size);
+    c = pool_class(ctx, size);
+    if (c >= 0 && ctx->pool_bytes + pool_size(c) <= SD__POOL_MAX_BYTES) {
+        memcpy(ptr, &ctx->pool[c], sizeof ptr);
+        ctx->pool[c] = ptr;
+        ctx->pool_bytes += pool_size(c);
+        return;
+    }
+    ctx->alloc(ctx->ud, ptr, c >= 0 ? pool_size(c) : size, 0);
+}
+
+/* A pooled block grows and shrinks in place where malloc can (a copy and a
+ * free into the lists instead raised the 32-joint humanoid's peak by 9 MB:
+ * the freed small blocks split the heap). */
+void *sd_ctx_realloc(sd_ctx *ctx, void *ptr, size_t osize, size_t nsize)
+{
+    void *p;
+    int oc, nc;
+    if (!ctx) return NULL;
+    if (nsize == 0) {
+        sd_ctx_dealloc(ctx, ptr, osize);
+        return NULL;
+    }
+    if (!ptr) return sd_ctx_alloc(ctx, nsize);
+    check_size(ctx, ptr, osize);
+    oc = pool_class(ctx, osize);
+    nc = pool_class(ctx, nsize);
+    if (oc >= 0 && oc == nc) return ptr; /* the block has room */
+    p = ctx->alloc(ctx->ud, ptr, oc >= 0 ? pool_size(oc) : osize, nc >= 0 ? pool_size(nc) : nsize);
+    if (!p) sd__fail(ctx, SD_ENOMEM, NULL);
+    return p;
 }
 
 /* ------------------------------------------------------------------------ */
@@ -310,6 +420,13 @@ fail:
 
 void sd_buf_putn(sd_buf *b, const char *s, size_t n)
 {
+    /* room already (b->failed leaves cap 0 or the last size): the common case */
+    if (n < b->cap - b->len && !b->failed) {
+        memcpy(b->data + b->len, s, n);
+        b->len += n;
+        b->data[b->len] = '\0';
+        return;
+    }
     if (buf_reserve(b, n) != 0) return;
     if (n) memcpy(b->data + b->len, s, n);
     b->len += n;
@@ -321,12 +438,83 @@ void sd_buf_puts(sd_buf *b, const char *s)
     sd_buf_putn(b, s, strlen(s));
 }
 
+static void put_unsigned(sd_buf *b, unsigned long long v, int neg)
+{
+    char tmp[24];
+    size_t i = sizeof tmp;
+    do {
+        tmp[--i] = (char)('0' + v % 10);
+        v /= 10;
+    } while (v);
+    if (neg) tmp[--i] = '-';
+    sd_buf_putn(b, tmp + i, sizeof tmp - i);
+}
+
+static void put_signed(sd_buf *b, long long v)
+{
+    put_unsigned(b, v < 0 ? 0ULL - (unsigned long long)v : (unsigned long long)v, v < 0);
+}
+
+/* fmt as vsnprintf writes it where every conversion is %s, %c, %% or an
+ * integer (%d %u, with l, ll or z; no flags, width or precision): the
+ * generated code's statements are mostly names and integers, and glibc's
+ * vsnprintf costs about 800 instructions a call, more than the header's
+ * whole lowering of a small model.  Returns 0 at the first other
+ * conversion, with what it wrote taken back. */
+static int put_simple(sd_buf *b, const char *fmt, va_list ap)
+{
+    const char *s = fmt, *pc;
+    size_t start = b->len;
+    for (pc = s; *pc; pc++) {
+        char c;
+        if (*pc != '%') continue;
+        if (pc > s) sd_buf_putn(b, s, (size_t)(pc - s));
+        c = *++pc;
+        if (c == '%') {
+            sd_buf_putn(b, "%", 1);
+        } else if (c == 's') {
+            const char *a = va_arg(ap, const char *);
+            sd_buf_puts(b, a ? a : "(null)"); /* as glibc writes it */
+        } else if (c == 'c') {
+            char ch = (char)va_arg(ap, int);
+            sd_buf_putn(b, &ch, 1);
+        } else if (c == 'd') {
+            put_signed(b, va_arg(ap, int));
+        } else if (c == 'u') {
+            put_unsigned(b, va_arg(ap, unsigned), 0);
+        } else if (c == 'z' && (pc[1] == 'd' || pc[1] == 'u')) {
+            if (*++pc == 'd') put_signed(b, (long long)va_arg(ap, ptrdiff_t));
+            else put_unsigned(b, va_arg(ap, size_t), 0);
+        } else if (c == 'l' && pc[1] == 'l' && (pc[2] == 'd' || pc[2] == 'u')) {
+            pc += 2;
+            if (*pc == 'd') put_signed(b, va_arg(ap, long long));
+            else put_unsigned(b, va_arg(ap, unsigned long long), 0);
+        } else if (c == 'l' && (pc[1] == 'd' || pc[1] == 'u')) {
+            if (*++pc == 'd') put_signed(b, va_arg(ap, long));
+            else put_unsigned(b, va_arg(ap, unsigned long), 0);
+        } else {
+            if (!b->failed) {
+                b->len = start;
+                if (b->data) b->data[start] = '\0';
+            }
+            return 0;
+        }
+        s = pc + 1;
+    }
+    if (pc > s) sd_buf_putn(b, s, (size_t)(pc - s));
+    return 1;
+}
+
 void sd_buf_printf(sd_buf *b, const char *fmt, ...)
 {
     va_list ap;
     char tmp[256];
     int n;
     if (b->failed) return;
+    va_start(ap, fmt);
+    n = put_simple(b, fmt, ap);
+    va_end(ap);
+    if (n) return;
     va_start(ap, fmt);
     n = vsnprintf(tmp, sizeof tmp, fmt, ap);
     va_end(ap);
