@@ -48,10 +48,13 @@ typedef struct lfctx {
     rigid *fend; /* per frame: old frame coordinates -> new frame coordinates */
 } lfctx;
 
-/* The value of a constant: an exact rational (what URDF decimals are)
- * to long double precision, so that the constants computed from it (the
- * angles above all: sin(q + theta0) for a q near a multiple of pi is
- * small) are good to the last bit of a double. */
+#define LF_PI 3.14159265358979323846264338327950288L
+
+/* The value of a constant: an exact rational (what URDF decimals are) or a
+ * rational multiple of pi (its snapped right angles) to long double
+ * precision, so that the constants computed from it (the angles above all:
+ * sin(q + theta0) for a q near a multiple of pi is small) are good to the
+ * last bit of a double, and so that rot() can tell a right angle. */
 static int num(sd_ctx *ctx, sd_expr *e, long double *v)
 {
     double d;
@@ -59,8 +62,39 @@ static int num(sd_ctx *ctx, sd_expr *e, long double *v)
     *v = 0; /* callers that ignore a failure read a defined 0, never garbage */
     if (!e || sd_expr_eval(ctx, e, 0, NULL, NULL, &d) != SD_OK || !isfinite(d)) return 0;
     *v = d;
-    if (sd_expr_kind(e) == SD_NUM) sd_expr_num_value(e, &nu, &de), *v = (long double)nu / (long double)de;
+    if (sd_expr_kind(e) == SD_NUM) {
+        sd_expr_num_value(e, &nu, &de), *v = (long double)nu / (long double)de;
+    } else if (sd_expr_kind(e) == SD_CONST) {
+        *v = LF_PI; /* the only one */
+    } else if (sd_expr_kind(e) == SD_MUL && sd_expr_npairs(e) == 1 && sd_expr_kind(sd_expr_coef(e)) == SD_NUM &&
+               sd_expr_kind(sd_expr_pair_expr(e, 0)) == SD_CONST && sd_expr_is_one(sd_expr_pair_num(e, 0))) {
+        sd_expr_num_value(sd_expr_coef(e), &nu, &de), *v = (long double)nu / (long double)de * LF_PI;
+    }
     return 1;
+}
+
+/* Within this of a multiple of pi/2 an angle is that right angle: the
+ * URDF reader snaps its angles to them, and what the geometry makes of them
+ * in long double is off by a few units of 1e-19. */
+#define LF_RIGHT 1e-15L
+
+/* 1 and the multiple k (mod 4) if th is a right angle k pi/2. */
+static int right_angle(long double th, int *k)
+{
+    long double r = roundl(th / (LF_PI / 2));
+    if (fabsl(th - r * (LF_PI / 2)) > LF_RIGHT || fabsl(r) > 1e6L) return 0;
+    *k = (int)(((long long)r % 4 + 4) % 4);
+    return 1;
+}
+
+/* cos and sin of th, exact (0, +-1) for a right angle: cosl(pi/2) would be
+ * 1e-19, which no structural zero of the recursions survives. */
+static void sincos_exact(long double th, long double *c, long double *s)
+{
+    static const signed char C[4] = {1, 0, -1, 0}, S[4] = {0, 1, 0, -1};
+    int k;
+    if (right_angle(th, &k)) *c = C[k], *s = S[k];
+    else *c = cosl(th), *s = sinl(th);
 }
 
 static void rigid_id(rigid *t)
@@ -113,8 +147,9 @@ static long double unit(long double *v)
  * = R child. */
 static void rot(int k, const long double *u, long double th, long double *R)
 {
-    long double c = cosl(th), s = sinl(th), a[3] = {0, 0, 0};
+    long double c, s, a[3] = {0, 0, 0};
     int i, j;
+    sincos_exact(th, &c, &s);
     if (k < 3) a[k] = 1;
     else memcpy(a, u, sizeof a);
     /* Rodrigues: c I + s [a]x + (1 - c) a a^T */
@@ -208,19 +243,26 @@ static int next_line(const lfctx *c, size_t fi, size_t k, rigid *acc, long doubl
 /* Denominator of the constant angles: exact rationals to 5e-16 rad. */
 #define LF_ANGLE_DEN 1152921504606846976LL /* 2^60 */
 
-#define LF_PI 3.14159265358979323846264338327950288L
-
-/* An angle as lf_angle writes it (0 below LF_EPS). */
+/* An angle as lf_angle writes it (0 below LF_EPS, a right angle k pi/2 as
+ * rot() recognises it). */
 static long double lf_round(long double v)
 {
-    return fabsl(v) < LF_EPS ? 0 : (long double)llroundl(v * (long double)LF_ANGLE_DEN) / (long double)LF_ANGLE_DEN;
+    int k;
+    if (fabsl(v) < LF_EPS) return 0;
+    if (right_angle(v, &k)) return roundl(v / (LF_PI / 2)) * (LF_PI / 2);
+    return (long double)llroundl(v * (long double)LF_ANGLE_DEN) / (long double)LF_ANGLE_DEN;
 }
 
-/* An angle as an exact rational, good to 1e-18 rad: in sin(q + theta0)
- * near q + theta0 = 0 an error of the angle is an error of the sine (of a
- * torque at rest), which a double's 1e-16 rad is at 1e-12 relative. */
+/* An angle as an exact number: a right angle as k pi/2, whose cosine and
+ * sine the expressions fold to 0 and +-1 (structural zeros, no operations);
+ * any other as a rational good to 1e-18 rad: in sin(q + theta0) near
+ * q + theta0 = 0 an error of the angle is an error of the sine (of a torque
+ * at rest), which a double's 1e-16 rad is at 1e-12 relative. */
 static sd_expr *lf_angle(sd_ctx *ctx, long double v)
 {
+    int k;
+    if (right_angle(v, &k))
+        return sd_expr_mul(ctx, sd_expr_rational(ctx, (int64_t)roundl(v / (LF_PI / 2)), 2), sd_expr_pi(ctx));
     return sd_expr_rational(ctx, llroundl(v * (long double)LF_ANGLE_DEN), LF_ANGLE_DEN);
 }
 
@@ -250,7 +292,7 @@ static void joint(const lfctx *c, size_t fi, size_t k, rigid *t, sd_xform *out, 
     const sd_xform *x = &c->m->frames.v[fi].x[k];
     long double u[3], w[3], o[3], ob[3], E[9], Rb[9], Ra[9], Rt[9], Q[9], tq[3], d[3];
     long double h, alpha, beta, th0 = 0;
-    int revolute = sd__xform_is_rotation(x), j;
+    int revolute = sd__xform_is_rotation(x), j, split;
     xaxis(ctx, x, u);
     mat_vec(t->R, 0, u, w);
     unit(w);
@@ -299,9 +341,14 @@ static void joint(const lfctx *c, size_t fi, size_t k, rigid *t, sd_xform *out, 
             if (fabsl(y[0]) + fabsl(y[1]) > LF_EPS) th0 = lf_round(atan2l(y[1], y[0]));
         }
     }
+    /* Rz(q + theta0) = Rz(theta0) Rz(q): a right angle as a constant
+     * rotation of its own, which costs nothing (its entries are 0 and +-1),
+     * where sin(q + pi/2) would be a call or an addition theorem */
+    split = th0 != 0 && right_angle(th0, &j);
+    if (split) put(ctx, out, n, SD_ROT_Z, th0);
     memset(&out[*n], 0, sizeof *out);
     out[*n].kind = revolute ? SD_ROT_Z : SD_TRANS_Z;
-    out[*n].amount = th0 != 0 ? sd_expr_add(ctx, x->amount, lf_angle(ctx, th0)) : x->amount;
+    out[*n].amount = th0 != 0 && !split ? sd_expr_add(ctx, x->amount, lf_angle(ctx, th0)) : x->amount;
     (*n)++;
     /* old child side = Q new frame + tq, Q = R^T E Rz(th0), tq = R^T (o - p) */
     rot(2, NULL, th0, Rb);
@@ -398,9 +445,9 @@ sd_model *sd__line_frames(sd_model *m)
     lf->mom = NULL, lf->nmom = 0;
     lf->twin[0] = lf->twin[1] = NULL;
     lf->shared = 0;
-    /* a joint becomes at most five constant transforms and itself */
+    /* a joint becomes at most six constant transforms and itself */
     lf->nx = 1;
-    for (i = 0; i < nf; i++) lf->nx += 6 * m->frames.v[i].n;
+    for (i = 0; i < nf; i++) lf->nx += 7 * m->frames.v[i].n;
     lf->x = sd_ctx_alloc(ctx, lf->nx * sizeof *lf->x);
     lf->m.frames.cap = nf ? nf : 1;
     lf->m.bodies.cap = m->bodies.n ? m->bodies.n : 1;
