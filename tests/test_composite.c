@@ -310,6 +310,58 @@ static void check_regroup(const char *what, sd_model *m)
     sd__line_frames_free(lf);
 }
 
+/* A balanced arm in the vertical plane: every link's centre of mass is
+ * placed so that its first moment cancels its children's masses times its
+ * length (3 (-0.2) + 2 0.3, 1.5 (-0.1) + 0.5 0.3: decimals that no double
+ * holds, so that the sums do not cancel bit for bit), and the last joint
+ * comes through a right-angle rpy.  Its G is 0
+ * at every q; the regrouped first moments must be the design's exact
+ * zeros, not the long double noise of the sums, so that their G is the
+ * symbolic 0 and the derivation's G (the cheapest form) is 0 too. */
+static const char *const balanced_urdf =
+    "<robot name=\"balanced\">"
+    "<link name=\"base\"/>"
+    "<link name=\"l1\"><inertial><origin xyz=\"-0.2 0 0\"/><mass value=\"3\"/>"
+    "<inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.02\" iyz=\"0\" izz=\"0.03\"/></inertial></link>"
+    "<link name=\"l2\"><inertial><origin xyz=\"-0.1 0 0\"/><mass value=\"1.5\"/>"
+    "<inertia ixx=\"0.004\" ixy=\"0\" ixz=\"0\" iyy=\"0.005\" iyz=\"0\" izz=\"0.006\"/></inertial></link>"
+    "<link name=\"l3\"><inertial><origin xyz=\"0 0 0\"/><mass value=\"0.5\"/>"
+    "<inertia ixx=\"0.001\" ixy=\"0\" ixz=\"0\" iyy=\"0.002\" iyz=\"0\" izz=\"0.003\"/></inertial></link>"
+    "<joint name=\"j1\" type=\"revolute\"><parent link=\"base\"/><child link=\"l1\"/>"
+    "<origin xyz=\"0 0 0.5\"/><axis xyz=\"0 1 0\"/></joint>"
+    "<joint name=\"j2\" type=\"revolute\"><parent link=\"l1\"/><child link=\"l2\"/>"
+    "<origin xyz=\"0.3 0 0\"/><axis xyz=\"0 1 0\"/></joint>"
+    "<joint name=\"j3\" type=\"revolute\"><parent link=\"l2\"/><child link=\"l3\"/>"
+    "<origin xyz=\"0.3 0 0\" rpy=\"0 0 1.5707963267949\"/><axis xyz=\"1 0 0\"/></joint>"
+    "</robot>";
+
+TEST(composite_regroup_exact_zeros)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    sd_model *m = sd_model_read_urdf(ctx, "balanced.urdf", balanced_urdf, strlen(balanced_urdf));
+    sd_model *lf = m ? sd__line_frames(m) : NULL;
+    sd_model *rg = sd__regrouped(lf, 0), *rgm = sd__regrouped(lf, 1);
+    sd_expr *G[3], *Gm[3];
+    sd_dynamics *d;
+    size_t i;
+    CHECK_MSG(rg && rgm, "%s", sd_ctx_errmsg(ctx));
+    if (rg && rgm) {
+        CHECK(sd__rnea(rg, SD__RNEA_STATIC, G) == SD_OK);
+        CHECK(sd__rnea_moments(rgm, SD__RNEA_STATIC, Gm) == SD_OK);
+        for (i = 0; i < 3 && sd_ctx_status(ctx) == SD_OK; i++) {
+            CHECK_MSG(sd_expr_is_zero(G[i]), "regrouped G[%zu] is not the exact 0", i);
+            CHECK_MSG(sd_expr_is_zero(Gm[i]), "regrouped moments G[%zu] is not the exact 0", i);
+        }
+    }
+    sd__line_frames_free(lf);
+    d = m ? sd_model_derive(m, NULL) : NULL;
+    CHECK_MSG(d != NULL, "%s", sd_ctx_errmsg(ctx));
+    for (i = 0; d && i < 3; i++) CHECK_MSG(sd_expr_is_zero(d->G[i]), "derived G[%zu] is not the exact 0", i);
+    sd_dynamics_free(d);
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+}
+
 static void check_regroup_generated(const char *what, sd_model *m, void *arg)
 {
     (void)arg;
@@ -435,6 +487,7 @@ int main(void)
     RUN(composite_numeric_robots);
     RUN(composite_numeric_generated);
     RUN(composite_regroup_generated);
+    RUN(composite_regroup_exact_zeros);
     RUN(composite_line_frames_symbolic);
     RUN(composite_coupled_coordinates);
     RUN(composite_not_applicable);

@@ -22,8 +22,10 @@
  * So this applies only where all of the geometry and the inertia are numbers
  * (a CAD export, not a lecture model with symbolic lengths): the new
  * constants are doubles (angles from atan2, distances from the common
- * normals), exact to rounding.  derive.c offers the recursions on this model
- * as further candidates and keeps the cheapest form, as everywhere else.
+ * normals), exact to rounding, but for right angles, which stay exact
+ * (k pi/2: their cosines and sines are the structural zeros and signs of
+ * the recursions).  derive.c offers the recursions on this model as further
+ * candidates and keeps the cheapest form, as everywhere else.
  */
 #include "lagrange/frames.h"
 #include "lagrange/rnea.h"
@@ -71,6 +73,71 @@ static int num(sd_ctx *ctx, sd_expr *e, long double *v)
         sd_expr_num_value(sd_expr_coef(e), &nu, &de), *v = (long double)nu / (long double)de * LF_PI;
     }
     return 1;
+}
+
+/* Running error analysis (Higham, "Accuracy and stability of numerical
+ * algorithms", 3.3): a number with a bound on its distance from the
+ * design's exact value, carried through every operation, so that a sum
+ * that cancels (the regrouped first moments: masses times link offsets
+ * against centres of mass) can be told from a small value. */
+typedef struct lfx {
+    long double v, e;
+} lfx;
+
+#define LF_U (LDBL_EPSILON / 2) /* the unit roundoff of long double */
+static const lfx LX_ZERO = {0, 0};
+
+static lfx lx_add(lfx a, lfx b)
+{
+    lfx r;
+    r.v = a.v + b.v;
+    r.e = a.e + b.e + LF_U * fabsl(r.v);
+    return r;
+}
+
+static lfx lx_neg(lfx a) { return (lfx){-a.v, a.e}; }
+static lfx lx_sub(lfx a, lfx b) { return lx_add(a, lx_neg(b)); }
+static lfx lx_half(lfx a) { return (lfx){a.v / 2, a.e / 2}; }
+
+static lfx lx_mul(lfx a, lfx b)
+{
+    lfx r;
+    r.v = a.v * b.v;
+    r.e = fabsl(a.v) * b.e + fabsl(b.v) * a.e + a.e * b.e + LF_U * fabsl(r.v);
+    return r;
+}
+
+/* A constant with its error: an exact rational or multiple of pi is off by
+ * its conversion to long double; a double (what the line frames write
+ * where no exact value is known) is a rounding of the design's value. */
+static lfx num_x(sd_ctx *ctx, sd_expr *e)
+{
+    lfx r = {0, 0};
+    if (!num(ctx, e, &r.v)) return r;
+    r.e = fabsl(r.v) * (sd_expr_kind(e) == SD_NUM ? LF_U : sd_expr_kind(e) == SD_REAL ? DBL_EPSILON : 4 * LF_U);
+    return r;
+}
+
+/* x as a constant: 0 where that is within its error bound (the zero of the
+ * design: a sum that cancels leaves rounding noise, which would be a term
+ * where the exact value has none, a rounding floor of a torque at rest),
+ * and the shortest decimal within it (sums of products of a URDF's
+ * decimals along axes at right angles), exact: it prints as the user's
+ * numbers do, not as 17 digits.  Else the double. */
+static sd_expr *lf_number(sd_ctx *ctx, lfx x)
+{
+    /* twice the bound: the bound's own arithmetic rounds too */
+    long double tol = fmaxl(2 * x.e, 8 * LF_U * fabsl(x.v)), v, p = 1;
+    int k;
+    if (fabsl(x.v) <= tol) return sd_expr_int(ctx, 0);
+    /* no more digits than the bound resolves a millionfold: a generic
+     * value is never taken for a decimal by chance */
+    for (k = 0; k <= 12 && tol * p <= 1e-6L; k++, p *= 10) {
+        v = x.v * p;
+        if (fabsl(v) < 1e15L && fabsl(v - roundl(v)) <= tol * p)
+            return sd_expr_rational(ctx, (int64_t)llroundl(v), (int64_t)llroundl(p));
+    }
+    return sd_expr_real(ctx, (double)x.v);
 }
 
 /* Within this of a multiple of pi/2 an angle is that right angle: the
@@ -504,19 +571,30 @@ sd_model *sd__line_frames(sd_model *m)
  * rotation; the mass for a translation).  M, C, G and tau are unchanged (U
  * and the momenta are not: only the recursions over moments take these
  * bodies), with the masses zero and a third of the inertia numbers gone.
+ * The sums cancel (a link's first moment against its children's masses
+ * times its length), so each number carries a bound on its error
+ * (lfx), and what is within it of 0 is the exact zero it is in the design.
  */
 
-/* An inertia about a frame origin; the sums in long double, rounded once. */
+/* An inertia about a frame origin, each number with its error bound. */
 typedef struct lfin {
-    long double m, h[3], I[9];
+    lfx m, h[3], I[9];
 } lfin;
 
 static void in_add(lfin *a, const lfin *b)
 {
     int k;
-    a->m += b->m;
-    for (k = 0; k < 3; k++) a->h[k] += b->h[k];
-    for (k = 0; k < 9; k++) a->I[k] += b->I[k];
+    a->m = lx_add(a->m, b->m);
+    for (k = 0; k < 3; k++) a->h[k] = lx_add(a->h[k], b->h[k]);
+    for (k = 0; k < 9; k++) a->I[k] = lx_add(a->I[k], b->I[k]);
+}
+
+/* sum_k a[k * sa] b[k * sb], k < 3 */
+static lfx lx_dot(const lfx *a, int sa, const lfx *b, int sb)
+{
+    lfx s = lx_mul(a[0], b[0]);
+    s = lx_add(s, lx_mul(a[sa], b[sb]));
+    return lx_add(s, lx_mul(a[2 * sa], b[2 * sb]));
 }
 
 /* J from the child side of the constant transform x to its parent side:
@@ -525,41 +603,51 @@ static void in_add(lfin *a, const lfin *b)
  * (spatial.c's formulas, on numbers). */
 static void in_through(sd_ctx *ctx, const sd_xform *x, lfin *J)
 {
-    long double u[3], a = 0, R[9], t[9], hr = 0, rr = 0, r[3];
-    int i, k, q;
-    num(ctx, x->amount, &a);
+    long double u[3], R[9];
+    lfx a = num_x(ctx, x->amount), L[9], t[9], h[3], r[3], hr, rr, two = {2, 0};
+    int i, k;
     xaxis(ctx, x, u);
     if (sd__xform_is_rotation(x)) {
-        long double h[3];
-        rot(x->kind == SD_ROT_AXIS ? 3 : (int)x->kind - (int)SD_ROT_X, u, a, R);
-        for (i = 0; i < 3; i++) h[i] = R[3 * i] * J->h[0] + R[3 * i + 1] * J->h[1] + R[3 * i + 2] * J->h[2];
+        int kind = x->kind == SD_ROT_AXIS ? 3 : (int)x->kind - (int)SD_ROT_X, q;
+        /* sincos_exact's right angles are exact; cosl and sinl to an ulp,
+         * Rodrigues' sums and the angle's own error on top */
+        long double e = right_angle(a.v, &q) ? 0 : 8 * LF_U + a.e + (kind == 3 ? 8 * DBL_EPSILON : 0);
+        rot(kind, u, a.v, R);
+        for (k = 0; k < 9; k++) L[k].v = R[k], L[k].e = R[k] == 0 && e == 0 ? 0 : e;
+        for (i = 0; i < 3; i++) h[i] = lx_dot(L + 3 * i, 1, J->h, 1);
         memcpy(J->h, h, sizeof h);
         for (i = 0; i < 3; i++)
-            for (k = 0; k < 3; k++)
-                for (t[3 * i + k] = 0, q = 0; q < 3; q++) t[3 * i + k] += R[3 * i + q] * J->I[3 * q + k];
+            for (k = 0; k < 3; k++) t[3 * i + k] = lx_dot(L + 3 * i, 1, J->I + k, 3);
         for (i = 0; i < 3; i++)
-            for (k = 0; k < 3; k++)
-                for (J->I[3 * i + k] = 0, q = 0; q < 3; q++) J->I[3 * i + k] += t[3 * i + q] * R[3 * k + q];
+            for (k = 0; k < 3; k++) J->I[3 * i + k] = lx_dot(t + 3 * i, 1, L + 3 * k, 1);
         return;
     }
-    for (k = 0; k < 3; k++) r[k] = a * u[k], hr += J->h[k] * r[k], rr += r[k] * r[k];
+    for (k = 0; k < 3; k++) r[k] = u[k] == 0 ? LX_ZERO : u[k] == 1 ? a : lx_mul(a, (lfx){u[k], 8 * DBL_EPSILON});
+    hr = lx_dot(J->h, 1, r, 1);
+    rr = lx_dot(r, 1, r, 1);
     for (i = 0; i < 3; i++)
-        for (k = 0; k < 3; k++)
-            J->I[3 * i + k] += (i == k ? 2 * hr + J->m * rr : 0) - J->h[i] * r[k] - r[i] * J->h[k] - J->m * r[i] * r[k];
-    for (k = 0; k < 3; k++) J->h[k] += J->m * r[k];
+        for (k = 0; k < 3; k++) {
+            lfx d = lx_add(lx_mul(J->h[i], r[k]), lx_mul(r[i], J->h[k]));
+            d = lx_add(d, lx_mul(J->m, lx_mul(r[i], r[k])));
+            if (i == k) d = lx_sub(d, lx_add(lx_mul(two, hr), lx_mul(J->m, rr)));
+            J->I[3 * i + k] = lx_sub(J->I[3 * i + k], d);
+        }
+    for (k = 0; k < 3; k++) J->h[k] = lx_add(J->h[k], lx_mul(J->m, r[k]));
 }
 
 /* A body's inertia about its frame origin: h = m c, I = Ic + m (|c|^2 1 - c c^T). */
 static void in_body(sd_ctx *ctx, const sd__body *b, lfin *J)
 {
-    long double v, c[3], cc = 0;
+    lfx c[3], cc;
     int k;
-    num(ctx, b->mass, &v);
-    J->m = v;
-    for (k = 0; k < 3; k++) num(ctx, b->com[k], &v), c[k] = v, J->h[k] = J->m * c[k], cc += c[k] * c[k];
+    J->m = num_x(ctx, b->mass);
+    for (k = 0; k < 3; k++) c[k] = num_x(ctx, b->com[k]), J->h[k] = lx_mul(J->m, c[k]);
+    cc = lx_dot(c, 1, c, 1);
     for (k = 0; k < 9; k++) {
-        num(ctx, b->inertia[k], &v);
-        J->I[k] = v + J->m * ((k % 4 == 0 ? cc : 0) - c[k / 3] * c[k % 3]);
+        lfx d = lx_mul(c[k / 3], c[k % 3]);
+        if (k % 4 == 0) d = lx_sub(cc, d);
+        else d = lx_neg(d);
+        J->I[k] = lx_add(num_x(ctx, b->inertia[k]), lx_mul(J->m, d));
     }
 }
 
@@ -603,24 +691,6 @@ static int gravity_across(const sd_model *m, size_t fi)
     return fabsl(g[0]) + fabsl(g[1]) > 1e-12 * (fabsl(g[0]) + fabsl(g[1]) + fabsl(g[2]));
 }
 
-/* Rounded once; what is rounding noise of the sums that made it (below a
- * few units in the last place of scale) is the zero of the design, and a
- * short decimal (sums of products of a URDF's decimals, along axes at
- * right angles) is that decimal, exact: it prints as the user's numbers
- * do, not as 17 digits. */
-static sd_expr *in_put(sd_ctx *ctx, long double v, long double scale)
-{
-    long double x, p = 1;
-    int k;
-    if (fabsl(v) <= 8 * LDBL_EPSILON * scale) return sd_expr_int(ctx, 0);
-    for (k = 0; k <= 12; k++, p *= 10) {
-        x = v * p;
-        if (fabsl(x) < 1e15L && fabsl(x - roundl(x)) <= 64 * LDBL_EPSILON * fabsl(x))
-            return sd_expr_rational(ctx, (int64_t)llroundl(x), (int64_t)llroundl(p));
-    }
-    return sd_expr_real(ctx, (double)v);
-}
-
 /* 1 if frame i moves: a coordinate in it or towards the base. */
 static int frame_moves(const sd_model *m, size_t i)
 {
@@ -652,23 +722,23 @@ static void regroup_frame(const sd_model *m, size_t i, int second, lfin *J, lfin
     } else if (x->kind == SD_ROT_Z) {
         /* diag(a, a, 0): a = YY zeroes Ibar_yy, a = (XX + YY - ZZ)/2 the
          * second moment int z^2 dm */
-        long double a = second ? (J->I[0] + J->I[4] - J->I[8]) / 2 : J->I[4];
+        lfx a = second ? lx_half(lx_sub(lx_add(J->I[0], J->I[4]), J->I[8])) : J->I[4];
         S.m = J->m, S.h[2] = J->h[2], S.I[0] = S.I[4] = a;
-        J->m = 0, J->h[2] = 0, J->I[0] -= a, J->I[4] -= a;
-        if (!second) J->I[4] = 0;
+        J->m = J->h[2] = LX_ZERO, J->I[0] = lx_sub(J->I[0], a), J->I[4] = lx_sub(J->I[4], a);
+        if (!second) J->I[4] = LX_ZERO;
         if (first) {
             /* only ZZ counts: diag(0, ZZ, ZZ) is int x^2 dm = ZZ alone */
-            long double zz = J->I[8];
+            lfx zz = J->I[8];
             int across = gravity_across(m, i);
-            memset(J->I, 0, sizeof J->I);
+            for (k = 0; k < 9; k++) J->I[k] = LX_ZERO;
             J->I[8] = zz;
             if (second) J->I[4] = zz;
-            if (!across) J->h[0] = J->h[1] = 0;
+            if (!across) J->h[0] = J->h[1] = LX_ZERO;
         }
     } else {
         memcpy(S.I, J->I, sizeof S.I);
-        memset(J->I, 0, sizeof J->I);
-        if (first) J->h[0] = J->h[1] = J->h[2] = 0;
+        for (k = 0; k < 9; k++) J->I[k] = LX_ZERO;
+        if (first) J->h[0] = J->h[1] = J->h[2] = LX_ZERO;
     }
     if (f->parent < 0) return;
     for (k = x ? f->n - 1 : f->n; k-- > 0;) in_through(m->ctx, &f->x[k], &S);
@@ -691,7 +761,7 @@ static void regroup(const sd_model *m, int second, lfmodel *tw)
         if (J) sd_ctx_dealloc(ctx, J, cap * sizeof *J);
         return;
     }
-    memset(J, 0, cap * sizeof *J);
+    memset(J, 0, cap * sizeof *J); /* all LX_ZERO */
     for (i = 0; i < m->bodies.n; i++) {
         lfin b;
         in_body(ctx, &m->bodies.v[i], &b);
@@ -701,27 +771,28 @@ static void regroup(const sd_model *m, int second, lfmodel *tw)
     for (i = nf; i-- > 0;) regroup_frame(m, i, second, &J[i], J);
     for (i = 0; i < nf; i++) {
         sd__body *b = &bodies[nb];
-        long double hs = 0, Is = 0, Phi[9], half_tr = (J[i].I[0] + J[i].I[4] + J[i].I[8]) / 2;
-        int any = J[i].m != 0;
-        for (k = 0; k < 3; k++) hs = fmaxl(hs, fabsl(J[i].h[k]));
-        for (k = 0; k < 9; k++) Is = fmaxl(Is, fabsl(J[i].I[k]));
-        if (!any && hs == 0 && Is == 0) continue;
+        lfx half_tr = lx_half(lx_add(lx_add(J[i].I[0], J[i].I[4]), J[i].I[8]));
+        int any;
         memset(b, 0, sizeof *b);
         b->name = m->frames.v[i].name;
         b->frame = (int)i;
-        b->mass = in_put(ctx, J[i].m, fabsl(J[i].m));
+        b->mass = lf_number(ctx, J[i].m);
         for (k = 0; k < 3; k++) b->com[k] = zero;
         for (k = 0; k < 9; k++) b->inertia[k] = zero;
         b->moments = mom + SD__MOMENTS * nb;
-        for (k = 0; k < 3; k++) b->moments[k] = in_put(ctx, J[i].h[k], hs);
+        for (k = 0; k < 3; k++) b->moments[k] = lf_number(ctx, J[i].h[k]);
         /* symmetric to the last bit, as move_body leaves it */
         for (k = 0; k < 9; k++) {
             size_t up = k / 3 <= k % 3 ? k : (k % 3) * 3 + k / 3;
-            Phi[k] = (k % 4 == 0 ? half_tr : 0) - J[i].I[up];
-            b->moments[3 + k] = in_put(ctx, J[i].I[up], Is);
-            b->moments[12 + k] = in_put(ctx, Phi[k], Is);
+            lfx Phi = lx_neg(J[i].I[up]);
+            if (k % 4 == 0) Phi = lx_add(half_tr, Phi);
+            b->moments[3 + k] = lf_number(ctx, J[i].I[up]);
+            b->moments[12 + k] = lf_number(ctx, Phi);
         }
-        nb++;
+        /* a frame whose every number is a zero of the design carries nothing */
+        any = b->mass && !sd_expr_is_zero(b->mass);
+        for (k = 0; k < 12; k++) any |= b->moments[k] && !sd_expr_is_zero(b->moments[k]);
+        if (any || sd_ctx_status(ctx) != SD_OK) nb++;
     }
     tw->m.bodies.n = nb;
     sd_ctx_dealloc(ctx, J, cap * sizeof *J);
