@@ -362,6 +362,77 @@ TEST(composite_regroup_exact_zeros)
     sd_ctx_free(ctx);
 }
 
+/* The regrouped G and tau near the rest points of the real robots (q = 0,
+ * each q_i = pi, all at pi; offsets of 1e-4 and 1e-8, qd and qdd of the
+ * offset's size), where G is of the offset's size: against the model's own
+ * Newton-Euler G and tau to 1e-12 of the largest entry (no floor of 1:
+ * what is measured is the relative accuracy of a small torque).  A
+ * regrouped first moment that should be 0 and holds rounding noise is an
+ * absolute error that no small offset scales down. */
+static void check_regroup_rest(const char *what, sd_model *m)
+{
+    sd_ctx *ctx = sd_model_ctx(m);
+    size_t n = sd_model_ncoords(m), nr = 6 * n, i, k, base, dl;
+    unsigned all = SD__RNEA_STATIC | SD__RNEA_VEL | SD__RNEA_ACC;
+    sd_model *lf = sd__line_frames(m), *rg = sd__regrouped(lf, 0), *rgm = sd__regrouped(lf, 1);
+    sd_expr **roots = calloc(nr, sizeof *roots), **syms = malloc(3 * n * sizeof *syms);
+    double *vals = malloc(3 * n * sizeof *vals), *out = malloc(nr * sizeof *out);
+    static const double deltas[] = {1e-4, 1e-8};
+    CHECK_MSG(rg && rgm, "%s: %s", what, sd_ctx_errmsg(ctx));
+    if (rg && rgm) {
+        CHECK(sd__rnea(m, SD__RNEA_STATIC, roots) == SD_OK);
+        CHECK(sd__rnea(rg, SD__RNEA_STATIC, roots + n) == SD_OK);
+        CHECK(sd__rnea_moments(rgm, SD__RNEA_STATIC, roots + 2 * n) == SD_OK);
+        CHECK(sd__rnea(m, all, roots + 3 * n) == SD_OK);
+        CHECK(sd__rnea(rg, all, roots + 4 * n) == SD_OK);
+        CHECK(sd__rnea_moments(rgm, all, roots + 5 * n) == SD_OK);
+    }
+    for (i = 0; i < n; i++) syms[i] = sd_model_q(m, i), syms[n + i] = sd_model_qd(m, i), syms[2 * n + i] = sd_model_qdd(m, i);
+    for (base = 0; base < n + 2 && rg && rgm && sd_ctx_status(ctx) == SD_OK; base++)
+        for (dl = 0; dl < 2; dl++) {
+            double worst = 0, dt = deltas[dl];
+            for (i = 0; i < n; i++) {
+                double at_pi = base == n + 1 || (base >= 1 && i == base - 1) ? 3.14159265358979323846 : 0;
+                vals[i] = at_pi + dt * (i % 2 ? -1 : 1) * (1 + 0.1 * (double)i);
+                vals[n + i] = dt * (i % 3 ? 1 : -1), vals[2 * n + i] = dt * (i % 2 ? 1 : -1);
+            }
+            if (sd_expr_eval_n(ctx, nr, roots, 3 * n, syms, vals, out) != SD_OK) {
+                CHECK_MSG(0, "%s: %s", what, sd_ctx_errmsg(ctx));
+                break;
+            }
+            for (k = 0; k < 2; k++) { /* G, then tau */
+                const double *ref = out + 3 * k * n;
+                double sc = 0;
+                for (i = 0; i < n; i++) sc = fmax(sc, fabs(ref[i]));
+                for (i = 0; i < n && sc > 0; i++) {
+                    double e = fmax(fabs(ref[i] - ref[n + i]), fabs(ref[i] - ref[2 * n + i])) / sc;
+                    if (e > worst) worst = e;
+                }
+            }
+            CHECK_MSG(worst <= REGROUP_TOL, "%s at rest %zu, delta %g: regrouped G or tau off by %g relative", what, base,
+                      dt, worst);
+        }
+    free(roots), free(out), free(syms), free(vals);
+    sd__line_frames_free(lf);
+}
+
+TEST(composite_regroup_at_rest)
+{
+    static const char *const files[] = {"examples/robots/kuka_iiwa.urdf", "examples/robots/panda.urdf",
+                                        "examples/robots/puma560.sdm", "../shared/robots/ur5.urdf",
+                                        "../shared/robots/unitree_z1.urdf"};
+    size_t k;
+    for (k = 0; k < sizeof files / sizeof files[0]; k++) {
+        sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+        sd_model *m = sd_model_load(ctx, files[k]);
+        /* shared/ is beside the checkout, not in it: absent in some builds */
+        if (m) check_regroup_rest(files[k], m);
+        else CHECK_MSG(strncmp(files[k], "../", 3) == 0, "%s: %s", files[k], sd_ctx_errmsg(ctx));
+        sd_model_free(m);
+        sd_ctx_free(ctx);
+    }
+}
+
 static void check_regroup_generated(const char *what, sd_model *m, void *arg)
 {
     (void)arg;
@@ -488,6 +559,7 @@ int main(void)
     RUN(composite_numeric_generated);
     RUN(composite_regroup_generated);
     RUN(composite_regroup_exact_zeros);
+    RUN(composite_regroup_at_rest);
     RUN(composite_line_frames_symbolic);
     RUN(composite_coupled_coordinates);
     RUN(composite_not_applicable);

@@ -431,6 +431,7 @@ sd_status sd__choose_gravity(sd_model *m, sd_model *lf, sd_dynamics *d, int simp
     sd_ctx *ctx = m->ctx;
     size_t n = d->n;
     sd_expr **v;
+    sd_model *rg = sd__regrouped(lf, 0), *rgm = sd__regrouped(lf, 1);
     cands cs;
     cands_init(&cs, ctx, n, simplify);
     if ((v = cands_new(&cs)) != NULL) {
@@ -439,12 +440,11 @@ sd_status sd__choose_gravity(sd_model *m, sd_model *lf, sd_dynamics *d, int simp
     }
     if (ne && (v = cands_new(&cs)) != NULL && sd__rnea(m, SD__RNEA_STATIC, v) == SD_OK) cands_done(&cs);
     if (lf && (v = cands_new(&cs)) != NULL && sd__rnea(lf, SD__RNEA_STATIC, v) == SD_OK) cands_done(&cs);
-    /* Not the regrouped inertias (sd__regrouped): their G is smaller (a
-     * generic 7-joint chain: 222, not 421), but their first moments are
-     * sums of masses times link offsets, and at rest near q = 0 the iiwa's
-     * G of 0.0134 lost 4.5e-15 to their rounding, over the 1e-12 relative
-     * of the numerics tests.  Their tau (a generic 7-joint chain: 991 to
-     * 1000, not 1137 to 1152) likewise, 1.1e-14 on 0.0095 at rest. */
+    /* The regrouped inertias: a third of the numbers, and the first
+     * moments that cancel exactly are exact zeros (line_frames.c), so no
+     * rounding floor at rest (a generic 7-joint chain: 222, not 421) */
+    if (rg && (v = cands_new(&cs)) != NULL && sd__rnea(rg, SD__RNEA_STATIC, v) == SD_OK) cands_done(&cs);
+    if (rgm && (v = cands_new(&cs)) != NULL && sd__rnea_moments(rgm, SD__RNEA_STATIC, v) == SD_OK) cands_done(&cs);
     if (simplify) cands_add_normal(&cs, 0);
     if (simplify) cands_add_normal(&cs, 1);
     if (sd_ctx_status(ctx) == SD_OK && cs.nc > 0) memcpy(d->G, cands_best(&cs), n * sizeof *d->G);
@@ -453,26 +453,28 @@ sd_status sd__choose_gravity(sd_model *m, sd_model *lf, sd_dynamics *d, int simp
     return sd_ctx_status(ctx);
 }
 
-/* The Newton-Euler tau of the model as it is and on frames along its axes,
- * the cheaper one in d->tau. */
+/* The Newton-Euler tau of the model as it is, on frames along its axes and
+ * with the inertias regrouped there, in both forms of the body wrench: the
+ * cheapest in d->tau. */
 sd_status sd__choose_tau(sd_model *m, sd_model *lf, size_t n, sd_expr **tau)
 {
     unsigned all = SD__RNEA_STATIC | SD__RNEA_VEL | SD__RNEA_ACC;
     sd_expr **v;
+    sd_model *rg, *rgm;
     cands cs;
     if (!lf) return sd__rnea(m, all, tau);
+    rg = sd__regrouped(lf, 0), rgm = sd__regrouped(lf, 1);
     cands_init(&cs, m->ctx, n, 0);
     if ((v = cands_new(&cs)) != NULL && sd__rnea(m, all, v) == SD_OK) cands_done(&cs);
     if ((v = cands_new(&cs)) != NULL && sd__rnea(lf, all, v) == SD_OK) cands_done(&cs);
-    /* The moments form carries the line frames' rounded constants into
-     * every product of U: where a torque cancels to a small value (the
-     * iiwa at rest near q3 = pi: 7.5e-15 on 6e-3) that shows at 1e-12
-     * relative, so it is taken only for a saving of more than 1/32. */
-    if (cs.nc > 0) {
-        size_t prev = cs.best, prev_cost = cs.cost[cs.best];
-        if ((v = cands_new(&cs)) != NULL && sd__rnea_moments(lf, all, v) == SD_OK) cands_done(&cs);
-        if (cs.best != prev && prev_cost < SIZE_MAX / 32 && cs.cost[cs.best] * 32 > prev_cost * 31) cs.best = prev;
-    }
+    /* and the regrouped inertias, as for G.  (The moments form was taken
+     * only for a saving over 1/32 while the line frames' right angles were
+     * rounded: the iiwa at rest near q3 = pi lost 7.5e-15 on 6e-3.  With
+     * them exact it is within 4e-16 at rest on the iiwa and 9e-16 on the
+     * Panda, and the rule changed no choice.) */
+    if ((v = cands_new(&cs)) != NULL && sd__rnea_moments(lf, all, v) == SD_OK) cands_done(&cs);
+    if (rg && (v = cands_new(&cs)) != NULL && sd__rnea(rg, all, v) == SD_OK) cands_done(&cs);
+    if (rgm && (v = cands_new(&cs)) != NULL && sd__rnea_moments(rgm, all, v) == SD_OK) cands_done(&cs);
     if (sd_ctx_status(m->ctx) == SD_OK && cs.nc > 0) memcpy(tau, cands_best(&cs), n * sizeof *v);
     cands_free(&cs);
     return sd_ctx_status(m->ctx);
