@@ -120,21 +120,22 @@ static lfx num_x(sd_ctx *ctx, sd_expr *e)
 
 /* x as a constant: 0 where that is within its error bound (the zero of the
  * design: a sum that cancels leaves rounding noise, which would be a term
- * where the exact value has none, a rounding floor of a torque at rest),
- * and the shortest decimal within it (sums of products of a URDF's
- * decimals along axes at right angles), exact: it prints as the user's
- * numbers do, not as 17 digits.  Else the double. */
+ * where the exact value has none, a rounding floor of a torque at rest);
+ * a short decimal (sums of products of a URDF's decimals along axes at
+ * right angles) where x is that decimal to long double precision, exact: it
+ * prints as the user's numbers do, not as 17 digits.  Else the double.
+ * (Decimals within the bound instead: doubles of twelve digits became
+ * fractions of twelve digits, which the LaTeX listings print as \frac and
+ * which shared differently in the lowering: UR5 M 166 -> 171.) */
 static sd_expr *lf_number(sd_ctx *ctx, lfx x)
 {
-    /* twice the bound: the bound's own arithmetic rounds too */
-    long double tol = fmaxl(2 * x.e, 8 * LF_U * fabsl(x.v)), v, p = 1;
+    long double v, p = 1;
     int k;
-    if (fabsl(x.v) <= tol) return sd_expr_int(ctx, 0);
-    /* no more digits than the bound resolves a millionfold: a generic
-     * value is never taken for a decimal by chance */
-    for (k = 0; k <= 12 && tol * p <= 1e-6L; k++, p *= 10) {
+    /* twice the bound: the bound's own arithmetic rounds too */
+    if (fabsl(x.v) <= 2 * x.e) return sd_expr_int(ctx, 0);
+    for (k = 0; k <= 12; k++, p *= 10) {
         v = x.v * p;
-        if (fabsl(v) < 1e15L && fabsl(v - roundl(v)) <= tol * p)
+        if (fabsl(v) < 1e15L && fabsl(v - roundl(v)) <= 64 * LDBL_EPSILON * fabsl(v))
             return sd_expr_rational(ctx, (int64_t)llroundl(v), (int64_t)llroundl(p));
     }
     return sd_expr_real(ctx, (double)x.v);
@@ -346,7 +347,7 @@ static void put(sd_ctx *ctx, sd_xform *out, size_t *n, sd_xform_kind kind, long 
     if (fabsl(v) < LF_EPS) return;
     memset(&out[*n], 0, sizeof *out);
     out[*n].kind = kind;
-    out[*n].amount = angle ? lf_angle(ctx, v) : sd_expr_real(ctx, (double)v);
+    out[*n].amount = angle ? lf_angle(ctx, v) : lf_number(ctx, (lfx){v, 0});
     (*n)++;
 }
 
@@ -463,12 +464,16 @@ static void move_body(sd_ctx *ctx, const rigid *t, sd__body *b)
         int r = k / 3, q = k % 3;
         RIR[k] = RI[r * 3] * t->R[q * 3] + RI[r * 3 + 1] * t->R[q * 3 + 1] + RI[r * 3 + 2] * t->R[q * 3 + 2];
     }
-    for (k = 0; k < 3; k++) b->com[k] = sd_expr_real(ctx, fabsl(c[k] + t->p[k]) < LF_EPS ? 0 : (double)(c[k] + t->p[k]));
+    /* a decimal of the URDF moved along axes at right angles stays that
+     * decimal, exact (lf_number): doubles that cancel in the normal forms
+     * leave terms of 1e-19 where the exact ones leave none */
+    for (k = 0; k < 3; k++)
+        b->com[k] = fabsl(c[k] + t->p[k]) < LF_EPS ? sd_expr_int(ctx, 0) : lf_number(ctx, (lfx){c[k] + t->p[k], 0});
     /* symmetric to the last bit */
     for (k = 0; k < 9; k++) {
         int r = k / 3, q = k % 3;
         long double e = r <= q ? RIR[k] : RIR[q * 3 + r];
-        b->inertia[k] = sd_expr_real(ctx, fabsl(e) < LF_EPS * LF_EPS ? 0 : (double)e);
+        b->inertia[k] = fabsl(e) < LF_EPS * LF_EPS ? sd_expr_int(ctx, 0) : lf_number(ctx, (lfx){e, 0});
     }
 }
 
