@@ -100,27 +100,6 @@ static sd_expr **twice_c_plus_dd(const gen *g, cg_extras *x)
     return sd_ctx_status(g->ctx) == SD_OK ? e : NULL;
 }
 
-/* d tau / dq and d tau / dqd by the recursion (dq, dqd: 2 n^2 entries), with
- * the dissipation's derivatives added; 0 where it does not apply. */
-static int recursive_pair(const gen *g, cg_extras *x, sd_expr ***dq, sd_expr ***dqd)
-{
-    const sd_dynamics *d = g->d;
-    size_t n = g->n, i, j;
-    sd_expr **e;
-    if (!sd__rnea_deriv_applies(d->model)) return 0;
-    e = sd__cg_extras_keep(g, x, 2 * n * n * sizeof *e);
-    if (!e || sd__rnea_derivatives(d->model, e, e + n * n) != SD_OK) return -1;
-    for (i = 0; d->D && i < n; i++)
-        for (j = 0; j < n; j++) {
-            e[i * n + j] = sd_expr_add(g->ctx, e[i * n + j], sd_expr_diff(g->ctx, d->D[i], d->q[j]));
-            e[n * n + i * n + j] =
-                sd_expr_add(g->ctx, e[n * n + i * n + j], sd_expr_diff(g->ctx, d->D[i], d->qd[j]));
-        }
-    *dq = e;
-    *dqd = e + n * n;
-    return sd_ctx_status(g->ctx) == SD_OK ? 1 : -1;
-}
-
 static size_t pair_cost(const gen *g, size_t nn, sd_expr **roots)
 {
     sd_op_counts c;
@@ -128,6 +107,38 @@ static size_t pair_cost(const gen *g, size_t nn, sd_expr **roots)
     if (sd__count_ops_below(g->ctx, 2 * nn, roots, g->fl, SIZE_MAX, &c, &over) != SD_OK)
         return (size_t)-1;
     return c.add + c.mul + c.div;
+}
+
+/* d tau / dq and d tau / dqd by the recursion (dq, dqd: 2 n^2 entries), on
+ * the model, its line frames or their regrouped inertias, whichever pair
+ * counts fewest, with the dissipation's derivatives added; 0 where it does
+ * not apply. */
+static int recursive_pair(const gen *g, cg_extras *x, sd_expr ***dq, sd_expr ***dqd)
+{
+    const sd_dynamics *d = g->d;
+    size_t n = g->n, nn = n * n, i, j, best = (size_t)-1;
+    int frames;
+    sd_expr **e, **t;
+    if (!sd__rnea_deriv_applies(d->model)) return 0;
+    e = sd__cg_extras_keep(g, x, 2 * nn * sizeof *e);
+    t = sd__cg_extras_keep(g, x, 2 * nn * sizeof *t);
+    if (!e || !t) return -1;
+    for (frames = 0; frames < 3; frames++) {
+        size_t c;
+        int got = frames == 0 ? sd__rnea_derivatives(d->model, t, t + nn) == SD_OK
+                              : sd__rnea_derivatives_on(d->model, frames, t, t + nn);
+        if (got < 0 || sd_ctx_status(g->ctx) != SD_OK) return -1;
+        if (!got) continue;
+        for (i = 0; d->D && i < n; i++)
+            for (j = 0; j < n; j++) {
+                t[i * n + j] = sd_expr_add(g->ctx, t[i * n + j], sd_expr_diff(g->ctx, d->D[i], d->q[j]));
+                t[nn + i * n + j] = sd_expr_add(g->ctx, t[nn + i * n + j], sd_expr_diff(g->ctx, d->D[i], d->qd[j]));
+            }
+        if ((c = pair_cost(g, nn, t)) < best) best = c, memcpy(e, t, 2 * nn * sizeof *e);
+    }
+    *dq = e;
+    *dqd = e + nn;
+    return sd_ctx_status(g->ctx) == SD_OK ? 1 : -1;
 }
 
 /* The recursive d tau / dq with, column by column from the last joint,

@@ -242,3 +242,15 @@ sd_status sd__rnea_derivatives(const sd_model *m, sd_expr **dtau_dq, sd_expr **d
     if (c.zero) sd__stree_free(m, &t);
     return sd_ctx_status(ctx);
 }
+
+int sd__rnea_derivatives_on(const sd_model *m, int frames, sd_expr **dtau_dq, sd_expr **dtau_dqd)
+{
+    /* the copy reads m, never writes it */
+    sd_model *lf = sd__line_frames((sd_model *)m), *on = frames == 2 ? sd__regrouped(lf, 0) : lf;
+    int r = -1;
+    if (!lf) return sd_ctx_status(m->ctx) == SD_OK ? 0 : -1;
+    if (on && sd__rnea_deriv_applies(on)) r = sd__rnea_derivatives(on, dtau_dq, dtau_dqd) == SD_OK;
+    else if (on) r = 0;
+    sd__line_frames_free(lf); /* the expressions are the context's */
+    return r;
+}
