@@ -310,6 +310,129 @@ static void check_regroup(const char *what, sd_model *m)
     sd__line_frames_free(lf);
 }
 
+/* A balanced arm in the vertical plane: every link's centre of mass is
+ * placed so that its first moment cancels its children's masses times its
+ * length (3 (-0.2) + 2 0.3, 1.5 (-0.1) + 0.5 0.3: decimals that no double
+ * holds, so that the sums do not cancel bit for bit), and the last joint
+ * comes through a right-angle rpy.  Its G is 0
+ * at every q; the regrouped first moments must be the design's exact
+ * zeros, not the long double noise of the sums, so that their G is the
+ * symbolic 0 and the derivation's G (the cheapest form) is 0 too. */
+static const char *const balanced_urdf =
+    "<robot name=\"balanced\">"
+    "<link name=\"base\"/>"
+    "<link name=\"l1\"><inertial><origin xyz=\"-0.2 0 0\"/><mass value=\"3\"/>"
+    "<inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.02\" iyz=\"0\" izz=\"0.03\"/></inertial></link>"
+    "<link name=\"l2\"><inertial><origin xyz=\"-0.1 0 0\"/><mass value=\"1.5\"/>"
+    "<inertia ixx=\"0.004\" ixy=\"0\" ixz=\"0\" iyy=\"0.005\" iyz=\"0\" izz=\"0.006\"/></inertial></link>"
+    "<link name=\"l3\"><inertial><origin xyz=\"0 0 0\"/><mass value=\"0.5\"/>"
+    "<inertia ixx=\"0.001\" ixy=\"0\" ixz=\"0\" iyy=\"0.002\" iyz=\"0\" izz=\"0.003\"/></inertial></link>"
+    "<joint name=\"j1\" type=\"revolute\"><parent link=\"base\"/><child link=\"l1\"/>"
+    "<origin xyz=\"0 0 0.5\"/><axis xyz=\"0 1 0\"/></joint>"
+    "<joint name=\"j2\" type=\"revolute\"><parent link=\"l1\"/><child link=\"l2\"/>"
+    "<origin xyz=\"0.3 0 0\"/><axis xyz=\"0 1 0\"/></joint>"
+    "<joint name=\"j3\" type=\"revolute\"><parent link=\"l2\"/><child link=\"l3\"/>"
+    "<origin xyz=\"0.3 0 0\" rpy=\"0 0 1.5707963267949\"/><axis xyz=\"1 0 0\"/></joint>"
+    "</robot>";
+
+TEST(composite_regroup_exact_zeros)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    sd_model *m = sd_model_read_urdf(ctx, "balanced.urdf", balanced_urdf, strlen(balanced_urdf));
+    sd_model *lf = m ? sd__line_frames(m) : NULL;
+    sd_model *rg = sd__regrouped(lf, 0), *rgm = sd__regrouped(lf, 1);
+    sd_expr *G[3], *Gm[3];
+    sd_dynamics *d;
+    size_t i;
+    CHECK_MSG(rg && rgm, "%s", sd_ctx_errmsg(ctx));
+    if (rg && rgm) {
+        CHECK(sd__rnea(rg, SD__RNEA_STATIC, G) == SD_OK);
+        CHECK(sd__rnea_moments(rgm, SD__RNEA_STATIC, Gm) == SD_OK);
+        for (i = 0; i < 3 && sd_ctx_status(ctx) == SD_OK; i++) {
+            CHECK_MSG(sd_expr_is_zero(G[i]), "regrouped G[%zu] is not the exact 0", i);
+            CHECK_MSG(sd_expr_is_zero(Gm[i]), "regrouped moments G[%zu] is not the exact 0", i);
+        }
+    }
+    sd__line_frames_free(lf);
+    d = m ? sd_model_derive(m, NULL) : NULL;
+    CHECK_MSG(d != NULL, "%s", sd_ctx_errmsg(ctx));
+    for (i = 0; d && i < 3; i++) CHECK_MSG(sd_expr_is_zero(d->G[i]), "derived G[%zu] is not the exact 0", i);
+    sd_dynamics_free(d);
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+}
+
+/* The regrouped G and tau near the rest points of the real robots (q = 0,
+ * each q_i = pi, all at pi; offsets of 1e-4 and 1e-8, qd and qdd of the
+ * offset's size), where G is of the offset's size: against the model's own
+ * Newton-Euler G and tau to 1e-12 of the largest entry (no floor of 1:
+ * what is measured is the relative accuracy of a small torque).  A
+ * regrouped first moment that should be 0 and holds rounding noise is an
+ * absolute error that no small offset scales down. */
+static void check_regroup_rest(const char *what, sd_model *m)
+{
+    sd_ctx *ctx = sd_model_ctx(m);
+    size_t n = sd_model_ncoords(m), nr = 6 * n, i, k, base, dl;
+    unsigned all = SD__RNEA_STATIC | SD__RNEA_VEL | SD__RNEA_ACC;
+    sd_model *lf = sd__line_frames(m), *rg = sd__regrouped(lf, 0), *rgm = sd__regrouped(lf, 1);
+    sd_expr **roots = calloc(nr, sizeof *roots), **syms = malloc(3 * n * sizeof *syms);
+    double *vals = malloc(3 * n * sizeof *vals), *out = malloc(nr * sizeof *out);
+    static const double deltas[] = {1e-4, 1e-8};
+    CHECK_MSG(rg && rgm, "%s: %s", what, sd_ctx_errmsg(ctx));
+    if (rg && rgm) {
+        CHECK(sd__rnea(m, SD__RNEA_STATIC, roots) == SD_OK);
+        CHECK(sd__rnea(rg, SD__RNEA_STATIC, roots + n) == SD_OK);
+        CHECK(sd__rnea_moments(rgm, SD__RNEA_STATIC, roots + 2 * n) == SD_OK);
+        CHECK(sd__rnea(m, all, roots + 3 * n) == SD_OK);
+        CHECK(sd__rnea(rg, all, roots + 4 * n) == SD_OK);
+        CHECK(sd__rnea_moments(rgm, all, roots + 5 * n) == SD_OK);
+    }
+    for (i = 0; i < n; i++) syms[i] = sd_model_q(m, i), syms[n + i] = sd_model_qd(m, i), syms[2 * n + i] = sd_model_qdd(m, i);
+    for (base = 0; base < n + 2 && rg && rgm && sd_ctx_status(ctx) == SD_OK; base++)
+        for (dl = 0; dl < 2; dl++) {
+            double worst = 0, dt = deltas[dl];
+            for (i = 0; i < n; i++) {
+                double at_pi = base == n + 1 || (base >= 1 && i == base - 1) ? 3.14159265358979323846 : 0;
+                vals[i] = at_pi + dt * (i % 2 ? -1 : 1) * (1 + 0.1 * (double)i);
+                vals[n + i] = dt * (i % 3 ? 1 : -1), vals[2 * n + i] = dt * (i % 2 ? 1 : -1);
+            }
+            if (sd_expr_eval_n(ctx, nr, roots, 3 * n, syms, vals, out) != SD_OK) {
+                CHECK_MSG(0, "%s: %s", what, sd_ctx_errmsg(ctx));
+                break;
+            }
+            for (k = 0; k < 2; k++) { /* G, then tau */
+                const double *ref = out + 3 * k * n;
+                double sc = 0;
+                for (i = 0; i < n; i++) sc = fmax(sc, fabs(ref[i]));
+                for (i = 0; i < n && sc > 0; i++) {
+                    double e = fmax(fabs(ref[i] - ref[n + i]), fabs(ref[i] - ref[2 * n + i])) / sc;
+                    if (e > worst) worst = e;
+                }
+            }
+            CHECK_MSG(worst <= REGROUP_TOL, "%s at rest %zu, delta %g: regrouped G or tau off by %g relative", what, base,
+                      dt, worst);
+        }
+    free(roots), free(out), free(syms), free(vals);
+    sd__line_frames_free(lf);
+}
+
+TEST(composite_regroup_at_rest)
+{
+    static const char *const files[] = {"examples/robots/kuka_iiwa.urdf", "examples/robots/panda.urdf",
+                                        "examples/robots/puma560.sdm", "../shared/robots/ur5.urdf",
+                                        "../shared/robots/unitree_z1.urdf"};
+    size_t k;
+    for (k = 0; k < sizeof files / sizeof files[0]; k++) {
+        sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+        sd_model *m = sd_model_load(ctx, files[k]);
+        /* shared/ is beside the checkout, not in it: absent in some builds */
+        if (m) check_regroup_rest(files[k], m);
+        else CHECK_MSG(strncmp(files[k], "../", 3) == 0, "%s: %s", files[k], sd_ctx_errmsg(ctx));
+        sd_model_free(m);
+        sd_ctx_free(ctx);
+    }
+}
+
 static void check_regroup_generated(const char *what, sd_model *m, void *arg)
 {
     (void)arg;
@@ -435,6 +558,8 @@ int main(void)
     RUN(composite_numeric_robots);
     RUN(composite_numeric_generated);
     RUN(composite_regroup_generated);
+    RUN(composite_regroup_exact_zeros);
+    RUN(composite_regroup_at_rest);
     RUN(composite_line_frames_symbolic);
     RUN(composite_coupled_coordinates);
     RUN(composite_not_applicable);
