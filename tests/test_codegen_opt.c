@@ -105,10 +105,12 @@ static void check_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, const sd_m
 /* count_ops on a model's gravity vector is what sd_codegen_stats reports
  * for the gravity function when no compact form competes.  And the
  * derivation's count of a form (sd__count_ops_below with the coordinates,
- * forms.c) is the header's: on the iiwa's line frames every joint is
- * Rz(q + theta0), whose sine and cosine the header takes from the kernel
- * by the addition theorem; without the coordinates the count sees one
- * addition each, fewer operations than the header has.
+ * forms.c) is the header's: on the Panda URDF's line frames joints are
+ * Rz(q + theta0) with offsets that are not right angles (those are
+ * constant rotations of their own, line_frames.c), whose sine and cosine
+ * the header takes from the kernel by the addition theorem; without the
+ * coordinates the count sees one addition each, fewer operations than the
+ * header has.
  * The counts below a limit of the PUMA's M, C, G and tau keep to
  * check_below. */
 TEST(matches_stats)
@@ -141,7 +143,7 @@ TEST(matches_stats)
         sd_dynamics_free(d);
     }
     sd_model_free(m);
-    if ((d = load_derived(ctx, "examples/robots/kuka_iiwa.urdf", &m)) != NULL) {
+    if ((d = load_derived(ctx, "examples/robots/panda.urdf", &m)) != NULL) {
         CHECK_EQ_INT(sd_codegen_stats(d, NULL, st), SD_OK);
         CHECK_EQ_INT(sd__coords_memo(ctx, &coords, d->n, d->q), 0);
         CHECK_EQ_INT(sd__count_ops_below(ctx, d->n, d->tau, &coords, 0, SIZE_MAX, &o, &over), SD_OK);
