@@ -416,21 +416,27 @@ static void check_regroup_rest(const char *what, sd_model *m)
     sd__line_frames_free(lf);
 }
 
+/* check(file, m) for each robot file, each in a fresh context */
+static void each_robot_file(const char *const *files, size_t n, void (*check)(const char *, sd_model *))
+{
+    size_t k;
+    for (k = 0; k < n; k++) {
+        sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+        sd_model *m = sd_model_load(ctx, files[k]);
+        /* shared/ is beside the checkout, not in it: absent in some builds */
+        if (m) check(files[k], m);
+        else CHECK_MSG(strncmp(files[k], "../", 3) == 0, "%s: %s", files[k], sd_ctx_errmsg(ctx));
+        sd_model_free(m);
+        sd_ctx_free(ctx);
+    }
+}
+
 TEST(composite_regroup_at_rest)
 {
     static const char *const files[] = {"examples/robots/kuka_iiwa.urdf", "examples/robots/panda.urdf",
                                         "examples/robots/puma560.sdm", "../shared/robots/ur5.urdf",
                                         "../shared/robots/unitree_z1.urdf"};
-    size_t k;
-    for (k = 0; k < sizeof files / sizeof files[0]; k++) {
-        sd_ctx *ctx = sd_ctx_new(NULL, NULL);
-        sd_model *m = sd_model_load(ctx, files[k]);
-        /* shared/ is beside the checkout, not in it: absent in some builds */
-        if (m) check_regroup_rest(files[k], m);
-        else CHECK_MSG(strncmp(files[k], "../", 3) == 0, "%s: %s", files[k], sd_ctx_errmsg(ctx));
-        sd_model_free(m);
-        sd_ctx_free(ctx);
-    }
+    each_robot_file(files, sizeof files / sizeof files[0], check_regroup_rest);
 }
 
 static void check_regroup_generated(const char *what, sd_model *m, void *arg)
@@ -451,6 +457,13 @@ TEST(composite_regroup_generated)
     gen_robot_each(specs, sizeof specs / sizeof specs[0], check_regroup_generated, NULL);
 }
 
+static void check_numeric_forms(const char *what, sd_model *m)
+{
+    check_numeric(what, m);
+    check_line_frames(what, m);
+    check_regroup(what, m);
+}
+
 TEST(composite_numeric_robots)
 {
     static const char *const files[] = {"examples/robots/puma560.sdm", "examples/robots/puma560_symbolic.sdm",
@@ -458,16 +471,7 @@ TEST(composite_numeric_robots)
                                         "examples/robots/kuka_iiwa.urdf", "examples/robots/pendulum5.urdf",
                                         "examples/robots/cartpole.urdf", "../shared/robots/ur5.urdf",
                                         "../shared/robots/unitree_z1.urdf"};
-    size_t k;
-    for (k = 0; k < sizeof files / sizeof files[0]; k++) {
-        sd_ctx *ctx = sd_ctx_new(NULL, NULL);
-        sd_model *m = sd_model_load(ctx, files[k]);
-        /* shared/ is beside the checkout, not in it: absent in some builds */
-        if (m) check_numeric(files[k], m), check_line_frames(files[k], m), check_regroup(files[k], m);
-        else CHECK_MSG(strncmp(files[k], "../", 3) == 0, "%s: %s", files[k], sd_ctx_errmsg(ctx));
-        sd_model_free(m);
-        sd_ctx_free(ctx);
-    }
+    each_robot_file(files, sizeof files / sizeof files[0], check_numeric_forms);
 }
 
 static void check_generated(const char *what, sd_model *m, void *arg)
