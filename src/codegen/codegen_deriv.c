@@ -119,24 +119,25 @@ static int recursive_pair(const gen *g, cg_extras *x, sd_expr ***dq, sd_expr ***
 {
     const sd_dynamics *d = g->d;
     size_t n = g->n, nn = n * n, i, j, best = (size_t)-1;
-    int frames;
+    int made, k;
     sd_expr **e, **t;
     if (!sd__rnea_deriv_applies(d->model)) return 0;
     e = sd__cg_extras_keep(g, x, 2 * nn * sizeof *e);
-    t = sd__cg_extras_keep(g, x, 2 * nn * sizeof *t);
-    if (!e || !t) return -1;
-    for (frames = 0; frames < 3; frames++) {
+    t = sd__cg_extras_keep(g, x, 6 * nn * sizeof *t); /* the model's pair, then the line frames' two */
+    if (!e || !t || sd__rnea_derivatives(d->model, t, t + nn) != SD_OK) return -1;
+    made = sd__rnea_derivatives_lines(d->model, t + 2 * nn);
+    if (made < 0 || sd_ctx_status(g->ctx) != SD_OK) return -1;
+    made = made << 1 | 1;
+    for (k = 0; k < 3; k++) {
+        sd_expr **p = t + 2 * nn * (size_t)k;
         size_t c;
-        int got = frames == 0 ? sd__rnea_derivatives(d->model, t, t + nn) == SD_OK
-                              : sd__rnea_derivatives_on(d->model, frames, t, t + nn);
-        if (got < 0 || sd_ctx_status(g->ctx) != SD_OK) return -1;
-        if (!got) continue;
+        if (!(made >> k & 1)) continue;
         for (i = 0; d->D && i < n; i++)
             for (j = 0; j < n; j++) {
-                t[i * n + j] = sd_expr_add(g->ctx, t[i * n + j], sd_expr_diff(g->ctx, d->D[i], d->q[j]));
-                t[nn + i * n + j] = sd_expr_add(g->ctx, t[nn + i * n + j], sd_expr_diff(g->ctx, d->D[i], d->qd[j]));
+                p[i * n + j] = sd_expr_add(g->ctx, p[i * n + j], sd_expr_diff(g->ctx, d->D[i], d->q[j]));
+                p[nn + i * n + j] = sd_expr_add(g->ctx, p[nn + i * n + j], sd_expr_diff(g->ctx, d->D[i], d->qd[j]));
             }
-        if ((c = pair_cost(g, nn, t)) < best) best = c, memcpy(e, t, 2 * nn * sizeof *e);
+        if ((c = pair_cost(g, nn, p)) < best) best = c, memcpy(e, p, 2 * nn * sizeof *e);
     }
     *dq = e;
     *dqd = e + nn;

@@ -66,10 +66,10 @@ static int num(sd_ctx *ctx, sd_expr *e, long double *v)
     *v = d;
     if (sd_expr_kind(e) == SD_NUM) {
         sd_expr_num_value(e, &nu, &de), *v = (long double)nu / (long double)de;
-    } else if (sd_expr_kind(e) == SD_CONST) {
-        *v = LF_PI; /* the only one */
+    } else if (e == sd_expr_pi(ctx)) { /* hash-consed: the one pi node */
+        *v = LF_PI;
     } else if (sd_expr_kind(e) == SD_MUL && sd_expr_npairs(e) == 1 && sd_expr_kind(sd_expr_coef(e)) == SD_NUM &&
-               sd_expr_kind(sd_expr_pair_expr(e, 0)) == SD_CONST && sd_expr_is_one(sd_expr_pair_num(e, 0))) {
+               sd_expr_pair_expr(e, 0) == sd_expr_pi(ctx) && sd_expr_is_one(sd_expr_pair_num(e, 0))) {
         sd_expr_num_value(sd_expr_coef(e), &nu, &de), *v = (long double)nu / (long double)de * LF_PI;
     }
     return 1;

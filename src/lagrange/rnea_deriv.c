@@ -243,14 +243,20 @@ sd_status sd__rnea_derivatives(const sd_model *m, sd_expr **dtau_dq, sd_expr **d
     return sd_ctx_status(ctx);
 }
 
-int sd__rnea_derivatives_on(const sd_model *m, int frames, sd_expr **dtau_dq, sd_expr **dtau_dqd)
+int sd__rnea_derivatives_lines(const sd_model *m, sd_expr **out)
 {
     /* the copy reads m, never writes it */
-    sd_model *lf = sd__line_frames((sd_model *)m), *on = frames == 2 ? sd__regrouped(lf, 0) : lf;
-    int r = -1;
+    sd_model *lf = sd__line_frames((sd_model *)m), *on[2];
+    size_t nn = m->coords.n * m->coords.n;
+    int k, made = 0;
     if (!lf) return sd_ctx_status(m->ctx) == SD_OK ? 0 : -1;
-    if (on && sd__rnea_deriv_applies(on)) r = sd__rnea_derivatives(on, dtau_dq, dtau_dqd) == SD_OK;
-    else if (on) r = 0;
+    on[0] = lf, on[1] = sd__regrouped(lf, 0);
+    for (k = 0; k < 2; k++) {
+        sd_expr **p = out + 2 * nn * (size_t)k;
+        if (!on[k] || !sd__rnea_deriv_applies(on[k])) continue;
+        if (sd__rnea_derivatives(on[k], p, p + nn) != SD_OK) break;
+        made |= 1 << k;
+    }
     sd__line_frames_free(lf); /* the expressions are the context's */
-    return r;
+    return sd_ctx_status(m->ctx) == SD_OK ? made : -1;
 }

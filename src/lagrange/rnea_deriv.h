@@ -18,10 +18,12 @@ int sd__rnea_deriv_applies(const sd_model *m);
  * n = the coordinates) of tau = M qdd + C qd + G without dissipation (the
  * caller adds dD/dx), for a model where sd__rnea_deriv_applies. */
 sd_status sd__rnea_derivatives(const sd_model *m, sd_expr **dtau_dq, sd_expr **dtau_dqd);
-/* The same on m's line frames (frames 1) or on them with the inertias
- * regrouped (frames 2; line_frames.c): equal values, other constants, and
- * often fewer operations.  1 if filled, 0 where m has no line frames (some
- * geometry or inertia not a number), -1 on error. */
-int sd__rnea_derivatives_on(const sd_model *m, int frames, sd_expr **dtau_dq, sd_expr **dtau_dqd);
+/* The same on m's line frames and on them with the inertias regrouped
+ * (line_frames.c), both from one copy: equal values, other constants, and
+ * often fewer operations.  Pair k (0: line frames, 1: regrouped) goes to
+ * out + 2 n^2 k, dtau_dq then dtau_dqd.  Returns the mask of the pairs
+ * filled (0 where m has no line frames: some geometry or inertia not a
+ * number), -1 on error. */
+int sd__rnea_derivatives_lines(const sd_model *m, sd_expr **out);
 
 #endif
