@@ -85,17 +85,26 @@ static int build_job_pass(const gen *g, const job *j, int variant, ir *r, outs *
 
 /* The roots variant would lower, in order (a pass that lowers nothing):
  * 0, or 1 if the variant does not apply, -1 on error. */
+/* r emptied for a build of j: the tables of an earlier build kept (what
+ * sd__ir_reset keeps, the constant memo included, is the same for any
+ * lowering with these symbols) */
+static void ir_ready(const job *j, ir *r)
+{
+    sd__ir_reset(r);
+    r->allowed = job_args(j);
+}
+
 static int collect_roots(const gen *g, const job *j, int variant, rootlist *rs)
 {
-    ir r;
+    ir *r = &g->pool[2];
     outs os;
     int rc;
     memset(&os, 0, sizeof os);
-    sd__ir_init(&r, g->ctx, &g->syms, g->fl, g->libm_trig, job_args(j));
-    r.collect = rs;
-    rc = build_job_pass(g, j, variant, &r, &os);
-    if (r.failed) rc = -1;
-    sd__ir_free(&r);
+    ir_ready(j, r);
+    r->collect = rs;
+    rc = build_job_pass(g, j, variant, r, &os);
+    if (r->failed) rc = -1;
+    r->collect = NULL;
     sd_ctx_dealloc(g->ctx, os.o, os.cap * sizeof *os.o);
     return rc;
 }
@@ -108,12 +117,10 @@ static int build(const gen *g, const job *j, int variant, ir *r, outs *os, const
     int rc = 0;
     memset(&own, 0, sizeof own);
     if (!rs && job_prelower(j, variant)) rc = collect_roots(g, j, variant, &own);
+    ir_ready(j, r);
     if (rc == 0) {
-        sd__ir_init(r, g->ctx, &g->syms, g->fl, g->libm_trig, job_args(j));
         if (job_prelower(j, variant)) sd__prelower(r, rs ? rs : &own);
         rc = r->failed ? -1 : build_job_pass(g, j, variant, r, os);
-    } else {
-        sd__ir_init(r, g->ctx, &g->syms, g->fl, g->libm_trig, job_args(j));
     }
     sd_ctx_dealloc(g->ctx, own.e, own.cap * sizeof *own.e);
     return rc;
@@ -645,17 +652,19 @@ static void estimate(const gen *g, size_t nout, size_t nsincos, sd_function_stat
 /* Builds every applicable variant of the function, keeps the cheapest
  * (first on a tie), counts it into fs (operations, temporaries live at
  * once, the flash and stack estimates) and, when b != NULL, prints it
- * (*uses_sincos |= 1 when it calls P_sincos).  The best IR so far is kept
- * rather than built again at the end. */
+ * (*uses_sincos |= 1 when it calls P_sincos).  The best IR so far and its
+ * liveness are kept rather than built again at the end: the variants are
+ * lowered into g->pool[0] and [1] in turn, the best one's tables set
+ * aside. */
 static sd_status do_function(const gen *g, const job *j, sd_buf *b, sd_function_stats *fs, int *uses_sincos)
 {
     sd_op_counts *ops = &fs->ops;
     int variant, best = -1;
     double best_cost = 0.0;
-    ir r, br;
+    ir *r = &g->pool[0], *br = &g->pool[1];
     outs os, bos;
-    prog p;
-    sd_op_counts cnt, best_ops;
+    prog p, bp;
+    sd_op_counts cnt;
     sd_status st = SD_OK;
     /* a fixed function's roots per variant but the prelower bit, which
      * lowers the same roots in another order; rcs[v] - 2: collect_roots' */
@@ -663,9 +672,10 @@ static sd_status do_function(const gen *g, const job *j, sd_buf *b, sd_function_
     int rcs[NVARIANTS];
     memset(roots, 0, sizeof roots);
     memset(rcs, 0, sizeof rcs);
-    memset(&best_ops, 0, sizeof best_ops);
+    memset(ops, 0, sizeof *ops);
     memset(&os, 0, sizeof os);
     memset(&bos, 0, sizeof bos);
+    memset(&bp, 0, sizeof bp);
     for (variant = 0; variant < job_nvariants(j); variant++) {
         int rc, keep = 0, v = variant & ~VARIANT_PRELOWER;
         /* the reversed factorisation only for a big forward_dynamics
@@ -674,7 +684,7 @@ static sd_status do_function(const gen *g, const job *j, sd_buf *b, sd_function_
          * header */
         if (!j->x && (variant & VARIANT_REVERSED) &&
             (j->fn != F_FORWARD || best < 0 || (variant & ~VARIANT_REVERSED) != best ||
-             best_ops.add + best_ops.mul + best_ops.div <= REVERSED_MIN_OPS))
+             ops->add + ops->mul + ops->div <= REVERSED_MIN_OPS))
             continue;
         if (!j->x) {
             if (!rcs[v]) rcs[v] = collect_roots(g, j, v, &roots[v]) + 2;
@@ -691,59 +701,58 @@ static sd_status do_function(const gen *g, const job *j, sd_buf *b, sd_function_
                  memcmp(roots[v].e, roots[v & ~VARIANT_COMPACT].e, roots[v].n * sizeof *roots[v].e) == 0))
                 continue;
         }
-        rc = build(g, j, variant, &r, &os, j->x ? NULL : &roots[v]);
-        if (rc == 0 && sd__prog_analyse(&r, &os, &p, &cnt) == 0) {
+        rc = build(g, j, variant, r, &os, j->x ? NULL : &roots[v]);
+        if (rc == 0 && sd__prog_analyse(r, &os, &p, &cnt) == 0) {
             if (best < 0 || sd__op_cost(&cnt) < best_cost) {
                 keep = 1;
                 best_cost = sd__op_cost(&cnt);
-                best_ops = cnt;
+                *ops = cnt;
+                sd__prog_free(g->ctx, &bp);
+                bp = p;
+            } else {
+                sd__prog_free(g->ctx, &p);
             }
-            sd__prog_free(g->ctx, &p);
         }
-        if (rc < 0 || r.failed) {
-            sd__ir_free(&r);
+        if (rc < 0 || r->failed) {
             st = sd_ctx_status(g->ctx) ? sd_ctx_status(g->ctx) : SD_EINVAL;
             break;
         }
         if (keep) {
             outs t = bos;
-            if (best >= 0) sd__ir_free(&br);
+            ir *tr = br;
             best = variant;
             br = r;
+            r = tr;
             bos = os;
             os = t;
-        } else {
-            sd__ir_free(&r);
         }
     }
-    if (st == SD_OK && (best < 0 || sd__prog_analyse(&br, &bos, &p, ops) != 0))
-        st = sd_ctx_status(g->ctx) ? sd_ctx_status(g->ctx) : SD_EINVAL;
+    if (st == SD_OK && best < 0) st = sd_ctx_status(g->ctx) ? sd_ctx_status(g->ctx) : SD_EINVAL;
     if (st == SD_OK) {
         plan pl;
         memset(&pl, 0, sizeof pl);
         pl.early = stores_early(j) ? &bos : NULL;
         if (!j->x && j->fn == F_FORWARD) {
-            if (sd__cg_dfs_order(g, &br, &p, &bos, &pl) != 0) st = SD_ENOMEM;
+            if (sd__cg_dfs_order(g, br, &bp, &bos, &pl) != 0) st = SD_ENOMEM;
         } else if (!pl.early && !(j->x && j->x->status) && ops->add + ops->mul + ops->div > g->max_inline) {
             /* (a status function's pivot tests stay in id order, before
              * the reciprocals of their pivots) */
-            if (sd__cg_body_order(g, &br, &p, &pl) != 0) st = SD_ENOMEM;
+            if (sd__cg_body_order(g, br, &bp, &pl) != 0) st = SD_ENOMEM;
         }
-        if (st == SD_OK) fs->live = sd__cg_max_live(g, &br, &p, &pl);
+        if (st == SD_OK) fs->live = sd__cg_max_live(g, br, &bp, &pl);
         if (sd_ctx_status(g->ctx) != SD_OK) st = sd_ctx_status(g->ctx); /* its out of memory */
-        estimate(g, bos.n, p.nsincos, fs);
+        estimate(g, bos.n, bp.nsincos, fs);
         if (st == SD_OK && b) {
-            size_t nslots = ops->add + ops->mul + ops->div > g->max_inline ? sd__cg_assign_slots(g, &br, &pl, &p) : 0;
+            size_t nslots = ops->add + ops->mul + ops->div > g->max_inline ? sd__cg_assign_slots(g, br, &pl, &bp) : 0;
             size_t nab = 0;
-            int *anchor = pl.early && sd_ctx_status(g->ctx) == SD_OK ? sd__cg_early_anchors(g, &br, &p, pl.early, &nab) : NULL;
+            int *anchor = pl.early && sd_ctx_status(g->ctx) == SD_OK ? sd__cg_early_anchors(g, br, &bp, pl.early, &nab) : NULL;
             if (sd_ctx_status(g->ctx) != SD_OK) st = sd_ctx_status(g->ctx);
-            else if (emit_function(g, j, &br, &bos, &p, nslots, &pl, anchor, b)) *uses_sincos = 1;
+            else if (emit_function(g, j, br, &bos, &bp, nslots, &pl, anchor, b)) *uses_sincos = 1;
             if (anchor) sd_ctx_dealloc(g->ctx, anchor, nab);
         }
         if (pl.ord) sd_ctx_dealloc(g->ctx, pl.ord, pl.ordsz);
-        sd__prog_free(g->ctx, &p);
     }
-    if (best >= 0) sd__ir_free(&br);
+    sd__prog_free(g->ctx, &bp);
     for (variant = 0; variant < NVARIANTS; variant++)
         sd_ctx_dealloc(g->ctx, roots[variant].e, roots[variant].cap * sizeof *roots[variant].e);
     sd_ctx_dealloc(g->ctx, os.o, os.cap * sizeof *os.o);
@@ -757,6 +766,7 @@ static sd_status do_function(const gen *g, const job *j, sd_buf *b, sd_function_
 static void gen_free(gen *g)
 {
     size_t i;
+    for (i = 0; g->pool && i < CG_POOL; i++) sd__ir_free(&g->pool[i]);
     if (g->pname) {
         for (i = 0; i < g->np; i++) sd_ctx_dealloc(g->ctx, g->pname[i], g->pnamesz[i]);
         sd_ctx_dealloc(g->ctx, g->pname, g->np * sizeof *g->pname);
@@ -876,6 +886,14 @@ static sd_status gen_init(gen *g, const sd_dynamics *d, const sd_codegen_opts *o
         }
     }
     return SD_OK;
+}
+
+/* g's lowering tables, in pool until gen_free */
+static void gen_pool(gen *g, ir pool[CG_POOL])
+{
+    size_t i;
+    for (i = 0; i < CG_POOL; i++) sd__ir_init(&pool[i], g->ctx, &g->syms, g->fl, g->libm_trig, 0);
+    g->pool = pool;
 }
 
 /* ------------------------------------------------------------------------ */
@@ -1081,9 +1099,11 @@ sd_status sd_codegen_c(const sd_dynamics *d, const sd_codegen_opts *opts, sd_buf
     size_t k, nfn;
     sd_buf body;
     cg_extras *x = NULL;
+    ir pool[CG_POOL];
     if (!d || !out) return d && d->ctx ? sd_ctx_error(d->ctx, SD_EINVAL, "codegen: NULL argument") : SD_EINVAL;
     st = gen_init(&g, d, opts);
     if (st != SD_OK) return st;
+    gen_pool(&g, pool);
     st = sd__cg_extras_new(&g, opts, &x);
     if (st != SD_OK) {
         gen_free(&g);
@@ -1123,10 +1143,12 @@ sd_status sd_codegen_stats_n(const sd_dynamics *d, const sd_codegen_opts *opts, 
     sd_status st;
     size_t k, nfn;
     cg_extras *x = NULL;
+    ir pool[CG_POOL];
     if (!d || (cap && !stats))
         return d && d->ctx ? sd_ctx_error(d->ctx, SD_EINVAL, "codegen: NULL argument") : SD_EINVAL;
     st = gen_init(&g, d, opts);
     if (st != SD_OK) return st;
+    gen_pool(&g, pool);
     st = sd__cg_extras_new(&g, opts, &x);
     if (st != SD_OK) {
         gen_free(&g);

@@ -30,7 +30,12 @@ typedef struct gen {
     char **pname;   /* mangled parameter names */
     size_t *pnamesz;
     sd_memo syms;      /* symbol -> vc * 2^24 + index */
+    ir *pool;          /* CG_POOL lowering tables reused from build to build
+                        * (codegen_c.c): a small model's lowering costs less
+                        * than growing fresh tables for every variant */
 } gen;
+
+#define CG_POOL 3
 
 /* One output array of an optional function: rows x cols entries, row-major,
  * printed as `name[i]`.  Entries are expressions of the symbols of the
