@@ -371,14 +371,23 @@ static void put_operand(sd_buf *b, const gen *g, const ir *r, const prog *p, int
             }
         }
     } else if (k->op == OP_VAR) {
-        if (k->vc == V_P) sd_buf_printf(b, "p->%s", g->pname[k->vi]);
-        else sd_buf_printf(b, "%s[%d]", var_arrays[k->vc], k->vi);
+        if (k->vc == V_P) {
+            sd_buf_putn(b, "p->", 3);
+            sd_buf_puts(b, g->pname[k->vi]);
+        } else {
+            sd_buf_puts(b, var_arrays[k->vc]);
+            sd_buf_putn(b, "[", 1);
+            sd__buf_put_int(b, k->vi);
+            sd_buf_putn(b, "]", 1);
+        }
     } else if (sd__ir_is_trig_of_q(r, id)) {
-        sd_buf_printf(b, "%c%d", k->fn == SD_FN_SIN ? 's' : 'c', r->nd[k->a].vi + 1);
+        sd_buf_putn(b, k->fn == SD_FN_SIN ? "s" : "c", 1);
+        sd__buf_put_int(b, r->nd[k->a].vi + 1);
     } else if (sd__cg_is_inlined(r, p, id)) {
         put_node_expr(b, g, r, p, id);
     } else {
-        sd_buf_printf(b, "t%d", p->tnum[id]);
+        sd_buf_putn(b, "t", 1);
+        sd__buf_put_int(b, p->tnum[id]);
     }
 }
 

@@ -48,7 +48,7 @@ static const trig_kernel trig_float = {
  * z = r^2 ("1.0 / 6.0 + z * (...)"), sign of the first term positive */
 static void put_taylor(sd_buf *b, int first, int last, int fl)
 {
-    double fact = 1.0;
+    long long fact = 1; /* exact, as "%.0f" of the double was (9! the largest printed) */
     int i, depth = 0;
     const char *f = fl ? "f" : "";
     for (i = 2; i <= first; i++) fact *= i;
@@ -57,8 +57,8 @@ static void put_taylor(sd_buf *b, int first, int last, int fl)
             sd_buf_puts(b, " + z * (");
             depth++;
         }
-        sd_buf_printf(b, "%s1.0%s / %.0f.0%s", (i - first) % 4 ? "-" : "", f, fact, f);
-        fact *= (double)(i + 1) * (double)(i + 2);
+        sd_buf_printf(b, "%s1.0%s / %lld.0%s", (i - first) % 4 ? "-" : "", f, fact, f);
+        fact *= (long long)(i + 1) * (i + 2);
     }
     while (depth-- > 0) sd_buf_puts(b, ")");
 }

@@ -450,7 +450,7 @@ static void put_unsigned(sd_buf *b, unsigned long long v, int neg)
     sd_buf_putn(b, tmp + i, sizeof tmp - i);
 }
 
-static void put_signed(sd_buf *b, long long v)
+void sd__buf_put_int(sd_buf *b, long long v)
 {
     put_unsigned(b, v < 0 ? 0ULL - (unsigned long long)v : (unsigned long long)v, v < 0);
 }
@@ -465,9 +465,10 @@ static int put_simple(sd_buf *b, const char *fmt, va_list ap)
 {
     const char *s = fmt, *pc;
     size_t start = b->len;
-    for (pc = s; *pc; pc++) {
+    /* strchr: the header's long fixed texts (the banner, the sincos
+     * kernel) are mostly runs without a conversion */
+    while ((pc = strchr(s, '%')) != NULL) {
         char c;
-        if (*pc != '%') continue;
         if (pc > s) sd_buf_putn(b, s, (size_t)(pc - s));
         c = *++pc;
         if (c == '%') {
@@ -479,18 +480,18 @@ static int put_simple(sd_buf *b, const char *fmt, va_list ap)
             char ch = (char)va_arg(ap, int);
             sd_buf_putn(b, &ch, 1);
         } else if (c == 'd') {
-            put_signed(b, va_arg(ap, int));
+            sd__buf_put_int(b, va_arg(ap, int));
         } else if (c == 'u') {
             put_unsigned(b, va_arg(ap, unsigned), 0);
         } else if (c == 'z' && (pc[1] == 'd' || pc[1] == 'u')) {
-            if (*++pc == 'd') put_signed(b, (long long)va_arg(ap, ptrdiff_t));
+            if (*++pc == 'd') sd__buf_put_int(b, (long long)va_arg(ap, ptrdiff_t));
             else put_unsigned(b, va_arg(ap, size_t), 0);
         } else if (c == 'l' && pc[1] == 'l' && (pc[2] == 'd' || pc[2] == 'u')) {
             pc += 2;
-            if (*pc == 'd') put_signed(b, va_arg(ap, long long));
+            if (*pc == 'd') sd__buf_put_int(b, va_arg(ap, long long));
             else put_unsigned(b, va_arg(ap, unsigned long long), 0);
         } else if (c == 'l' && (pc[1] == 'd' || pc[1] == 'u')) {
-            if (*++pc == 'd') put_signed(b, va_arg(ap, long));
+            if (*++pc == 'd') sd__buf_put_int(b, va_arg(ap, long));
             else put_unsigned(b, va_arg(ap, unsigned long), 0);
         } else {
             if (!b->failed) {
@@ -501,7 +502,7 @@ static int put_simple(sd_buf *b, const char *fmt, va_list ap)
         }
         s = pc + 1;
     }
-    if (pc > s) sd_buf_putn(b, s, (size_t)(pc - s));
+    if (*s) sd_buf_puts(b, s);
     return 1;
 }
 

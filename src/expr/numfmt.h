@@ -39,4 +39,8 @@ size_t sd__c_locale_number(const char *tmp, char *out, size_t cap, int *has_poin
 struct sd_buf;
 void sd__buf_put_float(struct sd_buf *b, double v);
 
+/* v in decimal, as "%lld" writes it (sd_buf_printf's integers, without
+ * parsing a format: the generated code's names t12, q[3], s2) */
+void sd__buf_put_int(struct sd_buf *b, long long v);
+
 #endif
