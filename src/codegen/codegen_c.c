@@ -109,6 +109,13 @@ static int collect_roots(const gen *g, const job *j, int variant, rootlist *rs)
     return rc;
 }
 
+/* rcs[v] - 2: collect_roots' answer for variant v into roots[v], asked once */
+static int job_roots(const gen *g, const job *j, int v, rootlist *roots, int *rcs)
+{
+    if (!rcs[v]) rcs[v] = collect_roots(g, j, v, &roots[v]) + 2;
+    return rcs[v];
+}
+
 /* rs: the roots collect_roots listed for the variant, or NULL to list them
  * here where the variant lowers its sums smallest first. */
 static int build(const gen *g, const job *j, int variant, ir *r, outs *os, const rootlist *rs)
@@ -658,6 +665,27 @@ static void estimate(const gen *g, size_t nout, size_t nsincos, sd_function_stat
     fs->stack = stack > 0 ? ((size_t)stack + 7) / 8 * 8 : 0;
 }
 
+/* Prelowered variants that never won on small functions: measured over the
+ * 52 fixed functions of every example and shared robot (with and without
+ * --float) and of the benchmark's chains (point masses and rigid links,
+ * N = 2 to 8), where the sums lowered smallest first never counted fewer
+ * operations than in the plain order for U and D, and never won against the
+ * other variants for T as derived (the composition from M won) and for tau
+ * as M qdd + V + G + D (tau as derived won).  Only below PRELOWER_SKIP_BELOW
+ * (the cost of the best variant so far): the 128-body tree of the benchmark
+ * has U of 7032 operations plain, 7024 prelowered (humanoid32's 1794 tie).
+ * Each skipped variant is a lowering as large as the function's, more than a
+ * tenth of a small model's code generation. */
+#define PRELOWER_SKIP_BELOW 1000.0
+static int prelower_never_wins(int fn, int variant, double best_cost)
+{
+    if (!(variant & VARIANT_PRELOWER) || best_cost >= PRELOWER_SKIP_BELOW) return 0;
+    if (fn == F_POTENTIAL || fn == F_DISSIPATION) return 1;
+    if (fn == F_KINETIC) return !(variant & VARIANT_COMPOSE);
+    if (fn == F_INVERSE) return (variant & VARIANT_COMPOSE) != 0;
+    return 0;
+}
+
 /* Builds every applicable variant of the function, keeps the cheapest
  * (first on a tie), counts it into fs (operations, temporaries live at
  * once, the flash and stack estimates) and, when b != NULL, prints it
@@ -695,9 +723,13 @@ static sd_status do_function(const gen *g, const job *j, sd_buf *b, sd_function_
             (j->fn != F_FORWARD || best < 0 || (variant & ~VARIANT_REVERSED) != best ||
              ops->add + ops->mul + ops->div <= REVERSED_MIN_OPS))
             continue;
-        if (!j->x) {
-            if (!rcs[v]) rcs[v] = collect_roots(g, j, v, &roots[v]) + 2;
-            if (rcs[v] < 2) {
+        if (!j->x && best >= 0 && prelower_never_wins(j->fn, variant, best_cost)) continue;
+        /* the roots only where they are read: by the prelower pass, or to
+         * compare compact entries with the plain ones (a plain variant that
+         * does not apply says so when it is built) */
+        if (!j->x && ((variant & VARIANT_PRELOWER) || (v & VARIANT_COMPACT))) {
+            if (job_roots(g, j, v, roots, rcs) < 2 ||
+                (rcs[v] == 2 && (v & VARIANT_COMPACT) && job_roots(g, j, v & ~VARIANT_COMPACT, roots, rcs) < 2)) {
                 st = sd_ctx_status(g->ctx) ? sd_ctx_status(g->ctx) : SD_EINVAL;
                 break;
             }
