@@ -6,9 +6,11 @@
 
 #include <limits.h>
 #include <locale.h>
+#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
 
 /* ---- helpers ---- */
@@ -1037,6 +1039,44 @@ TEST(test_buf_printf_simple)
     sd_ctx_free(c);
 }
 
+/* sd_buf_put_double is the shortest "%.Ng" that reads back (N = 1 .. 17,
+ * ".0" after an integer), found there by bisection past 4 digits: the same
+ * N as the upward search below, on random bit patterns, short decimals,
+ * their products (the derivation's folded constants), powers of two and
+ * subnormals. */
+TEST(test_buf_put_double_shortest)
+{
+    sd_ctx *c = sd_ctx_new(NULL, NULL);
+    sd_buf b;
+    uint64_t s = 0x5eed2026u;
+    int i, n;
+    sd_buf_init(&b, c);
+    for (i = 0; i < 6000; i++) {
+        uint64_t u = test_rng_next(&s);
+        double v;
+        char want[64];
+        switch (i % 6) {
+        case 0: memcpy(&v, &u, sizeof v); break;
+        case 1: v = (double)(u % 100000) / pow(10.0, (double)(test_rng_next(&s) % 8)); break;
+        case 2: v = (double)(u % 1000) / 100.0 * ((double)(test_rng_next(&s) % 1000) / 100.0); break;
+        case 3: v = ldexp(1.0, (int)(u % 2000) - 1000); break;
+        case 4: v = ldexp((double)(u >> 40), -1074 + (int)(test_rng_next(&s) % 40)); break;
+        default: v = (double)(u % 1000000) * 1e-3 / 7.0; break;
+        }
+        if (v != v || v - v != 0) continue; /* NaN, inf: printed as words */
+        for (n = 1; n <= 17; n++) {
+            snprintf(want, sizeof want, "%.*g", n, v);
+            if (strtod(want, NULL) == v) break;
+        }
+        if (!strpbrk(want, ".e")) strcat(want, ".0");
+        b.len = 0;
+        sd_buf_put_double(&b, v);
+        CHECK_STR(b.data, want);
+    }
+    sd_buf_free(&b);
+    sd_ctx_free(c);
+}
+
 /* The context keeps small freed blocks for reuse (ctx.c, the pool): a
  * block keeps its bytes through reallocs across the pool's sizes and out of
  * them, and a freed block is handed out again. */
@@ -1134,6 +1174,7 @@ int main(void)
     RUN(test_cmp);
     RUN(test_buf);
     RUN(test_buf_printf_simple);
+    RUN(test_buf_put_double_shortest);
     RUN(test_ctx_pool);
     RUN(test_speed);
     return TEST_REPORT();

@@ -8,6 +8,7 @@
 #include "expr/expr_internal.h"
 #include "expr/numfmt.h"
 
+#include <math.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -420,17 +421,11 @@ fail:
 
 void sd_buf_putn(sd_buf *b, const char *s, size_t n)
 {
-    /* room already (b->failed leaves cap 0 or the last size): the common case */
-    if (n < b->cap - b->len && !b->failed) {
-        memcpy(b->data + b->len, s, n);
-        b->len += n;
-        b->data[b->len] = '\0';
-        return;
-    }
-    if (buf_reserve(b, n) != 0) return;
-    if (n) memcpy(b->data + b->len, s, n);
-    b->len += n;
-    b->data[b->len] = '\0';
+    /* room already (b->failed leaves cap 0 or the last size): the common
+     * case, sd__buf_add's; after buf_reserve there is room */
+    if ((n >= b->cap - b->len || b->failed) && buf_reserve(b, n) != 0) return;
+    if (n) sd__buf_add(b, s, n);
+    else b->data[b->len] = '\0';
 }
 
 void sd_buf_puts(sd_buf *b, const char *s)
@@ -447,7 +442,7 @@ static void put_unsigned(sd_buf *b, unsigned long long v, int neg)
         v /= 10;
     } while (v);
     if (neg) tmp[--i] = '-';
-    sd_buf_putn(b, tmp + i, sizeof tmp - i);
+    sd__buf_add(b, tmp + i, sizeof tmp - i);
 }
 
 void sd__buf_put_int(sd_buf *b, long long v)
@@ -469,7 +464,7 @@ static int put_simple(sd_buf *b, const char *fmt, va_list ap)
      * kernel) are mostly runs without a conversion */
     while ((pc = strchr(s, '%')) != NULL) {
         char c;
-        if (pc > s) sd_buf_putn(b, s, (size_t)(pc - s));
+        if (pc > s) sd__buf_add(b, s, (size_t)(pc - s));
         c = *++pc;
         if (c == '%') {
             sd_buf_putn(b, "%", 1);
@@ -558,16 +553,52 @@ size_t sd__c_locale_number(const char *tmp, char *out, size_t cap, int *has_poin
 
 /* The shortest "%.Ng" (N = 1 .. max) that reads back as v (as a float when
  * as_float): 0.0792, not 0.079200000000000007; 0.8f, not 0.80000001f. */
+static int reads_back(char *tmp, size_t cap, int n, double v, int as_float)
+{
+    double r;
+    snprintf(tmp, cap, "%.*g", n, v);
+    r = strtod(tmp, NULL); /* the same locale as snprintf's */
+    return as_float ? (float)r == (float)v : r == v;
+}
+
 static void shortest_g(char *tmp, size_t cap, double v, int as_float)
 {
-    int n, max = as_float ? 9 : 17;
-    for (n = 1; n < max; n++) {
-        double r;
-        snprintf(tmp, cap, "%.*g", n, v);
-        r = strtod(tmp, NULL); /* the same locale as snprintf's */
-        if (as_float ? (float)r == (float)v : r == v) return;
+    int n, max = as_float ? 9 : 17, lo, hi, in_tmp; /* in_tmp: the N tmp holds */
+    double m;
+    int e;
+    for (n = 1; n < max && n <= 4; n++)
+        if (reads_back(tmp, cap, n, v, as_float)) return;
+    /* Past 4 digits (a computed constant: up to 17) by bisection, the same
+     * N as the upward search: the N+1 digits nearest v are at most as far
+     * from v as the N nearest (those are N+1 digits too), and a double whose
+     * significand is not a power of two reads back from an interval
+     * symmetric about it, both ends in or both out; so once N digits read
+     * back, so do N+1.  A float's interval is about (float)v, not v, and a
+     * power of two's is lopsided: those go on upwards. */
+    m = frexp(v, &e);
+    if (as_float || v != v || fabs(m) == 0.5 || m == 0.0 || fabs(v) > 1e308) {
+        for (; n < max; n++)
+            if (reads_back(tmp, cap, n, v, as_float)) return;
+        snprintf(tmp, cap, "%.*g", max, v);
+        return;
     }
-    snprintf(tmp, cap, "%.*g", max, v);
+    lo = n - 1; /* does not read back; max does */
+    hi = max;
+    /* a computed constant mostly needs 16 or 17: those two first */
+    if (!reads_back(tmp, cap, max - 2, v, 0)) {
+        hi = reads_back(tmp, cap, max - 1, v, 0) ? max - 1 : max;
+        lo = hi - 1;
+        in_tmp = max - 1;
+    } else {
+        hi = in_tmp = max - 2;
+    }
+    while (hi - lo > 1) {
+        int mid = lo + (hi - lo) / 2;
+        in_tmp = mid;
+        if (reads_back(tmp, cap, mid, v, 0)) hi = mid;
+        else lo = mid;
+    }
+    if (in_tmp != hi) snprintf(tmp, cap, "%.*g", hi, v);
 }
 
 static void put_shortest(sd_buf *b, double v, int as_float)

@@ -12,6 +12,9 @@
 #define SYMDYN_NUMFMT_H
 
 #include <stddef.h>
+#include <string.h>
+
+#include "symdyn/expr.h"
 
 /* Enough for any double at any precision sd__fmt_double accepts. */
 #define SD__FMT_DOUBLE_MAX 64
@@ -36,11 +39,27 @@ size_t sd__c_locale_number(const char *tmp, char *out, size_t cap, int *has_poin
 /* v as a C float literal's digits: the shortest "%.Ng" (N <= 9) that reads
  * back as the same float ("0.8", for 0.8f), '.' whatever the locale, ".0"
  * added to an integer.  (sd_buf_put_double: the same for doubles, N <= 17.) */
-struct sd_buf;
-void sd__buf_put_float(struct sd_buf *b, double v);
+void sd__buf_put_float(sd_buf *b, double v);
+
+/* sd_buf_putn where the text fits the room already: inline, so that a
+ * constant n copies without a call (the generated code is printed a few
+ * bytes at a time); sd_buf_putn grows the buffer otherwise. */
+static inline void sd__buf_add(sd_buf *b, const char *s, size_t n)
+{
+    if (n < b->cap - b->len && !b->failed) {
+        memcpy(b->data + b->len, s, n);
+        b->len += n;
+        b->data[b->len] = '\0';
+    } else {
+        sd_buf_putn(b, s, n);
+    }
+}
+
+/* a string literal by sd__buf_add */
+#define SD__BUF_LIT(b, lit) sd__buf_add((b), "" lit, sizeof(lit) - 1)
 
 /* v in decimal, as "%lld" writes it (sd_buf_printf's integers, without
  * parsing a format: the generated code's names t12, q[3], s2) */
-void sd__buf_put_int(struct sd_buf *b, long long v);
+void sd__buf_put_int(sd_buf *b, long long v);
 
 #endif
