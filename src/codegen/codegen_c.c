@@ -293,7 +293,11 @@ static int put_decimal(sd_buf *b, int64_t nu, int64_t de, const char *f)
         digits[nd] = 0;
     }
     while (nd > 1 && digits[nd - 1] == '0') digits[--nd] = 0;
-    sd_buf_printf(b, "%s%llu.%s%s", nu < 0 ? "-" : "", (unsigned long long)(scaled / p10), digits, f);
+    if (nu < 0) SD__BUF_LIT(b, "-");
+    sd__buf_put_int(b, (long long)(scaled / p10)); /* < 2^64 / 10: k >= 1 */
+    SD__BUF_LIT(b, ".");
+    sd__buf_add(b, digits, (size_t)nd);
+    sd__buf_add(b, f, strlen(f));
     return 1;
 }
 
@@ -306,7 +310,9 @@ static void put_number(sd_buf *b, const sd_expr *e, int fl)
         int64_t nu, de;
         sd_expr_num_value(e, &nu, &de);
         if (de == 1) {
-            sd_buf_printf(b, "%lld.0%s", (long long)nu, f);
+            sd__buf_put_int(b, (long long)nu);
+            SD__BUF_LIT(b, ".0");
+            sd__buf_add(b, f, strlen(f));
         } else if (!put_decimal(b, nu, de, f)) {
             sd_buf_printf(b, "(%lld.0%s/%lld.0%s)", (long long)nu, f, (long long)de, f);
         }
@@ -317,12 +323,21 @@ static void put_number(sd_buf *b, const sd_expr *e, int fl)
 
 static const char *const var_arrays[V_NCLASS] = {"p", "q", "qd", "qdd", "tau"};
 
+/* arr[idx] */
+static void put_element(sd_buf *b, const char *arr, size_t idx)
+{
+    sd__buf_add(b, arr, strlen(arr));
+    SD__BUF_LIT(b, "[");
+    sd__buf_put_int(b, (long long)idx);
+    SD__BUF_LIT(b, "]");
+}
+
 static void put_operand(sd_buf *b, const gen *g, const ir *r, const prog *p, int id);
 
 static void put_node_expr(sd_buf *b, const gen *g, const ir *r, const prog *p, int id)
 {
     const irn *k = &r->nd[id];
-    static const char *const opstr[] = {"", "", " + ", " - ", " * ", " / "};
+    static const char *const opstr[] = {"", "", " + ", " - ", " * ", " / "}; /* 3 bytes each */
     const char *f = g->fl ? "f" : "";
     switch (k->op) {
     case OP_ADD:
@@ -330,23 +345,23 @@ static void put_node_expr(sd_buf *b, const gen *g, const ir *r, const prog *p, i
     case OP_MUL:
     case OP_DIV:
         put_operand(b, g, r, p, k->a);
-        sd_buf_puts(b, opstr[k->op]);
+        sd__buf_add(b, opstr[k->op], 3);
         put_operand(b, g, r, p, k->b);
         break;
     case OP_NEG:
-        sd_buf_puts(b, "-");
+        SD__BUF_LIT(b, "-");
         put_operand(b, g, r, p, k->a);
         break;
     case OP_POW:
         sd_buf_printf(b, "pow%s(", f);
         put_operand(b, g, r, p, k->a);
-        sd_buf_puts(b, ", ");
+        SD__BUF_LIT(b, ", ");
         put_operand(b, g, r, p, k->b);
-        sd_buf_puts(b, ")");
+        SD__BUF_LIT(b, ")");
         break;
     case OP_CALL:
         if (k->fn == SD_FN_SIGN) {
-            sd_buf_puts(b, "(");
+            SD__BUF_LIT(b, "(");
             put_operand(b, g, r, p, k->a);
             sd_buf_printf(b, " > 0.0%s ? 1.0%s : (", f, f);
             put_operand(b, g, r, p, k->a);
@@ -354,7 +369,7 @@ static void put_node_expr(sd_buf *b, const gen *g, const ir *r, const prog *p, i
         } else {
             sd_buf_printf(b, "%s%s(", k->fn == SD_FN_ABS ? "fabs" : sd_fn_name((sd_fn)k->fn), f);
             put_operand(b, g, r, p, k->a);
-            sd_buf_puts(b, ")");
+            SD__BUF_LIT(b, ")");
         }
         break;
     default: put_operand(b, g, r, p, id); break;
@@ -370,7 +385,7 @@ static void put_operand(sd_buf *b, const gen *g, const ir *r, const prog *p, int
         put_number(b, k->num, g->fl);
         if (!b->failed && b->len > at && b->data[at] == '-') {
             size_t len = b->len - at;
-            sd_buf_puts(b, "()");
+            SD__BUF_LIT(b, "()");
             if (!b->failed) {
                 memmove(b->data + at + 1, b->data + at, len);
                 b->data[at] = '(';
@@ -379,21 +394,18 @@ static void put_operand(sd_buf *b, const gen *g, const ir *r, const prog *p, int
         }
     } else if (k->op == OP_VAR) {
         if (k->vc == V_P) {
-            sd_buf_putn(b, "p->", 3);
-            sd_buf_puts(b, g->pname[k->vi]);
+            SD__BUF_LIT(b, "p->");
+            sd__buf_add(b, g->pname[k->vi], strlen(g->pname[k->vi]));
         } else {
-            sd_buf_puts(b, var_arrays[k->vc]);
-            sd_buf_putn(b, "[", 1);
-            sd__buf_put_int(b, k->vi);
-            sd_buf_putn(b, "]", 1);
+            put_element(b, var_arrays[k->vc], (size_t)k->vi);
         }
-    } else if (sd__ir_is_trig_of_q(r, id)) {
-        sd_buf_putn(b, k->fn == SD_FN_SIN ? "s" : "c", 1);
+    } else if (sd__cg_is_trig(r, id)) {
+        sd__buf_add(b, k->fn == SD_FN_SIN ? "s" : "c", 1);
         sd__buf_put_int(b, r->nd[k->a].vi + 1);
     } else if (sd__cg_is_inlined(r, p, id)) {
         put_node_expr(b, g, r, p, id);
     } else {
-        sd_buf_putn(b, "t", 1);
+        SD__BUF_LIT(b, "t");
         sd__buf_put_int(b, p->tnum[id]);
     }
 }
@@ -525,11 +537,16 @@ static void emit_slot_decls(const gen *g, size_t nslots, sd_buf *b)
 static void emit_store(const gen *g, const ir *r, const prog *p, const outs *os, size_t i, sd_buf *b)
 {
     const outv *o = &os->o[i];
-    if (!o->arr) sd_buf_puts(b, "    return ");
-    else sd_buf_printf(b, "    %s[%zu] = ", o->arr, o->idx);
+    if (!o->arr) {
+        SD__BUF_LIT(b, "    return ");
+    } else {
+        SD__BUF_LIT(b, "    ");
+        put_element(b, o->arr, o->idx);
+        SD__BUF_LIT(b, " = ");
+    }
     if (o->val >= 0) put_operand(b, g, r, p, o->val);
-    else sd_buf_printf(b, "%s[%zu]", os->o[o->copy_of].arr, os->o[o->copy_of].idx);
-    sd_buf_puts(b, ";\n");
+    else put_element(b, os->o[o->copy_of].arr, os->o[o->copy_of].idx);
+    SD__BUF_LIT(b, ";\n");
 }
 
 /* Emits one function; returns 1 if it calls P_sincos.  nslots > 0: the
@@ -547,6 +564,13 @@ static int emit_function(const gen *g, const job *jb, ir *r, const outs *os, pro
                        : fn == F_DISSIPATION ? "D" : fn == F_INVERSE ? "tau" : fn == F_FORWARD ? "qdd"
                        : NULL;
     int status = jb->x ? jb->x->status : fn == F_FORWARD;
+    /* "    const P_real t", before most statements */
+    char decl[sizeof g->prefix + 20];
+    size_t ndecl = strlen(P);
+    memcpy(decl, "    const ", 10);
+    memcpy(decl + 10, P, ndecl);
+    memcpy(decl + 10 + ndecl, "_real t", 7);
+    ndecl += 17;
     memset(sincos_done, 0, sizeof sincos_done);
     for (i = 0; i < r->n; i++)
         if (p->live[i] && r->nd[i].op == OP_VAR) used |= 1 << r->nd[i].vc;
@@ -558,14 +582,14 @@ static int emit_function(const gen *g, const job *jb, ir *r, const outs *os, pro
     else sd_buf_printf(b, "static inline %s_real %s_%s(", P, P, job_name(jb));
     for (c = 0; c < V_NCLASS; c++) {
         if (!(job_args(jb) & (1 << c))) continue;
-        if (!first) sd_buf_puts(b, ", ");
+        if (!first) SD__BUF_LIT(b, ", ");
         sd_buf_printf(b, "const %s_%s%s%s", P, arg_type[c], var_arrays[c], c == V_P ? "" : "[]");
         first = 0;
     }
     if (outarr) sd_buf_printf(b, ", %s_real %s[]", P, outarr);
     for (ko = 0; jb->x && ko < jb->x->nout; ko++)
         sd_buf_printf(b, "%s%s_real %s[]", first && ko == 0 ? "" : ", ", P, jb->x->out[ko].name);
-    sd_buf_puts(b, ")\n{\n");
+    SD__BUF_LIT(b, ")\n{\n");
     for (c = 0; c < V_NCLASS; c++)
         if ((job_args(jb) & (1 << c)) && !(used & (1 << c))) sd_buf_printf(b, "    (void)%s;\n", var_arrays[c]);
     /* an output of no entries (a regressor of a model without bodies) */
@@ -587,13 +611,13 @@ static int emit_function(const gen *g, const job *jb, ir *r, const outs *os, pro
                 put_operand(b, g, r, p, k->a);
                 sd_buf_printf(b, ", (%s)", g->fl ? "float" : "double");
                 put_operand(b, g, r, p, k->b);
-                sd_buf_puts(b, ")) {\n        return ");
+                SD__BUF_LIT(b, ")) {\n        return ");
                 emit_fail_call(g, jb, b);
-                sd_buf_puts(b, ";\n    }\n");
+                SD__BUF_LIT(b, ";\n    }\n");
                 continue;
             }
             if (sd__cg_is_inlined(r, p, id)) continue;
-            trig = sd__ir_is_trig_of_q(r, id);
+            trig = sd__cg_is_trig(r, id);
             if (trig && !g->libm_trig) {
                 /* one kernel call gives both; the first of the pair declares them */
                 int j = r->nd[k->a].vi;
@@ -606,15 +630,19 @@ static int emit_function(const gen *g, const job *jb, ir *r, const outs *os, pro
             if (trig) {
                 sd_buf_printf(b, "    const %s_real ", P);
                 put_operand(b, g, r, p, id);
-                sd_buf_puts(b, " = ");
+                SD__BUF_LIT(b, " = ");
             } else if (nslots) {
-                sd_buf_printf(b, "    t%d = ", p->tnum[i]);
+                SD__BUF_LIT(b, "    t");
+                sd__buf_put_int(b, p->tnum[i]);
+                SD__BUF_LIT(b, " = ");
             } else {
                 p->tnum[i] = tcount++;
-                sd_buf_printf(b, "    const %s_real t%d = ", P, p->tnum[i]);
+                sd__buf_add(b, decl, ndecl);
+                sd__buf_put_int(b, p->tnum[i]);
+                SD__BUF_LIT(b, " = ");
             }
             put_node_expr(b, g, r, p, id);
-            sd_buf_puts(b, ";\n");
+            SD__BUF_LIT(b, ";\n");
             /* anchors ascend with the ids (sorted by do_function) */
             for (; anchor && pass == 1 && ka < os->n && anchor[os->n + ka] == id; ka++)
                 emit_store(g, r, p, os, (size_t)anchor[2 * os->n + ka], b);
@@ -687,9 +715,9 @@ static int prelower_never_wins(int fn, int variant, double best_cost)
 }
 
 /* Builds every applicable variant of the function, keeps the cheapest
- * (first on a tie), counts it into fs (operations, temporaries live at
- * once, the flash and stack estimates) and, when b != NULL, prints it
- * (*uses_sincos |= 1 when it calls P_sincos).  The best IR so far and its
+ * (first on a tie), counts its operations into fs and, when b != NULL,
+ * prints it (*uses_sincos |= 1 when it calls P_sincos); b == NULL: also the
+ * temporaries live at once and the flash and stack estimates into fs.  The best IR so far and its
  * liveness are kept rather than built again at the end: the variants are
  * lowered into g->pool[0] and [1] in turn, the best one's tables set
  * aside. */
@@ -780,9 +808,10 @@ static sd_status do_function(const gen *g, const job *j, sd_buf *b, sd_function_
              * the reciprocals of their pivots) */
             if (sd__cg_body_order(g, br, &bp, &pl) != 0) st = SD_ENOMEM;
         }
-        if (st == SD_OK) fs->live = sd__cg_max_live(g, br, &bp, &pl);
+        /* the estimates for sd_codegen_stats; the header prints none */
+        if (st == SD_OK && !b) fs->live = sd__cg_max_live(g, br, &bp, &pl);
         if (sd_ctx_status(g->ctx) != SD_OK) st = sd_ctx_status(g->ctx); /* its out of memory */
-        estimate(g, bos.n, bp.nsincos, fs);
+        if (!b) estimate(g, bos.n, bp.nsincos, fs);
         if (st == SD_OK && b) {
             size_t nslots = ops->add + ops->mul + ops->div > g->max_inline ? sd__cg_assign_slots(g, br, &pl, &bp) : 0;
             size_t nab = 0;
@@ -977,8 +1006,10 @@ static void put_comment_text(sd_buf *b, const char *s)
     }
 }
 
-/* The banner's list of parameters, with the renamed ones. */
-static void banner_params(const gen *g, sd_buf *b)
+/* The banner's list of parameters, with the renamed ones; at (NULL: not
+ * asked for): per parameter the offset and length in b of its default, or
+ * SIZE_MAX where it has none. */
+static void banner_params(const gen *g, sd_buf *b, size_t *at)
 {
     const sd_dynamics *d = g->d;
     const char *P = g->prefix;
@@ -990,9 +1021,12 @@ static void banner_params(const gen *g, sd_buf *b)
     for (i = 0; i < g->np; i++) {
         double v;
         sd_buf_printf(b, " *   p->%s", g->pname[i]);
+        if (at) at[2 * i] = SIZE_MAX;
         if (sd_model_param_default(d->model, i, &v)) {
             sd_buf_puts(b, " = ");
+            if (at) at[2 * i] = b->len;
             put_double(b, v, 0);
+            if (at) at[2 * i + 1] = b->len - at[2 * i];
         } else {
             sd_buf_puts(b, " (no default: 0)");
         }
@@ -1039,7 +1073,8 @@ static void emit_preamble(const gen *g, const sd_codegen_opts *opts, const cg_ex
     const sd_dynamics *d = g->d;
     const char *P = g->prefix, *fl = g->fl ? "f" : "";
     const char *src = opts && opts->source ? opts->source : sd_model_name(d->model);
-    size_t i;
+    size_t i, *at;
+    char lit[64];
     sd_buf_puts(b, "/* ");
     sd_buf_printf(b, "%s.h -- generated by symdyn %s from ", P, SD_VERSION_STRING);
     put_comment_text(b, src ? src : "(unnamed model)");
@@ -1074,7 +1109,9 @@ static void emit_preamble(const gen *g, const sd_codegen_opts *opts, const cg_ex
                       sd_model_coord_kind(d->model, i) == SD_REVOLUTE ? "revolute, rad" : "prismatic",
                       sd_model_is_actuated(d->model, i) ? "" : ", unactuated: pass tau = 0");
     }
-    banner_params(g, b);
+    at = g->np ? sd_ctx_alloc(g->ctx, 2 * g->np * sizeof *at) : NULL;
+    if (g->np && !at) b->failed = 1; /* out of memory, as the buffer's own */
+    banner_params(g, b, at);
     sd_buf_printf(b,
                   " *\n"
                   " * FUNCTIONS\n"
@@ -1124,12 +1161,20 @@ static void emit_preamble(const gen *g, const sd_codegen_opts *opts, const cg_ex
     if (!g->np) sd_buf_puts(b, "    p->unused_ = 0;\n");
     for (i = 0; i < g->np; i++) {
         double v = 0.0;
-        sd_model_param_default(d->model, i, &v);
         sd_buf_printf(b, "    p->%s = ", g->pname[i]);
-        put_double(b, v, 0);
+        if (at && at[2 * i] != SIZE_MAX && !b->failed && at[2 * i + 1] < sizeof lit) {
+            /* the banner's digits again (a shortest round trip costs a few
+             * printf and strtod calls); copied first, b may move */
+            memcpy(lit, b->data + at[2 * i], at[2 * i + 1]);
+            sd_buf_putn(b, lit, at[2 * i + 1]);
+        } else {
+            sd_model_param_default(d->model, i, &v);
+            put_double(b, v, 0);
+        }
         sd_buf_printf(b, "%s;\n", fl);
     }
     sd_buf_puts(b, "}\n");
+    if (at) sd_ctx_dealloc(g->ctx, at, 2 * g->np * sizeof *at);
 }
 
 sd_status sd_codegen_c(const sd_dynamics *d, const sd_codegen_opts *opts, sd_buf *out)

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "codegen_internal.h"
+#include "expr/numfmt.h"
 
 /* The sin/cos kernel of the generated headers.  libm's sincos is the floor
  * of a small function like the PUMA's gravity vector (4 angles: 40 ns of its
@@ -127,11 +128,14 @@ void sd__cg_emit_sincos_kernel(const gen *g, sd_buf *b)
     sd_buf_printf(b, "    /* sin(j pi/32) for j = 0 to 63 */\n    static const %s_real sin_pi_32[64] = {", P);
     for (j = 0; j < 64; j++) {
         int m = j % 32, neg = j >= 32;
-        if (j % 4 == 0) sd_buf_puts(b, "\n       ");
-        if (m == 0) sd_buf_printf(b, " 0.0%s", f);
-        else if (m == 16) sd_buf_printf(b, " %s1.0%s", neg ? "-" : "", f);
-        else sd_buf_printf(b, " %s%s", neg ? "-" : "", t->table[(m < 16 ? m : 32 - m) - 1]);
-        if (j < 63) sd_buf_puts(b, ",");
+        const char *v = m == 0 ? "0.0" : m == 16 ? "1.0" : t->table[(m < 16 ? m : 32 - m) - 1];
+        if (j % 4 == 0) SD__BUF_LIT(b, "\n       ");
+        /* (the sign and digits without a format: 64 entries) */
+        SD__BUF_LIT(b, " ");
+        if (neg && m) SD__BUF_LIT(b, "-");
+        sd__buf_add(b, v, strlen(v));
+        if (m == 0 || m == 16) sd__buf_add(b, f, strlen(f));
+        if (j < 63) SD__BUF_LIT(b, ",");
     }
     sd_buf_puts(b, "};\n");
     if (g->wrapped) {
@@ -144,8 +148,9 @@ void sd__cg_emit_sincos_kernel(const gen *g, sd_buf *b)
                          "    } else {\n", f, t->limit, f, f);
     }
     sd_buf_printf(b, "%s/* k: the integer nearest to x / (pi/32) */\n"
-                     "%sconst long k = (long)(x * %s + %s) - %.*sL;\n", ind, ind, t->inv_step, bias,
-                  (int)(strchr(bias, '.') - bias), bias);
+                     "%sconst long k = (long)(x * %s + %s) - ", ind, ind, t->inv_step, bias);
+    sd__buf_add(b, bias, (size_t)(strchr(bias, '.') - bias)); /* its integer part */
+    SD__BUF_LIT(b, "L;\n");
     /* long: x * 10.18... + 1048576.5 reaches 2.1e6, beyond a 16-bit int
      * (AVR); long has at least 32 bits by definition */
     sd_buf_printf(b, "%sconst unsigned j = (unsigned)((unsigned long)k & 63u);\n"
