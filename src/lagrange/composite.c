@@ -220,18 +220,33 @@ static void backward(const cctx *c, sd__stree *t)
     }
 }
 
-sd_status sd__composite_mc(sd_model *m, int plane, sd_expr **M, sd_expr **C)
+/* 1 if the plane formulas change nothing on t: no inertia passes a
+ * rotation about a coordinate axis, so plane 1 is plane 0 node for node. */
+static int plane_free(sd_ctx *ctx, const sd__stree *t)
+{
+    size_t i;
+    for (i = 0; i < t->n; i++)
+        if (t->node[i].parent >= 0 && t->node[t->node[i].parent].moves && sd__plane_axis(ctx, t->node[i].E) >= 0)
+            return 0;
+    return 1;
+}
+
+/* M and C (n x n each per plane, plane first..last in turn; either NULL)
+ * from one frame tree, one forward pass and one set of body terms: they do
+ * not depend on the plane, only the backward pass and the columns do. */
+static sd_status composite_planes(sd_model *m, int first, int last, sd_expr **M, sd_expr **C)
 {
     sd_ctx *ctx = m->ctx;
-    size_t i, n = m->coords.n;
+    size_t i, n = m->coords.n, nn = n * n, np = (size_t)(last - first + 1);
     sd__stree t;
+    sd__snode *start = NULL;
     cctx c;
+    int plane;
     c.ctx = ctx;
     c.zero = sd_expr_int(ctx, 0);
     c.vel = C != NULL;
-    c.plane = plane;
     if (!c.zero) return sd_ctx_status(ctx);
-    for (i = 0; i < n * n; i++) {
+    for (i = 0; i < np * nn; i++) {
         if (M) M[i] = c.zero;
         if (C) C[i] = c.zero;
     }
@@ -242,17 +257,41 @@ sd_status sd__composite_mc(sd_model *m, int plane, sd_expr **M, sd_expr **C)
             int at = t.fend[b->frame];
             if (at >= 0) body_terms(&c, b, &t.node[at]); /* a body on the world frame does not move */
         }
-        backward(&c, &t);
-        joint_columns(&c, m, &t, M, C);
-        if (M)
-            for (i = 0; i < m->motors.n; i++) {
-                const sd__motor *mo = &m->motors.v[i];
-                size_t d = mo->coord * (n + 1);
-                M[d] = sd_expr_add(ctx, M[d], sd_expr_mul(ctx, mo->im, sd_expr_powi(ctx, mo->kr, 2)));
+        if (np > 1 && (start = sd_ctx_alloc(ctx, (t.n ? t.n : 1) * sizeof *start)) != NULL)
+            memcpy(start, t.node, t.n * sizeof *start);
+        for (plane = first; plane <= last && sd_ctx_status(ctx) == SD_OK; plane++) {
+            size_t off = (size_t)(plane - first) * nn;
+            sd_expr **Mp = M ? M + off : NULL, **Cp = C ? C + off : NULL;
+            if (plane > first && plane_free(ctx, &t)) {
+                if (M) memcpy(Mp, M, nn * sizeof *M);
+                if (C) memcpy(Cp, C, nn * sizeof *C);
+                continue;
             }
+            if (plane > first) memcpy(t.node, start, t.n * sizeof *start);
+            c.plane = plane;
+            backward(&c, &t);
+            joint_columns(&c, m, &t, Mp, Cp);
+            if (Mp)
+                for (i = 0; i < m->motors.n; i++) {
+                    const sd__motor *mo = &m->motors.v[i];
+                    size_t d = mo->coord * (n + 1);
+                    Mp[d] = sd_expr_add(ctx, Mp[d], sd_expr_mul(ctx, mo->im, sd_expr_powi(ctx, mo->kr, 2)));
+                }
+        }
+        if (start) sd_ctx_dealloc(ctx, start, (t.n ? t.n : 1) * sizeof *start);
     }
     sd__stree_free(m, &t);
-    for (i = 0; i < n * n && sd_ctx_status(ctx) == SD_OK; i++)
+    for (i = 0; i < np * nn && sd_ctx_status(ctx) == SD_OK; i++)
         if ((M && !M[i]) || (C && !C[i])) return sd_ctx_error(ctx, SD_ENOMEM, "out of memory");
     return sd_ctx_status(ctx);
+}
+
+sd_status sd__composite_mc(sd_model *m, int plane, sd_expr **M, sd_expr **C)
+{
+    return composite_planes(m, plane, plane, M, C);
+}
+
+sd_status sd__composite_mc_planes(sd_model *m, sd_expr **M, sd_expr **C)
+{
+    return composite_planes(m, 0, 1, M, C);
 }

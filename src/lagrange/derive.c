@@ -364,6 +364,7 @@ typedef struct dstate {
     sd_expr **terms;   /* scratch: the terms of one entry of M */
     sd_expr **dK;      /* dK/dqd_i of the extra kinetic terms */
     sd_expr **altM;    /* the runner-up form of M (choose_mass) */
+    sd_expr **rc;      /* the recursive M and C (choose_mass, for choose_coriolis: SD__REC_LEN) */
     sd_expr **nfbuf;   /* whole normal forms of M, C (n x n), G, D, V (n), or [0] NULL */
     sd_expr **MN, **CN, **GN, **DN, **VN, **proxy; /* into nf; proxy: scratch, n */
     sd_expr *K, *T, *U, *Rt;
@@ -432,12 +433,13 @@ static sd_status ds_init(dstate *s, sd_model *m, const sd_derive_opts *opts)
     s->terms = sd__exprs_new(ctx, s->nterms_cap);
     s->dK = sd__exprs_new(ctx, n);
     s->altM = sd__exprs_new(ctx, nn);
+    s->rc = sd__exprs_new(ctx, SD__REC_LEN(n));
     s->nfbuf = sd__exprs_new(ctx, 2 * nn + 4 * n);
     if (s->nfbuf) {
         s->MN = s->nfbuf, s->CN = s->MN + nn, s->GN = s->CN + nn, s->DN = s->GN + n;
         s->VN = s->DN + n, s->proxy = s->VN + n;
     }
-    if (!s->altM || !s->nfbuf || !d->q || !d->qd || !d->qdd || !d->M || !d->C || !d->G || !d->D || !d->V ||
+    if (!s->altM || !s->rc || !s->nfbuf || !d->q || !d->qd || !d->qdd || !d->M || !d->C || !d->G || !d->D || !d->V ||
         !d->tau || !s->fs || !s->jwbuf || !s->items || !s->jvbuf || !s->terms || !s->dK)
         return ds_fail(s);
     for (i = 0; i < n; i++) {
@@ -460,6 +462,7 @@ static void ds_free(dstate *s, int keep)
     sd__exprs_free(ctx, s->terms, s->nterms_cap);
     sd__exprs_free(ctx, s->dK, s->n);
     sd__exprs_free(ctx, s->altM, s->nn);
+    sd__exprs_free(ctx, s->rc, SD__REC_LEN(s->n));
     sd__exprs_free(ctx, s->nfbuf, 2 * s->nn + 4 * s->n);
     sd__line_frames_free(s->lf);
     sd__memo_free(ctx, &s->coords);
@@ -563,7 +566,7 @@ static sd_status stage_mass_matrix(dstate *s)
             d->M[i * n + j] = sd_expr_add_n(ctx, nt, s->terms);
             d->M[j * n + i] = d->M[i * n + j];
         }
-    if (sd_ctx_status(ctx) != SD_OK || sd__choose_mass(m, s->lf, d, s->simplify, s->ne, s->rec, s->altM, s->MN, &s->coords) != SD_OK)
+    if (sd_ctx_status(ctx) != SD_OK || sd__choose_mass(m, s->lf, d, s->simplify, s->ne, s->rec, s->altM, s->MN, s->rc, &s->coords) != SD_OK)
         return ds_fail(s);
     return SD_OK;
 }
@@ -718,7 +721,7 @@ static sd_status stage_coriolis(dstate *s)
     sd_ctx *ctx = s->ctx;
     size_t n = s->n, i, j;
     sd_expr **t = s->proxy, **pv = NULL;
-    if (sd__choose_coriolis(s->m, s->lf, s->d, s->simplify, s->ne, s->rec, s->half, s->altM, s->CN,
+    if (sd__choose_coriolis(s->m, s->lf, s->d, s->simplify, s->ne, s->rec, s->half, s->altM, s->CN, s->rc,
                             &s->coords) != SD_OK)
         return ds_fail(s);
     if (!s->simplify) return SD_OK;

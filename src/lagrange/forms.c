@@ -309,7 +309,7 @@ static void tri_put(size_t n, sd_expr *const *tri, sd_expr **M)
 #define ALT_MAX_RATIO 2
 
 sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne, int rec,
-                              sd_expr **alt, sd_expr **nf, const sd_memo *coords)
+                          sd_expr **alt, sd_expr **nf, sd_expr **rc, const sd_memo *coords)
 {
     sd_ctx *ctx = m->ctx;
     size_t n = d->n, nt = n * (n + 1) / 2, i, j, e;
@@ -333,17 +333,17 @@ sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplif
     /* the Newton-Euler form first where it is the smaller: chain5-rl's M
      * took 0.7 ms to expand from it, 21 ms from the Jacobians */
     if (simplify) cands_add_normals(&cs);
+    /* C with M: the composites are the same, so choose_coriolis's are
+     * made here once instead of rebuilt there */
+    if (rec) sd__composite_mc_planes(m, SD__REC_M(rc, n, 0), SD__REC_C(rc, n, 0));
+    if (rg) sd__composite_mc_planes(rg, SD__REC_M(rc, n, 1), SD__REC_C(rc, n, 1));
     for (plane = 0; plane < 2; plane++) {
         if (rec && (v = cands_new(&cs)) != NULL) {
-            sd_expr **full = sd__exprs_new(ctx, n * n);
-            if (full && sd__composite_mc(m, plane, full, NULL) == SD_OK) tri_get(n, full, v);
-            sd__exprs_free(ctx, full, n * n);
+            tri_get(n, SD__REC_M(rc, n, 0) + plane * n * n, v);
             cands_done(&cs);
         }
         if (rg && (v = cands_new(&cs)) != NULL) {
-            sd_expr **full = sd__exprs_new(ctx, n * n);
-            if (full && sd__composite_mc(rg, plane, full, NULL) == SD_OK) tri_get(n, full, v);
-            sd__exprs_free(ctx, full, n * n);
+            tri_get(n, SD__REC_M(rc, n, 1) + plane * n * n, v);
             cands_done(&cs);
         }
     }
@@ -375,8 +375,8 @@ sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplif
  * (the Panda's M needs ~15000). */
 #define CHR_BUDGET 1000000
 sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne,
-                                 int rec, sd_expr *half, sd_expr *const *altM, sd_expr **nf,
-                                 const sd_memo *coords)
+                              int rec, sd_expr *half, sd_expr *const *altM, sd_expr **nf,
+                              sd_expr *const *rc, const sd_memo *coords)
 {
     sd_ctx *ctx = m->ctx;
     size_t n = d->n, nn = n * n, i, j, msize;
@@ -406,11 +406,11 @@ sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int sim
     if (simplify) cands_add_normals(&cs);
     for (plane = 0; plane < 2; plane++) {
         if (rec && (v = cands_new(&cs)) != NULL) {
-            sd__composite_mc(m, plane, NULL, v);
+            memcpy(v, SD__REC_C(rc, n, 0) + plane * nn, nn * sizeof *v);
             cands_done(&cs);
         }
         if (rg && (v = cands_new(&cs)) != NULL) {
-            sd__composite_mc(rg, plane, NULL, v);
+            memcpy(v, SD__REC_C(rc, n, 1) + plane * nn, nn * sizeof *v);
             cands_done(&cs);
         }
     }

@@ -43,16 +43,25 @@ static inline void sd__exprs_free(sd_ctx *ctx, sd_expr **v, size_t n)
  * quantity's normal form where one was computed whole, else nf[0] NULL:
  * the quantities made of it take their normal form from it (proxy). */
 
+/* The recursive forms of composite.c that sd__choose_mass builds and
+ * sd__choose_coriolis takes (rc: SD__REC_LEN(n) entries): M and C, plane 0
+ * then plane 1 (2 n x n each), of the model (who 0) and of its regrouped
+ * line frames (who 1). */
+#define SD__REC_LEN(n) (8 * (n) * (n))
+#define SD__REC_M(rc, n, who) ((rc) + (size_t)(who) * 4 * (n) * (n))
+#define SD__REC_C(rc, n, who) (SD__REC_M(rc, n, who) + 2 * (n) * (n))
+
 /* M (in d->M on entry: the Jacobian form) as the cheapest of its forms,
  * lf: m on frames along its axes or NULL; *alt: the runner-up form where
- * its Christoffel C may still win (n x n), else NULL; nf n x n. */
+ * its Christoffel C may still win (n x n), else NULL; nf n x n; rc: see
+ * SD__REC_LEN, filled where the recursion applies. */
 sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne, int rec,
-                          sd_expr **alt, sd_expr **nf, const sd_memo *coords);
-/* d->C and d->V (= C qd) from the cheapest form of C; altM from
+                          sd_expr **alt, sd_expr **nf, sd_expr **rc, const sd_memo *coords);
+/* d->C and d->V (= C qd) from the cheapest form of C; altM and rc from
  * sd__choose_mass; half the expression 1/2. */
 sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne,
                               int rec, sd_expr *half, sd_expr *const *altM, sd_expr **nf,
-                              const sd_memo *coords);
+                              sd_expr *const *rc, const sd_memo *coords);
 /* v[0..count) replaced by its normal form where that is cheaper; proxy
  * (or NULL): the same quantity made of whole normal forms, whose normal
  * form is the cheaper to compute; terms: how many terms that normal form
