@@ -366,7 +366,7 @@ typedef struct dstate {
     sd_expr **altM;    /* the runner-up form of M (choose_mass) */
     sd_expr **rc;      /* the recursive M and C (choose_mass, for choose_coriolis: SD__REC_LEN) */
     sd_expr **nfbuf;   /* whole normal forms of M, C (n x n), G, D, V (n), or [0] NULL */
-    sd_expr **MN, **CN, **GN, **DN, **VN, **proxy; /* into nf; proxy: scratch, n */
+    sd_expr **MN, **CN, **GN, **DN, **VN; /* into nfbuf */
     sd_expr *K, *T, *U, *Rt;
 } dstate;
 
@@ -434,10 +434,10 @@ static sd_status ds_init(dstate *s, sd_model *m, const sd_derive_opts *opts)
     s->dK = sd__exprs_new(ctx, n);
     s->altM = sd__exprs_new(ctx, nn);
     s->rc = sd__exprs_new(ctx, SD__REC_LEN(n));
-    s->nfbuf = sd__exprs_new(ctx, 2 * nn + 4 * n);
+    s->nfbuf = sd__exprs_new(ctx, 2 * nn + 3 * n);
     if (s->nfbuf) {
         s->MN = s->nfbuf, s->CN = s->MN + nn, s->GN = s->CN + nn, s->DN = s->GN + n;
-        s->VN = s->DN + n, s->proxy = s->VN + n;
+        s->VN = s->DN + n;
     }
     if (!s->altM || !s->rc || !s->nfbuf || !d->q || !d->qd || !d->qdd || !d->M || !d->C || !d->G || !d->D || !d->V ||
         !d->tau || !s->fs || !s->jwbuf || !s->items || !s->jvbuf || !s->terms || !s->dK)
@@ -463,7 +463,7 @@ static void ds_free(dstate *s, int keep)
     sd__exprs_free(ctx, s->dK, s->n);
     sd__exprs_free(ctx, s->altM, s->nn);
     sd__exprs_free(ctx, s->rc, SD__REC_LEN(s->n));
-    sd__exprs_free(ctx, s->nfbuf, 2 * s->nn + 4 * s->n);
+    sd__exprs_free(ctx, s->nfbuf, 2 * s->nn + 3 * s->n);
     sd__line_frames_free(s->lf);
     sd__memo_free(ctx, &s->coords);
     if (!keep) sd_dynamics_free(s->d);
@@ -716,28 +716,31 @@ static sd_status stage_gravity(dstate *s)
  * C a DAG of O(n^2) nodes.  Both are exactly the same C; choose_coriolis
  * keeps the smaller.  The tests compare it with the formula applied to
  * M. */
+/* V = C qd of the whole normal form of C (a proxy, forms.h), 0 where there
+ * is none. */
+static int velocity_proxy(void *arg, sd_expr **pv)
+{
+    dstate *s = arg;
+    size_t n = s->n, i, j;
+    sd_expr **t;
+    if (!s->CN[0] || !(t = sd__exprs_new(s->ctx, n))) return 0;
+    for (i = 0; i < n; i++) {
+        for (j = 0; j < n; j++) t[j] = sd_expr_mul(s->ctx, s->CN[i * n + j], s->d->qd[j]);
+        pv[i] = sd_expr_add_n(s->ctx, n, t);
+    }
+    sd__exprs_free(s->ctx, t, n);
+    return 1;
+}
+
 static sd_status stage_coriolis(dstate *s)
 {
-    sd_ctx *ctx = s->ctx;
-    size_t n = s->n, i, j;
-    sd_expr **t = s->proxy, **pv = NULL;
     if (sd__choose_coriolis(s->m, s->lf, s->d, s->simplify, s->ne, s->rec, s->half, s->altM, s->CN, s->rc,
                             &s->coords) != SD_OK)
         return ds_fail(s);
     if (!s->simplify) return SD_OK;
     /* V = C qd: made of the normal C, its normal form is the sum of that C's
      * entries times the velocities (forms.c, cands_proxy) */
-    if (s->CN[0] && (pv = sd__exprs_new(ctx, n)) != NULL) {
-        for (i = 0; i < n; i++) {
-            for (j = 0; j < n; j++) t[j] = sd_expr_mul(ctx, s->CN[i * n + j], s->d->qd[j]);
-            pv[i] = sd_expr_add_n(ctx, n, t);
-        }
-    }
-    if (sd_ctx_status(ctx) != SD_OK || sd__choose_normal(ctx, s->d->V, n, pv, 0, s->VN, &s->coords) != SD_OK) {
-        sd__exprs_free(ctx, pv, n);
-        return ds_fail(s);
-    }
-    sd__exprs_free(ctx, pv, n);
+    if (sd__choose_normal(s->ctx, s->d->V, s->n, velocity_proxy, s, 0, s->VN, &s->coords) != SD_OK) return ds_fail(s);
     return SD_OK;
 }
 
@@ -759,8 +762,26 @@ static sd_status stage_dissipation(dstate *s)
     }
     for (i = 0; i < s->n; i++) s->d->D[i] = sd_expr_diff(ctx, Rt, s->d->qd[i]);
     s->Rt = Rt;
-    if (s->simplify && sd__choose_normal(ctx, s->d->D, s->n, NULL, 0, s->DN, &s->coords) != SD_OK) return ds_fail(s);
+    if (s->simplify && sd__choose_normal(ctx, s->d->D, s->n, NULL, NULL, 0, s->DN, &s->coords) != SD_OK) return ds_fail(s);
     return SD_OK;
+}
+
+/* tau = M qdd + V + G + D of the whole normal forms of the four (a proxy,
+ * forms.h), 0 where one has none. */
+static int tau_proxy(void *arg, sd_expr **pt)
+{
+    dstate *s = arg;
+    sd_ctx *ctx = s->ctx;
+    size_t n = s->n, i, j;
+    sd_expr **t;
+    if (!s->MN[0] || !s->VN[0] || !s->GN[0] || !s->DN[0] || !(t = sd__exprs_new(ctx, n + 3))) return 0;
+    for (i = 0; i < n; i++) {
+        for (j = 0; j < n; j++) t[j] = sd_expr_mul(ctx, s->MN[i * n + j], s->d->qdd[j]);
+        t[n] = s->VN[i], t[n + 1] = s->GN[i], t[n + 2] = s->DN[i];
+        pt[i] = sd_expr_add_n(ctx, n + 3, t);
+    }
+    sd__exprs_free(ctx, t, n + 3);
+    return 1;
 }
 
 /* The normal form of tau where it pays, by way of M qdd + V + G + D where
@@ -769,23 +790,11 @@ static sd_status stage_dissipation(dstate *s)
  * term is quadratic in the velocities: then fewer). */
 static sd_status tau_normal(dstate *s)
 {
-    sd_ctx *ctx = s->ctx;
-    size_t n = s->n, i, j, terms = 0;
-    sd_expr **t = sd__exprs_new(ctx, n + 3), **pt = NULL;
-    sd_status st;
-    if (!t) return ds_fail(s);
-    if (s->MN[0] && s->VN[0] && s->GN[0] && s->DN[0] && (pt = s->proxy) != NULL) {
-        for (i = 0; i < n; i++) {
-            for (j = 0; j < n; j++) t[j] = sd_expr_mul(ctx, s->MN[i * n + j], s->d->qdd[j]);
-            t[n] = s->VN[i], t[n + 1] = s->GN[i], t[n + 2] = s->DN[i];
-            pt[i] = sd_expr_add_n(ctx, n + 3, t);
-        }
+    size_t n = s->n, terms = 0;
+    if (s->MN[0] && s->VN[0] && s->GN[0] && s->DN[0])
         terms = sd__normal_terms(n * n, s->MN) + sd__normal_terms(n, s->VN) + sd__normal_terms(n, s->GN) +
                 sd__normal_terms(n, s->DN);
-    }
-    sd__exprs_free(ctx, t, n + 3);
-    st = sd_ctx_status(ctx);
-    return st == SD_OK ? sd__choose_normal(ctx, s->d->tau, n, pt, terms, NULL, &s->coords) : st;
+    return sd__choose_normal(s->ctx, s->d->tau, n, tau_proxy, s, terms, NULL, &s->coords);
 }
 
 /* tau by symbolic Newton-Euler: for an n-joint arm a DAG of O(n) nodes
@@ -805,8 +814,8 @@ static sd_status stage_tau_energies(dstate *s)
     for (i = 0; i < s->n; i++) d->tau[i] = sd_expr_add(ctx, d->tau[i], d->D[i]);
     if (s->simplify && tau_normal(s) != SD_OK) return ds_fail(s);
     if (s->simplify) {
-        if (sd__choose_normal(ctx, &s->T, 1, NULL, 0, NULL, &s->coords) != SD_OK ||
-            sd__choose_normal(ctx, &s->U, 1, NULL, 0, NULL, &s->coords) != SD_OK)
+        if (sd__choose_normal(ctx, &s->T, 1, NULL, NULL, 0, NULL, &s->coords) != SD_OK ||
+            sd__choose_normal(ctx, &s->U, 1, NULL, NULL, 0, NULL, &s->coords) != SD_OK)
             return ds_fail(s);
     }
     d->T = s->T;

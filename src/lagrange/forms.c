@@ -206,24 +206,28 @@ static void cands_whole(const cands *cs, sd_expr **nf)
 }
 
 /* The normal form of candidate 0 by way of proxy, an equal quantity made of
- * whole normal forms (tau of M qdd + V + G + D, V of C qd): the normal
- * form is canonical, so that is the same polynomial, made in a fraction of
- * the time of expanding a Newton-Euler DAG.  1 if it is whole (then it is
- * the candidate), else 0: the normal form of candidate 0 itself is then
- * tried.  Only where that one would have given up at its bound on some
- * entries can the choice differ from the direct one's.  (T by way of
- * 1/2 qd^T M qd and L of T - U were tried: on the chains their proxies
- * cost more than they saved.) */
-static int cands_proxy(cands *cs, sd_expr *const *proxy)
+ * whole normal forms (tau of M qdd + V + G + D, V of C qd), made by make
+ * only here, where it is tried: the normal form is canonical, so that is
+ * the same polynomial, made in a fraction of the time of expanding a
+ * Newton-Euler DAG.  1 if it is whole (then it is the candidate), else 0:
+ * the normal form of candidate 0 itself is then tried.  Only where that one
+ * would have given up at its bound on some entries can the choice differ
+ * from the direct one's.  (T by way of 1/2 qd^T M qd and L of T - U were
+ * tried: on the chains their proxies cost more than they saved.) */
+static int cands_proxy(cands *cs, sd__proxy_fn make, void *arg)
 {
-    sd_expr **v;
+    sd_expr **v, **proxy;
     size_t i;
-    int whole = 1;
-    if (!proxy || !sd__normal_shared(cs->ctx) || cs->nc != 1 || !cs->v[0][0] || cs->cost[0] > NORMAL_MAX_OPS * cs->count) return 0;
-    for (i = 0; i < cs->count; i++)
-        if (!proxy[i]) return 0;
-    if (!(v = cands_new(cs))) return 0;
-    if (sd__normal_bounded_n(cs->ctx, cs->count, proxy, v, ENTRY_BOUND) != SD_OK) return 0;
+    int whole = 1, made;
+    if (!make || !sd__normal_shared(cs->ctx) || cs->nc != 1 || !cs->v[0][0] || cs->cost[0] > NORMAL_MAX_OPS * cs->count) return 0;
+    if (!(proxy = sd__exprs_new(cs->ctx, cs->count))) return 0;
+    made = make(arg, proxy) && sd_ctx_status(cs->ctx) == SD_OK;
+    for (i = 0; made && i < cs->count; i++)
+        if (!proxy[i]) made = 0;
+    v = made ? cands_new(cs) : NULL;
+    if (v && sd__normal_bounded_n(cs->ctx, cs->count, proxy, v, ENTRY_BOUND) != SD_OK) v = NULL;
+    sd__exprs_free(cs->ctx, proxy, cs->count);
+    if (!v) return 0;
     for (i = 0; i < cs->count; i++) whole &= sd__is_normal(v[i]);
     if (!whole) {
         sd__exprs_free(cs->ctx, v, cs->count);
@@ -448,7 +452,7 @@ size_t sd__normal_terms(size_t count, sd_expr *const *e)
  * 0.36 terms per operation of v, chain4-rl's tau 429 terms for 116
  * operations), and expanding and counting it was 40% of chain4-rl's
  * derivation: with `terms` (0: unknown) it is not tried. */
-sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd_expr *const *proxy, size_t terms,
+sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd__proxy_fn proxy, void *arg, size_t terms,
                             sd_expr **nf, const sd_memo *coords)
 {
     cands cs;
@@ -457,7 +461,7 @@ sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd_expr *con
     if ((c = cands_new(&cs)) != NULL) {
         memcpy(c, v, count * sizeof *v);
         cands_done(&cs);
-        if (terms <= cs.cost[0] && !cands_proxy(&cs, proxy)) cands_add_normal(&cs, 0);
+        if (terms <= cs.cost[0] && !cands_proxy(&cs, proxy, arg)) cands_add_normal(&cs, 0);
     }
     if (sd_ctx_status(ctx) == SD_OK && cs.nc > 0) memcpy(v, cands_best(&cs), count * sizeof *v);
     cands_whole(&cs, nf);

@@ -62,11 +62,16 @@ sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplif
 sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne,
                               int rec, sd_expr *half, sd_expr *const *altM, sd_expr **nf,
                               sd_expr *const *rc, const sd_memo *coords);
+/* The proxy of sd__choose_normal, made only where it is tried (building
+ * it multiplies whole normal forms out: on a 5-link chain more than its
+ * normal form saves where it is not tried): count entries into out, 0 if
+ * there is none (some part has no whole normal form) or on error. */
+typedef int (*sd__proxy_fn)(void *arg, sd_expr **out);
 /* v[0..count) replaced by its normal form where that is cheaper; proxy
- * (or NULL): the same quantity made of whole normal forms, whose normal
- * form is the cheaper to compute; terms: how many terms that normal form
- * has (sd__normal_terms of its parts), or 0 where not known. */
-sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd_expr *const *proxy, size_t terms,
+ * (or NULL) with arg: makes the same quantity of whole normal forms, whose
+ * normal form is the cheaper to compute; terms: how many terms that normal
+ * form has (sd__normal_terms of its parts), or 0 where not known. */
+sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd__proxy_fn proxy, void *arg, size_t terms,
                             sd_expr **nf, const sd_memo *coords);
 /* The terms of the normal forms e[0..count) together. */
 size_t sd__normal_terms(size_t count, sd_expr *const *e);
