@@ -797,6 +797,26 @@ static sd_status tau_normal(dstate *s)
     return sd__choose_normal(s->ctx, s->d->tau, n, tau_proxy, s, terms, NULL, &s->coords);
 }
 
+/* T = 1/2 qd^T M qd of the whole normal form of M (a proxy, forms.h: the
+ * extra kinetic terms are quadratic forms, stage_check_kinetic), 0 where
+ * M has none. */
+static int kinetic_proxy(void *arg, sd_expr **pT)
+{
+    dstate *s = arg;
+    sd_ctx *ctx = s->ctx;
+    size_t n = s->n, i, j;
+    sd_expr **t;
+    if (!s->MN[0] || !(t = sd__exprs_new(ctx, n))) return 0;
+    for (i = 0; i < n; i++) {
+        sd_expr *row = s->z;
+        for (j = 0; j < n; j++) row = sd_expr_add(ctx, row, sd_expr_mul(ctx, s->MN[i * n + j], s->d->qd[j]));
+        t[i] = sd_expr_mul(ctx, s->d->qd[i], row);
+    }
+    pT[0] = sd_expr_mul(ctx, s->half, sd_expr_add_n(ctx, n, t));
+    sd__exprs_free(ctx, t, n);
+    return 1;
+}
+
 /* tau by symbolic Newton-Euler: for an n-joint arm a DAG of O(n) nodes
  * instead of M qdd + C qd + G assembled from O(n^2) entries (that only
  * where Newton-Euler does not apply).  Then the energies, the Lagrangian,
@@ -814,7 +834,7 @@ static sd_status stage_tau_energies(dstate *s)
     for (i = 0; i < s->n; i++) d->tau[i] = sd_expr_add(ctx, d->tau[i], d->D[i]);
     if (s->simplify && tau_normal(s) != SD_OK) return ds_fail(s);
     if (s->simplify) {
-        if (sd__choose_normal(ctx, &s->T, 1, NULL, NULL, 0, NULL, &s->coords) != SD_OK ||
+        if (sd__choose_normal(ctx, &s->T, 1, kinetic_proxy, s, 0, NULL, &s->coords) != SD_OK ||
             sd__choose_normal(ctx, &s->U, 1, NULL, NULL, 0, NULL, &s->coords) != SD_OK)
             return ds_fail(s);
     }

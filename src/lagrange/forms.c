@@ -206,14 +206,15 @@ static void cands_whole(const cands *cs, sd_expr **nf)
 }
 
 /* The normal form of candidate 0 by way of proxy, an equal quantity made of
- * whole normal forms (tau of M qdd + V + G + D, V of C qd), made by make
- * only here, where it is tried: the normal form is canonical, so that is
- * the same polynomial, made in a fraction of the time of expanding a
- * Newton-Euler DAG.  1 if it is whole (then it is the candidate), else 0:
- * the normal form of candidate 0 itself is then tried.  Only where that one
- * would have given up at its bound on some entries can the choice differ
- * from the direct one's.  (T by way of 1/2 qd^T M qd and L of T - U were
- * tried: on the chains their proxies cost more than they saved.) */
+ * whole normal forms (tau of M qdd + V + G + D, V of C qd, T of
+ * 1/2 qd^T M qd), made by make only here, where it is tried: the normal
+ * form is canonical, so that is the same polynomial, made in a fraction of
+ * the time of expanding a Newton-Euler DAG or squaring velocities.  1 if it
+ * is whole (then it is the candidate), else 0: the normal form of candidate
+ * 0 itself is then tried.  Only where that one would have given up at its
+ * bound on some entries can the choice differ from the direct one's.  (L of
+ * T - U was tried: the normal form of a sum of normal forms costs as much
+ * as that of L.) */
 static int cands_proxy(cands *cs, sd__proxy_fn make, void *arg)
 {
     sd_expr **v, **proxy;
