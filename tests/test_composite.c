@@ -494,6 +494,52 @@ TEST(composite_numeric_generated)
     gen_robot_each(specs, sizeof specs / sizeof specs[0], check_generated, NULL);
 }
 
+/* sd__composite_mc_planes (derive's one pass for both planes, M with C)
+ * gives node for node what the single-plane calls give, M alone included. */
+static void check_planes_one(const char *what, sd_model *m)
+{
+    size_t n = sd_model_ncoords(m), nn = n * n, i;
+    int plane;
+    sd_expr **both = calloc(4 * nn, sizeof *both), **one = calloc(3 * nn, sizeof *one);
+    CHECK(sd__composite_mc_planes(m, both, both + 2 * nn) == SD_OK);
+    for (plane = 0; plane < 2; plane++) {
+        CHECK(sd__composite_mc(m, plane, one, one + nn) == SD_OK);
+        CHECK(sd__composite_mc(m, plane, one + 2 * nn, NULL) == SD_OK);
+        for (i = 0; i < nn; i++) {
+            CHECK_MSG(both[plane * nn + i] == one[i] && one[2 * nn + i] == one[i], "%s: M plane %d entry %zu",
+                      what, plane, i);
+            CHECK_MSG(both[(2 + plane) * nn + i] == one[nn + i], "%s: C plane %d entry %zu", what, plane, i);
+        }
+    }
+    free(both), free(one);
+}
+
+static void check_planes(const char *what, sd_model *m)
+{
+    sd_model *lf = sd__line_frames(m);
+    if (!sd__composite_applies(m)) return;
+    check_planes_one(what, m);
+    if (lf) check_planes_one(what, lf);
+    if (lf && sd__regrouped(lf, 0)) check_planes_one(what, sd__regrouped(lf, 0));
+    sd__line_frames_free(lf);
+}
+
+static void check_planes_generated(const char *what, sd_model *m, void *arg)
+{
+    (void)arg;
+    check_planes(what, m);
+}
+
+TEST(composite_planes_shared)
+{
+    static const char *const files[] = {"examples/lecture/planar2.sdm", "examples/arm3.sdm", "examples/robots/puma560_symbolic.sdm",
+                                        "examples/robots/kuka_iiwa.urdf", "examples/robots/cartpole.urdf"};
+    /* generic geometry: the plane formulas apply at few nodes */
+    static const gen_robot_spec specs[] = {{1, 7, 0, 0}, {13, 9, 1, GEN_ROBOT_FIXED}};
+    each_robot_file(files, sizeof files / sizeof files[0], check_planes);
+    gen_robot_each(specs, sizeof specs / sizeof specs[0], check_planes_generated, NULL);
+}
+
 /* Symbolic lengths and inertias: the recursions keep the model's frames. */
 TEST(composite_line_frames_symbolic)
 {
@@ -564,6 +610,7 @@ int main(void)
     RUN(composite_regroup_generated);
     RUN(composite_regroup_exact_zeros);
     RUN(composite_regroup_at_rest);
+    RUN(composite_planes_shared);
     RUN(composite_line_frames_symbolic);
     RUN(composite_coupled_coordinates);
     RUN(composite_not_applicable);

@@ -220,17 +220,6 @@ static void backward(const cctx *c, sd__stree *t)
     }
 }
 
-/* 1 if the plane formulas change nothing on t: no inertia passes a
- * rotation about a coordinate axis, so plane 1 is plane 0 node for node. */
-static int plane_free(sd_ctx *ctx, const sd__stree *t)
-{
-    size_t i;
-    for (i = 0; i < t->n; i++)
-        if (t->node[i].parent >= 0 && t->node[t->node[i].parent].moves && sd__plane_axis(ctx, t->node[i].E) >= 0)
-            return 0;
-    return 1;
-}
-
 /* M and C (n x n each per plane, plane first..last in turn; either NULL)
  * from one frame tree, one forward pass and one set of body terms: they do
  * not depend on the plane, only the backward pass and the columns do. */
@@ -262,11 +251,6 @@ static sd_status composite_planes(sd_model *m, int first, int last, sd_expr **M,
         for (plane = first; plane <= last && sd_ctx_status(ctx) == SD_OK; plane++) {
             size_t off = (size_t)(plane - first) * nn;
             sd_expr **Mp = M ? M + off : NULL, **Cp = C ? C + off : NULL;
-            if (plane > first && plane_free(ctx, &t)) {
-                if (M) memcpy(Mp, M, nn * sizeof *M);
-                if (C) memcpy(Cp, C, nn * sizeof *C);
-                continue;
-            }
             if (plane > first) memcpy(t.node, start, t.n * sizeof *start);
             c.plane = plane;
             backward(&c, &t);

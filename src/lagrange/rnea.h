@@ -43,8 +43,7 @@ int sd__composite_applies(const sd_model *m);
 sd_status sd__composite_mc(sd_model *m, int plane, sd_expr **M, sd_expr **C);
 /* The same for plane 0 and plane 1 at once (M, C: 2 n x n each, plane 0
  * first; either NULL), sharing the frame tree, the velocities and the
- * bodies' terms; plane 1 is a copy of plane 0 where no inertia passes a
- * rotation about a coordinate axis. */
+ * bodies' terms. */
 sd_status sd__composite_mc_planes(sd_model *m, sd_expr **M, sd_expr **C);
 
 /* line_frames.c: m on frames along its joint axes (the modified

@@ -59,8 +59,9 @@ static void sym_outer(sd_ctx *ctx, sd_expr *const *a, sd_expr *const *b, sd_expr
                 sd_expr_add(ctx, sd_expr_mul(ctx, a[r], b[k]), sd_expr_mul(ctx, b[r], a[k]));
 }
 
-/* See spatial.h. */
-int sd__plane_axis(sd_ctx *ctx, sd_expr *const *L)
+/* The axis e of L if L is a rotation about a coordinate axis (row and
+ * column e of the identity, the plane block [[c, -s], [s, c]]), else -1. */
+static int plane_axis(sd_ctx *ctx, sd_expr *const *L)
 {
     sd_expr *zero = sd_expr_int(ctx, 0), *one = sd_expr_int(ctx, 1);
     int e, a, b;
@@ -98,7 +99,7 @@ void sd__inertia_to_parent(sd_ctx *ctx, const sd__snode *nd, int factored, int p
 {
     sd_expr *const *L = nd->E;
     sd_expr *LI[9], *hr[9], *mr[3], *diag, *zero = sd_expr_int(ctx, 0);
-    int r, k, e = plane ? sd__plane_axis(ctx, L) : -1;
+    int r, k, e = plane ? plane_axis(ctx, L) : -1;
     sd__mat3_apply(ctx, L, 0, a->h, a->h);
     /* L I L^T, upper triangle mirrored */
     if (e >= 0) rotate_plane(ctx, L, e, a->I);

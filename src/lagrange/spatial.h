@@ -64,10 +64,6 @@ void sd__inertia_add(sd_ctx *ctx, sd__inertia *acc, const sd__inertia *b);
  * operations for Ibar, not 27), which are the smaller code on the PUMA,
  * the iiwa and the Panda but the larger on a generic CAD chain (M +82, C
  * +201 on gen_robot 1 7), so composite.c offers both forms. */
-/* The axis e of L if L is a rotation about a coordinate axis (row and
- * column e of the identity, the plane block [[c, -s], [s, c]]), else -1:
- * where sd__inertia_to_parent's plane formulas apply. */
-int sd__plane_axis(sd_ctx *ctx, sd_expr *const *L);
 void sd__inertia_to_parent(sd_ctx *ctx, const sd__snode *nd, int factored, int plane, sd__inertia *a);
 /* f = a x for the inertia a and the motion x. */
 void sd__inertia_apply(sd_ctx *ctx, const sd__inertia *a, sd_expr *const *x, sd_expr **f);
