@@ -797,16 +797,43 @@ static sd_status tau_normal(dstate *s)
     return sd__choose_normal(s->ctx, s->d->tau, n, tau_proxy, s, terms, NULL, &s->coords);
 }
 
+/* 1 if e has no floating-point number (depth: of the walk, bounded like
+ * the printers' so that a deep DAG is "not exact" rather than a deep
+ * recursion). */
+static int exact_expr(const sd_expr *e, int depth)
+{
+    size_t i;
+    if (depth > 64) return 0;
+    switch (sd_expr_kind(e)) {
+    case SD_REAL: return 0;
+    case SD_FUNC: return exact_expr(sd_expr_fn_arg(e), depth + 1);
+    case SD_POW: return exact_expr(sd_expr_pow_base(e), depth + 1) && exact_expr(sd_expr_pow_exp(e), depth + 1);
+    case SD_MUL:
+    case SD_ADD:
+        if (sd_expr_kind(sd_expr_coef(e)) == SD_REAL) return 0;
+        for (i = 0; i < sd_expr_npairs(e); i++)
+            if (sd_expr_kind(sd_expr_pair_num(e, i)) == SD_REAL || !exact_expr(sd_expr_pair_expr(e, i), depth + 1))
+                return 0;
+        return 1;
+    default: return 1;
+    }
+}
+
 /* T = 1/2 qd^T M qd of the whole normal form of M (a proxy, forms.h: the
  * extra kinetic terms are quadratic forms, stage_check_kinetic), 0 where
- * M has none. */
+ * M has none.  Only where M's normal form is exact: with floating-point
+ * coefficients the two expansions round differently (test_check's float
+ * models then had a T of other last bits). */
 static int kinetic_proxy(void *arg, sd_expr **pT)
 {
     dstate *s = arg;
     sd_ctx *ctx = s->ctx;
     size_t n = s->n, i, j;
     sd_expr **t;
-    if (!s->MN[0] || !(t = sd__exprs_new(ctx, n))) return 0;
+    if (!s->MN[0]) return 0;
+    for (i = 0; i < n * n; i++)
+        if (!exact_expr(s->MN[i], 0)) return 0;
+    if (!(t = sd__exprs_new(ctx, n))) return 0;
     for (i = 0; i < n; i++) {
         sd_expr *row = s->z;
         for (j = 0; j < n; j++) row = sd_expr_add(ctx, row, sd_expr_mul(ctx, s->MN[i * n + j], s->d->qd[j]));
