@@ -206,24 +206,29 @@ static void cands_whole(const cands *cs, sd_expr **nf)
 }
 
 /* The normal form of candidate 0 by way of proxy, an equal quantity made of
- * whole normal forms (tau of M qdd + V + G + D, V of C qd): the normal
+ * whole normal forms (tau of M qdd + V + G + D, V of C qd, T of
+ * 1/2 qd^T M qd), made by make only here, where it is tried: the normal
  * form is canonical, so that is the same polynomial, made in a fraction of
- * the time of expanding a Newton-Euler DAG.  1 if it is whole (then it is
- * the candidate), else 0: the normal form of candidate 0 itself is then
- * tried.  Only where that one would have given up at its bound on some
- * entries can the choice differ from the direct one's.  (T by way of
- * 1/2 qd^T M qd and L of T - U were tried: on the chains their proxies
- * cost more than they saved.) */
-static int cands_proxy(cands *cs, sd_expr *const *proxy)
+ * the time of expanding a Newton-Euler DAG or squaring velocities.  1 if it
+ * is whole (then it is the candidate), else 0: the normal form of candidate
+ * 0 itself is then tried.  Only where that one would have given up at its
+ * bound on some entries can the choice differ from the direct one's.  (L of
+ * T - U was tried: the normal form of a sum of normal forms costs as much
+ * as that of L.) */
+static int cands_proxy(cands *cs, sd__proxy_fn make, void *arg)
 {
-    sd_expr **v;
+    sd_expr **v, **proxy;
     size_t i;
-    int whole = 1;
-    if (!proxy || !sd__normal_shared(cs->ctx) || cs->nc != 1 || !cs->v[0][0] || cs->cost[0] > NORMAL_MAX_OPS * cs->count) return 0;
-    for (i = 0; i < cs->count; i++)
-        if (!proxy[i]) return 0;
-    if (!(v = cands_new(cs))) return 0;
-    if (sd__normal_bounded_n(cs->ctx, cs->count, proxy, v, ENTRY_BOUND) != SD_OK) return 0;
+    int whole = 1, made;
+    if (!make || !sd__normal_shared(cs->ctx) || cs->nc != 1 || !cs->v[0][0] || cs->cost[0] > NORMAL_MAX_OPS * cs->count) return 0;
+    if (!(proxy = sd__exprs_new(cs->ctx, cs->count))) return 0;
+    made = make(arg, proxy) && sd_ctx_status(cs->ctx) == SD_OK;
+    for (i = 0; made && i < cs->count; i++)
+        if (!proxy[i]) made = 0;
+    v = made ? cands_new(cs) : NULL;
+    if (v && sd__normal_bounded_n(cs->ctx, cs->count, proxy, v, ENTRY_BOUND) != SD_OK) v = NULL;
+    sd__exprs_free(cs->ctx, proxy, cs->count);
+    if (!v) return 0;
     for (i = 0; i < cs->count; i++) whole &= sd__is_normal(v[i]);
     if (!whole) {
         sd__exprs_free(cs->ctx, v, cs->count);
@@ -309,7 +314,7 @@ static void tri_put(size_t n, sd_expr *const *tri, sd_expr **M)
 #define ALT_MAX_RATIO 2
 
 sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne, int rec,
-                              sd_expr **alt, sd_expr **nf, const sd_memo *coords)
+                          sd_expr **alt, sd_expr **nf, sd_expr **rc, const sd_memo *coords)
 {
     sd_ctx *ctx = m->ctx;
     size_t n = d->n, nt = n * (n + 1) / 2, i, j, e;
@@ -333,17 +338,17 @@ sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplif
     /* the Newton-Euler form first where it is the smaller: chain5-rl's M
      * took 0.7 ms to expand from it, 21 ms from the Jacobians */
     if (simplify) cands_add_normals(&cs);
+    /* C with M: the composites are the same, so choose_coriolis's are
+     * made here once instead of rebuilt there */
+    if (rec) sd__composite_mc_planes(m, SD__REC_M(rc, n, 0), SD__REC_C(rc, n, 0));
+    if (rg) sd__composite_mc_planes(rg, SD__REC_M(rc, n, 1), SD__REC_C(rc, n, 1));
     for (plane = 0; plane < 2; plane++) {
         if (rec && (v = cands_new(&cs)) != NULL) {
-            sd_expr **full = sd__exprs_new(ctx, n * n);
-            if (full && sd__composite_mc(m, plane, full, NULL) == SD_OK) tri_get(n, full, v);
-            sd__exprs_free(ctx, full, n * n);
+            tri_get(n, SD__REC_M(rc, n, 0) + plane * n * n, v);
             cands_done(&cs);
         }
         if (rg && (v = cands_new(&cs)) != NULL) {
-            sd_expr **full = sd__exprs_new(ctx, n * n);
-            if (full && sd__composite_mc(rg, plane, full, NULL) == SD_OK) tri_get(n, full, v);
-            sd__exprs_free(ctx, full, n * n);
+            tri_get(n, SD__REC_M(rc, n, 1) + plane * n * n, v);
             cands_done(&cs);
         }
     }
@@ -375,8 +380,8 @@ sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplif
  * (the Panda's M needs ~15000). */
 #define CHR_BUDGET 1000000
 sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne,
-                                 int rec, sd_expr *half, sd_expr *const *altM, sd_expr **nf,
-                                 const sd_memo *coords)
+                              int rec, sd_expr *half, sd_expr *const *altM, sd_expr **nf,
+                              sd_expr *const *rc, const sd_memo *coords)
 {
     sd_ctx *ctx = m->ctx;
     size_t n = d->n, nn = n * n, i, j, msize;
@@ -406,11 +411,11 @@ sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int sim
     if (simplify) cands_add_normals(&cs);
     for (plane = 0; plane < 2; plane++) {
         if (rec && (v = cands_new(&cs)) != NULL) {
-            sd__composite_mc(m, plane, NULL, v);
+            memcpy(v, SD__REC_C(rc, n, 0) + plane * nn, nn * sizeof *v);
             cands_done(&cs);
         }
         if (rg && (v = cands_new(&cs)) != NULL) {
-            sd__composite_mc(rg, plane, NULL, v);
+            memcpy(v, SD__REC_C(rc, n, 1) + plane * nn, nn * sizeof *v);
             cands_done(&cs);
         }
     }
@@ -448,7 +453,7 @@ size_t sd__normal_terms(size_t count, sd_expr *const *e)
  * 0.36 terms per operation of v, chain4-rl's tau 429 terms for 116
  * operations), and expanding and counting it was 40% of chain4-rl's
  * derivation: with `terms` (0: unknown) it is not tried. */
-sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd_expr *const *proxy, size_t terms,
+sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd__proxy_fn proxy, void *arg, size_t terms,
                             sd_expr **nf, const sd_memo *coords)
 {
     cands cs;
@@ -457,7 +462,7 @@ sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd_expr *con
     if ((c = cands_new(&cs)) != NULL) {
         memcpy(c, v, count * sizeof *v);
         cands_done(&cs);
-        if (terms <= cs.cost[0] && !cands_proxy(&cs, proxy)) cands_add_normal(&cs, 0);
+        if (terms <= cs.cost[0] && !cands_proxy(&cs, proxy, arg)) cands_add_normal(&cs, 0);
     }
     if (sd_ctx_status(ctx) == SD_OK && cs.nc > 0) memcpy(v, cands_best(&cs), count * sizeof *v);
     cands_whole(&cs, nf);
