@@ -187,7 +187,7 @@ static int count_once(counter *cn, size_t n, sd_expr *const *roots, int pre, siz
     rootlist rs;
     size_t i;
     unsigned char seen[SINCOS_SEEN_BYTES];
-    int rc = 0;
+    int rc = 0, marked = climit != SIZE_MAX || wlimit != HUGE_VAL;
     sd_op_counts part;
     memset(&part, 0, sizeof part);
     sd__ir_reset(r);
@@ -200,7 +200,7 @@ static int count_once(counter *cn, size_t n, sd_expr *const *roots, int pre, siz
     for (i = 0; i < n && !r->failed; i++) {
         int v = sd__ir_mat(r, sd__lower_or_zero(r, roots[i]));
         sd__outs_add(r, &cn->os, "r", i, v, 0);
-        if (v < 0 || r->failed || (climit == SIZE_MAX && wlimit == HUGE_VAL)) continue;
+        if (v < 0 || r->failed || !marked) continue;
         if (cn->lcap < r->n) {
             size_t old = cn->lcap;
             if (sd__ir_grow(r, (void **)&cn->live, &cn->lcap, 1, r->cap)) break;
@@ -213,7 +213,11 @@ static int count_once(counter *cn, size_t n, sd_expr *const *roots, int pre, siz
             break;
         }
     }
-    if (rc == 0) {
+    if (rc == 0 && !r->failed && marked) {
+        /* every root marked: part charged each live node once, as the
+         * liveness pass of prog_analyse would (a count has no OP_CHECK) */
+        *out = part;
+    } else if (rc == 0) {
         if (r->failed || sd__prog_analyse(r, &cn->os, &p, out) != 0) rc = -1;
         else sd__prog_free(r->ctx, &p);
     }

@@ -81,18 +81,16 @@ void sd__ir_reset(ir *r)
     if (r->lcnt) memset(r->lcnt, 0, r->lcntcap * sizeof *r->lcnt);
 }
 
-/* Multiply-xor over the fields, one multiplication per word: the table
- * only finds nodes (ids follow creation), so any good mix gives the same
- * programs. */
+/* Two multiplications over the fields, their high bits folded down to the
+ * index bits: the table only finds nodes (ids follow creation), so any
+ * good mix gives the same programs. */
 static size_t irn_hash(const irn *k)
 {
-    uint64_t h = ((uint64_t)(uint32_t)k->op << 32 | (uint32_t)k->fn) * 0x9e3779b97f4a7c15ULL;
-    h ^= ((uint64_t)(uint32_t)k->a << 32 | (uint32_t)k->b) * 0xc2b2ae3d27d4eb4fULL;
-    h ^= ((uint64_t)(uint32_t)k->vc << 32 | (uint32_t)k->vi) * 0x165667b19e3779f9ULL;
-    h ^= (uint64_t)sd__ptr_hash(k->num);
-    h ^= h >> 29;
-    h *= 0xbf58476d1ce4e5b9ULL;
-    return (size_t)(h ^ (h >> 32));
+    uint64_t x = (uint64_t)(uint32_t)k->a << 32 | (uint32_t)k->b;
+    uint64_t y = ((uint64_t)(uint32_t)(k->op << 24 ^ k->fn << 16 ^ k->vc) << 32 | (uint32_t)k->vi) ^
+                 (uint64_t)(uintptr_t)k->num;
+    uint64_t h = x * 0x9e3779b97f4a7c15ULL ^ y * 0xc2b2ae3d27d4eb4fULL;
+    return (size_t)(h ^ (h >> 29) ^ (h >> 41));
 }
 
 static int irn_eq(const irn *x, const irn *y)

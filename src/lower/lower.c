@@ -11,6 +11,19 @@
 #include "lower/lower.h"
 
 sv sd__lower(ir *r, sd_expr *e);
+/* e (not NULL) lowered, the memo having just missed it; has_sym: is_const
+ * has just found a symbol in it.  Lowering asks both per factor of every
+ * product, so neither question is asked twice. */
+static sv lower_new(ir *r, sd_expr *e, int has_sym);
+
+/* sd__lower of an e that is_const has just found a symbol in */
+static sv lower_sym(ir *r, sd_expr *e)
+{
+    int memo;
+    if (r->failed) return sd__sv_make(-1, 0);
+    if (sd__memo_get_int(&r->memo, e, &memo)) return sd__sv_make(memo >> 1, memo & 1);
+    return lower_new(r, e, 1);
+}
 
 /* The class and index of a symbol the caller declared (ir.syms). */
 static int sym_code(const ir *r, sd_expr *e, int *code)
@@ -207,21 +220,23 @@ static sv lower_mul_vars(ir *r, sd_expr *e, cnum *k, sv *den_out)
             continue;
         }
         if (sd_expr_kind(x) == SD_NUM) sd_expr_num_value(x, &xn, &xd);
+        /* the memo has missed a compound base already */
+        if (known.v < 0) known = sd_expr_kind(base) > SD_SYM ? lower_new(r, base, 1) : lower_sym(r, base);
         if (xd == 1 && xn != 0 && xn >= -64 && xn <= 64) {
-            sv b = known.v >= 0 ? known : sd__lower(r, base);
+            sv b = known;
             int64_t kk = xn < 0 ? -xn : xn;
             f = sd__sv_make(sd__ir_powi(r, b.v, kk), b.neg && (kk & 1));
             inv = xn < 0;
         } else if (xd == 2 && xn >= -129 && xn <= 129) {
             int64_t kk = xn < 0 ? -xn : xn;
-            int s = sd__ir_call(r, SD_FN_SQRT, sd__ir_mat(r, sd__lower(r, base)));
+            int s = sd__ir_call(r, SD_FN_SQRT, sd__ir_mat(r, known));
             f = sd__sv_make(sd__ir_powi(r, s, kk), 0);
             inv = xn < 0;
         } else if (xd == 1 && (f.v = lower_big_powi(r, base, xn)) >= 0) {
             f.neg = 0;
             inv = xn < 0;
         } else {
-            irn kn = sd__irn_make(OP_POW, sd__ir_mat(r, sd__lower(r, base)), sd__ir_mat(r, sd__sv_number(r, x)));
+            irn kn = sd__irn_make(OP_POW, sd__ir_mat(r, known), sd__ir_mat(r, sd__sv_number(r, x)));
             f = sd__sv_make(kn.a >= 0 && kn.b >= 0 ? sd__ir_intern(r, &kn) : -1, 0);
         }
         if (inv) den = den.v < 0 ? f : sd__sv_mul(r, den, f);
@@ -286,7 +301,7 @@ static sv lower_add(ir *r, sd_expr *e)
             if (!ka.e || !sd_expr_is_rational(ka.e, 1, 1))
                 c = ka.e && c.e ? cnum_exact(sd_expr_mul(r->ctx, c.e, ka.e)) : cnum_value(cnum_ld(&c) * cnum_ld(&ka));
         } else {
-            t = sd__lower(r, a);
+            t = lower_sym(r, a);
         }
         if (t.v < 0) break;
         if (t.neg) c = cnum_neg(r, c);
@@ -403,18 +418,24 @@ static sv lower_func(ir *r, sd_expr *e)
 sv sd__lower(ir *r, sd_expr *e)
 {
     int memo;
-    sv res = sd__sv_make(-1, 0);
-    if (r->failed) return res;
+    if (r->failed) return sd__sv_make(-1, 0);
     if (!e) {
         sd__ir_fail(r, SD_EINVAL, "missing expression in the dynamics", NULL);
-        return res;
+        return sd__sv_make(-1, 0);
     }
     if (sd__memo_get_int(&r->memo, e, &memo)) return sd__sv_make(memo >> 1, memo & 1);
+    return lower_new(r, e, 0);
+}
+
+static sv lower_new(ir *r, sd_expr *e, int has_sym)
+{
+    sv res = sd__sv_make(-1, 0);
+    if (r->failed) return res;
     if (++r->depth > LOWER_MAX_DEPTH) {
         sd__ir_fail(r, SD_EINVAL, "expression nested too deeply for code generation", NULL);
         return res;
     }
-    if (sd_expr_kind(e) > SD_SYM && is_const(r, e, 0)) {
+    if (!has_sym && sd_expr_kind(e) > SD_SYM && is_const(r, e, 0)) {
         cnum c = cnum_value(const_ld(e));
         sd_expr *k = cnum_expr(r, &c);
         if (k) res = sd__sv_number(r, k);
@@ -536,7 +557,8 @@ void sd__prelower(ir *r, const rootlist *rs)
             }
             for (j = 0; j < np + nk && !r->failed; j++) {
                 sd_expr *k = j < np ? sd_expr_pair_expr(e, np - 1 - j) : kids[j - np];
-                if (!k || sd__memo_get_int(&seen, k, &dummy)) continue;
+                /* a leaf holds no sum: not worth a slot of seen */
+                if (!k || sd_expr_kind(k) <= SD_SYM || sd__memo_get_int(&seen, k, &dummy)) continue;
                 if (sd__memo_put_int(r->ctx, &seen, k, 0)) {
                     sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
                     break;
