@@ -563,6 +563,8 @@ sd_kind sd_expr_kind(const sd_expr *e)
     return e ? (sd_kind)e->kind : SD_NUM;
 }
 
+int sd__expr_has_symbol(const sd_expr *e) { return e && e->symmask != 0; }
+
 void sd_expr_num_value(const sd_expr *e, int64_t *num, int64_t *den)
 {
     int64_t n = 0, d = 1;

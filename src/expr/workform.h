@@ -23,6 +23,9 @@ sd_expr *sd__normal_work(sd_ctx *ctx, sd_expr *e, size_t max_terms, size_t *work
  * work on common subexpressions (normal.c); SD_OK or the error. */
 sd_status sd__normal_bounded_n(sd_ctx *ctx, size_t count, sd_expr *const *in, sd_expr **out,
                                size_t max_terms);
+/* 1 if a symbol occurs in e: the mask every node carries from its
+ * construction (node.c), so no walk; the lowering asks it of every factor. */
+int sd__expr_has_symbol(const sd_expr *e);
 /* 1 if e is a (bounded) normal form that was computed whole: an entry of
  * sd__normal_bounded_n that gave up at its bound is not. */
 int sd__is_normal(const sd_expr *e);

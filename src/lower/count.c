@@ -143,7 +143,7 @@ static int mark_live(ir *r, unsigned char *live, unsigned char seen[SINCOS_SEEN_
     size_t sp = 0;
     if (id < 0 || live[id]) return 0;
     live[id] = 1;
-    if (*scap == 0 && sd__ir_grow(r, (void **)stack, scap, sizeof **stack, 256)) return -1;
+    if (*scap == 0 && sd__ir_grow(r, (void **)stack, scap, sizeof **stack, 64)) return -1;
     (*stack)[sp++] = id;
     while (sp) {
         int at = (*stack)[--sp];

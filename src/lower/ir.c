@@ -203,6 +203,8 @@ int sd__ir_bin(ir *r, int op, int a, int b)
 {
     irn k;
     if (a < 0 || b < 0) return -1;
+    /* most operands are no literal: then only a - a is a rule below */
+    if (r->nd[a].op != OP_NUM && r->nd[b].op != OP_NUM && (op != OP_SUB || a != b)) goto build;
     if (sd__ir_lit(r, a) && sd__ir_lit(r, b) && !(op == OP_DIV && sd_expr_is_zero(sd__ir_lit(r, b)))) {
         int f = fold(r, op, a, b);
         if (f != -2) return f;
@@ -231,6 +233,7 @@ int sd__ir_bin(ir *r, int op, int a, int b)
         break;
     default: break;
     }
+build:
     /* commutative operations in a fixed operand order, so a*b and b*a share */
     if ((op == OP_ADD || op == OP_MUL) && a > b) {
         int t = a;

@@ -62,11 +62,11 @@ static void lin_record(ir *r, const int *T, sd_expr *const *C, const double *D, 
     linrec *L;
     if (n < 2 || val.v < 0 || r->failed || r->lpn + n > LIN_POOL_MAX) return;
     if (r->lrn == r->lrcap) {
-        size_t nc = r->lrcap ? r->lrcap * 2 : 256;
+        size_t nc = r->lrcap ? r->lrcap * 2 : 16;
         if (sd__ir_grow(r, (void **)&r->lr, &r->lrcap, sizeof *r->lr, nc)) return;
     }
     if (r->lpn + n > r->lpcap || r->lpn + n > r->lccap || r->lpn + n > r->ldcap) {
-        size_t nc = r->lpcap ? r->lpcap * 2 : 1024;
+        size_t nc = r->lpcap ? r->lpcap * 2 : 64;
         while (nc < r->lpn + n) nc *= 2;
         if (sd__ir_grow(r, (void **)&r->lt, &r->lpcap, sizeof *r->lt, nc) ||
             sd__ir_grow(r, (void **)&r->lc, &r->lccap, sizeof *r->lc, nc) ||
@@ -74,7 +74,7 @@ static void lin_record(ir *r, const int *T, sd_expr *const *C, const double *D, 
             return;
     }
     if (r->lentn + n > r->lentcap) {
-        size_t nc = r->lentcap ? r->lentcap * 2 : 1024;
+        size_t nc = r->lentcap ? r->lentcap * 2 : 16;
         while (nc < r->lentn + n) nc *= 2;
         if (sd__ir_grow(r, (void **)&r->lent, &r->lentcap, sizeof *r->lent, nc)) return;
     }
@@ -292,12 +292,13 @@ static void lin_record_owned(ir *r, const int *T, sd_expr *const *C, const int *
                              const int *rank, int m, sd_expr *div, sv val, int *tt, sd_expr **cc)
 {
     size_t i, k = 0;
+    sd_expr *one = div ? sd_expr_int(r->ctx, 1) : NULL;
     for (i = 0; i < n; i++) {
         if (rank[own[i]] > m) continue;
         tt[k] = T[i];
         cc[k] = C[i];
         if (div) {
-            if (C[i] == div) cc[k] = sd_expr_int(r->ctx, 1);
+            if (C[i] == div) cc[k] = one;
             else if (sd_expr_kind(C[i]) == SD_NUM && sd_expr_kind(div) == SD_NUM) cc[k] = sd_expr_div(r->ctx, C[i], div);
             else if (sd_expr_neg(r->ctx, C[i]) == div) cc[k] = sd_expr_int(r->ctx, -1);
             else return;
@@ -312,7 +313,7 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
 {
     size_t i, npre, npc = 0, nfree = n, sz;
     int *own, *rank, *order, *tt, *byrank, *pre, *mrg, *start;
-    sd_expr **cc;
+    sd_expr **cc, **ak;
     double *Cd, *dd;
     lpiece *pc;
     sv acc = sd__sv_make(-1, 0);
@@ -321,7 +322,7 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
     if (r->failed) return acc;
     if (n == 0) return sd__sv_make(sd__ir_int(r, 0), 0);
     if (n == 1) return sv_scaled(r, sd__sv_make(T[0], 0), C[0]);
-    sz = n * (7 * sizeof(int) + sizeof(sd_expr *) + 2 * sizeof(double) + sizeof(lpiece)) + (n + 1) * sizeof(int) + 16;
+    sz = n * (7 * sizeof(int) + 2 * sizeof(sd_expr *) + 2 * sizeof(double) + sizeof(lpiece)) + (n + 1) * sizeof(int) + 16;
     mem = sd_ctx_alloc(r->ctx, sz);
     if (!mem) {
         sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
@@ -329,7 +330,8 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
     }
     pc = mem;
     cc = (sd_expr **)(pc + n);
-    Cd = (double *)(cc + n);
+    ak = cc + n;
+    Cd = (double *)(ak + n);
     dd = Cd + n;
     own = (int *)(dd + n);
     rank = own + n;
@@ -369,16 +371,16 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
     for (p = 0; p < (int)npc; p++) pc[p].first = -1;
     for (i = 0; i < n; i++)
         if (pc[own[i]].first < 0) pc[own[i]].first = (int)i;
-    /* pieces sharing |k| != 1: |k| * (x + y - z) */
+    /* pieces sharing |k| != 1: |k| * (x + y - z); a piece's k changes only
+     * once the loop is past it, so each |k| is taken once */
+    for (p = 0; p < (int)npc; p++) ak[p] = num_abs(r, pc[p].k);
     for (p = 0; p < (int)npc && !r->failed; p++) {
-        sd_expr *ak;
         int q, cnt = 1;
         sv in;
         if (pc[p].group >= 0) continue;
-        ak = num_abs(r, pc[p].k);
-        if (num_is(ak, 1)) continue;
+        if (num_is(ak[p], 1)) continue;
         for (q = p + 1; q < (int)npc; q++)
-            if (pc[q].group < 0 && num_abs(r, pc[q].k) == ak) cnt++;
+            if (pc[q].group < 0 && ak[q] == ak[p]) cnt++;
         if (cnt < 2) continue;
         /* chain order inside the group: by first pair */
         in = sd__sv_make(-1, 0);
@@ -387,14 +389,14 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
         for (i = 0; i < n; i++) {
             int o = own[i];
             sv x;
-            if (o < p || pc[o].group >= 0 || pc[o].first != (int)i || num_abs(r, pc[o].k) != ak) continue;
+            if (o < p || pc[o].group >= 0 || pc[o].first != (int)i || ak[o] != ak[p]) continue;
             x = sd__sv_make(pc[o].val.v, pc[o].val.neg ^ sd_expr_is_negative_number(pc[o].k));
             in = in.v < 0 ? x : sd__sv_add(r, in, x);
             rank[o] = 0;
             if (o != p) pc[o].group = p;
         }
-        lin_record_owned(r, T, C, own, n, rank, 0, ak, in, tt, cc);
-        pc[p].val = sv_scaled(r, in, ak);
+        lin_record_owned(r, T, C, own, n, rank, 0, ak[p], in, tt, cc);
+        pc[p].val = sv_scaled(r, in, ak[p]);
         pc[p].k = sd_expr_int(r->ctx, 1);
         lin_record_owned(r, T, C, own, n, rank, 0, NULL, pc[p].val, tt, cc);
     }

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "expr/intpow.h"
+#include "expr/workform.h"
 #include "lower/lower.h"
 
 sv sd__lower(ir *r, sd_expr *e);
@@ -78,6 +79,8 @@ static int is_const(ir *r, sd_expr *e, int depth)
     case SD_SYM: return 0;
     default: break;
     }
+    /* what the walk below would find (its depth bound says 0 too) */
+    if (sd__expr_has_symbol(e)) return 0;
     if (sd__memo_get_int(&r->cmemo, e, &memo)) return memo;
     if (depth > LOWER_MAX_DEPTH) return 0;
     if (sd_expr_kind(e) == SD_FUNC) {
@@ -531,7 +534,7 @@ void sd__prelower(ir *r, const rootlist *rs)
         if (sd__memo_put_int(r->ctx, &seen, rs->e[i], 0)) break;
         /* explicit stack: no recursion on user-controlled depth */
         if (sp == scap) {
-            size_t nc = scap ? scap * 2 : 256;
+            size_t nc = scap ? scap * 2 : 64;
             if (sd__ir_grow(r, (void **)&stack, &scap, sizeof *stack, nc)) break;
         }
         stack[sp++] = rs->e[i];
@@ -542,7 +545,7 @@ void sd__prelower(ir *r, const rootlist *rs)
             if (kd == SD_ADD || kd == SD_MUL) np = sd_expr_npairs(e);
             if (kd == SD_ADD) {
                 if (ns == ncap) {
-                    size_t nc = ncap ? ncap * 2 : 256;
+                    size_t nc = ncap ? ncap * 2 : 16;
                     if (sd__ir_grow(r, (void **)&sums, &ncap, sizeof *sums, nc)) break;
                 }
                 sums[ns].e = e;
