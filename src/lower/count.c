@@ -9,12 +9,12 @@
 
 #include "lower/lower.h"
 
+/* live, uses, outuses and tnum are one block (prog_analyse) */
+static size_t prog_bytes(size_t n) { return n * (3 * sizeof(int) + 1); }
+
 void sd__prog_free(sd_ctx *ctx, prog *p)
 {
-    sd_ctx_dealloc(ctx, p->live, p->n);
-    sd_ctx_dealloc(ctx, p->uses, p->n * sizeof(int));
-    sd_ctx_dealloc(ctx, p->outuses, p->n * sizeof(int));
-    sd_ctx_dealloc(ctx, p->tnum, p->n * sizeof(int));
+    sd_ctx_dealloc(ctx, p->uses, prog_bytes(p->n));
     memset(p, 0, sizeof *p);
 }
 
@@ -55,24 +55,18 @@ int sd__prog_analyse(ir *r, const outs *os, prog *p, sd_op_counts *ops)
 {
     size_t i, n = r->n ? r->n : 1;
     unsigned char seen[SINCOS_SEEN_BYTES];
+    int *mem;
     memset(p, 0, sizeof *p);
+    mem = sd_ctx_alloc(r->ctx, prog_bytes(n));
+    if (!mem) return sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
     p->n = n;
-    p->live = sd_ctx_alloc(r->ctx, n);
-    p->uses = sd_ctx_alloc(r->ctx, n * sizeof(int));
-    p->outuses = sd_ctx_alloc(r->ctx, n * sizeof(int));
-    p->tnum = sd_ctx_alloc(r->ctx, n * sizeof(int));
-    if (!p->live || !p->uses || !p->outuses || !p->tnum) {
-        sd_ctx_dealloc(r->ctx, p->live, p->live ? n : 0);
-        sd_ctx_dealloc(r->ctx, p->uses, p->uses ? n * sizeof(int) : 0);
-        sd_ctx_dealloc(r->ctx, p->outuses, p->outuses ? n * sizeof(int) : 0);
-        sd_ctx_dealloc(r->ctx, p->tnum, p->tnum ? n * sizeof(int) : 0);
-        memset(p, 0, sizeof *p);
-        return sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
-    }
-    memset(p->live, 0, n);
-    memset(p->uses, 0, n * sizeof(int));
-    memset(p->outuses, 0, n * sizeof(int));
+    p->uses = mem;
+    p->outuses = mem + n;
+    p->tnum = mem + 2 * n;
+    p->live = (unsigned char *)(mem + 3 * n);
+    memset(p->uses, 0, 2 * n * sizeof(int));
     memset(p->tnum, 0xff, n * sizeof(int));
+    memset(p->live, 0, n);
     memset(seen, 0, sizeof seen);
     for (i = 0; i < os->n; i++) {
         int v = os->o[i].val;
@@ -82,13 +76,15 @@ int sd__prog_analyse(ir *r, const outs *os, prog *p, sd_op_counts *ops)
             p->outuses[v]++;
         }
     }
-    for (i = 0; i < r->n; i++)
-        if (r->nd[i].op == OP_CHECK) p->live[i] = 1;
-    /* operands always have smaller ids: one backward pass marks liveness */
+    /* operands always have smaller ids: one backward pass marks liveness
+     * (a pivot test is live by itself) */
     memset(ops, 0, sizeof *ops);
     for (i = r->n; i-- > 0;) {
         const irn *k = &r->nd[i];
-        if (!p->live[i]) continue;
+        if (!p->live[i]) {
+            if (k->op != OP_CHECK) continue;
+            p->live[i] = 1;
+        }
         if (k->op >= OP_ADD) {
             if (k->a >= 0) {
                 p->live[k->a] = 1;
@@ -107,14 +103,6 @@ int sd__prog_analyse(ir *r, const outs *os, prog *p, sd_op_counts *ops)
 double sd__op_cost(const sd_op_counts *o)
 {
     return (double)o->add + (double)o->mul + 4.0 * (double)o->div + 8.0 * (double)o->call;
-}
-
-/* a hoisted sin/cos of a coordinate */
-int sd__ir_is_trig_of_q(const ir *r, int id)
-{
-    const irn *k = &r->nd[id];
-    return k->op == OP_CALL && (k->fn == SD_FN_SIN || k->fn == SD_FN_COS) &&
-           r->nd[k->a].op == OP_VAR && r->nd[k->a].vc == V_Q;
 }
 
 int sd__outs_add(ir *r, outs *os, const char *arr, size_t idx, int val, size_t copy_of)
@@ -180,8 +168,9 @@ typedef struct counter {
  * operations of the roots lowered so far reach climit (adds + muls + divs)
  * or wlimit (op_cost); 0 when done (*out exact), -1 on error. */
 static int count_once(counter *cn, size_t n, sd_expr *const *roots, int pre, size_t climit,
-                      double wlimit, sd_op_counts *out)
+                      double wlimit, sd_op_counts *out, int *same)
 {
+    int flat = 0;
     ir *r = &cn->r;
     prog p;
     rootlist rs;
@@ -196,9 +185,13 @@ static int count_once(counter *cn, size_t n, sd_expr *const *roots, int pre, siz
     memset(seen, 0, sizeof seen);
     rs.e = (sd_expr **)roots;
     rs.n = rs.cap = n;
-    if (pre) sd__prelower(r, &rs);
+    if (pre) flat = sd__prelower(r, &rs);
     for (i = 0; i < n && !r->failed; i++) {
-        int v = sd__ir_mat(r, sd__lower_or_zero(r, roots[i]));
+        sv x = sd__lower_or_zero(r, roots[i]);
+        int v = sd__ir_mat(r, x);
+        /* a negation made here would come before the next root's nodes
+         * in the plain order, after all of them here */
+        if (x.neg || sd_expr_kind(roots[i]) != SD_ADD) flat = 0;
         sd__outs_add(r, &cn->os, "r", i, v, 0);
         if (v < 0 || r->failed || !marked) continue;
         if (cn->lcap < r->n) {
@@ -222,6 +215,7 @@ static int count_once(counter *cn, size_t n, sd_expr *const *roots, int pre, siz
         else sd__prog_free(r->ctx, &p);
     }
     if (r->failed) rc = -1;
+    if (same) *same = flat;
     return rc;
 }
 
@@ -245,7 +239,7 @@ sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, cons
 {
     counter cn;
     sd_op_counts a, b;
-    int ra = 0, rb;
+    int ra = 0, rb, same = 0;
     if (!ctx) return SD_EINVAL;
     if (!out || !over || (n && !roots)) return sd_ctx_error(ctx, SD_EINVAL, "codegen: NULL argument");
     memset(out, 0, sizeof *out);
@@ -255,18 +249,22 @@ sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, cons
     *over = 0;
     sd__ir_init(&cn.r, ctx, syms, use_float, 0, (1 << V_NCLASS) - 1);
     cn.r.anysym = 1;
-    rb = count_once(&cn, n, roots, 1, limit, HUGE_VAL, &b);
-    if (rb == 0) {
+    rb = count_once(&cn, n, roots, 1, limit, HUGE_VAL, &b, &same);
+    if (rb >= 0 && same) {
+        /* the plain order builds the same program (sd__prelower) */
+        a = b;
+        ra = rb;
+    } else if (rb == 0) {
         /* op_costs are whole numbers: the plain order wins unless it costs
          * at least one more */
-        ra = count_once(&cn, n, roots, 0, SIZE_MAX, sd__op_cost(&b) + 1, &a);
+        ra = count_once(&cn, n, roots, 0, SIZE_MAX, sd__op_cost(&b) + 1, &a, NULL);
         if (ra == 1) a = b, ra = 2; /* a cannot win */
     } else if (rb == 1) {
-        ra = count_once(&cn, n, roots, 0, limit, HUGE_VAL, &a);
+        ra = count_once(&cn, n, roots, 0, limit, HUGE_VAL, &a, NULL);
         /* b >= limit; a too, or a exact: then b (>= its partial) can only
          * win if its exact figure is below a's */
         if (ra == 0 && sd__op_cost(&b) < sd__op_cost(&a)) {
-            rb = count_once(&cn, n, roots, 1, SIZE_MAX, sd__op_cost(&a), &b);
+            rb = count_once(&cn, n, roots, 1, SIZE_MAX, sd__op_cost(&a), &b, NULL);
             if (rb == 1) b = a, rb = 2;
         } else if (ra == 0) {
             b = a, rb = 2;

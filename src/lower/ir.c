@@ -75,22 +75,21 @@ void sd__ir_reset(ir *r)
     r->collect = NULL;
     if (r->ht) memset(r->ht, 0, r->hcap * sizeof *r->ht);
     sd__memo_clear(&r->memo);
-    sd__memo_clear(&r->extra);
     r->lrn = r->lpn = r->lentn = 0;
     if (r->lhead) memset(r->lhead, 0xff, r->lheadcap * sizeof *r->lhead);
     if (r->lcnt) memset(r->lcnt, 0, r->lcntcap * sizeof *r->lcnt);
 }
 
-/* Two multiplications over the fields, their high bits folded down to the
- * index bits: the table only finds nodes (ids follow creation), so any
- * good mix gives the same programs. */
+/* One multiplication of the fields folded into a word, its high bits
+ * folded down to the index bits: the table only finds nodes (ids follow
+ * creation), so any good mix gives the same programs. */
 static size_t irn_hash(const irn *k)
 {
-    uint64_t x = (uint64_t)(uint32_t)k->a << 32 | (uint32_t)k->b;
-    uint64_t y = ((uint64_t)(uint32_t)(k->op << 24 ^ k->fn << 16 ^ k->vc) << 32 | (uint32_t)k->vi) ^
-                 (uint64_t)(uintptr_t)k->num;
-    uint64_t h = x * 0x9e3779b97f4a7c15ULL ^ y * 0xc2b2ae3d27d4eb4fULL;
-    return (size_t)(h ^ (h >> 29) ^ (h >> 41));
+    uint64_t h = ((uint64_t)(uint32_t)k->a << 32 | (uint32_t)k->b) ^
+                 ((uint64_t)(uint32_t)k->vi << 32 | (uint32_t)(k->op | k->fn << 4 | (k->vc + 1) << 12)) ^
+                 (uint64_t)(uintptr_t)k->num << 7;
+    h *= 0x9e3779b97f4a7c15ULL;
+    return (size_t)(h ^ (h >> 32));
 }
 
 static int irn_eq(const irn *x, const irn *y)

@@ -105,7 +105,8 @@ static void lin_record(ir *r, const int *T, sd_expr *const *C, const double *D, 
     r->lrn++;
 }
 
-static int num_is(sd_expr *e, int64_t v) { return sd_expr_kind(e) == SD_NUM && sd_expr_is_rational(e, v, 1); }
+/* (sd_expr_is_rational tests the kind itself) */
+static int num_is(sd_expr *e, int64_t v) { return sd_expr_is_rational(e, v, 1); }
 
 static int is_real(sd_expr *e) { return sd_expr_kind(e) == SD_REAL; }
 
@@ -322,6 +323,27 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
     if (r->failed) return acc;
     if (n == 0) return sd__sv_make(sd__ir_int(r, 0), 0);
     if (n == 1) return sv_scaled(r, sd__sv_make(T[0], 0), C[0]);
+    if (n == 2) {
+        /* most sums of a count: two terms, whose record is either the
+         * whole sum or none; without a common |k| != 1 the chain below
+         * is their sum, recorded, and needs none of its tables */
+        int own2[2] = {-1, -1};
+        double d2[2];
+        sd_expr *k = NULL, *a0;
+        size_t at = 0;
+        int rec;
+        d2[0] = coef_double(C[0]);
+        d2[1] = coef_double(C[1]);
+        rec = lin_find(r, T, C, d2, own2, 2, 2, &k, &at);
+        if (rec >= 0) return sv_scaled(r, sd__sv_make(r->lr[rec].v, r->lr[rec].neg), k);
+        a0 = num_abs(r, C[0]);
+        if (num_is(a0, 1) || num_abs(r, C[1]) != a0) {
+            acc = sv_scaled(r, sd__sv_make(T[0], 0), C[0]);
+            acc = sd__sv_add(r, acc, sv_scaled(r, sd__sv_make(T[1], 0), C[1]));
+            lin_record(r, T, C, d2, 2, acc);
+            return acc;
+        }
+    }
     sz = n * (7 * sizeof(int) + 2 * sizeof(sd_expr *) + 2 * sizeof(double) + sizeof(lpiece)) + (n + 1) * sizeof(int) + 16;
     mem = sd_ctx_alloc(r->ctx, sz);
     if (!mem) {

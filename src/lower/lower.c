@@ -95,6 +95,15 @@ static int is_const(ir *r, sd_expr *e, int depth)
     return c;
 }
 
+/* is_const of e, of kind k: leaves and the compounds with a symbol (most
+ * factors) without a call */
+static inline int is_const_k(ir *r, sd_expr *e, sd_kind k)
+{
+    if (k <= SD_CONST) return 1;
+    if (k == SD_SYM || sd__expr_has_symbol(e)) return 0;
+    return is_const(r, e, 0);
+}
+
 static long double const_ld(sd_expr *e);
 
 /* x^k with the small integer exponents by multiplication, as the
@@ -210,25 +219,26 @@ static sv lower_mul_vars(ir *r, sd_expr *e, cnum *k, sv *den_out)
     int folded = 0;
     for (i = 0; i < np && !r->failed; i++) {
         sd_expr *x = sd_expr_pair_num(e, i), *base = sd_expr_pair_expr(e, i);
+        sd_kind bk = sd_expr_kind(base);
         int64_t xn = 0, xd = 0;
         sv f, known = sd__sv_make(-1, 0);
         int inv = 0, memo;
         /* a compound lowered before has symbols (sd__lower memoises no
          * constant): its value, without asking is_const first */
-        if (sd_expr_kind(base) > SD_SYM && sd__memo_get_int(&r->memo, base, &memo))
+        if (bk > SD_SYM && sd__memo_get_int(&r->memo, base, &memo))
             known = sd__sv_make(memo >> 1, memo & 1);
-        if (known.v < 0 && is_const(r, base, 0)) {
+        if (known.v < 0 && is_const_k(r, base, bk)) {
             kv *= pow_ld(const_ld(base), x);
             folded = 1;
             continue;
         }
         if (sd_expr_kind(x) == SD_NUM) sd_expr_num_value(x, &xn, &xd);
         /* the memo has missed a compound base already */
-        if (known.v < 0) known = sd_expr_kind(base) > SD_SYM ? lower_new(r, base, 1) : lower_sym(r, base);
+        if (known.v < 0) known = bk > SD_SYM ? lower_new(r, base, 1) : lower_sym(r, base);
         if (xd == 1 && xn != 0 && xn >= -64 && xn <= 64) {
             sv b = known;
             int64_t kk = xn < 0 ? -xn : xn;
-            f = sd__sv_make(sd__ir_powi(r, b.v, kk), b.neg && (kk & 1));
+            f = sd__sv_make(kk == 1 ? b.v : sd__ir_powi(r, b.v, kk), b.neg && (kk & 1));
             inv = xn < 0;
         } else if (xd == 2 && xn >= -129 && xn <= 129) {
             int64_t kk = xn < 0 ? -xn : xn;
@@ -292,12 +302,13 @@ static sv lower_add(ir *r, sd_expr *e)
     for (i = k = 0; i < np && !r->failed; i++) {
         sd_expr *a = sd_expr_pair_expr(e, i);
         cnum c = cnum_exact(sd_expr_pair_num(e, i)), ka;
+        sd_kind ak = sd_expr_kind(a);
         sv t;
-        if (is_const(r, a, 0)) {
+        if (is_const_k(r, a, ak)) {
             c0 = cnum_add(r, c0, cnum_value(cnum_ld(&c) * const_ld(a)));
             continue;
         }
-        if (sd_expr_kind(a) == SD_MUL) {
+        if (ak == SD_MUL) {
             sv den;
             t = lower_mul_vars(r, a, &ka, &den);
             t = sv_quotient(r, t, den);
@@ -432,33 +443,34 @@ sv sd__lower(ir *r, sd_expr *e)
 
 static sv lower_new(ir *r, sd_expr *e, int has_sym)
 {
+    sd_kind kind = sd_expr_kind(e);
     sv res = sd__sv_make(-1, 0);
     if (r->failed) return res;
     if (++r->depth > LOWER_MAX_DEPTH) {
         sd__ir_fail(r, SD_EINVAL, "expression nested too deeply for code generation", NULL);
         return res;
     }
-    if (!has_sym && sd_expr_kind(e) > SD_SYM && is_const(r, e, 0)) {
+    if (!has_sym && kind > SD_SYM && is_const_k(r, e, kind)) {
         cnum c = cnum_value(const_ld(e));
         sd_expr *k = cnum_expr(r, &c);
         if (k) res = sd__sv_number(r, k);
         r->depth--;
         return res;
     }
-    switch (sd_expr_kind(e)) {
+    switch (kind) {
     case SD_NUM:
     case SD_REAL:
     case SD_CONST: res = sd__sv_number(r, e); break;
     case SD_SYM: {
-        int code;
-        if (r->anysym && !sym_code(r, e, &code)) {
+        int code, declared = sym_code(r, e, &code);
+        if (r->anysym && !declared) {
             if (!sd__memo_get_int(&r->extra, e, &code)) {
                 /* past the indices of syms' parameters, so that no two symbols share one */
                 code = V_P << 24 | (int)((r->syms ? r->syms->count : 0) + r->extra.count);
                 if (sd__memo_put_int(r->ctx, &r->extra, e, code)) sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
             }
             if (!r->failed) res = sd__sv_make(sd__ir_var(r, code >> 24, code & 0xffffff), 0);
-        } else if (!sym_code(r, e, &code)) {
+        } else if (!declared) {
             sd__ir_fail(r, SD_EINVAL, "codegen: symbol is not a coordinate, velocity or parameter:",
                     sd_expr_name(e));
         } else if (!(r->allowed & (1 << (code >> 24)))) {
@@ -521,12 +533,13 @@ static int sumref_cmp(const void *a, const void *b)
 /* Lowers the sums reachable from the roots smallest first (then in the
  * order of a depth-first walk), so a larger sum finds its smaller subsets
  * already computed and reuses them. */
-void sd__prelower(ir *r, const rootlist *rs)
+int sd__prelower(ir *r, const rootlist *rs)
 {
     sd_memo seen;
     sd_expr **stack = NULL;
     sumref *sums = NULL;
     size_t sp = 0, scap = 0, ns = 0, ncap = 0, i;
+    int flat = 1;
     memset(&seen, 0, sizeof seen);
     for (i = 0; i < rs->n && !r->failed; i++) {
         int dummy;
@@ -560,8 +573,10 @@ void sd__prelower(ir *r, const rootlist *rs)
             }
             for (j = 0; j < np + nk && !r->failed; j++) {
                 sd_expr *k = j < np ? sd_expr_pair_expr(e, np - 1 - j) : kids[j - np];
+                sd_kind kk = sd_expr_kind(k);
                 /* a leaf holds no sum: not worth a slot of seen */
-                if (!k || sd_expr_kind(k) <= SD_SYM || sd__memo_get_int(&seen, k, &dummy)) continue;
+                if (!k || kk <= SD_SYM || sd__memo_get_int(&seen, k, &dummy)) continue;
+                if (kk == SD_ADD) flat = 0;
                 if (sd__memo_put_int(r->ctx, &seen, k, 0)) {
                     sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
                     break;
@@ -573,10 +588,14 @@ void sd__prelower(ir *r, const rootlist *rs)
     }
     if (sums && !r->failed) {
         qsort(sums, ns, sizeof *sums, sumref_cmp);
-        for (i = 0; i < ns && !r->failed; i++) sd__lower(r, sums[i].e);
+        for (i = 0; i < ns && !r->failed; i++) {
+            if (sums[i].order != i) flat = 0;
+            sd__lower(r, sums[i].e);
+        }
     }
     sd_ctx_dealloc(r->ctx, stack, scap * sizeof *stack);
     sd_ctx_dealloc(r->ctx, sums, ncap * sizeof *sums);
     sd__memo_free(r->ctx, &seen);
+    return flat && !r->failed;
 }
 

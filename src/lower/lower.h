@@ -134,9 +134,11 @@ typedef struct prog {
 
 void sd__ir_init(ir *r, sd_ctx *ctx, const sd_memo *syms, int fl, int libm_trig, int allowed);
 void sd__ir_free(ir *r);
-/* r as sd__ir_init left it, but for its capacities and the memo of which
- * expressions are constant (cmemo, the same for any lowering of them): a
- * second lowering of the same roots reuses the tables without growing. */
+/* r as sd__ir_init left it, but for its capacities, the memo of which
+ * expressions are constant (cmemo, the same for any lowering of them) and
+ * the input indices of the symbols met (extra: any index distinct per
+ * symbol gives the same program): a second lowering of the same roots
+ * reuses the tables without growing. */
 void sd__ir_reset(ir *r);
 /* Marks r failed and sets the context's error if none is set; returns -1. */
 int sd__ir_fail(ir *r, sd_status st, const char *msg, const char *arg);
@@ -170,8 +172,8 @@ static inline sv sd__sv_make(int v, int neg)
 static inline sd_expr *sd__ir_lit(const ir *r, int id) { return r->nd[id].op == OP_NUM ? r->nd[id].num : NULL; }
 static inline int sd__ir_lit_is(const ir *r, int id, int64_t v)
 {
-    sd_expr *e = sd__ir_lit(r, id);
-    return e && sd_expr_kind(e) == SD_NUM && sd_expr_is_rational(e, v, 1);
+    /* (sd_expr_is_rational tests the kind itself) */
+    return sd_expr_is_rational(sd__ir_lit(r, id), v, 1);
 }
 
 /* ---- lowering (lincomb.c, lower.c) ---- */
@@ -182,8 +184,12 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n);
 sv sd__lower(ir *r, sd_expr *e);
 /* e lowered, NULL as 0; in collect mode only lists e. */
 sv sd__lower_or_zero(ir *r, sd_expr *e);
-/* Lowers the sums reachable from the roots smallest first. */
-void sd__prelower(ir *r, const rootlist *rs);
+/* Lowers the sums reachable from the roots smallest first.  1 if those
+ * sums are the roots met first (none below another root) and were lowered
+ * in the order of the roots: then lowering the roots in their order, where
+ * every root is a sum and none is negated, builds the same program node by
+ * node, so only one of the two orders needs counting (count.c). */
+int sd__prelower(ir *r, const rootlist *rs);
 
 /* ---- liveness and counting (count.c) ---- */
 
@@ -192,8 +198,14 @@ int sd__outs_add(ir *r, outs *os, const char *arr, size_t idx, int val, size_t c
  * (and marks it in seen), 0 after.  The generator caps n at 4096. */
 #define SINCOS_SEEN_BYTES (4096 / 8)
 int sd__sincos_first(unsigned char seen[SINCOS_SEEN_BYTES], int j);
-/* A hoisted sin or cos of a coordinate. */
-int sd__ir_is_trig_of_q(const ir *r, int id);
+/* A hoisted sin or cos of a coordinate (inline: the liveness passes ask it
+ * of every call). */
+static inline int sd__ir_is_trig_of_q(const ir *r, int id)
+{
+    const irn *k = &r->nd[id];
+    return k->op == OP_CALL && (k->fn == SD_FN_SIN || k->fn == SD_FN_COS) && r->nd[k->a].op == OP_VAR &&
+           r->nd[k->a].vc == V_Q;
+}
 /* Liveness and the operation counts of the live nodes of the outputs. */
 int sd__prog_analyse(ir *r, const outs *os, prog *p, sd_op_counts *ops);
 void sd__prog_free(sd_ctx *ctx, prog *p);
