@@ -62,6 +62,9 @@ void sd__ir_free(ir *r)
     sd__memo_free(r->ctx, &r->memo);
     sd__memo_free(r->ctx, &r->cmemo);
     sd__memo_free(r->ctx, &r->extra);
+    sd_ctx_dealloc(r->ctx, r->mv, r->mvcap * sizeof *r->mv);
+    r->mv = NULL;
+    r->mvn = r->mvcap = 0;
     lin_free(r);
     r->nd = NULL;
     r->ht = NULL;
@@ -75,6 +78,7 @@ void sd__ir_reset(ir *r)
     r->collect = NULL;
     if (r->ht) memset(r->ht, 0, r->hcap * sizeof *r->ht);
     sd__memo_clear(&r->memo);
+    r->mvn = 0;
     r->lrn = r->lpn = r->lentn = 0;
     if (r->lhead) memset(r->lhead, 0xff, r->lheadcap * sizeof *r->lhead);
     if (r->lcnt) memset(r->lcnt, 0, r->lcntcap * sizeof *r->lcnt);

@@ -106,6 +106,15 @@ static inline int is_const_k(ir *r, sd_expr *e, sd_kind k)
 
 static long double const_ld(sd_expr *e);
 
+/* The products of at least MULVARS_MIN factors are remembered: again in
+ * a later sum they cost one lookup, where a shorter one costs about as
+ * much as the lookup and entry would (by the instructions of the planar
+ * chains' counts). */
+#define MULVARS_MIN 3
+
+/* The second key of the memo's entries for lower_mul_vars. */
+static const char mulvars_tag = 0;
+
 /* x^k with the small integer exponents by multiplication, as the
  * generated code would compute them */
 static long double pow_ld(long double x, sd_expr *k)
@@ -213,10 +222,21 @@ static sd_expr *cnum_expr(ir *r, const cnum *c)
  * coefficient and the constant factors are folded into *k. */
 static sv lower_mul_vars(ir *r, sd_expr *e, cnum *k, sv *den_out)
 {
-    size_t i, np = sd_expr_npairs(e);
+    size_t i, np;
     sv num = sd__sv_make(-1, 0), den = sd__sv_make(-1, 0);
     long double kv = 1;
     int folded = 0;
+    void *done;
+    np = sd_expr_npairs(e);
+    done = np >= MULVARS_MIN ? sd__memo_get(&r->memo, e, &mulvars_tag) : NULL;
+    if (done) {
+        /* lowered before: the same calls again would only find the nodes
+         * they made (the IR only grows) and fold the same constants */
+        const mulvars *m = &r->mv[(uintptr_t)done - 1];
+        *k = m->ke ? cnum_exact(m->ke) : cnum_value(m->kv);
+        *den_out = m->den;
+        return m->num;
+    }
     for (i = 0; i < np && !r->failed; i++) {
         sd_expr *x = sd_expr_pair_num(e, i), *base = sd_expr_pair_expr(e, i);
         sd_kind bk = sd_expr_kind(base);
@@ -257,6 +277,18 @@ static sv lower_mul_vars(ir *r, sd_expr *e, cnum *k, sv *den_out)
     }
     *k = folded ? cnum_value(const_ld(sd_expr_coef(e)) * kv) : cnum_exact(sd_expr_coef(e));
     *den_out = den;
+    if (np >= MULVARS_MIN && !r->failed && (r->mvn < r->mvcap ||
+                       !sd__ir_grow(r, (void **)&r->mv, &r->mvcap, sizeof *r->mv, r->mvcap ? 2 * r->mvcap : 16))) {
+        mulvars *m = &r->mv[r->mvn];
+        m->num = num;
+        m->den = den;
+        m->ke = k->e;
+        m->kv = k->v;
+        if (sd__memo_put(r->ctx, &r->memo, e, &mulvars_tag, (void *)(uintptr_t)(r->mvn + 1)))
+            sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
+        else
+            r->mvn++;
+    }
     return num;
 }
 
@@ -535,8 +567,8 @@ static int sumref_cmp(const void *a, const void *b)
  * already computed and reuses them. */
 int sd__prelower(ir *r, const rootlist *rs)
 {
-    sd_memo seen;
     sd_expr **stack = NULL;
+    sd_memo seen;
     sumref *sums = NULL;
     size_t sp = 0, scap = 0, ns = 0, ncap = 0, i;
     int flat = 1;

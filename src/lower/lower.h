@@ -77,6 +77,10 @@ typedef struct ir {
     size_t lentn, lentcap;
     size_t lccap;
     struct rootlist *collect; /* non-NULL: lowering only lists the roots it would lower */
+    /* the products lowered so far, by memo (their expression paired with
+     * lower.c's tag) -> index + 1 */
+    struct mulvars *mv;
+    size_t mvn, mvcap;
 } ir;
 
 /* a value with a pending sign: -(node v) when neg */
@@ -85,6 +89,14 @@ typedef struct sv {
 } sv;
 
 #define LOWER_MAX_DEPTH 1000
+
+/* A product's symbolic factors as lowered (numerator, denominator) and its
+ * folded coefficient: exact ke, or the value kv where ke is NULL. */
+typedef struct mulvars {
+    sv num, den;
+    sd_expr *ke;
+    long double kv;
+} mulvars;
 
 typedef struct linrec {
     size_t off, len;
