@@ -157,6 +157,77 @@ TEST(matches_stats)
     sd_ctx_free(ctx);
 }
 
+/* The operations of the roots lowered in one order, by the building blocks
+ * of the lowering (not sd__count_ops_below): every symbol an input, the sums
+ * smallest first when pre. */
+static sd_op_counts one_order(sd_ctx *ctx, size_t n, sd_expr *const *roots, const sd_memo *syms, int pre)
+{
+    ir r;
+    outs os;
+    prog p;
+    rootlist rs;
+    sd_op_counts o;
+    size_t i;
+    memset(&o, 0xff, sizeof o);
+    memset(&os, 0, sizeof os);
+    sd__ir_init(&r, ctx, syms, 0, 0, (1 << V_NCLASS) - 1);
+    r.anysym = 1;
+    rs.e = (sd_expr **)roots;
+    rs.n = rs.cap = n;
+    if (pre) sd__prelower(&r, &rs);
+    for (i = 0; i < n; i++) sd__outs_add(&r, &os, "r", i, sd__ir_mat(&r, sd__lower_or_zero(&r, roots[i])), 0);
+    CHECK(!r.failed);
+    if (!r.failed && sd__prog_analyse(&r, &os, &p, &o) == 0) sd__prog_free(ctx, &p);
+    sd_ctx_dealloc(ctx, os.o, os.cap * sizeof *os.o);
+    sd__ir_free(&r);
+    return o;
+}
+
+/* sd__count_ops_below without a limit is the cheaper of the two orders (the
+ * plain one on a tie), however it gets there: where the plain order builds
+ * the prelower order's program (sums that are the roots, none inside
+ * another, sizes not decreasing) it lowers once.  Hand-made roots of that
+ * kind and of the others, and the planar arm's M, C and G. */
+TEST(count_is_the_cheaper_order)
+{
+    sd_ctx *ctx = sd_ctx_new(NULL, NULL);
+    const char *sets[][3] = {{"a*x + b*y", "a*x + b*y + c*z", "2*a*x + 2*b*y + c*z*w"},
+                             {"a*x + b*y + c*z", "a*x + b*y", NULL},
+                             {"a*(x + y) + b*y", "x + y + z", "c*z*w + a*x"},
+                             {"-a*x - b*y", "a*x*y + b*y*z + c", "sin(q + x) + x*y"}};
+    sd_expr *e[3];
+    sd_op_counts o, pre, plain, want;
+    sd_model *m;
+    sd_dynamics *d;
+    sd_memo coords;
+    size_t i, j;
+    int over, k;
+    for (i = 0; i < sizeof sets / sizeof sets[0]; i++) {
+        for (j = 0; j < 3 && sets[i][j]; j++) e[j] = P(ctx, sets[i][j]);
+        pre = one_order(ctx, j, e, NULL, 1);
+        plain = one_order(ctx, j, e, NULL, 0);
+        want = sd__op_cost(&pre) < sd__op_cost(&plain) ? pre : plain;
+        CHECK_EQ_INT(sd__count_ops_below(ctx, j, e, NULL, 0, SIZE_MAX, &o, &over), SD_OK);
+        CHECK_MSG(memcmp(&o, &want, sizeof o) == 0, "set %zu: %zu, want %zu", i, total(&o), total(&want));
+    }
+    if ((d = load_derived(ctx, "examples/lecture/planar2.sdm", &m)) != NULL) {
+        CHECK_EQ_INT(sd__coords_memo(ctx, &coords, d->n, d->q), 0);
+        for (k = 0; k < 3; k++) {
+            sd_expr **v = k == 0 ? d->M : k == 1 ? d->C : d->G;
+            size_t n = k == 0 ? d->n * d->n : d->n;
+            pre = one_order(ctx, n, v, &coords, 1);
+            plain = one_order(ctx, n, v, &coords, 0);
+            want = sd__op_cost(&pre) < sd__op_cost(&plain) ? pre : plain;
+            CHECK_EQ_INT(sd__count_ops_below(ctx, n, v, &coords, 0, SIZE_MAX, &o, &over), SD_OK);
+            CHECK_MSG(memcmp(&o, &want, sizeof o) == 0, "quantity %d: %zu, want %zu", k, total(&o), total(&want));
+        }
+        sd__memo_free(ctx, &coords);
+        sd_dynamics_free(d);
+    }
+    sd_model_free(m);
+    sd_ctx_free(ctx);
+}
+
 /* A joint angle with a constant offset, as line frames and URDF exports
  * make them: sin(q + c) and cos(q + c) are the kernel's one call on q and
  * the addition theorem (lower.c), 3 operations, never math calls of their
@@ -207,6 +278,7 @@ int main(void)
     RUN(subsets_reused);
     RUN(edge_cases);
     RUN(matches_stats);
+    RUN(count_is_the_cheaper_order);
     RUN(angle_offset_through_kernel);
     return TEST_REPORT();
 }
