@@ -30,7 +30,7 @@ int sd__sincos_first(unsigned char seen[SINCOS_SEEN_BYTES], int j)
  * of prog_analyse and the early stop of count_once.  Through the kernel,
  * sin and cos of one coordinate are one call, the first of them met (seen)
  * charged; 1 if id is that call. */
-static int charge(const ir *r, int id, unsigned char seen[SINCOS_SEEN_BYTES], sd_op_counts *c)
+static inline int charge(const ir *r, int id, unsigned char seen[SINCOS_SEEN_BYTES], sd_op_counts *c)
 {
     switch (r->nd[id].op) {
     case OP_ADD:

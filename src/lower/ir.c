@@ -87,7 +87,7 @@ void sd__ir_reset(ir *r)
 /* One multiplication of the fields folded into a word, its high bits
  * folded down to the index bits: the table only finds nodes (ids follow
  * creation), so any good mix gives the same programs. */
-static size_t irn_hash(const irn *k)
+static inline size_t irn_hash(const irn *k)
 {
     uint64_t h = ((uint64_t)(uint32_t)k->a << 32 | (uint32_t)k->b) ^
                  ((uint64_t)(uint32_t)k->vi << 32 | (uint32_t)(k->op | k->fn << 4 | (k->vc + 1) << 12)) ^
@@ -96,7 +96,7 @@ static size_t irn_hash(const irn *k)
     return (size_t)(h ^ (h >> 32));
 }
 
-static int irn_eq(const irn *x, const irn *y)
+static inline int irn_eq(const irn *x, const irn *y)
 {
     return x->op == y->op && x->fn == y->fn && x->a == y->a && x->b == y->b && x->vc == y->vc &&
            x->vi == y->vi && x->num == y->num;
@@ -268,21 +268,6 @@ int sd__ir_mat(ir *r, sv x)
 {
     if (x.v < 0) return -1;
     return x.neg ? sd__ir_neg(r, x.v) : x.v;
-}
-
-sv sd__sv_add(ir *r, sv x, sv y)
-{
-    if (x.v < 0 || y.v < 0) return sd__sv_make(-1, 0);
-    if (!x.neg && !y.neg) return sd__sv_make(sd__ir_bin(r, OP_ADD, x.v, y.v), 0);
-    if (!x.neg && y.neg) return sd__sv_make(sd__ir_bin(r, OP_SUB, x.v, y.v), 0);
-    if (x.neg && !y.neg) return sd__sv_make(sd__ir_bin(r, OP_SUB, y.v, x.v), 0);
-    return sd__sv_make(sd__ir_bin(r, OP_ADD, x.v, y.v), 1);
-}
-
-sv sd__sv_mul(ir *r, sv x, sv y)
-{
-    if (x.v < 0 || y.v < 0) return sd__sv_make(-1, 0);
-    return sd__sv_make(sd__ir_bin(r, OP_MUL, x.v, y.v), x.neg ^ y.neg);
 }
 
 /* x^k by repeated squaring (k >= 1) */

@@ -169,8 +169,6 @@ int sd__ir_check(ir *r, int a, int tol);
 int sd__ir_powi(ir *r, int x, int64_t k);
 /* The node of a signed value (a negation only where the sign is pending). */
 int sd__ir_mat(ir *r, sv x);
-sv sd__sv_add(ir *r, sv x, sv y);
-sv sd__sv_mul(ir *r, sv x, sv y);
 sv sd__sv_number(ir *r, sd_expr *e);
 
 static inline sv sd__sv_make(int v, int neg)
@@ -179,6 +177,23 @@ static inline sv sd__sv_make(int v, int neg)
     s.v = v;
     s.neg = neg;
     return s;
+}
+
+/* x + y and x * y with their signs pending (inline: a product's every
+ * factor and a sum's every term is one) */
+static inline sv sd__sv_add(ir *r, sv x, sv y)
+{
+    if (x.v < 0 || y.v < 0) return sd__sv_make(-1, 0);
+    if (!x.neg && !y.neg) return sd__sv_make(sd__ir_bin(r, OP_ADD, x.v, y.v), 0);
+    if (!x.neg && y.neg) return sd__sv_make(sd__ir_bin(r, OP_SUB, x.v, y.v), 0);
+    if (x.neg && !y.neg) return sd__sv_make(sd__ir_bin(r, OP_SUB, y.v, x.v), 0);
+    return sd__sv_make(sd__ir_bin(r, OP_ADD, x.v, y.v), 1);
+}
+
+static inline sv sd__sv_mul(ir *r, sv x, sv y)
+{
+    if (x.v < 0 || y.v < 0) return sd__sv_make(-1, 0);
+    return sd__sv_make(sd__ir_bin(r, OP_MUL, x.v, y.v), x.neg ^ y.neg);
 }
 
 static inline sd_expr *sd__ir_lit(const ir *r, int id) { return r->nd[id].op == OP_NUM ? r->nd[id].num : NULL; }
