@@ -62,6 +62,9 @@ void sd__ir_free(ir *r)
     sd__memo_free(r->ctx, &r->memo);
     sd__memo_free(r->ctx, &r->cmemo);
     sd__memo_free(r->ctx, &r->extra);
+    sd_ctx_dealloc(r->ctx, r->mv, r->mvcap * sizeof *r->mv);
+    r->mv = NULL;
+    r->mvn = r->mvcap = 0;
     lin_free(r);
     r->nd = NULL;
     r->ht = NULL;
@@ -75,27 +78,25 @@ void sd__ir_reset(ir *r)
     r->collect = NULL;
     if (r->ht) memset(r->ht, 0, r->hcap * sizeof *r->ht);
     sd__memo_clear(&r->memo);
-    sd__memo_clear(&r->extra);
+    r->mvn = 0;
     r->lrn = r->lpn = r->lentn = 0;
     if (r->lhead) memset(r->lhead, 0xff, r->lheadcap * sizeof *r->lhead);
     if (r->lcnt) memset(r->lcnt, 0, r->lcntcap * sizeof *r->lcnt);
 }
 
-/* Multiply-xor over the fields, one multiplication per word: the table
- * only finds nodes (ids follow creation), so any good mix gives the same
- * programs. */
-static size_t irn_hash(const irn *k)
+/* One multiplication of the fields folded into a word, its high bits
+ * folded down to the index bits: the table only finds nodes (ids follow
+ * creation), so any good mix gives the same programs. */
+static inline size_t irn_hash(const irn *k)
 {
-    uint64_t h = ((uint64_t)(uint32_t)k->op << 32 | (uint32_t)k->fn) * 0x9e3779b97f4a7c15ULL;
-    h ^= ((uint64_t)(uint32_t)k->a << 32 | (uint32_t)k->b) * 0xc2b2ae3d27d4eb4fULL;
-    h ^= ((uint64_t)(uint32_t)k->vc << 32 | (uint32_t)k->vi) * 0x165667b19e3779f9ULL;
-    h ^= (uint64_t)sd__ptr_hash(k->num);
-    h ^= h >> 29;
-    h *= 0xbf58476d1ce4e5b9ULL;
+    uint64_t h = ((uint64_t)(uint32_t)k->a << 32 | (uint32_t)k->b) ^
+                 ((uint64_t)(uint32_t)k->vi << 32 | (uint32_t)(k->op | k->fn << 4 | (k->vc + 1) << 12)) ^
+                 (uint64_t)(uintptr_t)k->num << 7;
+    h *= 0x9e3779b97f4a7c15ULL;
     return (size_t)(h ^ (h >> 32));
 }
 
-static int irn_eq(const irn *x, const irn *y)
+static inline int irn_eq(const irn *x, const irn *y)
 {
     return x->op == y->op && x->fn == y->fn && x->a == y->a && x->b == y->b && x->vc == y->vc &&
            x->vi == y->vi && x->num == y->num;
@@ -205,6 +206,8 @@ int sd__ir_bin(ir *r, int op, int a, int b)
 {
     irn k;
     if (a < 0 || b < 0) return -1;
+    /* most operands are no literal: then only a - a is a rule below */
+    if (r->nd[a].op != OP_NUM && r->nd[b].op != OP_NUM && (op != OP_SUB || a != b)) goto build;
     if (sd__ir_lit(r, a) && sd__ir_lit(r, b) && !(op == OP_DIV && sd_expr_is_zero(sd__ir_lit(r, b)))) {
         int f = fold(r, op, a, b);
         if (f != -2) return f;
@@ -233,6 +236,7 @@ int sd__ir_bin(ir *r, int op, int a, int b)
         break;
     default: break;
     }
+build:
     /* commutative operations in a fixed operand order, so a*b and b*a share */
     if ((op == OP_ADD || op == OP_MUL) && a > b) {
         int t = a;
@@ -264,21 +268,6 @@ int sd__ir_mat(ir *r, sv x)
 {
     if (x.v < 0) return -1;
     return x.neg ? sd__ir_neg(r, x.v) : x.v;
-}
-
-sv sd__sv_add(ir *r, sv x, sv y)
-{
-    if (x.v < 0 || y.v < 0) return sd__sv_make(-1, 0);
-    if (!x.neg && !y.neg) return sd__sv_make(sd__ir_bin(r, OP_ADD, x.v, y.v), 0);
-    if (!x.neg && y.neg) return sd__sv_make(sd__ir_bin(r, OP_SUB, x.v, y.v), 0);
-    if (x.neg && !y.neg) return sd__sv_make(sd__ir_bin(r, OP_SUB, y.v, x.v), 0);
-    return sd__sv_make(sd__ir_bin(r, OP_ADD, x.v, y.v), 1);
-}
-
-sv sd__sv_mul(ir *r, sv x, sv y)
-{
-    if (x.v < 0 || y.v < 0) return sd__sv_make(-1, 0);
-    return sd__sv_make(sd__ir_bin(r, OP_MUL, x.v, y.v), x.neg ^ y.neg);
 }
 
 /* x^k by repeated squaring (k >= 1) */

@@ -8,9 +8,23 @@
 #include <string.h>
 
 #include "expr/intpow.h"
+#include "expr/workform.h"
 #include "lower/lower.h"
 
 sv sd__lower(ir *r, sd_expr *e);
+/* e (not NULL) lowered, the memo having just missed it; has_sym: is_const
+ * has just found a symbol in it.  Lowering asks both per factor of every
+ * product, so neither question is asked twice. */
+static sv lower_new(ir *r, sd_expr *e, int has_sym);
+
+/* sd__lower of an e that is_const has just found a symbol in */
+static sv lower_sym(ir *r, sd_expr *e)
+{
+    int memo;
+    if (r->failed) return sd__sv_make(-1, 0);
+    if (sd__memo_get_int(&r->memo, e, &memo)) return sd__sv_make(memo >> 1, memo & 1);
+    return lower_new(r, e, 1);
+}
 
 /* The class and index of a symbol the caller declared (ir.syms). */
 static int sym_code(const ir *r, sd_expr *e, int *code)
@@ -65,6 +79,8 @@ static int is_const(ir *r, sd_expr *e, int depth)
     case SD_SYM: return 0;
     default: break;
     }
+    /* what the walk below would find (its depth bound says 0 too) */
+    if (sd__expr_has_symbol(e)) return 0;
     if (sd__memo_get_int(&r->cmemo, e, &memo)) return memo;
     if (depth > LOWER_MAX_DEPTH) return 0;
     if (sd_expr_kind(e) == SD_FUNC) {
@@ -79,7 +95,25 @@ static int is_const(ir *r, sd_expr *e, int depth)
     return c;
 }
 
+/* is_const of e, of kind k: leaves and the compounds with a symbol (most
+ * factors) without a call */
+static inline int is_const_k(ir *r, sd_expr *e, sd_kind k)
+{
+    if (k <= SD_CONST) return 1;
+    if (k == SD_SYM || sd__expr_has_symbol(e)) return 0;
+    return is_const(r, e, 0);
+}
+
 static long double const_ld(sd_expr *e);
+
+/* The products of at least MULVARS_MIN factors are remembered: again in
+ * a later sum they cost one lookup, where a shorter one costs about as
+ * much as the lookup and entry would (by the instructions of the planar
+ * chains' counts). */
+#define MULVARS_MIN 3
+
+/* The second key of the memo's entries for lower_mul_vars. */
+static const char mulvars_tag = 0;
 
 /* x^k with the small integer exponents by multiplication, as the
  * generated code would compute them */
@@ -188,40 +222,54 @@ static sd_expr *cnum_expr(ir *r, const cnum *c)
  * coefficient and the constant factors are folded into *k. */
 static sv lower_mul_vars(ir *r, sd_expr *e, cnum *k, sv *den_out)
 {
-    size_t i, np = sd_expr_npairs(e);
+    size_t i, np;
     sv num = sd__sv_make(-1, 0), den = sd__sv_make(-1, 0);
     long double kv = 1;
     int folded = 0;
+    void *done;
+    np = sd_expr_npairs(e);
+    done = np >= MULVARS_MIN ? sd__memo_get(&r->memo, e, &mulvars_tag) : NULL;
+    if (done) {
+        /* lowered before: the same calls again would only find the nodes
+         * they made (the IR only grows) and fold the same constants */
+        const mulvars *m = &r->mv[(uintptr_t)done - 1];
+        *k = m->ke ? cnum_exact(m->ke) : cnum_value(m->kv);
+        *den_out = m->den;
+        return m->num;
+    }
     for (i = 0; i < np && !r->failed; i++) {
         sd_expr *x = sd_expr_pair_num(e, i), *base = sd_expr_pair_expr(e, i);
+        sd_kind bk = sd_expr_kind(base);
         int64_t xn = 0, xd = 0;
         sv f, known = sd__sv_make(-1, 0);
         int inv = 0, memo;
         /* a compound lowered before has symbols (sd__lower memoises no
          * constant): its value, without asking is_const first */
-        if (sd_expr_kind(base) > SD_SYM && sd__memo_get_int(&r->memo, base, &memo))
+        if (bk > SD_SYM && sd__memo_get_int(&r->memo, base, &memo))
             known = sd__sv_make(memo >> 1, memo & 1);
-        if (known.v < 0 && is_const(r, base, 0)) {
+        if (known.v < 0 && is_const_k(r, base, bk)) {
             kv *= pow_ld(const_ld(base), x);
             folded = 1;
             continue;
         }
         if (sd_expr_kind(x) == SD_NUM) sd_expr_num_value(x, &xn, &xd);
+        /* the memo has missed a compound base already */
+        if (known.v < 0) known = bk > SD_SYM ? lower_new(r, base, 1) : lower_sym(r, base);
         if (xd == 1 && xn != 0 && xn >= -64 && xn <= 64) {
-            sv b = known.v >= 0 ? known : sd__lower(r, base);
+            sv b = known;
             int64_t kk = xn < 0 ? -xn : xn;
-            f = sd__sv_make(sd__ir_powi(r, b.v, kk), b.neg && (kk & 1));
+            f = sd__sv_make(kk == 1 ? b.v : sd__ir_powi(r, b.v, kk), b.neg && (kk & 1));
             inv = xn < 0;
         } else if (xd == 2 && xn >= -129 && xn <= 129) {
             int64_t kk = xn < 0 ? -xn : xn;
-            int s = sd__ir_call(r, SD_FN_SQRT, sd__ir_mat(r, sd__lower(r, base)));
+            int s = sd__ir_call(r, SD_FN_SQRT, sd__ir_mat(r, known));
             f = sd__sv_make(sd__ir_powi(r, s, kk), 0);
             inv = xn < 0;
         } else if (xd == 1 && (f.v = lower_big_powi(r, base, xn)) >= 0) {
             f.neg = 0;
             inv = xn < 0;
         } else {
-            irn kn = sd__irn_make(OP_POW, sd__ir_mat(r, sd__lower(r, base)), sd__ir_mat(r, sd__sv_number(r, x)));
+            irn kn = sd__irn_make(OP_POW, sd__ir_mat(r, known), sd__ir_mat(r, sd__sv_number(r, x)));
             f = sd__sv_make(kn.a >= 0 && kn.b >= 0 ? sd__ir_intern(r, &kn) : -1, 0);
         }
         if (inv) den = den.v < 0 ? f : sd__sv_mul(r, den, f);
@@ -229,6 +277,18 @@ static sv lower_mul_vars(ir *r, sd_expr *e, cnum *k, sv *den_out)
     }
     *k = folded ? cnum_value(const_ld(sd_expr_coef(e)) * kv) : cnum_exact(sd_expr_coef(e));
     *den_out = den;
+    if (np >= MULVARS_MIN && !r->failed && (r->mvn < r->mvcap ||
+                       !sd__ir_grow(r, (void **)&r->mv, &r->mvcap, sizeof *r->mv, r->mvcap ? 2 * r->mvcap : 16))) {
+        mulvars *m = &r->mv[r->mvn];
+        m->num = num;
+        m->den = den;
+        m->ke = k->e;
+        m->kv = k->v;
+        if (sd__memo_put(r->ctx, &r->memo, e, &mulvars_tag, (void *)(uintptr_t)(r->mvn + 1)))
+            sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
+        else
+            r->mvn++;
+    }
     return num;
 }
 
@@ -274,19 +334,20 @@ static sv lower_add(ir *r, sd_expr *e)
     for (i = k = 0; i < np && !r->failed; i++) {
         sd_expr *a = sd_expr_pair_expr(e, i);
         cnum c = cnum_exact(sd_expr_pair_num(e, i)), ka;
+        sd_kind ak = sd_expr_kind(a);
         sv t;
-        if (is_const(r, a, 0)) {
+        if (is_const_k(r, a, ak)) {
             c0 = cnum_add(r, c0, cnum_value(cnum_ld(&c) * const_ld(a)));
             continue;
         }
-        if (sd_expr_kind(a) == SD_MUL) {
+        if (ak == SD_MUL) {
             sv den;
             t = lower_mul_vars(r, a, &ka, &den);
             t = sv_quotient(r, t, den);
             if (!ka.e || !sd_expr_is_rational(ka.e, 1, 1))
                 c = ka.e && c.e ? cnum_exact(sd_expr_mul(r->ctx, c.e, ka.e)) : cnum_value(cnum_ld(&c) * cnum_ld(&ka));
         } else {
-            t = sd__lower(r, a);
+            t = lower_sym(r, a);
         }
         if (t.v < 0) break;
         if (t.neg) c = cnum_neg(r, c);
@@ -403,38 +464,45 @@ static sv lower_func(ir *r, sd_expr *e)
 sv sd__lower(ir *r, sd_expr *e)
 {
     int memo;
-    sv res = sd__sv_make(-1, 0);
-    if (r->failed) return res;
+    if (r->failed) return sd__sv_make(-1, 0);
     if (!e) {
         sd__ir_fail(r, SD_EINVAL, "missing expression in the dynamics", NULL);
-        return res;
+        return sd__sv_make(-1, 0);
     }
     if (sd__memo_get_int(&r->memo, e, &memo)) return sd__sv_make(memo >> 1, memo & 1);
+    return lower_new(r, e, 0);
+}
+
+static sv lower_new(ir *r, sd_expr *e, int has_sym)
+{
+    sd_kind kind = sd_expr_kind(e);
+    sv res = sd__sv_make(-1, 0);
+    if (r->failed) return res;
     if (++r->depth > LOWER_MAX_DEPTH) {
         sd__ir_fail(r, SD_EINVAL, "expression nested too deeply for code generation", NULL);
         return res;
     }
-    if (sd_expr_kind(e) > SD_SYM && is_const(r, e, 0)) {
+    if (!has_sym && kind > SD_SYM && is_const_k(r, e, kind)) {
         cnum c = cnum_value(const_ld(e));
         sd_expr *k = cnum_expr(r, &c);
         if (k) res = sd__sv_number(r, k);
         r->depth--;
         return res;
     }
-    switch (sd_expr_kind(e)) {
+    switch (kind) {
     case SD_NUM:
     case SD_REAL:
     case SD_CONST: res = sd__sv_number(r, e); break;
     case SD_SYM: {
-        int code;
-        if (r->anysym && !sym_code(r, e, &code)) {
+        int code, declared = sym_code(r, e, &code);
+        if (r->anysym && !declared) {
             if (!sd__memo_get_int(&r->extra, e, &code)) {
                 /* past the indices of syms' parameters, so that no two symbols share one */
                 code = V_P << 24 | (int)((r->syms ? r->syms->count : 0) + r->extra.count);
                 if (sd__memo_put_int(r->ctx, &r->extra, e, code)) sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
             }
             if (!r->failed) res = sd__sv_make(sd__ir_var(r, code >> 24, code & 0xffffff), 0);
-        } else if (!sym_code(r, e, &code)) {
+        } else if (!declared) {
             sd__ir_fail(r, SD_EINVAL, "codegen: symbol is not a coordinate, velocity or parameter:",
                     sd_expr_name(e));
         } else if (!(r->allowed & (1 << (code >> 24)))) {
@@ -497,12 +565,13 @@ static int sumref_cmp(const void *a, const void *b)
 /* Lowers the sums reachable from the roots smallest first (then in the
  * order of a depth-first walk), so a larger sum finds its smaller subsets
  * already computed and reuses them. */
-void sd__prelower(ir *r, const rootlist *rs)
+int sd__prelower(ir *r, const rootlist *rs)
 {
-    sd_memo seen;
     sd_expr **stack = NULL;
+    sd_memo seen;
     sumref *sums = NULL;
     size_t sp = 0, scap = 0, ns = 0, ncap = 0, i;
+    int flat = 1;
     memset(&seen, 0, sizeof seen);
     for (i = 0; i < rs->n && !r->failed; i++) {
         int dummy;
@@ -510,7 +579,7 @@ void sd__prelower(ir *r, const rootlist *rs)
         if (sd__memo_put_int(r->ctx, &seen, rs->e[i], 0)) break;
         /* explicit stack: no recursion on user-controlled depth */
         if (sp == scap) {
-            size_t nc = scap ? scap * 2 : 256;
+            size_t nc = scap ? scap * 2 : 64;
             if (sd__ir_grow(r, (void **)&stack, &scap, sizeof *stack, nc)) break;
         }
         stack[sp++] = rs->e[i];
@@ -521,7 +590,7 @@ void sd__prelower(ir *r, const rootlist *rs)
             if (kd == SD_ADD || kd == SD_MUL) np = sd_expr_npairs(e);
             if (kd == SD_ADD) {
                 if (ns == ncap) {
-                    size_t nc = ncap ? ncap * 2 : 256;
+                    size_t nc = ncap ? ncap * 2 : 16;
                     if (sd__ir_grow(r, (void **)&sums, &ncap, sizeof *sums, nc)) break;
                 }
                 sums[ns].e = e;
@@ -536,7 +605,10 @@ void sd__prelower(ir *r, const rootlist *rs)
             }
             for (j = 0; j < np + nk && !r->failed; j++) {
                 sd_expr *k = j < np ? sd_expr_pair_expr(e, np - 1 - j) : kids[j - np];
-                if (!k || sd__memo_get_int(&seen, k, &dummy)) continue;
+                sd_kind kk = sd_expr_kind(k);
+                /* a leaf holds no sum: not worth a slot of seen */
+                if (!k || kk <= SD_SYM || sd__memo_get_int(&seen, k, &dummy)) continue;
+                if (kk == SD_ADD) flat = 0;
                 if (sd__memo_put_int(r->ctx, &seen, k, 0)) {
                     sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
                     break;
@@ -548,10 +620,14 @@ void sd__prelower(ir *r, const rootlist *rs)
     }
     if (sums && !r->failed) {
         qsort(sums, ns, sizeof *sums, sumref_cmp);
-        for (i = 0; i < ns && !r->failed; i++) sd__lower(r, sums[i].e);
+        for (i = 0; i < ns && !r->failed; i++) {
+            if (sums[i].order != i) flat = 0;
+            sd__lower(r, sums[i].e);
+        }
     }
     sd_ctx_dealloc(r->ctx, stack, scap * sizeof *stack);
     sd_ctx_dealloc(r->ctx, sums, ncap * sizeof *sums);
     sd__memo_free(r->ctx, &seen);
+    return flat && !r->failed;
 }
 
