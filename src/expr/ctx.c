@@ -34,15 +34,8 @@ static void *default_alloc(void *ud, void *ptr, size_t osize, size_t nsize)
  * and every block freed or reallocated is checked to be freed with the
  * size it was allocated with, which the pool relies on to put it back in
  * its list (malloc ignores the size, so only this check sees a wrong one
- * on the paths the fault-injection test does not take). */
-#if defined(__SANITIZE_ADDRESS__)
-#define SD_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define SD_ASAN 1
-#endif
-#endif
-
+ * on the paths the fault-injection test does not take).  (SD_ASAN:
+ * expr_internal.h.) */
 #ifdef SD_ASAN
 #define POOL_DEFAULT 0
 size_t __sanitizer_get_allocated_size(const volatile void *p);

@@ -45,6 +45,17 @@
 #include <stdint.h>
 #include <stddef.h>
 
+/* SD_ASAN: built with AddressSanitizer, which sees overruns of whole
+ * blocks only: the pool of ctx.c and the chunks of poly.c then give every
+ * block its own allocation. */
+#if defined(__SANITIZE_ADDRESS__)
+#define SD_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SD_ASAN 1
+#endif
+#endif
+
 /* Per-node flags: work already done (GiNaC flags.h). */
 enum {
     SD_F_HAS_DONE = 1u << 0,  /* `symmask` below is valid */

@@ -659,9 +659,7 @@ void sd__st_init(st *s, sd_ctx *ctx, int mode, size_t max_terms)
 
 void sd__st_free(st *s)
 {
-    size_t i;
-    for (i = 0; i < s->nall; i++) sd__poly_free(s, s->all[i]);
-    sd_ctx_dealloc(s->ctx, s->all, s->call * sizeof(poly *));
+    sd__poly_mem_free(s);
     sd_ctx_dealloc(s->ctx, s->atoms, s->catoms * sizeof(atom));
     sd_ctx_dealloc(s->ctx, s->tmp1, s->ctmp1 * sizeof(fac));
     sd_ctx_dealloc(s->ctx, s->tmp2, s->ctmp2 * sizeof(fac));

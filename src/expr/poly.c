@@ -7,13 +7,89 @@
 /* ------------------------------------------------------------------------ */
 /* Polynomials                                                               */
 
-void sd__poly_free(st *s, poly *p)
+struct st_chunk {
+    struct st_chunk *next;
+    size_t size;
+};
+
+#define CHUNK_HDR ((sizeof(struct st_chunk) + 15) & ~(size_t)15)
+#define CHUNK_FIRST ((size_t)4096)
+#define CHUNK_MAX ((size_t)256 * 1024)
+
+/* size bytes (16-aligned) that live until sd__poly_mem_free.  A grown
+ * array leaves its old copy behind: doubling keeps that below the size of
+ * the arrays in use. */
+static void *poly_mem(st *s, size_t size)
 {
-    if (!p) return;
-    sd_ctx_dealloc(s->ctx, p->t, p->ct * sizeof(term));
-    sd_ctx_dealloc(s->ctx, p->f, p->cfac * sizeof(fac));
-    sd_ctx_dealloc(s->ctx, p->idx, p->icap * sizeof(uint32_t));
-    sd_ctx_dealloc(s->ctx, p, sizeof(poly));
+    struct st_chunk *c;
+    size_t csize;
+    int own;
+    void *p;
+    size = (size + 15) & ~(size_t)15;
+    if (size <= (size_t)(s->mend - s->mcur)) {
+        p = s->mcur;
+        s->mcur += size;
+        return p;
+    }
+    if (!s->mnext) s->mnext = CHUNK_FIRST;
+    /* a big array gets a chunk of its own, and the current one stays open */
+    own = size > s->mnext / 2;
+#ifdef SD_ASAN
+    own = 1; /* every block a chunk of its own */
+#endif
+    if (own && size > (size_t)-1 - CHUNK_HDR) {
+        sd__fail(s->ctx, SD_ENOMEM, NULL);
+        s->failed = 1;
+        return NULL;
+    }
+    csize = own ? size + CHUNK_HDR : s->mnext;
+    c = sd_ctx_alloc(s->ctx, csize);
+    if (!c) {
+        s->failed = 1;
+        return NULL;
+    }
+    c->size = csize;
+    c->next = s->chunks;
+    s->chunks = c;
+    p = (char *)c + CHUNK_HDR;
+    if (!own) {
+        s->mcur = (char *)p + size;
+        s->mend = (char *)c + csize;
+        if (s->mnext < CHUNK_MAX) s->mnext *= 2;
+    }
+    return p;
+}
+
+/* p's array *arr of *cap elements of elem bytes, n in use, with room for
+ * need: 1, or 0 on failure. */
+static int poly_grow(st *s, void **arr, size_t *cap, size_t n, size_t need, size_t elem)
+{
+    size_t nc = *cap ? *cap : 4;
+    void *q;
+    if (need <= *cap) return 1;
+    while (nc < need) nc *= 2;
+    if (nc > (size_t)-1 / elem) {
+        sd__fail(s->ctx, SD_ENOMEM, NULL);
+        s->failed = 1;
+        return 0;
+    }
+    q = poly_mem(s, nc * elem);
+    if (!q) return 0;
+    if (n) memcpy(q, *arr, n * elem);
+    *arr = q;
+    *cap = nc;
+    return 1;
+}
+
+void sd__poly_mem_free(st *s)
+{
+    struct st_chunk *c = s->chunks, *next;
+    for (; c; c = next) {
+        next = c->next;
+        sd_ctx_dealloc(s->ctx, c, c->size);
+    }
+    s->chunks = NULL;
+    s->mcur = s->mend = NULL;
 }
 
 poly *sd__poly_new(st *s)
@@ -21,14 +97,9 @@ poly *sd__poly_new(st *s)
     poly *p;
     if (!st_ok(s)) return NULL;
     if (!st_work(s)) return NULL;
-    GROWN(s, s->all, s->call, s->nall + 1);
-    p = sd_ctx_alloc(s->ctx, sizeof(poly));
-    if (!p) {
-        s->failed = 1;
-        return NULL;
-    }
+    p = poly_mem(s, sizeof(poly));
+    if (!p) return NULL;
     memset(p, 0, sizeof(*p));
-    s->all[s->nall++] = p;
     return p;
 }
 
@@ -46,19 +117,15 @@ uint32_t sd__mono_hash(const fac *f, size_t n)
 
 static int poly_rehash(st *s, poly *p, size_t ncap)
 {
-    uint32_t *ni = sd_ctx_alloc(s->ctx, ncap * sizeof(uint32_t));
+    uint32_t *ni = poly_mem(s, ncap * sizeof(uint32_t));
     size_t i;
-    if (!ni) {
-        s->failed = 1;
-        return 0;
-    }
+    if (!ni) return 0;
     memset(ni, 0, ncap * sizeof(uint32_t));
     for (i = 0; i < p->nt; i++) {
         size_t j = p->t[i].h & (ncap - 1);
         while (ni[j]) j = (j + 1) & (ncap - 1);
         ni[j] = (uint32_t)(i + 1);
     }
-    sd_ctx_dealloc(s->ctx, p->idx, p->icap * sizeof(uint32_t));
     p->idx = ni;
     p->icap = ncap;
     return 1;
@@ -93,11 +160,12 @@ static int poly_insert_h(st *s, poly *p, cf c, const fac *f, size_t n, uint32_t 
         }
         j = (j + 1) & (p->icap - 1);
     }
-    GROW(s, p->t, p->ct, p->nt + 1);
+    if (!poly_grow(s, (void **)&p->t, &p->ct, p->nt, p->nt + 1, sizeof(term))) return 0;
     /* At least one slot even for a constant term: a poly with terms then
      * always has f != NULL, so p->f + t->off is never arithmetic on NULL
      * (UB, reported by clang -fsanitize=pointer-overflow). */
-    GROW(s, p->f, p->cfac, p->nf + n ? p->nf + n : 1);
+    if (!poly_grow(s, (void **)&p->f, &p->cfac, p->nf, p->nf + n ? p->nf + n : 1, sizeof(fac)))
+        return 0;
     if (n) memcpy(p->f + p->nf, f, n * sizeof(fac));
     t = &p->t[p->nt];
     t->c = c;
@@ -279,14 +347,16 @@ int sd__add_term(st *s, poly *p, cf c, const fac *f, size_t n)
     return 1;
 }
 
-/* Drops zero terms and the hash index: the poly becomes read-only. */
+/* Drops zero terms and the hash index (it stays in s's chunks): the poly
+ * becomes read-only. */
 void sd__poly_finish(st *s, poly *p)
 {
     size_t i, k = 0, nf = 0;
+    (void)s;
     for (i = 0; i < p->nt; i++) {
         term t = p->t[i];
         if (cf_is_zero(t.c)) continue;
-        if (t.len) memmove(p->f + nf, p->f + t.off, t.len * sizeof(fac));
+        if (t.len && t.off != nf) memmove(p->f + nf, p->f + t.off, t.len * sizeof(fac));
         t.off = nf;
         nf += t.len;
         p->t[k++] = t;
@@ -294,7 +364,6 @@ void sd__poly_finish(st *s, poly *p)
     p->nt = k;
     p->nlive = k;
     p->nf = nf;
-    sd_ctx_dealloc(s->ctx, p->idx, p->icap * sizeof(uint32_t));
     p->idx = NULL;
     p->icap = 0;
 }
@@ -404,11 +473,7 @@ int sd__poly_mul_mono(st *s, poly *p, const poly *f)
         return 1;
     }
     if (!st_work(s)) return -1; /* the insertion's */
-    {
-        void *q = st_grow(s, p->f, &p->cfac, len ? (size_t)len : 1, sizeof(fac));
-        if (!q) return -1;
-        p->f = q;
-    }
+    if (!poly_grow(s, (void **)&p->f, &p->cfac, 0, len ? (size_t)len : 1, sizeof(fac))) return -1;
     if (len) memcpy(p->f, s->tmp1, (size_t)len * sizeof(fac));
     p->t[0].c = c;
     p->t[0].off = 0;

@@ -198,8 +198,12 @@ typedef struct st {
     sd_memo atom_memo;  /* node -> atom index + 1 */
     sd_memo angle_memo; /* angle node -> sin atom index + 1 */
     sd_memo pmemo;      /* node -> poly* */
-    poly **all;         /* every poly made, freed at the end */
-    size_t nall, call;
+    /* the polys and their arrays, carved from chunks freed at the end
+     * (poly.c, poly_mem): a normal form makes hundreds of small polys, and
+     * an allocation and a free of each of their arrays were a tenth of it */
+    struct st_chunk *chunks;
+    char *mcur, *mend;
+    size_t mnext;
     fac *tmp1, *tmp2, *tmp3, *tmp4;
     size_t ctmp1, ctmp2, ctmp3, ctmp4;
     int pi_atom; /* index of pi, -1 until seen */
@@ -262,7 +266,7 @@ static inline void *st_grow(st *s, void *p, size_t *cap, size_t need, size_t ele
     } while (0)
 
 /* ---- poly.c: building polys, atoms, polys back into nodes ---- */
-void sd__poly_free(st *s, poly *p);
+void sd__poly_mem_free(st *s);
 poly *sd__poly_new(st *s);
 uint32_t sd__mono_hash(const fac *f, size_t n);
 int sd__poly_insert(st *s, poly *p, cf c, const fac *f, size_t n);
