@@ -96,6 +96,9 @@ struct sd_expr {
 /* Distinct term bounds of normal forms counted apart (normal.c). */
 #define SD__NORMAL_BOUNDS 8
 
+#define SD__SMALL_MIN (-16)
+#define SD__SMALL_INTS 64
+
 #define SD__POOL_STEP 16
 #define SD__POOL_CLASSES 32
 #define SD__POOL_MAX_BYTES ((size_t)256 * 1024)
@@ -129,6 +132,10 @@ struct sd_ctx {
 
     /* frequently used constants, made at context creation */
     struct sd_expr *zero, *one, *minus_one, *half, *pi;
+    /* the integers SD__SMALL_MIN .. SD__SMALL_MIN + SD__SMALL_INTS - 1 once
+     * made (node.c, sd__mk_num): most numbers the algebra makes are small
+     * integers, and a hash and a bucket walk were most of their cost */
+    struct sd_expr *small_int[SD__SMALL_INTS];
 
     /* added by the core (node.c / calculus.c) */
     char *arena_cur, *arena_end; /* free space of the current arena block */
@@ -183,11 +190,24 @@ int sd__num_cmp(const sd_expr *a, const sd_expr *b);
  * in (0, 1), returned as a canonical MUL.  0^-k is SD_EDOMAIN, a negative
  * number to a non-integer power is SD_EDOMAIN. */
 sd_expr *sd__num_pow(sd_ctx *ctx, const sd_expr *a, const sd_expr *k);
-/* 1 if e is NUM/REAL and zero (0 or 0.0); 1 if e is an exact integer. */
-int sd__num_is_zero(const sd_expr *e);
-int sd__is_int(const sd_expr *e);
-/* -1, 0, 1: sign of a number. */
-int sd__num_sign(const sd_expr *e);
+/* 1 if e is NUM/REAL and zero (0 or 0.0); 1 if e is an exact integer.
+ * Inline: the builders ask for every coefficient they meet. */
+static inline int sd__num_is_zero(const sd_expr *e)
+{
+    return (e->kind == SD_NUM && e->u.q.num == 0) || (e->kind == SD_REAL && e->u.r == 0.0);
+}
+static inline int sd__is_int(const sd_expr *e)
+{
+    return e && e->kind == SD_NUM && e->u.q.den == 1;
+}
+/* -1, 0, 1: sign of a number (pi: 1). */
+static inline int sd__num_sign(const sd_expr *e)
+{
+    if (e->kind == SD_NUM) return (e->u.q.num > 0) - (e->u.q.num < 0);
+    if (e->kind == SD_REAL) return (e->u.r > 0) - (e->u.r < 0);
+    if (e->kind == SD_CONST) return 1;
+    return 0;
+}
 double sd__num_to_double(const sd_expr *e);
 
 /* Canonicalising builders from (number, expr) lists, the workhorses of the

@@ -153,17 +153,22 @@ sd_expr *sd__mk_num(sd_ctx *ctx, int64_t num, int64_t den)
 {
     uint32_t h;
     sd_expr *e;
+    /* (uint64_t) folds both bounds of the range into one comparison */
+    size_t small = den == 1 ? (size_t)((uint64_t)num - (uint64_t)SD__SMALL_MIN) : SD__SMALL_INTS;
     if (!ctx || ctx->status != SD_OK) return NULL;
+    if (small < SD__SMALL_INTS && ctx->small_int[small]) return ctx->small_int[small];
     h = fin32(sd__mix64(sd__mix64(SD_NUM + 1, (uint64_t)num), (uint64_t)den));
     if (ctx->nbuckets)
         for (e = ctx->buckets[h & (ctx->nbuckets - 1)]; e; e = e->next)
             if (e->hash == h && e->kind == SD_NUM && e->u.q.num == num && e->u.q.den == den)
-                return e;
+                goto found;
     e = node_new(ctx, h, SD_NUM, 0);
     if (!e) return NULL;
     e->u.q.num = num;
     e->u.q.den = den;
     node_link(ctx, e);
+found:
+    if (small < SD__SMALL_INTS) ctx->small_int[small] = e;
     return e;
 }
 

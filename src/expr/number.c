@@ -68,24 +68,6 @@ sd_expr *sd_expr_real(sd_ctx *ctx, double v)
     return sd__mk_real(ctx, v);
 }
 
-int sd__num_is_zero(const sd_expr *e)
-{
-    return (e->kind == SD_NUM && e->u.q.num == 0) || (e->kind == SD_REAL && e->u.r == 0.0);
-}
-
-int sd__is_int(const sd_expr *e)
-{
-    return e && e->kind == SD_NUM && e->u.q.den == 1;
-}
-
-int sd__num_sign(const sd_expr *e)
-{
-    if (e->kind == SD_NUM) return (e->u.q.num > 0) - (e->u.q.num < 0);
-    if (e->kind == SD_REAL) return (e->u.r > 0) - (e->u.r < 0);
-    if (e->kind == SD_CONST) return 1;
-    return 0;
-}
-
 sd_expr *sd__num_add(sd_ctx *ctx, const sd_expr *a, const sd_expr *b)
 {
     if (!a || !b) return NULL;
@@ -111,6 +93,8 @@ sd_expr *sd__num_mul(sd_ctx *ctx, const sd_expr *a, const sd_expr *b)
         int64_t r;
         if (a->u.q.num == 1 && a->u.q.den == 1) return (sd_expr *)b;
         if (b->u.q.num == 1 && b->u.q.den == 1) return (sd_expr *)a;
+        if (a->u.q.num == 0) return (sd_expr *)a; /* the one 0/1 */
+        if (b->u.q.num == 0) return (sd_expr *)b;
         if (a->u.q.den == 1 && b->u.q.den == 1 &&
             !sd__mul_ovf(a->u.q.num, b->u.q.num, &r))
             return sd__mk_num(ctx, r, 1);
