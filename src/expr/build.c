@@ -61,6 +61,15 @@ static int is_exact(const sd_expr *e, int64_t v)
     return e->kind == SD_NUM && e->u.q.num == v && e->u.q.den == 1;
 }
 
+/* sd_expr_cmp's sign, without its call where the kinds decide (as they do
+ * for most of the pairs a sort compares) */
+static inline int term_cmp(const sd_expr *a, const sd_expr *b)
+{
+    if (a == b) return 0;
+    if (a->kind != b->kind) return (int)a->kind - (int)b->kind;
+    return sd_expr_cmp(a, b);
+}
+
 static void coll_init(coll_t *s, sd_ctx *ctx, sd_expr *coef)
 {
     s->ctx = ctx;
@@ -126,7 +135,7 @@ static size_t coll_bound(const pair_t *p, size_t lo, size_t hi, const sd_expr *x
 {
     while (lo < hi) {
         size_t mid = lo + (hi - lo) / 2;
-        int c = sd_expr_cmp(p[mid].a, x);
+        int c = term_cmp(p[mid].a, x);
         if (upper ? c <= 0 : c < 0) lo = mid + 1;
         else hi = mid;
     }
@@ -142,7 +151,7 @@ static size_t coll_bound(const pair_t *p, size_t lo, size_t hi, const sd_expr *x
 static void coll_merge_runs(pair_t *p, pair_t *tmp, size_t lo, size_t mid, size_t hi)
 {
     size_t i, j, k, a, b;
-    if (sd_expr_cmp(p[mid - 1].a, p[mid].a) <= 0) return;
+    if (term_cmp(p[mid - 1].a, p[mid].a) <= 0) return;
     a = coll_bound(p, lo, mid, p[mid].a, 1);
     b = coll_bound(p, mid, hi, p[mid - 1].a, 0);
     memcpy(tmp, p + a, (mid - a) * sizeof *p);
@@ -150,7 +159,7 @@ static void coll_merge_runs(pair_t *p, pair_t *tmp, size_t lo, size_t mid, size_
     j = mid;
     k = a;
     while (i < mid - a && j < b) {
-        if (sd_expr_cmp(p[j].a, tmp[i].a) < 0) p[k++] = p[j++];
+        if (term_cmp(p[j].a, tmp[i].a) < 0) p[k++] = p[j++];
         else p[k++] = tmp[i++];
     }
     while (i < mid - a) p[k++] = tmp[i++];
@@ -173,7 +182,7 @@ static int coll_sort(coll_t *s)
         /* few pairs (most products): insertion beats finding runs */
         for (i = 1; i < n; i++) {
             pair_t x = s->p[i];
-            for (w = i; w > 0 && sd_expr_cmp(s->p[w - 1].a, x.a) > 0; w--) s->p[w] = s->p[w - 1];
+            for (w = i; w > 0 && term_cmp(s->p[w - 1].a, x.a) > 0; w--) s->p[w] = s->p[w - 1];
             s->p[w] = x;
         }
         s->nblk = 0;
@@ -196,7 +205,7 @@ static int coll_sort(coll_t *s)
             i = s->blk[b][1] - 1; /* inside the block: in order */
             continue;
         }
-        if (sd_expr_cmp(s->p[i - 1].a, s->p[i].a) > 0) runs[nruns++] = i;
+        if (term_cmp(s->p[i - 1].a, s->p[i].a) > 0) runs[nruns++] = i;
     }
     runs[nruns] = n;
     while (nruns > 1) {
@@ -309,11 +318,23 @@ sd_expr *sd__add_pairs(sd_ctx *ctx, sd_expr *coef, size_t n, sd_expr *const *c,
                        sd_expr *const *a)
 {
     coll_t s;
-    size_t i, need = 0;
+    size_t i, need = 0, nums = 0;
     if (!ctx || ctx->status != SD_OK || !coef) return NULL;
     for (i = 0; i < n; i++) {
         if (!a[i] || (c && !c[i])) return NULL;
         need += a[i]->kind == SD_ADD ? a[i]->n : 1;
+        nums += is_num(a[i]);
+    }
+    if (nums == n) {
+        /* numbers only (a third of the sums a derivation makes: dot
+         * products of numeric vectors): sum_add's folds, in its order,
+         * without the collector */
+        for (i = 0; i < n && coef; i++) {
+            sd_expr *k = c ? c[i] : ctx->one;
+            if (!sd__num_is_zero(k)) coef = sd__num_add(ctx, coef, sd__num_mul(ctx, k, a[i]));
+        }
+        if (!coef || ctx->status != SD_OK) return NULL;
+        return sd__num_is_zero(coef) ? ctx->zero : coef;
     }
     coll_init(&s, ctx, coef);
     if (coll_reserve(&s, need) != 0) goto fail;
@@ -418,10 +439,12 @@ static int prod_add(coll_t *s, sd_expr *e, sd_expr *f)
     }
 }
 
+static sd_expr *prod_node(coll_t *s);
+
 static sd_expr *prod_finish(coll_t *s)
 {
     sd_ctx *ctx = s->ctx;
-    sd_expr *r = NULL, *coef;
+    sd_expr *r = NULL;
     int again = 1;
     size_t i, m;
     while (again) {
@@ -460,7 +483,18 @@ static sd_expr *prod_finish(coll_t *s)
         }
         s->n = m;
     }
-    coef = s->coef;
+    r = prod_node(s);
+done:
+    coll_free(s);
+    return r;
+}
+
+/* The product of s's pairs, sorted and merged, with no numeric base left to
+ * fold, and its coefficient. */
+static sd_expr *prod_node(coll_t *s)
+{
+    sd_ctx *ctx = s->ctx;
+    sd_expr *r, *coef = s->coef;
     if (sd__num_is_zero(coef)) {
         r = coef->kind == SD_REAL ? coef : ctx->zero;
     } else if (s->n == 0) {
@@ -473,9 +507,72 @@ static sd_expr *prod_finish(coll_t *s)
     } else {
         r = sd__mk_seq_strided(ctx, SD_MUL, coef, s->n, &s->p[0].a, 2, &s->p[0].c, 2);
     }
-done:
-    coll_free(s);
     return r;
+}
+
+/* The pairs of a factor of a product (a MUL's own, else the factor to the
+ * power 1) and its coefficient multiplied into *coef, as prod_add takes
+ * them; 0 if a pair has a numeric base (prod_finish's folds apply). */
+static int factor_pairs(sd_ctx *ctx, sd_expr **f, sd_expr **coef, sd_expr *const **a,
+                        sd_expr *const **c, size_t *n)
+{
+    size_t i;
+    if ((*f)->kind != SD_MUL) {
+        *a = f;
+        *c = &ctx->one;
+        *n = 1;
+        return 1;
+    }
+    for (i = 0; i < (*f)->n; i++)
+        if ((*f)->u.v.a[i]->kind == SD_NUM) return 0;
+    *coef = sd__num_mul(ctx, *coef, (*f)->u.v.coef);
+    *a = (*f)->u.v.a;
+    *c = (*f)->u.v.c;
+    *n = (*f)->n;
+    return 1;
+}
+
+/* x * y for non-numbers x, y whose pairs fit the collector's own array and
+ * have no numeric base: prod_add's pairs merged as the two sorted runs they
+ * are (what coll_sort and coll_merge make of them, with no sort), then
+ * prod_node.  NULL with *done 0 where the general builder is needed.  Two
+ * factors are most products the derivation makes, and the collector's
+ * general sort and folds were two thirds of their cost. */
+static sd_expr *mul2(sd_ctx *ctx, sd_expr *x, sd_expr *y, int *done)
+{
+    coll_t s;
+    sd_expr *coef = ctx->one, *const *xa, *const *xc, *const *ya, *const *yc;
+    size_t nx, ny, i = 0, j = 0;
+    *done = 0;
+    if (!factor_pairs(ctx, &x, &coef, &xa, &xc, &nx) ||
+        !factor_pairs(ctx, &y, &coef, &ya, &yc, &ny) || nx + ny > LOCAL_PAIRS)
+        return NULL;
+    *done = 1;
+    if (!coef || ctx->status != SD_OK) return NULL;
+    coll_init(&s, ctx, coef);
+    while (i < nx || j < ny) {
+        int r = i == nx ? 1 : j == ny ? -1 : term_cmp(xa[i], ya[j]);
+        sd_expr *e;
+        if (r < 0) {
+            s.p[s.n].c = xc[i];
+            s.p[s.n++].a = xa[i++];
+            continue;
+        }
+        if (r > 0) {
+            s.p[s.n].c = yc[j];
+            s.p[s.n++].a = ya[j++];
+            continue;
+        }
+        e = sd__num_add(ctx, xc[i], yc[j]);
+        if (!e) return NULL;
+        if (!sd__num_is_zero(e)) {
+            s.p[s.n].c = e;
+            s.p[s.n++].a = xa[i];
+        }
+        i++;
+        j++;
+    }
+    return prod_node(&s);
 }
 
 sd_expr *sd__mul_pairs(sd_ctx *ctx, sd_expr *coef, size_t n, sd_expr *const *c,
@@ -487,6 +584,12 @@ sd_expr *sd__mul_pairs(sd_ctx *ctx, sd_expr *coef, size_t n, sd_expr *const *c,
     for (i = 0; i < n; i++) {
         if (!a[i] || (c && !c[i])) return NULL;
         need += a[i]->kind == SD_MUL ? a[i]->n : 1;
+    }
+    if (n == 2 && coef == ctx->one && (!c || (c[0] == ctx->one && c[1] == ctx->one)) &&
+        !is_num(a[0]) && !is_num(a[1])) {
+        int done;
+        sd_expr *r = mul2(ctx, a[0], a[1], &done);
+        if (done) return r;
     }
     coll_init(&s, ctx, coef);
     if (coll_reserve(&s, need) != 0) goto fail;
