@@ -359,23 +359,15 @@ long sd__group_terms(st *s, const poly *p, sd__keyfn keyf, void *ud, size_t *grp
     size_t i;
     if (!keys) return -1;
     for (i = 0; i < p->nt; i++) {
-        size_t len = keyf(s, p, i, ud), before = keys->nt, j;
+        size_t len = keyf(s, p, i, ud), before = keys->nt;
         uint32_t h = sd__mono_hash(s->tmp4, len);
-        /* insert with a coefficient 1; find the index by hash walk */
+        /* insert with a coefficient 1; a key met before is found */
         if (!sd__poly_insert(s, keys, cf_int(1), s->tmp4, len)) return -1;
         if (keys->nt > before) {
             grp[i] = before;
             continue;
         }
-        j = h & (keys->icap - 1);
-        while (keys->idx[j]) {
-            const term *t = &keys->t[keys->idx[j] - 1];
-            if (t->h == h && t->len == len &&
-                (len == 0 || memcmp(keys->f + t->off, s->tmp4, len * sizeof(fac)) == 0))
-                break;
-            j = (j + 1) & (keys->icap - 1);
-        }
-        grp[i] = keys->idx[j] - 1;
+        grp[i] = (size_t)sd__poly_find(keys, s->tmp4, len, h, NULL);
     }
     return (long)keys->nt;
 }

@@ -62,11 +62,10 @@ static void *poly_mem(st *s, size_t size)
 
 /* p's array *arr of *cap elements of elem bytes, n in use, with room for
  * need: 1, or 0 on failure. */
-static int poly_grow(st *s, void **arr, size_t *cap, size_t n, size_t need, size_t elem)
+static int poly_regrow(st *s, void **arr, size_t *cap, size_t n, size_t need, size_t elem)
 {
     size_t nc = *cap ? *cap : 4;
     void *q;
-    if (need <= *cap) return 1;
     while (nc < need) nc *= 2;
     if (nc > (size_t)-1 / elem) {
         sd__fail(s->ctx, SD_ENOMEM, NULL);
@@ -81,6 +80,12 @@ static int poly_grow(st *s, void **arr, size_t *cap, size_t n, size_t need, size
     return 1;
 }
 
+/* Inline: every term insertion asks. */
+static inline int poly_grow(st *s, void **arr, size_t *cap, size_t n, size_t need, size_t elem)
+{
+    return need <= *cap || poly_regrow(s, arr, cap, n, need, elem);
+}
+
 void sd__poly_mem_free(st *s)
 {
     struct st_chunk *c = s->chunks, *next;
@@ -92,14 +97,23 @@ void sd__poly_mem_free(st *s)
     s->mcur = s->mend = NULL;
 }
 
+#define POLY_HEAD ((sizeof(poly) + 15) & ~(size_t)15)
+#define POLY_T0 2
+#define POLY_F0 4
+
 poly *sd__poly_new(st *s)
 {
     poly *p;
     if (!st_ok(s)) return NULL;
     if (!st_work(s)) return NULL;
-    p = poly_mem(s, sizeof(poly));
+    /* with room for the one or two terms most polys have, in one piece */
+    p = poly_mem(s, POLY_HEAD + POLY_T0 * sizeof(term) + POLY_F0 * sizeof(fac));
     if (!p) return NULL;
     memset(p, 0, sizeof(*p));
+    p->t = (term *)((char *)p + POLY_HEAD);
+    p->ct = POLY_T0;
+    p->f = (fac *)(p->t + POLY_T0);
+    p->cfac = POLY_F0;
     return p;
 }
 
@@ -132,9 +146,36 @@ static int poly_rehash(st *s, poly *p, size_t ncap)
 }
 
 /* Adds c * monomial (already sorted, merged, reduced; h its mono_hash) to p. */
-static int poly_insert_h(st *s, poly *p, cf c, const fac *f, size_t n, uint32_t h)
+/* Up to this many terms a poly is searched term by term, without a hash
+ * index: most polys of a normal form have one or two terms, and an index of
+ * their own cost more than it saved. */
+#define POLY_SCAN_MAX 8
+
+long sd__poly_find(const poly *p, const fac *f, size_t n, uint32_t h, size_t *slot)
 {
     size_t j;
+    const term *t;
+    if (!p->idx) {
+        for (j = 0; j < p->nt; j++) {
+            t = &p->t[j];
+            if (t->h == h && t->len == n && (n == 0 || memcmp(p->f + t->off, f, n * sizeof(fac)) == 0))
+                return (long)j;
+        }
+        return -1;
+    }
+    for (j = h & (p->icap - 1); p->idx[j]; j = (j + 1) & (p->icap - 1)) {
+        t = &p->t[p->idx[j] - 1];
+        if (t->h == h && t->len == n && (n == 0 || memcmp(p->f + t->off, f, n * sizeof(fac)) == 0))
+            return (long)p->idx[j] - 1;
+    }
+    if (slot) *slot = j;
+    return -1;
+}
+
+static int poly_insert_h(st *s, poly *p, cf c, const fac *f, size_t n, uint32_t h)
+{
+    size_t j = 0;
+    long k;
     term *t;
     if (cf_is_zero(c)) return 1;
     if (!st_ok(s)) return 0;
@@ -142,23 +183,23 @@ static int poly_insert_h(st *s, poly *p, cf c, const fac *f, size_t n, uint32_t 
      * bounds the time of a normal form whatever the number of terms its
      * intermediate results keep (cancelling products stay small). */
     if (!st_work(s)) return 0;
-    if (p->icap < 2 * (p->nt + 1) + 8) {
-        if (!poly_rehash(s, p, p->icap ? p->icap * 2 : 16)) return 0;
+    if (p->nt >= POLY_SCAN_MAX && p->icap < 2 * (p->nt + 1) + 8) {
+        size_t ncap = p->icap ? p->icap * 2 : 4 * POLY_SCAN_MAX;
+        while (ncap < 2 * (p->nt + 1) + 8) ncap *= 2;
+        if (!poly_rehash(s, p, ncap)) return 0;
     }
-    j = h & (p->icap - 1);
-    while (p->idx[j]) {
-        t = &p->t[p->idx[j] - 1];
-        if (t->h == h && t->len == n && (n == 0 || memcmp(p->f + t->off, f, n * sizeof(fac)) == 0)) {
-            int wasz = cf_is_zero(t->c);
-            t->c = cf_add(t->c, c);
-            if (cf_is_zero(t->c)) {
-                if (!wasz) p->nlive--;
-            } else if (wasz) {
-                p->nlive++;
-            }
-            goto check;
+    k = sd__poly_find(p, f, n, h, &j);
+    if (k >= 0) {
+        int wasz;
+        t = &p->t[k];
+        wasz = cf_is_zero(t->c);
+        t->c = cf_add(t->c, c);
+        if (cf_is_zero(t->c)) {
+            if (!wasz) p->nlive--;
+        } else if (wasz) {
+            p->nlive++;
         }
-        j = (j + 1) & (p->icap - 1);
+        goto check;
     }
     if (!poly_grow(s, (void **)&p->t, &p->ct, p->nt, p->nt + 1, sizeof(term))) return 0;
     /* At least one slot even for a constant term: a poly with terms then
@@ -173,7 +214,8 @@ static int poly_insert_h(st *s, poly *p, cf c, const fac *f, size_t n, uint32_t 
     t->len = (uint32_t)n;
     t->h = h;
     p->nf += n;
-    p->idx[j] = (uint32_t)(++p->nt);
+    p->nt++;
+    if (p->idx) p->idx[j] = (uint32_t)p->nt;
     p->nlive++;
 check:
     if (s->max_terms && p->nlive > s->max_terms) {
@@ -353,6 +395,13 @@ void sd__poly_finish(st *s, poly *p)
 {
     size_t i, k = 0, nf = 0;
     (void)s;
+    if (p->nlive == p->nt) {
+        /* no zero term: the terms' factors are in place already (each term
+         * is appended behind the ones before it) */
+        p->idx = NULL;
+        p->icap = 0;
+        return;
+    }
     for (i = 0; i < p->nt; i++) {
         term t = p->t[i];
         if (cf_is_zero(t.c)) continue;
@@ -588,6 +637,37 @@ sd_expr *sd__mono_node(st *s, cf c, const fac *f, size_t n)
     return r;
 }
 
+/* Term t of p as a sum takes it: its coefficient node *c and its factors'
+ * product *a without it (a MUL with coefficient k goes into a sum as k times
+ * the MUL without it), without making the product with k first.  Only
+ * where the factors' atoms are symbols, pi, functions or powers, whose
+ * nodes are the atom or MUL(1; atom^e) (no pair that folds into a
+ * coefficient); else *c is 1 and *a sd__mono_node's.  The sums of normal
+ * forms made half their nodes only to take them apart again. */
+static void term_pair(st *s, const poly *p, const term *t, sd_expr **c, sd_expr **a)
+{
+    const fac *f = p->f + t->off;
+    sd_expr *v[16];
+    size_t i;
+    for (i = 0; i < t->len && t->len <= 16; i++) {
+        sd_kind k = (sd_kind)s->atoms[f[i].atom].node->kind;
+        if (k != SD_SYM && k != SD_CONST && k != SD_FUNC && k != SD_POW) break;
+    }
+    if (i < t->len || t->len > 16) {
+        *c = s->ctx->one;
+        *a = sd__mono_node(s, t->c, f, t->len);
+        return;
+    }
+    *c = sd__cf_node(s, t->c);
+    if (t->len == 0) {
+        *a = *c;
+        *c = s->ctx->one;
+        return;
+    }
+    for (i = 0; i < t->len; i++) v[i] = sd__fac_node(s, &f[i]);
+    *a = t->len == 1 ? v[0] : sd_expr_mul_n(s->ctx, t->len, v);
+}
+
 sd_expr *sd__poly_node(st *s, const poly *p)
 {
     sd_expr **v, *r;
@@ -595,11 +675,11 @@ sd_expr *sd__poly_node(st *s, const poly *p)
     if (!p) return NULL;
     if (p->nt == 0) return s->ctx->zero;
     if (p->nt == 1) return sd__mono_node(s, p->t[0].c, p->f + p->t[0].off, p->t[0].len);
-    v = sd_ctx_alloc(s->ctx, p->nt * sizeof(*v));
+    if (p->nt > (size_t)-1 / (2 * sizeof(*v))) return sd__fail(s->ctx, SD_ENOMEM, NULL);
+    v = sd_ctx_alloc(s->ctx, 2 * p->nt * sizeof(*v));
     if (!v) return NULL;
-    for (i = 0; i < p->nt; i++) v[i] = sd__mono_node(s, p->t[i].c, p->f + p->t[i].off, p->t[i].len);
-    r = sd_expr_add_n(s->ctx, p->nt, v);
-    sd_ctx_dealloc(s->ctx, v, p->nt * sizeof(*v));
+    for (i = 0; i < p->nt; i++) term_pair(s, p, &p->t[i], &v[p->nt + i], &v[i]);
+    r = sd__add_pairs(s->ctx, s->ctx->zero, p->nt, v + p->nt, v);
+    sd_ctx_dealloc(s->ctx, v, 2 * p->nt * sizeof(*v));
     return r;
 }
-

@@ -103,10 +103,13 @@ static inline cf cf_make(int64_t n, int64_t d)
     }
 }
 
+/* Integer coefficients (most of them) skip the gcds, which are 1 for them:
+ * the results are those of the rational paths. */
 static inline cf cf_add(cf a, cf b)
 {
     int64_t n, d;
     if (a.real || b.real) return cf_realv(cf_dbl(a) + cf_dbl(b));
+    if (a.d == 1 && b.d == 1 && !sd__add_ovf(a.n, b.n, &n)) return cf_int(n);
     if (sd__rat_add(a.n, a.d, b.n, b.d, &n, &d)) return cf_realv(cf_dbl(a) + cf_dbl(b));
     return cf_make(n, d);
 }
@@ -116,6 +119,10 @@ static inline cf cf_mul(cf a, cf b)
     int64_t n, d;
     if (a.real || b.real) return cf_realv(cf_dbl(a) * cf_dbl(b));
     if (a.n == 0 || b.n == 0) return cf_int(0);
+    if (a.d == 1 && b.d == 1) {
+        if (sd__mul_ovf(a.n, b.n, &n)) return cf_realv(cf_dbl(a) * cf_dbl(b));
+        return cf_int(n);
+    }
     if (sd__rat_mul(a.n, a.d, b.n, b.d, &n, &d)) return cf_realv(cf_dbl(a) * cf_dbl(b));
     return cf_make(n, d);
 }
@@ -166,7 +173,8 @@ typedef struct poly {
     size_t nt, ct, nlive;
     fac *f;
     size_t nf, cfac;
-    uint32_t *idx; /* open addressing over term index + 1, while building */
+    uint32_t *idx; /* open addressing over term index + 1, while building
+                    * a poly of more than a few terms (poly.c, POLY_SCAN_MAX) */
     size_t icap;
     /* some term came in by sd__poly_insert as it was: it may hold sin(A)^2
      * or a whole power of a number, which sd__add_term would have reduced */
@@ -270,6 +278,10 @@ void sd__poly_mem_free(st *s);
 poly *sd__poly_new(st *s);
 uint32_t sd__mono_hash(const fac *f, size_t n);
 int sd__poly_insert(st *s, poly *p, cf c, const fac *f, size_t n);
+/* The index of p's term of monomial f[0..n) (h its mono_hash), or -1; p is
+ * being built.  Where p has a hash index, *slot (if not NULL) is then its
+ * free slot for that monomial. */
+long sd__poly_find(const poly *p, const fac *f, size_t n, uint32_t h, size_t *slot);
 long sd__mono_mul(st *s, const fac *a, size_t la, const fac *b, size_t lb, fac *out);
 int sd__add_term(st *s, poly *p, cf c, const fac *f, size_t n);
 void sd__poly_finish(st *s, poly *p);
