@@ -175,8 +175,26 @@ sd_expr *sd__mk_seq(sd_ctx *ctx, sd_kind kind, sd_expr *coef, size_t n, sd_expr 
 
 /* Number arithmetic on NUM/REAL nodes (exact when both exact; overflow
  * promotes to REAL). */
-sd_expr *sd__num_add(sd_ctx *ctx, const sd_expr *a, const sd_expr *b);
-sd_expr *sd__num_mul(sd_ctx *ctx, const sd_expr *a, const sd_expr *b);
+sd_expr *sd__num_add_rest(sd_ctx *ctx, const sd_expr *a, const sd_expr *b);
+sd_expr *sd__num_mul_rest(sd_ctx *ctx, const sd_expr *a, const sd_expr *b);
+/* Inline where one operand is exactly 0 (sums) or 1 (products), as most
+ * are: the builders combine a coefficient per pair they meet. */
+static inline sd_expr *sd__num_add(sd_ctx *ctx, const sd_expr *a, const sd_expr *b)
+{
+    if (a && b && a->kind == SD_NUM && b->kind == SD_NUM) {
+        if (a->u.q.num == 0) return (sd_expr *)b;
+        if (b->u.q.num == 0) return (sd_expr *)a;
+    }
+    return sd__num_add_rest(ctx, a, b);
+}
+static inline sd_expr *sd__num_mul(sd_ctx *ctx, const sd_expr *a, const sd_expr *b)
+{
+    if (a && b && a->kind == SD_NUM && b->kind == SD_NUM) {
+        if (a->u.q.num == 1 && a->u.q.den == 1) return (sd_expr *)b;
+        if (b->u.q.num == 1 && b->u.q.den == 1) return (sd_expr *)a;
+    }
+    return sd__num_mul_rest(ctx, a, b);
+}
 sd_expr *sd__num_div(sd_ctx *ctx, const sd_expr *a, const sd_expr *b);
 sd_expr *sd__num_neg(sd_ctx *ctx, const sd_expr *a);
 /* sd__num_cmp orders by numeric value (exact comparison of rationals; a NUM and

@@ -68,13 +68,13 @@ sd_expr *sd_expr_real(sd_ctx *ctx, double v)
     return sd__mk_real(ctx, v);
 }
 
-sd_expr *sd__num_add(sd_ctx *ctx, const sd_expr *a, const sd_expr *b)
+/* sd__num_add and sd__num_mul (expr_internal.h) past their inline cases:
+ * neither operand is an exact 0 (sums) or an exact 1 (products) there. */
+sd_expr *sd__num_add_rest(sd_ctx *ctx, const sd_expr *a, const sd_expr *b)
 {
     if (!a || !b) return NULL;
     if (a->kind == SD_NUM && b->kind == SD_NUM) {
         int64_t r;
-        if (a->u.q.num == 0) return (sd_expr *)b;
-        if (b->u.q.num == 0) return (sd_expr *)a;
         if (a->u.q.den == 1 && b->u.q.den == 1 &&
             !sd__add_ovf(a->u.q.num, b->u.q.num, &r))
             return sd__mk_num(ctx, r, 1);
@@ -86,13 +86,11 @@ sd_expr *sd__num_add(sd_ctx *ctx, const sd_expr *a, const sd_expr *b)
     return mk_real_checked(ctx, sd__num_to_double(a) + sd__num_to_double(b));
 }
 
-sd_expr *sd__num_mul(sd_ctx *ctx, const sd_expr *a, const sd_expr *b)
+sd_expr *sd__num_mul_rest(sd_ctx *ctx, const sd_expr *a, const sd_expr *b)
 {
     if (!a || !b) return NULL;
     if (a->kind == SD_NUM && b->kind == SD_NUM) {
         int64_t r;
-        if (a->u.q.num == 1 && a->u.q.den == 1) return (sd_expr *)b;
-        if (b->u.q.num == 1 && b->u.q.den == 1) return (sd_expr *)a;
         if (a->u.q.num == 0) return (sd_expr *)a; /* the one 0/1 */
         if (b->u.q.num == 0) return (sd_expr *)b;
         if (a->u.q.den == 1 && b->u.q.den == 1 &&
