@@ -75,7 +75,9 @@ struct sd_expr {
     union {
         struct { int64_t num, den; } q;   /* NUM */
         double r;                          /* REAL */
-        struct { const char *name; struct sd_expr *dt; } s; /* SYM, CONST; dt = declared time derivative */
+        /* SYM, CONST; dt = declared time derivative; key: the name's first 8
+         * bytes big-endian, zero-padded, which orders as strcmp does them */
+        struct { const char *name; struct sd_expr *dt; uint64_t key; } s;
         struct {
             struct sd_expr *coef;          /* MUL, ADD: a number */
             struct sd_expr **a;            /* FUNC: a[0]; POW: a[0], a[1]; MUL/ADD: exprs */

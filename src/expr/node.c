@@ -204,6 +204,7 @@ static uint64_t str_hash(const char *s, size_t len)
 /* SYM or CONST named name[0..len). */
 static sd_expr *mk_named(sd_ctx *ctx, sd_kind kind, const char *name, size_t len)
 {
+    size_t i;
     uint32_t h;
     sd_expr *e;
     char *copy;
@@ -219,6 +220,9 @@ static sd_expr *mk_named(sd_ctx *ctx, sd_kind kind, const char *name, size_t len
     copy[len] = '\0';
     e->u.s.name = copy;
     e->u.s.dt = NULL;
+    e->u.s.key = 0;
+    for (i = 0; i < 8; i++)
+        e->u.s.key = e->u.s.key << 8 | (i < len ? (unsigned char)name[i] : 0u);
     if (kind == SD_SYM) e->symmask = (uint64_t)1 << (h & 63);
     node_link(ctx, e);
     return e;
@@ -317,7 +321,11 @@ sd_expr *sd__mk_seq_strided(sd_ctx *ctx, sd_kind kind, sd_expr *coef, size_t n,
     h64 = sd__mix64((uint64_t)kind + 1, coef->hash);
     for (i = 0; i < n; i++) {
         if (!a[i * sa] || !c[i * sc]) return NULL;
-        h64 = sd__mix64(h64, ((uint64_t)a[i * sa]->hash << 32) | c[i * sc]->hash);
+        /* a multiply-xorshift per pair (fin32 below finishes the mixing):
+         * half of sd__mix64's instructions, over every pair of every sum
+         * and product made */
+        h64 = (h64 ^ (((uint64_t)a[i * sa]->hash << 32) | c[i * sc]->hash)) * 0x9e3779b97f4a7c15ull;
+        h64 ^= h64 >> 32;
         mask |= a[i * sa]->symmask;
     }
     h = fin32(sd__mix64(h64, n));
@@ -503,6 +511,8 @@ static int cmp_from(const sd_expr *a, const sd_expr *b, int depth)
             return cmp_number(a, b);
         case SD_CONST:
         case SD_SYM:
+            /* the keys decide unless both names start with the same 8 bytes */
+            if (a->u.s.key != b->u.s.key) return a->u.s.key < b->u.s.key ? -1 : 1;
             r = strcmp(a->u.s.name, b->u.s.name);
             return (r > 0) - (r < 0);
         case SD_FUNC:
