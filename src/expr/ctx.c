@@ -17,6 +17,7 @@
 /* implemented in node.c */
 int sd__nodes_init(sd_ctx *ctx);
 void sd__nodes_free(sd_ctx *ctx);
+void sd__memo_spares_free(sd_ctx *ctx);
 
 static void *default_alloc(void *ud, void *ptr, size_t osize, size_t nsize)
 {
@@ -99,6 +100,7 @@ void sd_ctx_free(sd_ctx *ctx)
     sd__memo_free(ctx, &ctx->has_memo);
     sd__memo_free(ctx, &ctx->normal_memo);
     sd__memo_free(ctx, &ctx->swell_memo);
+    sd__memo_spares_free(ctx);
     sd__nodes_free(ctx);
     pool_free(ctx);
     alloc = ctx->alloc;
@@ -283,18 +285,29 @@ void *sd__fail(sd_ctx *ctx, sd_status st, const char *fmt, ...)
  * multiple of 16: the sizes whose malloc chunks (a word of header, 16-byte
  * steps) have no slack, so that a pooled block takes no more memory than
  * malloc gave the request. */
-static int pool_class(const sd_ctx *ctx, size_t size)
+static size_t pool_size(int c)
 {
-    if (!ctx->pooled || size > SD__POOL_STEP * (SD__POOL_CLASSES - 1) + 24) return -1;
-    return size <= 24 ? 0 : (int)((size - 9) / SD__POOL_STEP);
+    if (c < SD__POOL_CLASSES) return (size_t)c * SD__POOL_STEP + 24;
+    return ((size_t)1024 << (c - SD__POOL_CLASSES)) - 8;
 }
 
-static size_t pool_size(int c) { return (size_t)c * SD__POOL_STEP + 24; }
+/* Past the small classes, powers of two (less 8) up to 64 KB: the
+ * lowering's growing arrays and the normal forms' chunks (poly.c) are
+ * allocated and freed by the thousand too, and malloc's bins for them
+ * cost a twentieth of a small chain's derivation. */
+static int pool_class(const sd_ctx *ctx, size_t size)
+{
+    int c = SD__POOL_CLASSES;
+    if (!ctx->pooled) return -1;
+    if (size <= pool_size(SD__POOL_CLASSES - 1)) return size <= 24 ? 0 : (int)((size - 9) / SD__POOL_STEP);
+    while (c < SD__POOL_CLASSES + SD__POOL_BIG && pool_size(c) < size) c++;
+    return c < SD__POOL_CLASSES + SD__POOL_BIG ? c : -1;
+}
 
 static void pool_free(sd_ctx *ctx)
 {
     int c;
-    for (c = 0; c < SD__POOL_CLASSES; c++) {
+    for (c = 0; c < SD__POOL_CLASSES + SD__POOL_BIG; c++) {
         void *p = ctx->pool[c];
         while (p) {
             void *next;
@@ -307,10 +320,10 @@ static void pool_free(sd_ctx *ctx)
     ctx->pool_bytes = 0;
 }
 
-/* Small blocks come from the pool's lists where they can: the derivation
- * and the lowering allocate and free short-lived blocks of a few dozen
- * bytes by the thousand (planar2.sdm: 21% of `symdyn c`'s instructions in
- * malloc and free).  A freed small block stays in its list until the
+/* Blocks up to 64 KB come from the pool's lists where they can: the
+ * derivation and the lowering allocate and free short-lived blocks of a few
+ * dozen bytes by the thousand (planar2.sdm: 21% of `symdyn c`'s instructions
+ * in malloc and free).  A freed pooled block stays in its list until the
  * context is freed, up to SD__POOL_MAX_BYTES in all lists (glibc's free
  * lists merge neighbours for other sizes; lists without a bound held 60 MB
  * more at the peak of the 32-joint humanoid); other blocks go to malloc

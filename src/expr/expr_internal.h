@@ -101,9 +101,12 @@ struct sd_expr {
 #define SD__SMALL_MIN (-16)
 #define SD__SMALL_INTS 64
 
+#define SD__MEMO_SPARES 12
+
 #define SD__POOL_STEP 16
 #define SD__POOL_CLASSES 32
-#define SD__POOL_MAX_BYTES ((size_t)256 * 1024)
+#define SD__POOL_BIG 7
+#define SD__POOL_MAX_BYTES ((size_t)1024 * 1024)
 
 struct sd_ctx {
     sd_alloc_fn alloc;
@@ -145,13 +148,17 @@ struct sd_ctx {
     uint64_t dt_mask;            /* symmask bits of symbols with a declared dt */
     char evalmsg[256];           /* message of the last failed sd_expr_eval */
 
-    /* small blocks of the default allocator freed for reuse (ctx.c,
-     * sd_ctx_alloc): pool[c] lists blocks of c * SD__POOL_STEP + 24
-     * bytes, linked through their first word, pool_bytes in all; pooled:
-     * the lists are used */
-    void *pool[SD__POOL_CLASSES];
+    /* blocks of the default allocator up to 64 KB freed for reuse (ctx.c,
+     * sd_ctx_alloc): pool[c] lists blocks of pool_size(c) bytes (c *
+     * SD__POOL_STEP + 24, then powers of two less 8), linked through their
+     * first word, pool_bytes in all; pooled: the lists are used */
+    void *pool[SD__POOL_CLASSES + SD__POOL_BIG];
     size_t pool_bytes;
     int pooled;
+    /* the slot tables of freed maps, lists by size 64 << c, memo_spare_bytes
+     * in all (node.c, slots_get), when pooled */
+    struct sd_memo_slot *memo_spare[SD__MEMO_SPARES];
+    size_t memo_spare_bytes;
 };
 
 /* Allocation from the context's node arena (freed with the context). */

@@ -362,6 +362,7 @@ sd_expr *sd__mk_seq(sd_ctx *ctx, sd_kind kind, sd_expr *coef, size_t n, sd_expr 
 
 int sd__nodes_init(sd_ctx *ctx);
 void sd__nodes_free(sd_ctx *ctx);
+void sd__memo_spares_free(sd_ctx *ctx);
 
 int sd__nodes_init(sd_ctx *ctx)
 {
@@ -400,9 +401,70 @@ void sd__memo_init(sd_memo *m)
     m->cap = m->count = 0;
 }
 
+/* The class of a table of cap slots among the spares, or -1. */
+static int spare_class(const sd_ctx *ctx, size_t cap)
+{
+    int c = 0;
+    if (!ctx->pooled || cap < 64) return -1;
+    while (c < SD__MEMO_SPARES && ((size_t)64 << c) < cap) c++;
+    return c < SD__MEMO_SPARES && ((size_t)64 << c) == cap ? c : -1;
+}
+
+/* Spare tables are kept up to this many bytes in all. */
+#define SPARE_MAX_BYTES ((size_t)4 << 20)
+
+/* A table of cap slots, all empty: a spare where there is one (the spares
+ * of a size are a list through their first slot's k1).  The lowering and
+ * the normal forms make maps of the same sizes again and again, and the
+ * malloc and free of their tables were a third of what the maps cost. */
+static struct sd_memo_slot *slots_get(sd_ctx *ctx, size_t cap)
+{
+    int c = spare_class(ctx, cap);
+    struct sd_memo_slot *s;
+    if (c >= 0 && ctx->memo_spare[c]) {
+        s = ctx->memo_spare[c];
+        ctx->memo_spare[c] = (struct sd_memo_slot *)(uintptr_t)s->k1;
+        ctx->memo_spare_bytes -= cap * sizeof *s;
+    } else {
+        s = (struct sd_memo_slot *)ctx->alloc(ctx->ud, NULL, 0, cap * sizeof *s);
+        if (!s) {
+            sd__fail(ctx, SD_ENOMEM, NULL);
+            return NULL;
+        }
+    }
+    memset(s, 0, cap * sizeof *s);
+    return s;
+}
+
+static void slots_put(sd_ctx *ctx, struct sd_memo_slot *s, size_t cap)
+{
+    int c = spare_class(ctx, cap);
+    if (!s) return;
+    if (c >= 0 && ctx->memo_spare_bytes + cap * sizeof *s <= SPARE_MAX_BYTES) {
+        s->k1 = ctx->memo_spare[c];
+        ctx->memo_spare[c] = s;
+        ctx->memo_spare_bytes += cap * sizeof *s;
+        return;
+    }
+    ctx->alloc(ctx->ud, s, cap * sizeof *s, 0);
+}
+
+void sd__memo_spares_free(sd_ctx *ctx)
+{
+    int c;
+    for (c = 0; c < SD__MEMO_SPARES; c++) {
+        while (ctx->memo_spare[c]) {
+            struct sd_memo_slot *s = ctx->memo_spare[c];
+            ctx->memo_spare[c] = (struct sd_memo_slot *)(uintptr_t)s->k1;
+            ctx->alloc(ctx->ud, s, ((size_t)64 << c) * sizeof *s, 0);
+        }
+    }
+    ctx->memo_spare_bytes = 0;
+}
+
 void sd__memo_free(sd_ctx *ctx, sd_memo *m)
 {
-    if (m->slots) ctx->alloc(ctx->ud, m->slots, m->cap * sizeof *m->slots, 0);
+    slots_put(ctx, m->slots, m->cap);
     sd__memo_init(m);
 }
 
@@ -412,50 +474,22 @@ void sd__memo_clear(sd_memo *m)
     m->count = 0;
 }
 
-static void memo_insert(struct sd_memo_slot *slots, size_t cap, const void *k1, const void *k2,
-                        void *v, size_t *count)
+int sd__memo_grow(sd_ctx *ctx, sd_memo *m)
 {
-    size_t mask = cap - 1, i;
-    for (i = sd__memo_hash(k1, k2) & mask;; i = (i + 1) & mask) {
-        struct sd_memo_slot *s = &slots[i];
-        if (!s->k1) {
-            s->k1 = k1;
-            s->k2 = k2;
-            s->v = v;
-            (*count)++;
-            return;
-        }
-        if (s->k1 == k1 && s->k2 == k2) {
-            s->v = v;
-            return;
-        }
+    size_t ncap = m->cap ? m->cap * 2 : 64, i, cnt = 0;
+    struct sd_memo_slot *ns;
+    if (ncap > (size_t)-1 / sizeof *ns) {
+        sd__fail(ctx, SD_ENOMEM, NULL);
+        return -1;
     }
-}
-
-int sd__memo_put(sd_ctx *ctx, sd_memo *m, const void *k1, const void *k2, void *v)
-{
-    if ((m->count + 1) * 2 > m->cap) {
-        size_t ncap = m->cap ? m->cap * 2 : 64, i, cnt = 0;
-        struct sd_memo_slot *ns;
-        if (ncap > (size_t)-1 / sizeof *ns) {
-            sd__fail(ctx, SD_ENOMEM, NULL);
-            return -1;
-        }
-        ns = (struct sd_memo_slot *)ctx->alloc(ctx->ud, NULL, 0, ncap * sizeof *ns);
-        if (!ns) {
-            sd__fail(ctx, SD_ENOMEM, NULL);
-            return -1;
-        }
-        memset(ns, 0, ncap * sizeof *ns);
-        for (i = 0; i < m->cap; i++)
-            if (m->slots[i].k1)
-                memo_insert(ns, ncap, m->slots[i].k1, m->slots[i].k2, m->slots[i].v, &cnt);
-        if (m->slots) ctx->alloc(ctx->ud, m->slots, m->cap * sizeof *ns, 0);
-        m->slots = ns;
-        m->cap = ncap;
-        m->count = cnt;
-    }
-    memo_insert(m->slots, m->cap, k1, k2, v, &m->count);
+    ns = slots_get(ctx, ncap);
+    if (!ns) return -1;
+    for (i = 0; i < m->cap; i++)
+        if (m->slots[i].k1) sd__memo_set(ns, ncap, m->slots[i].k1, m->slots[i].k2, m->slots[i].v, &cnt);
+    slots_put(ctx, m->slots, m->cap);
+    m->slots = ns;
+    m->cap = ncap;
+    m->count = cnt;
     return 0;
 }
 

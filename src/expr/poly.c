@@ -13,7 +13,8 @@ struct st_chunk {
 };
 
 #define CHUNK_HDR ((sizeof(struct st_chunk) + 15) & ~(size_t)15)
-#define CHUNK_FIRST ((size_t)4096)
+/* 8 less than a power of two, as the context's pool sizes its blocks */
+#define CHUNK_FIRST ((size_t)4096 - 8)
 #define CHUNK_MAX ((size_t)256 * 1024)
 
 /* size bytes (16-aligned) that live until sd__poly_mem_free.  A grown

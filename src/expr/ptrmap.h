@@ -55,8 +55,39 @@ static inline void *sd__memo_get(const sd_memo *m, const void *k1, const void *k
         if (s->k1 == k1 && s->k2 == k2) return s->v;
     }
 }
-/* 0 on success, -1 on out of memory (status set). */
-int sd__memo_put(sd_ctx *ctx, sd_memo *m, const void *k1, const void *k2, void *v);
+/* (k1, k2) -> v in a table of cap slots with room for it; *count grows
+ * when the key is new. */
+static inline void sd__memo_set(struct sd_memo_slot *slots, size_t cap, const void *k1,
+                                const void *k2, void *v, size_t *count)
+{
+    size_t mask = cap - 1, i;
+    for (i = sd__memo_hash(k1, k2) & mask;; i = (i + 1) & mask) {
+        struct sd_memo_slot *s = &slots[i];
+        if (!s->k1) {
+            s->k1 = k1;
+            s->k2 = k2;
+            s->v = v;
+            (*count)++;
+            return;
+        }
+        if (s->k1 == k1 && s->k2 == k2) {
+            s->v = v;
+            return;
+        }
+    }
+}
+
+/* Doubles m's table (node.c). 0 on success, -1 on out of memory. */
+int sd__memo_grow(sd_ctx *ctx, sd_memo *m);
+
+/* 0 on success, -1 on out of memory (status set).  Inline as the lookup:
+ * the lowering records a result per node it visits. */
+static inline int sd__memo_put(sd_ctx *ctx, sd_memo *m, const void *k1, const void *k2, void *v)
+{
+    if ((m->count + 1) * 2 > m->cap && sd__memo_grow(ctx, m) != 0) return -1;
+    sd__memo_set(m->slots, m->cap, k1, k2, v, &m->count);
+    return 0;
+}
 
 /* A well-mixed hash of a pointer, for tables of its users keyed by
  * structures that contain pointers. */
