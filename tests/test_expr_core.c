@@ -1037,13 +1037,75 @@ TEST(test_buf_printf_simple)
     sd_ctx_free(c);
 }
 
-/* The context keeps small freed blocks for reuse (ctx.c, the pool): a
+/* The builders' short paths (build.c: sums of numbers, products of up to
+ * four factors merged as runs) give the nodes the general collector gives:
+ * the same sum with a pair that cancels, the same product with a fifth
+ * factor 1, go the general way.  Factors of every kind the short path takes
+ * or leaves to the collector: numbers exact and real, symbols, functions,
+ * powers, products with numeric bases (2^(1/2)), sums, exponents that
+ * cancel. */
+TEST(test_short_paths_general)
+{
+    sd_ctx *c = sd_ctx_new(NULL, NULL);
+    sd_expr *x = sd_expr_sym(c, "x"), *y = sd_expr_sym(c, "y"), *z = sd_expr_sym(c, "zz");
+    sd_expr *f[16], *ex[6], *a[6], *k[6];
+    uint64_t seed = 0x9e3779b97f4a7c15ull;
+    size_t nf = 0, i, j, round, bad = 0;
+    f[nf++] = x;
+    f[nf++] = sd_expr_sin(c, y);
+    f[nf++] = sd_expr_pow(c, x, y);
+    f[nf++] = sd_expr_sqrt(c, x);
+    f[nf++] = sd_expr_mul(c, I(c, 3), sd_expr_mul(c, x, sd_expr_powi(c, z, 2)));
+    f[nf++] = sd_expr_mul(c, sd_expr_sqrt(c, I(c, 2)), y);
+    f[nf++] = sd_expr_add(c, x, z);
+    f[nf++] = sd_expr_powi(c, sd_expr_add(c, y, I(c, 1)), -1);
+    f[nf++] = sd_expr_mul(c, sd_expr_real(c, 0.25), z);
+    f[nf++] = sd_expr_div(c, y, x);
+    f[nf++] = I(c, 2);
+    f[nf++] = Q(c, -3, 7);
+    f[nf++] = sd_expr_real(c, 1.5);
+    f[nf++] = I(c, -1);
+    ex[0] = c->one;
+    ex[1] = I(c, 2);
+    ex[2] = c->minus_one;
+    ex[3] = Q(c, 1, 2);
+    ex[4] = I(c, -2);
+    ex[5] = c->one;
+    for (round = 0; round < 3000; round++) {
+        size_t n = 1 + test_rng_next(&seed) % 4;
+        sd_expr *fast, *general, *coef = test_rng_next(&seed) % 3 ? c->one : Q(c, 5, 3);
+        for (i = 0; i < n; i++) {
+            a[i] = f[test_rng_next(&seed) % nf];
+            k[i] = ex[test_rng_next(&seed) % 6];
+            if (sd_expr_is_number(a[i])) k[i] = test_rng_next(&seed) % 2 ? c->one : I(c, 2);
+        }
+        fast = sd__mul_pairs(c, coef, n, k, a);
+        a[n] = c->one;
+        k[n] = c->one;
+        general = sd__mul_pairs(c, coef, n + 1, k, a);
+        if (fast != general || !all_canonical(fast)) bad++;
+        /* sums of numbers only, and the same with x - x */
+        for (i = 0, j = 0; i < n; i++)
+            if (sd_expr_is_number(a[i])) a[j++] = a[i];
+        fast = sd__add_pairs(c, c->zero, j, NULL, a);
+        a[j] = x;
+        a[j + 1] = sd_expr_neg(c, x);
+        general = sd__add_pairs(c, c->zero, j + 2, NULL, a);
+        if (fast != general || !all_canonical(fast)) bad++;
+    }
+    CHECK_MSG(bad == 0, "%zu short-path results differ from the collector's", bad);
+    CHECK(sd_ctx_status(c) == SD_OK);
+    sd_ctx_free(c);
+}
+
+/* The context keeps freed blocks up to 64 KB for reuse (ctx.c, the pool): a
  * block keeps its bytes through reallocs across the pool's sizes and out of
- * them, and a freed block is handed out again. */
+ * them, and a freed block is handed out again; so are freed maps' tables
+ * (node.c, the spares). */
 TEST(test_ctx_pool)
 {
     sd_ctx *c = sd_ctx_new(NULL, NULL);
-    size_t sizes[] = {1, 8, 24, 25, 40, 100, 384, 520, 521, 4096, 30, 0}, i, k;
+    size_t sizes[] = {1, 8, 24, 25, 40, 100, 384, 520, 521, 4096, 1016, 1017, 65528, 65529, 30, 0}, i, k;
     unsigned char *p = sd_ctx_alloc(c, 3), *q;
     CHECK(p != NULL);
     for (k = 0; k < 3; k++) p[k] = (unsigned char)(k + 1);
@@ -1061,6 +1123,14 @@ TEST(test_ctx_pool)
     if (c->pooled) CHECK(q == p); /* 30 and 32 bytes share a list (no pool under ASan) */
     memset(q, 0xab, 32);
     sd_ctx_dealloc(c, q, 32);
+    /* blocks up to 64 KB are listed by powers of two (less 8) */
+    p = sd_ctx_alloc(c, 3000);
+    CHECK(p != NULL);
+    sd_ctx_dealloc(c, p, 3000);
+    q = sd_ctx_alloc(c, 4088);
+    if (c->pooled) CHECK(q == p);
+    memset(q, 0xcd, 4088);
+    sd_ctx_dealloc(c, q, 4088);
     {
         /* churn: every list in use and the bound on the kept bytes reached */
         static void *kept[4000];
@@ -1075,6 +1145,27 @@ TEST(test_ctx_pool)
             else sd_ctx_dealloc(c, r, sz);
         }
         for (k = 0; k < nk; k++) sd_ctx_dealloc(c, kept[k], 1 + 3 * k * 7 % 600);
+    }
+    {
+        /* a freed map's table is taken by the next map that grows to its
+         * size, empty: every key of the second map found, none of the first */
+        static int keys[3000];
+        sd_memo m1, m2;
+        struct sd_memo_slot *t1;
+        size_t missing = 0, stale = 0;
+        sd__memo_init(&m1);
+        sd__memo_init(&m2);
+        for (k = 0; k < 1000; k++) CHECK(sd__memo_put(c, &m1, &keys[k], NULL, &keys[k + 1000]) == 0);
+        t1 = m1.slots;
+        sd__memo_free(c, &m1);
+        for (k = 0; k < 1000; k++) CHECK(sd__memo_put(c, &m2, &keys[k + 1000], &keys[1], &keys[k]) == 0);
+        if (c->pooled) CHECK(m2.slots == t1);
+        for (k = 0; k < 1000; k++) {
+            missing += sd__memo_get(&m2, &keys[k + 1000], &keys[1]) != &keys[k];
+            stale += sd__memo_get(&m2, &keys[k], NULL) != NULL;
+        }
+        CHECK(missing == 0 && stale == 0 && m2.count == 1000);
+        sd__memo_free(c, &m2);
     }
     CHECK(sd_ctx_status(c) == SD_OK);
     sd_ctx_free(c);
@@ -1134,6 +1225,7 @@ int main(void)
     RUN(test_cmp);
     RUN(test_buf);
     RUN(test_buf_printf_simple);
+    RUN(test_short_paths_general);
     RUN(test_ctx_pool);
     RUN(test_speed);
     return TEST_REPORT();

@@ -510,68 +510,104 @@ static sd_expr *prod_node(coll_t *s)
     return r;
 }
 
-/* The pairs of a factor of a product (a MUL's own, else the factor to the
- * power 1) and its coefficient multiplied into *coef, as prod_add takes
- * them; 0 if a pair has a numeric base (prod_finish's folds apply). */
-static int factor_pairs(sd_ctx *ctx, sd_expr **f, sd_expr **coef, sd_expr *const **a,
-                        sd_expr *const **c, size_t *n)
-{
-    size_t i;
-    if ((*f)->kind != SD_MUL) {
-        *a = f;
-        *c = &ctx->one;
-        *n = 1;
-        return 1;
-    }
-    for (i = 0; i < (*f)->n; i++)
-        if ((*f)->u.v.a[i]->kind == SD_NUM) return 0;
-    *coef = sd__num_mul(ctx, *coef, (*f)->u.v.coef);
-    *a = (*f)->u.v.a;
-    *c = (*f)->u.v.c;
-    *n = (*f)->n;
-    return 1;
-}
+/* Products of at most this many factors are merged as runs (mul_runs). */
+#define RUNS_MAX 4
 
-/* x * y for non-numbers x, y whose pairs fit the collector's own array and
- * have no numeric base: prod_add's pairs merged as the two sorted runs they
- * are (what coll_sort and coll_merge make of them, with no sort), then
- * prod_node.  NULL with *done 0 where the general builder is needed.  Two
- * factors are most products the derivation makes, and the collector's
- * general sort and folds were two thirds of their cost. */
-static sd_expr *mul2(sd_ctx *ctx, sd_expr *x, sd_expr *y, int *done)
+/* coef * prod a[i]^c[i] for n <= RUNS_MAX factors whose pairs fit the
+ * collector's own array, each a number to an integer power, a MUL to the
+ * power 1 or another non-number to a nonzero power, and no numeric base
+ * among the pairs: prod_add's coefficients in its order, and its pairs
+ * merged as the sorted runs they are (a MUL's pairs, or the one pair of
+ * another factor), the exponents of equal bases added in the order
+ * coll_merge adds them and zeros dropped at the end, as coll_sort and
+ * coll_merge would have them; then prod_node.  NULL with *done 0 where the
+ * general builder is needed.  Products of two or three factors are most
+ * of those the derivation makes (derivatives of products too), and the
+ * collector's general sort and folds were two thirds of their cost. */
+static sd_expr *mul_runs(sd_ctx *ctx, sd_expr *coef, size_t n, sd_expr *const *c,
+                         sd_expr *const *a, int *done)
 {
+    pair_t buf[2][LOCAL_PAIRS];
     coll_t s;
-    sd_expr *coef = ctx->one, *const *xa, *const *xc, *const *ya, *const *yc;
-    size_t nx, ny, i = 0, j = 0;
+    /* the pairs so far: acc_a[j * st], acc_c[j * st], j < na */
+    sd_expr *const *acc_a = NULL, *const *acc_c = NULL;
+    size_t i, j, k, st = 1, total = 0, na = 0, cur = 0, nruns = 0, run = 0;
     *done = 0;
-    if (!factor_pairs(ctx, &x, &coef, &xa, &xc, &nx) ||
-        !factor_pairs(ctx, &y, &coef, &ya, &yc, &ny) || nx + ny > LOCAL_PAIRS)
-        return NULL;
+    if (n > RUNS_MAX) return NULL;
+    for (i = 0; i < n; i++) {
+        sd_expr *f = a[i], *e = c ? c[i] : ctx->one;
+        if (is_num(f)) {
+            if (e->kind != SD_NUM || e->u.q.den != 1 || e->u.q.num == 0) return NULL;
+            continue;
+        }
+        if (f->kind == SD_MUL) {
+            if (!is_exact(e, 1)) return NULL;
+            for (j = 0; j < f->n; j++)
+                if (f->u.v.a[j]->kind == SD_NUM) return NULL;
+            total += f->n;
+        } else {
+            if (sd__num_is_zero(e)) return NULL;
+            total++;
+        }
+        nruns++;
+    }
+    if (total > LOCAL_PAIRS) return NULL;
     *done = 1;
+    for (i = 0; i < n && coef; i++) {
+        if (is_num(a[i])) coef = sd__num_mul(ctx, coef, sd__num_pow(ctx, a[i], c ? c[i] : ctx->one));
+        else if (a[i]->kind == SD_MUL) coef = sd__num_mul(ctx, coef, a[i]->u.v.coef);
+    }
     if (!coef || ctx->status != SD_OK) return NULL;
     coll_init(&s, ctx, coef);
-    while (i < nx || j < ny) {
-        int r = i == nx ? 1 : j == ny ? -1 : term_cmp(xa[i], ya[j]);
-        sd_expr *e;
-        if (r < 0) {
-            s.p[s.n].c = xc[i];
-            s.p[s.n++].a = xa[i++];
+    for (i = 0; i < n; i++) {
+        sd_expr *const *ra, *const *rc;
+        size_t rn, m = 0;
+        int last;
+        pair_t *out;
+        if (is_num(a[i])) continue;
+        if (a[i]->kind == SD_MUL) {
+            ra = a[i]->u.v.a;
+            rc = a[i]->u.v.c;
+            rn = a[i]->n;
+        } else {
+            ra = &a[i];
+            rc = c ? &c[i] : &ctx->one;
+            rn = 1;
+        }
+        last = ++run == nruns;
+        if (run == 1 && !last) {
+            /* the first run is the pairs so far, as they are */
+            acc_a = ra;
+            acc_c = rc;
+            na = rn;
             continue;
         }
-        if (r > 0) {
-            s.p[s.n].c = yc[j];
-            s.p[s.n++].a = ya[j++];
-            continue;
+        /* the last merge goes into the collector, zeros dropped */
+        out = last ? s.p : buf[cur];
+        for (j = 0, k = 0; j < na || k < rn;) {
+            int r = j == na ? 1 : k == rn ? -1 : term_cmp(acc_a[j * st], ra[k]);
+            if (r < 0) {
+                out[m].c = acc_c[j * st];
+                out[m].a = acc_a[j++ * st];
+            } else if (r > 0) {
+                out[m].c = rc[k];
+                out[m].a = ra[k++];
+            } else {
+                out[m].c = sd__num_add(ctx, acc_c[j * st], rc[k]);
+                if (!out[m].c) return NULL;
+                out[m].a = ra[k];
+                j++;
+                k++;
+            }
+            if (!last || !sd__num_is_zero(out[m].c)) m++;
         }
-        e = sd__num_add(ctx, xc[i], yc[j]);
-        if (!e) return NULL;
-        if (!sd__num_is_zero(e)) {
-            s.p[s.n].c = e;
-            s.p[s.n++].a = xa[i];
-        }
-        i++;
-        j++;
+        acc_a = &out[0].a;
+        acc_c = &out[0].c;
+        st = 2;
+        na = m;
+        cur = 1 - cur;
     }
+    s.n = na;
     return prod_node(&s);
 }
 
@@ -585,10 +621,9 @@ sd_expr *sd__mul_pairs(sd_ctx *ctx, sd_expr *coef, size_t n, sd_expr *const *c,
         if (!a[i] || (c && !c[i])) return NULL;
         need += a[i]->kind == SD_MUL ? a[i]->n : 1;
     }
-    if (n == 2 && coef == ctx->one && (!c || (c[0] == ctx->one && c[1] == ctx->one)) &&
-        !is_num(a[0]) && !is_num(a[1])) {
+    if (n <= RUNS_MAX) {
         int done;
-        sd_expr *r = mul2(ctx, a[0], a[1], &done);
+        sd_expr *r = mul_runs(ctx, coef, n, c, a, &done);
         if (done) return r;
     }
     coll_init(&s, ctx, coef);
