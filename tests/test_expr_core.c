@@ -1105,7 +1105,7 @@ TEST(test_short_paths_general)
 TEST(test_ctx_pool)
 {
     sd_ctx *c = sd_ctx_new(NULL, NULL);
-    size_t sizes[] = {1, 8, 24, 25, 40, 100, 384, 520, 521, 4096, 1016, 1017, 65528, 65529, 30, 0}, i, k;
+    size_t sizes[] = {1, 8, 24, 25, 40, 100, 384, 520, 521, 4096, 1024, 1025, 3000, 65536, 65537, 30, 0}, i, k;
     unsigned char *p = sd_ctx_alloc(c, 3), *q;
     CHECK(p != NULL);
     for (k = 0; k < 3; k++) p[k] = (unsigned char)(k + 1);
@@ -1123,14 +1123,14 @@ TEST(test_ctx_pool)
     if (c->pooled) CHECK(q == p); /* 30 and 32 bytes share a list (no pool under ASan) */
     memset(q, 0xab, 32);
     sd_ctx_dealloc(c, q, 32);
-    /* blocks up to 64 KB are listed by powers of two (less 8) */
-    p = sd_ctx_alloc(c, 3000);
+    /* blocks up to 64 KB that fill a power of two are listed by it */
+    p = sd_ctx_alloc(c, 4000);
     CHECK(p != NULL);
-    sd_ctx_dealloc(c, p, 3000);
-    q = sd_ctx_alloc(c, 4088);
+    sd_ctx_dealloc(c, p, 4000);
+    q = sd_ctx_alloc(c, 4096);
     if (c->pooled) CHECK(q == p);
-    memset(q, 0xcd, 4088);
-    sd_ctx_dealloc(c, q, 4088);
+    memset(q, 0xcd, 4096);
+    sd_ctx_dealloc(c, q, 4096);
     {
         /* churn: every list in use and the bound on the kept bytes reached */
         static void *kept[4000];

@@ -285,23 +285,26 @@ void *sd__fail(sd_ctx *ctx, sd_status st, const char *fmt, ...)
  * multiple of 16: the sizes whose malloc chunks (a word of header, 16-byte
  * steps) have no slack, so that a pooled block takes no more memory than
  * malloc gave the request. */
-static size_t pool_size(int c)
+static inline size_t pool_size(int c)
 {
     if (c < SD__POOL_CLASSES) return (size_t)c * SD__POOL_STEP + 24;
-    return ((size_t)1024 << (c - SD__POOL_CLASSES)) - 8;
+    return (size_t)1024 << (c - SD__POOL_CLASSES);
 }
 
-/* Past the small classes, powers of two (less 8) up to 64 KB: the
- * lowering's growing arrays and the normal forms' chunks (poly.c) are
- * allocated and freed by the thousand too, and malloc's bins for them
- * cost a twentieth of a small chain's derivation. */
-static int pool_class(const sd_ctx *ctx, size_t size)
+/* Past the small classes, powers of two up to 64 KB for blocks that fill
+ * one (to a sixteenth): the lowering's growing arrays and the normal
+ * forms' chunks (poly.c) are allocated and freed by the thousand too, and
+ * malloc's bins for them cost a twentieth of a small chain's derivation.
+ * Blocks of other sizes go to malloc: rounded up and kept in the lists,
+ * they held 22 MB more at the peak of the 32-joint tree. */
+static inline int pool_class(const sd_ctx *ctx, size_t size)
 {
     int c = SD__POOL_CLASSES;
     if (!ctx->pooled) return -1;
-    if (size <= pool_size(SD__POOL_CLASSES - 1)) return size <= 24 ? 0 : (int)((size - 9) / SD__POOL_STEP);
+    if (size <= (size_t)SD__POOL_STEP * (SD__POOL_CLASSES - 1) + 24)
+        return size <= 24 ? 0 : (int)((size - 9) / SD__POOL_STEP);
     while (c < SD__POOL_CLASSES + SD__POOL_BIG && pool_size(c) < size) c++;
-    return c < SD__POOL_CLASSES + SD__POOL_BIG ? c : -1;
+    return c < SD__POOL_CLASSES + SD__POOL_BIG && size >= pool_size(c) - pool_size(c) / 16 ? c : -1;
 }
 
 static void pool_free(sd_ctx *ctx)

@@ -106,7 +106,7 @@ struct sd_expr {
 #define SD__POOL_STEP 16
 #define SD__POOL_CLASSES 32
 #define SD__POOL_BIG 7
-#define SD__POOL_MAX_BYTES ((size_t)1024 * 1024)
+#define SD__POOL_MAX_BYTES ((size_t)256 * 1024)
 
 struct sd_ctx {
     sd_alloc_fn alloc;
@@ -150,7 +150,7 @@ struct sd_ctx {
 
     /* blocks of the default allocator up to 64 KB freed for reuse (ctx.c,
      * sd_ctx_alloc): pool[c] lists blocks of pool_size(c) bytes (c *
-     * SD__POOL_STEP + 24, then powers of two less 8), linked through their
+     * SD__POOL_STEP + 24, then powers of two), linked through their
      * first word, pool_bytes in all; pooled: the lists are used */
     void *pool[SD__POOL_CLASSES + SD__POOL_BIG];
     size_t pool_bytes;

@@ -410,8 +410,9 @@ static int spare_class(const sd_ctx *ctx, size_t cap)
     return c < SD__MEMO_SPARES && ((size_t)64 << c) == cap ? c : -1;
 }
 
-/* Spare tables are kept up to this many bytes in all. */
-#define SPARE_MAX_BYTES ((size_t)4 << 20)
+/* Spare tables are kept up to this many bytes in all (4 MB held 3 MB more
+ * at the peak of the 32-joint tree, and saved no more on small chains). */
+#define SPARE_MAX_BYTES ((size_t)1 << 20)
 
 /* A table of cap slots, all empty: a spare where there is one (the spares
  * of a size are a list through their first slot's k1).  The lowering and

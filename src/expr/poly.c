@@ -8,33 +8,46 @@
 /* Polynomials                                                               */
 
 struct st_chunk {
-    struct st_chunk *next;
+    struct st_chunk *next, *prev;
     size_t size;
 };
 
 #define CHUNK_HDR ((sizeof(struct st_chunk) + 15) & ~(size_t)15)
-/* 8 less than a power of two, as the context's pool sizes its blocks */
-#define CHUNK_FIRST ((size_t)4096 - 8)
+/* a power of two, as the context's pool sizes its big blocks */
+#define CHUNK_FIRST ((size_t)4096)
 #define CHUNK_MAX ((size_t)256 * 1024)
+/* An array of this many bytes or more is a chunk of its own, freed when
+ * the array grows again or is dropped (its size says which it is): left in
+ * the chunks, the old copies of grown arrays held 74 MB more at the peak of
+ * the 32-joint tree (humanoid32.urdf, 100 MB before); from 2 KB on as
+ * chunks of their own 38 MB more, from 512 bytes on 3 MB, from 256 bytes
+ * on 10 MB (malloc's fragments) and more instructions. */
+#define OWN_MIN ((size_t)512)
 
-/* size bytes (16-aligned) that live until sd__poly_mem_free.  A grown
- * array leaves its old copy behind: doubling keeps that below the size of
- * the arrays in use. */
+static void chunk_link(st *s, struct st_chunk *c)
+{
+    c->prev = NULL;
+    c->next = s->chunks;
+    if (s->chunks) s->chunks->prev = c;
+    s->chunks = c;
+}
+
+/* size bytes (16-aligned) that live until sd__poly_mem_free, or for a big
+ * array until poly_drop. */
 static void *poly_mem(st *s, size_t size)
 {
     struct st_chunk *c;
     size_t csize;
     int own;
     void *p;
+    own = size >= OWN_MIN;
     size = (size + 15) & ~(size_t)15;
-    if (size <= (size_t)(s->mend - s->mcur)) {
+    if (!own && size <= (size_t)(s->mend - s->mcur)) {
         p = s->mcur;
         s->mcur += size;
         return p;
     }
     if (!s->mnext) s->mnext = CHUNK_FIRST;
-    /* a big array gets a chunk of its own, and the current one stays open */
-    own = size > s->mnext / 2;
 #ifdef SD_ASAN
     own = 1; /* every block a chunk of its own */
 #endif
@@ -50,8 +63,7 @@ static void *poly_mem(st *s, size_t size)
         return NULL;
     }
     c->size = csize;
-    c->next = s->chunks;
-    s->chunks = c;
+    chunk_link(s, c);
     p = (char *)c + CHUNK_HDR;
     if (!own) {
         s->mcur = (char *)p + size;
@@ -59,6 +71,19 @@ static void *poly_mem(st *s, size_t size)
         if (s->mnext < CHUNK_MAX) s->mnext *= 2;
     }
     return p;
+}
+
+/* An array of bytes bytes from poly_mem is no longer used: a big one's
+ * chunk is freed. */
+static void poly_drop(st *s, void *arr, size_t bytes)
+{
+    struct st_chunk *c;
+    if (!arr || bytes < OWN_MIN) return;
+    c = (struct st_chunk *)(void *)((char *)arr - CHUNK_HDR);
+    if (c->prev) c->prev->next = c->next;
+    else s->chunks = c->next;
+    if (c->next) c->next->prev = c->prev;
+    sd_ctx_dealloc(s->ctx, c, c->size);
 }
 
 /* p's array *arr of *cap elements of elem bytes, n in use, with room for
@@ -76,6 +101,7 @@ static int poly_regrow(st *s, void **arr, size_t *cap, size_t n, size_t need, si
     q = poly_mem(s, nc * elem);
     if (!q) return 0;
     if (n) memcpy(q, *arr, n * elem);
+    poly_drop(s, *arr, *cap * elem);
     *arr = q;
     *cap = nc;
     return 1;
@@ -141,6 +167,7 @@ static int poly_rehash(st *s, poly *p, size_t ncap)
         while (ni[j]) j = (j + 1) & (ncap - 1);
         ni[j] = (uint32_t)(i + 1);
     }
+    poly_drop(s, p->idx, p->icap * sizeof(uint32_t));
     p->idx = ni;
     p->icap = ncap;
     return 1;
@@ -390,12 +417,11 @@ int sd__add_term(st *s, poly *p, cf c, const fac *f, size_t n)
     return 1;
 }
 
-/* Drops zero terms and the hash index (it stays in s's chunks): the poly
- * becomes read-only. */
+/* Drops zero terms and the hash index: the poly becomes read-only. */
 void sd__poly_finish(st *s, poly *p)
 {
     size_t i, k = 0, nf = 0;
-    (void)s;
+    poly_drop(s, p->idx, p->icap * sizeof(uint32_t));
     if (p->nlive == p->nt) {
         /* no zero term: the terms' factors are in place already (each term
          * is appended behind the ones before it) */
