@@ -554,7 +554,10 @@ static sd_expr *mul_runs(sd_ctx *ctx, sd_expr *coef, size_t n, sd_expr *const *c
     if (total > LOCAL_PAIRS) return NULL;
     *done = 1;
     for (i = 0; i < n && coef; i++) {
-        if (is_num(a[i])) coef = sd__num_mul(ctx, coef, sd__num_pow(ctx, a[i], c ? c[i] : ctx->one));
+        sd_expr *e = c ? c[i] : ctx->one;
+        /* an exact number to the power 1 is itself (rat_pow_int) */
+        if (is_num(a[i]))
+            coef = sd__num_mul(ctx, coef, a[i]->kind == SD_NUM && is_exact(e, 1) ? a[i] : sd__num_pow(ctx, a[i], e));
         else if (a[i]->kind == SD_MUL) coef = sd__num_mul(ctx, coef, a[i]->u.v.coef);
     }
     if (!coef || ctx->status != SD_OK) return NULL;

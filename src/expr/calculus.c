@@ -616,19 +616,14 @@ int sd_expr_has(sd_ctx *ctx, const sd_expr *e, const sd_expr *sym)
 
 typedef struct size_st {
     sd_ctx *ctx;
-    sd_memo seen;
-    size_t count;
+    sd_memo seen; /* the nodes counted: seen.count is the size */
     int failed;
 } size_st;
 
+/* One probe: a node put again stays one key. */
 static void size_mark(size_st *s, const sd_expr *e)
 {
-    if (s->failed || sd__memo_get(&s->seen, e, NULL)) return;
-    if (sd__memo_put(s->ctx, &s->seen, e, NULL, (void *)1) != 0) {
-        s->failed = 1;
-        return;
-    }
-    s->count++;
+    if (!s->failed && sd__memo_put(s->ctx, &s->seen, e, NULL, (void *)1) != 0) s->failed = 1;
 }
 
 static int size_known(void *ud, const sd_expr *e)
@@ -660,7 +655,6 @@ size_t sd_expr_dag_size_n(sd_ctx *ctx, size_t n, sd_expr *const *roots)
     size_t i, r = 0;
     if (!ctx || (n && !roots)) return 0;
     s.ctx = ctx;
-    s.count = 0;
     s.failed = 0;
     sd__memo_init(&s.seen);
     ops.ud = &s;
@@ -670,7 +664,7 @@ size_t sd_expr_dag_size_n(sd_ctx *ctx, size_t n, sd_expr *const *roots)
         if (!roots[i]) continue;
         if (walk(ctx, roots[i], &ops) != 0 || s.failed) goto out;
     }
-    r = s.count;
+    r = s.seen.count;
 out:
     sd__memo_free(ctx, &s.seen);
     return r;

@@ -262,7 +262,17 @@ int sd__poly_insert(st *s, poly *p, cf c, const fac *f, size_t n)
 
 static int exp_add(st *s, int32_t an, int32_t ad, int32_t bn, int32_t bd, int32_t *rn, int32_t *rd)
 {
-    int64_t n = (int64_t)an * bd + (int64_t)bn * ad, d = (int64_t)ad * bd, g = sd__gcd64(n, d);
+    int64_t n, d, g;
+    if (ad == 1 && bd == 1) {
+        /* integer exponents (most): the gcd below is 1 */
+        n = (int64_t)an + bn;
+        d = 1;
+        g = 1;
+    } else {
+        n = (int64_t)an * bd + (int64_t)bn * ad;
+        d = (int64_t)ad * bd;
+        g = sd__gcd64(n, d);
+    }
     if (g > 1) {
         n /= g;
         d /= g;
@@ -310,19 +320,30 @@ static int64_t floordiv(int64_t a, int64_t b)
     return q;
 }
 
+/* 1 if a number atom of f has an exponent outside [0, 1): insert_folded. */
+static inline int fac_numfold(const st *s, const fac *f)
+{
+    return s->atoms[f->atom].kind == A_NUM && (f->en >= f->ed || f->en < 0);
+}
+
+static int insert_folded(st *s, poly *p, cf c, const fac *f, size_t n);
+
 /* Folds integer parts of the exponents of number atoms into c, then inserts. */
 static int insert_numfold(st *s, poly *p, cf c, const fac *f, size_t n)
 {
+    size_t i;
+    for (i = 0; i < n; i++)
+        if (fac_numfold(s, &f[i])) return insert_folded(s, p, c, f, n);
+    return poly_insert_h(s, p, c, f, n, sd__mono_hash(f, n));
+}
+
+static int insert_folded(st *s, poly *p, cf c, const fac *f, size_t n)
+{
     size_t i, k = 0;
-    int need = 0;
-    for (i = 0; i < n; i++) {
-        if (s->atoms[f[i].atom].kind == A_NUM && (f[i].en >= f[i].ed || f[i].en < 0)) need = 1;
-    }
-    if (!need) return poly_insert_h(s, p, c, f, n, sd__mono_hash(f, n));
     GROW(s, s->tmp3, s->ctmp3, n + 1);
     for (i = 0; i < n; i++) {
         fac g = f[i];
-        if (s->atoms[g.atom].kind == A_NUM && (g.en >= g.ed || g.en < 0)) {
+        if (fac_numfold(s, &g)) {
             int64_t q = floordiv(g.en, g.ed);
             sd_expr *b = s->atoms[g.atom].node;
             cf bc = cf_make(b->u.q.num, b->u.q.den);
@@ -357,12 +378,16 @@ int sd__add_term(st *s, poly *p, cf c, const fac *f, size_t n)
     enum { MAXR = 64 };
     uint32_t rs[MAXR];
     int64_t rm[MAXR], rj[MAXR];
+    int fold = 0;
     if (cf_is_zero(c)) return 1;
-    if (s->mode == MODE_NORMAL) {
-        for (i = 0; i < n && nr < MAXR; i++)
-            if (s->atoms[f[i].atom].kind == A_SIN && f[i].ed == 1 && f[i].en >= 2) rs[nr++] = (uint32_t)i;
+    /* one scan for both rewritings (insert_numfold's own, done here) */
+    for (i = 0; i < n; i++) {
+        if (s->mode == MODE_NORMAL && nr < MAXR && s->atoms[f[i].atom].kind == A_SIN && f[i].ed == 1 &&
+            f[i].en >= 2)
+            rs[nr++] = (uint32_t)i;
+        fold |= fac_numfold(s, &f[i]);
     }
-    if (nr == 0) return insert_numfold(s, p, c, f, n);
+    if (nr == 0) return fold ? insert_folded(s, p, c, f, n) : poly_insert_h(s, p, c, f, n, sd__mono_hash(f, n));
     /* Odometer over j_i = 0..m_i: term sin^r * cos^(2 j_i) * C(m_i, j_i) (-1)^j_i. */
     for (i = 0; i < nr; i++) {
         rm[i] = f[rs[i]].en / 2;
