@@ -439,8 +439,9 @@ static struct sd_memo_slot *slots_get(sd_ctx *ctx, size_t cap)
 
 static void slots_put(sd_ctx *ctx, struct sd_memo_slot *s, size_t cap)
 {
-    int c = spare_class(ctx, cap);
-    if (!s) return;
+    int c;
+    if (!s) return; /* an empty map: ctx may be NULL (sd__memo_free) */
+    c = spare_class(ctx, cap);
     if (c >= 0 && ctx->memo_spare_bytes + cap * sizeof *s <= SPARE_MAX_BYTES) {
         s->k1 = ctx->memo_spare[c];
         ctx->memo_spare[c] = s;
