@@ -61,6 +61,15 @@ static int is_exact(const sd_expr *e, int64_t v)
     return e->kind == SD_NUM && e->u.q.num == v && e->u.q.den == 1;
 }
 
+/* sd_expr_cmp's sign, without its call where the kinds decide (as they do
+ * for most of the pairs a sort compares) */
+static inline int term_cmp(const sd_expr *a, const sd_expr *b)
+{
+    if (a == b) return 0;
+    if (a->kind != b->kind) return (int)a->kind - (int)b->kind;
+    return sd_expr_cmp(a, b);
+}
+
 static void coll_init(coll_t *s, sd_ctx *ctx, sd_expr *coef)
 {
     s->ctx = ctx;
@@ -126,7 +135,7 @@ static size_t coll_bound(const pair_t *p, size_t lo, size_t hi, const sd_expr *x
 {
     while (lo < hi) {
         size_t mid = lo + (hi - lo) / 2;
-        int c = sd_expr_cmp(p[mid].a, x);
+        int c = term_cmp(p[mid].a, x);
         if (upper ? c <= 0 : c < 0) lo = mid + 1;
         else hi = mid;
     }
@@ -142,7 +151,7 @@ static size_t coll_bound(const pair_t *p, size_t lo, size_t hi, const sd_expr *x
 static void coll_merge_runs(pair_t *p, pair_t *tmp, size_t lo, size_t mid, size_t hi)
 {
     size_t i, j, k, a, b;
-    if (sd_expr_cmp(p[mid - 1].a, p[mid].a) <= 0) return;
+    if (term_cmp(p[mid - 1].a, p[mid].a) <= 0) return;
     a = coll_bound(p, lo, mid, p[mid].a, 1);
     b = coll_bound(p, mid, hi, p[mid - 1].a, 0);
     memcpy(tmp, p + a, (mid - a) * sizeof *p);
@@ -150,7 +159,7 @@ static void coll_merge_runs(pair_t *p, pair_t *tmp, size_t lo, size_t mid, size_
     j = mid;
     k = a;
     while (i < mid - a && j < b) {
-        if (sd_expr_cmp(p[j].a, tmp[i].a) < 0) p[k++] = p[j++];
+        if (term_cmp(p[j].a, tmp[i].a) < 0) p[k++] = p[j++];
         else p[k++] = tmp[i++];
     }
     while (i < mid - a) p[k++] = tmp[i++];
@@ -173,7 +182,7 @@ static int coll_sort(coll_t *s)
         /* few pairs (most products): insertion beats finding runs */
         for (i = 1; i < n; i++) {
             pair_t x = s->p[i];
-            for (w = i; w > 0 && sd_expr_cmp(s->p[w - 1].a, x.a) > 0; w--) s->p[w] = s->p[w - 1];
+            for (w = i; w > 0 && term_cmp(s->p[w - 1].a, x.a) > 0; w--) s->p[w] = s->p[w - 1];
             s->p[w] = x;
         }
         s->nblk = 0;
@@ -196,7 +205,7 @@ static int coll_sort(coll_t *s)
             i = s->blk[b][1] - 1; /* inside the block: in order */
             continue;
         }
-        if (sd_expr_cmp(s->p[i - 1].a, s->p[i].a) > 0) runs[nruns++] = i;
+        if (term_cmp(s->p[i - 1].a, s->p[i].a) > 0) runs[nruns++] = i;
     }
     runs[nruns] = n;
     while (nruns > 1) {
@@ -309,11 +318,23 @@ sd_expr *sd__add_pairs(sd_ctx *ctx, sd_expr *coef, size_t n, sd_expr *const *c,
                        sd_expr *const *a)
 {
     coll_t s;
-    size_t i, need = 0;
+    size_t i, need = 0, nums = 0;
     if (!ctx || ctx->status != SD_OK || !coef) return NULL;
     for (i = 0; i < n; i++) {
         if (!a[i] || (c && !c[i])) return NULL;
         need += a[i]->kind == SD_ADD ? a[i]->n : 1;
+        nums += is_num(a[i]);
+    }
+    if (nums == n) {
+        /* numbers only (a third of the sums a derivation makes: dot
+         * products of numeric vectors): sum_add's folds, in its order,
+         * without the collector */
+        for (i = 0; i < n && coef; i++) {
+            sd_expr *k = c ? c[i] : ctx->one;
+            if (!sd__num_is_zero(k)) coef = sd__num_add(ctx, coef, sd__num_mul(ctx, k, a[i]));
+        }
+        if (!coef || ctx->status != SD_OK) return NULL;
+        return sd__num_is_zero(coef) ? ctx->zero : coef;
     }
     coll_init(&s, ctx, coef);
     if (coll_reserve(&s, need) != 0) goto fail;
@@ -418,10 +439,12 @@ static int prod_add(coll_t *s, sd_expr *e, sd_expr *f)
     }
 }
 
+static sd_expr *prod_node(coll_t *s);
+
 static sd_expr *prod_finish(coll_t *s)
 {
     sd_ctx *ctx = s->ctx;
-    sd_expr *r = NULL, *coef;
+    sd_expr *r = NULL;
     int again = 1;
     size_t i, m;
     while (again) {
@@ -460,7 +483,18 @@ static sd_expr *prod_finish(coll_t *s)
         }
         s->n = m;
     }
-    coef = s->coef;
+    r = prod_node(s);
+done:
+    coll_free(s);
+    return r;
+}
+
+/* The product of s's pairs, sorted and merged, with no numeric base left to
+ * fold, and its coefficient. */
+static sd_expr *prod_node(coll_t *s)
+{
+    sd_ctx *ctx = s->ctx;
+    sd_expr *r, *coef = s->coef;
     if (sd__num_is_zero(coef)) {
         r = coef->kind == SD_REAL ? coef : ctx->zero;
     } else if (s->n == 0) {
@@ -473,9 +507,111 @@ static sd_expr *prod_finish(coll_t *s)
     } else {
         r = sd__mk_seq_strided(ctx, SD_MUL, coef, s->n, &s->p[0].a, 2, &s->p[0].c, 2);
     }
-done:
-    coll_free(s);
     return r;
+}
+
+/* Products of at most this many factors are merged as runs (mul_runs). */
+#define RUNS_MAX 4
+
+/* coef * prod a[i]^c[i] for n <= RUNS_MAX factors whose pairs fit the
+ * collector's own array, each a number to an integer power, a MUL to the
+ * power 1 or another non-number to a nonzero power, and no numeric base
+ * among the pairs: prod_add's coefficients in its order, and its pairs
+ * merged as the sorted runs they are (a MUL's pairs, or the one pair of
+ * another factor), the exponents of equal bases added in the order
+ * coll_merge adds them and zeros dropped at the end, as coll_sort and
+ * coll_merge would have them; then prod_node.  NULL with *done 0 where the
+ * general builder is needed.  Products of two or three factors are most
+ * of those the derivation makes (derivatives of products too), and the
+ * collector's general sort and folds were two thirds of their cost. */
+static sd_expr *mul_runs(sd_ctx *ctx, sd_expr *coef, size_t n, sd_expr *const *c,
+                         sd_expr *const *a, int *done)
+{
+    pair_t buf[2][LOCAL_PAIRS];
+    coll_t s;
+    /* the pairs so far: acc_a[j * st], acc_c[j * st], j < na */
+    sd_expr *const *acc_a = NULL, *const *acc_c = NULL;
+    size_t i, j, k, st = 1, total = 0, na = 0, cur = 0, nruns = 0, run = 0;
+    *done = 0;
+    if (n > RUNS_MAX) return NULL;
+    for (i = 0; i < n; i++) {
+        sd_expr *f = a[i], *e = c ? c[i] : ctx->one;
+        if (is_num(f)) {
+            if (e->kind != SD_NUM || e->u.q.den != 1 || e->u.q.num == 0) return NULL;
+            continue;
+        }
+        if (f->kind == SD_MUL) {
+            if (!is_exact(e, 1)) return NULL;
+            for (j = 0; j < f->n; j++)
+                if (f->u.v.a[j]->kind == SD_NUM) return NULL;
+            total += f->n;
+        } else {
+            if (sd__num_is_zero(e)) return NULL;
+            total++;
+        }
+        nruns++;
+    }
+    if (total > LOCAL_PAIRS) return NULL;
+    *done = 1;
+    for (i = 0; i < n && coef; i++) {
+        sd_expr *e = c ? c[i] : ctx->one;
+        /* an exact number to the power 1 is itself (rat_pow_int) */
+        if (is_num(a[i]))
+            coef = sd__num_mul(ctx, coef, a[i]->kind == SD_NUM && is_exact(e, 1) ? a[i] : sd__num_pow(ctx, a[i], e));
+        else if (a[i]->kind == SD_MUL) coef = sd__num_mul(ctx, coef, a[i]->u.v.coef);
+    }
+    if (!coef || ctx->status != SD_OK) return NULL;
+    coll_init(&s, ctx, coef);
+    for (i = 0; i < n; i++) {
+        sd_expr *const *ra, *const *rc;
+        size_t rn, m = 0;
+        int last;
+        pair_t *out;
+        if (is_num(a[i])) continue;
+        if (a[i]->kind == SD_MUL) {
+            ra = a[i]->u.v.a;
+            rc = a[i]->u.v.c;
+            rn = a[i]->n;
+        } else {
+            ra = &a[i];
+            rc = c ? &c[i] : &ctx->one;
+            rn = 1;
+        }
+        last = ++run == nruns;
+        if (run == 1 && !last) {
+            /* the first run is the pairs so far, as they are */
+            acc_a = ra;
+            acc_c = rc;
+            na = rn;
+            continue;
+        }
+        /* the last merge goes into the collector, zeros dropped */
+        out = last ? s.p : buf[cur];
+        for (j = 0, k = 0; j < na || k < rn;) {
+            int r = j == na ? 1 : k == rn ? -1 : term_cmp(acc_a[j * st], ra[k]);
+            if (r < 0) {
+                out[m].c = acc_c[j * st];
+                out[m].a = acc_a[j++ * st];
+            } else if (r > 0) {
+                out[m].c = rc[k];
+                out[m].a = ra[k++];
+            } else {
+                out[m].c = sd__num_add(ctx, acc_c[j * st], rc[k]);
+                if (!out[m].c) return NULL;
+                out[m].a = ra[k];
+                j++;
+                k++;
+            }
+            if (!last || !sd__num_is_zero(out[m].c)) m++;
+        }
+        acc_a = &out[0].a;
+        acc_c = &out[0].c;
+        st = 2;
+        na = m;
+        cur = 1 - cur;
+    }
+    s.n = na;
+    return prod_node(&s);
 }
 
 sd_expr *sd__mul_pairs(sd_ctx *ctx, sd_expr *coef, size_t n, sd_expr *const *c,
@@ -487,6 +623,11 @@ sd_expr *sd__mul_pairs(sd_ctx *ctx, sd_expr *coef, size_t n, sd_expr *const *c,
     for (i = 0; i < n; i++) {
         if (!a[i] || (c && !c[i])) return NULL;
         need += a[i]->kind == SD_MUL ? a[i]->n : 1;
+    }
+    if (n <= RUNS_MAX) {
+        int done;
+        sd_expr *r = mul_runs(ctx, coef, n, c, a, &done);
+        if (done) return r;
     }
     coll_init(&s, ctx, coef);
     if (coll_reserve(&s, need) != 0) goto fail;

@@ -45,6 +45,17 @@
 #include <stdint.h>
 #include <stddef.h>
 
+/* SD_ASAN: built with AddressSanitizer, which sees overruns of whole
+ * blocks only: the pool of ctx.c and the chunks of poly.c then give every
+ * block its own allocation. */
+#if defined(__SANITIZE_ADDRESS__)
+#define SD_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SD_ASAN 1
+#endif
+#endif
+
 /* Per-node flags: work already done (GiNaC flags.h). */
 enum {
     SD_F_HAS_DONE = 1u << 0,  /* `symmask` below is valid */
@@ -64,7 +75,9 @@ struct sd_expr {
     union {
         struct { int64_t num, den; } q;   /* NUM */
         double r;                          /* REAL */
-        struct { const char *name; struct sd_expr *dt; } s; /* SYM, CONST; dt = declared time derivative */
+        /* SYM, CONST; dt = declared time derivative; key: the name's first 8
+         * bytes big-endian, zero-padded, which orders as strcmp does them */
+        struct { const char *name; struct sd_expr *dt; uint64_t key; } s;
         struct {
             struct sd_expr *coef;          /* MUL, ADD: a number */
             struct sd_expr **a;            /* FUNC: a[0]; POW: a[0], a[1]; MUL/ADD: exprs */
@@ -85,8 +98,14 @@ struct sd_expr {
 /* Distinct term bounds of normal forms counted apart (normal.c). */
 #define SD__NORMAL_BOUNDS 8
 
+#define SD__SMALL_MIN (-16)
+#define SD__SMALL_INTS 64
+
+#define SD__MEMO_SPARES 12
+
 #define SD__POOL_STEP 16
 #define SD__POOL_CLASSES 32
+#define SD__POOL_BIG 7
 #define SD__POOL_MAX_BYTES ((size_t)256 * 1024)
 
 struct sd_ctx {
@@ -118,6 +137,10 @@ struct sd_ctx {
 
     /* frequently used constants, made at context creation */
     struct sd_expr *zero, *one, *minus_one, *half, *pi;
+    /* the integers SD__SMALL_MIN .. SD__SMALL_MIN + SD__SMALL_INTS - 1 once
+     * made (node.c, sd__mk_num): most numbers the algebra makes are small
+     * integers, and a hash and a bucket walk were most of their cost */
+    struct sd_expr *small_int[SD__SMALL_INTS];
 
     /* added by the core (node.c / calculus.c) */
     char *arena_cur, *arena_end; /* free space of the current arena block */
@@ -125,13 +148,17 @@ struct sd_ctx {
     uint64_t dt_mask;            /* symmask bits of symbols with a declared dt */
     char evalmsg[256];           /* message of the last failed sd_expr_eval */
 
-    /* small blocks of the default allocator freed for reuse (ctx.c,
-     * sd_ctx_alloc): pool[c] lists blocks of c * SD__POOL_STEP + 24
-     * bytes, linked through their first word, pool_bytes in all; pooled:
-     * the lists are used */
-    void *pool[SD__POOL_CLASSES];
+    /* blocks of the default allocator up to 64 KB freed for reuse (ctx.c,
+     * sd_ctx_alloc): pool[c] lists blocks of pool_size(c) bytes (c *
+     * SD__POOL_STEP + 24, then powers of two), linked through their
+     * first word, pool_bytes in all; pooled: the lists are used */
+    void *pool[SD__POOL_CLASSES + SD__POOL_BIG];
     size_t pool_bytes;
     int pooled;
+    /* the slot tables of freed maps, lists by size 64 << c, memo_spare_bytes
+     * in all (node.c, slots_get), when pooled */
+    struct sd_memo_slot *memo_spare[SD__MEMO_SPARES];
+    size_t memo_spare_bytes;
 };
 
 /* Allocation from the context's node arena (freed with the context). */
@@ -157,8 +184,26 @@ sd_expr *sd__mk_seq(sd_ctx *ctx, sd_kind kind, sd_expr *coef, size_t n, sd_expr 
 
 /* Number arithmetic on NUM/REAL nodes (exact when both exact; overflow
  * promotes to REAL). */
-sd_expr *sd__num_add(sd_ctx *ctx, const sd_expr *a, const sd_expr *b);
-sd_expr *sd__num_mul(sd_ctx *ctx, const sd_expr *a, const sd_expr *b);
+sd_expr *sd__num_add_rest(sd_ctx *ctx, const sd_expr *a, const sd_expr *b);
+sd_expr *sd__num_mul_rest(sd_ctx *ctx, const sd_expr *a, const sd_expr *b);
+/* Inline where one operand is exactly 0 (sums) or 1 (products), as most
+ * are: the builders combine a coefficient per pair they meet. */
+static inline sd_expr *sd__num_add(sd_ctx *ctx, const sd_expr *a, const sd_expr *b)
+{
+    if (a && b && a->kind == SD_NUM && b->kind == SD_NUM) {
+        if (a->u.q.num == 0) return (sd_expr *)b;
+        if (b->u.q.num == 0) return (sd_expr *)a;
+    }
+    return sd__num_add_rest(ctx, a, b);
+}
+static inline sd_expr *sd__num_mul(sd_ctx *ctx, const sd_expr *a, const sd_expr *b)
+{
+    if (a && b && a->kind == SD_NUM && b->kind == SD_NUM) {
+        if (a->u.q.num == 1 && a->u.q.den == 1) return (sd_expr *)b;
+        if (b->u.q.num == 1 && b->u.q.den == 1) return (sd_expr *)a;
+    }
+    return sd__num_mul_rest(ctx, a, b);
+}
 sd_expr *sd__num_div(sd_ctx *ctx, const sd_expr *a, const sd_expr *b);
 sd_expr *sd__num_neg(sd_ctx *ctx, const sd_expr *a);
 /* sd__num_cmp orders by numeric value (exact comparison of rationals; a NUM and
@@ -172,11 +217,24 @@ int sd__num_cmp(const sd_expr *a, const sd_expr *b);
  * in (0, 1), returned as a canonical MUL.  0^-k is SD_EDOMAIN, a negative
  * number to a non-integer power is SD_EDOMAIN. */
 sd_expr *sd__num_pow(sd_ctx *ctx, const sd_expr *a, const sd_expr *k);
-/* 1 if e is NUM/REAL and zero (0 or 0.0); 1 if e is an exact integer. */
-int sd__num_is_zero(const sd_expr *e);
-int sd__is_int(const sd_expr *e);
-/* -1, 0, 1: sign of a number. */
-int sd__num_sign(const sd_expr *e);
+/* 1 if e is NUM/REAL and zero (0 or 0.0); 1 if e is an exact integer.
+ * Inline: the builders ask for every coefficient they meet. */
+static inline int sd__num_is_zero(const sd_expr *e)
+{
+    return (e->kind == SD_NUM && e->u.q.num == 0) || (e->kind == SD_REAL && e->u.r == 0.0);
+}
+static inline int sd__is_int(const sd_expr *e)
+{
+    return e && e->kind == SD_NUM && e->u.q.den == 1;
+}
+/* -1, 0, 1: sign of a number (pi: 1). */
+static inline int sd__num_sign(const sd_expr *e)
+{
+    if (e->kind == SD_NUM) return (e->u.q.num > 0) - (e->u.q.num < 0);
+    if (e->kind == SD_REAL) return (e->u.r > 0) - (e->u.r < 0);
+    if (e->kind == SD_CONST) return 1;
+    return 0;
+}
 double sd__num_to_double(const sd_expr *e);
 
 /* Canonicalising builders from (number, expr) lists, the workhorses of the

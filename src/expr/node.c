@@ -153,17 +153,22 @@ sd_expr *sd__mk_num(sd_ctx *ctx, int64_t num, int64_t den)
 {
     uint32_t h;
     sd_expr *e;
+    /* (uint64_t) folds both bounds of the range into one comparison */
+    size_t small = den == 1 ? (size_t)((uint64_t)num - (uint64_t)SD__SMALL_MIN) : SD__SMALL_INTS;
     if (!ctx || ctx->status != SD_OK) return NULL;
+    if (small < SD__SMALL_INTS && ctx->small_int[small]) return ctx->small_int[small];
     h = fin32(sd__mix64(sd__mix64(SD_NUM + 1, (uint64_t)num), (uint64_t)den));
     if (ctx->nbuckets)
         for (e = ctx->buckets[h & (ctx->nbuckets - 1)]; e; e = e->next)
             if (e->hash == h && e->kind == SD_NUM && e->u.q.num == num && e->u.q.den == den)
-                return e;
+                goto found;
     e = node_new(ctx, h, SD_NUM, 0);
     if (!e) return NULL;
     e->u.q.num = num;
     e->u.q.den = den;
     node_link(ctx, e);
+found:
+    if (small < SD__SMALL_INTS) ctx->small_int[small] = e;
     return e;
 }
 
@@ -199,6 +204,7 @@ static uint64_t str_hash(const char *s, size_t len)
 /* SYM or CONST named name[0..len). */
 static sd_expr *mk_named(sd_ctx *ctx, sd_kind kind, const char *name, size_t len)
 {
+    size_t i;
     uint32_t h;
     sd_expr *e;
     char *copy;
@@ -214,6 +220,9 @@ static sd_expr *mk_named(sd_ctx *ctx, sd_kind kind, const char *name, size_t len
     copy[len] = '\0';
     e->u.s.name = copy;
     e->u.s.dt = NULL;
+    e->u.s.key = 0;
+    for (i = 0; i < 8; i++)
+        e->u.s.key = e->u.s.key << 8 | (i < len ? (unsigned char)name[i] : 0u);
     if (kind == SD_SYM) e->symmask = (uint64_t)1 << (h & 63);
     node_link(ctx, e);
     return e;
@@ -312,7 +321,11 @@ sd_expr *sd__mk_seq_strided(sd_ctx *ctx, sd_kind kind, sd_expr *coef, size_t n,
     h64 = sd__mix64((uint64_t)kind + 1, coef->hash);
     for (i = 0; i < n; i++) {
         if (!a[i * sa] || !c[i * sc]) return NULL;
-        h64 = sd__mix64(h64, ((uint64_t)a[i * sa]->hash << 32) | c[i * sc]->hash);
+        /* a multiply-xorshift per pair (fin32 below finishes the mixing):
+         * half of sd__mix64's instructions, over every pair of every sum
+         * and product made */
+        h64 = (h64 ^ (((uint64_t)a[i * sa]->hash << 32) | c[i * sc]->hash)) * 0x9e3779b97f4a7c15ull;
+        h64 ^= h64 >> 32;
         mask |= a[i * sa]->symmask;
     }
     h = fin32(sd__mix64(h64, n));
@@ -349,6 +362,7 @@ sd_expr *sd__mk_seq(sd_ctx *ctx, sd_kind kind, sd_expr *coef, size_t n, sd_expr 
 
 int sd__nodes_init(sd_ctx *ctx);
 void sd__nodes_free(sd_ctx *ctx);
+void sd__memo_spares_free(sd_ctx *ctx);
 
 int sd__nodes_init(sd_ctx *ctx)
 {
@@ -387,9 +401,72 @@ void sd__memo_init(sd_memo *m)
     m->cap = m->count = 0;
 }
 
+/* The class of a table of cap slots among the spares, or -1. */
+static int spare_class(const sd_ctx *ctx, size_t cap)
+{
+    int c = 0;
+    if (!ctx->pooled || cap < 64) return -1;
+    while (c < SD__MEMO_SPARES && ((size_t)64 << c) < cap) c++;
+    return c < SD__MEMO_SPARES && ((size_t)64 << c) == cap ? c : -1;
+}
+
+/* Spare tables are kept up to this many bytes in all (4 MB held 3 MB more
+ * at the peak of the 32-joint tree, and saved no more on small chains). */
+#define SPARE_MAX_BYTES ((size_t)1 << 20)
+
+/* A table of cap slots, all empty: a spare where there is one (the spares
+ * of a size are a list through their first slot's k1).  The lowering and
+ * the normal forms make maps of the same sizes again and again, and the
+ * malloc and free of their tables were a third of what the maps cost. */
+static struct sd_memo_slot *slots_get(sd_ctx *ctx, size_t cap)
+{
+    int c = spare_class(ctx, cap);
+    struct sd_memo_slot *s;
+    if (c >= 0 && ctx->memo_spare[c]) {
+        s = ctx->memo_spare[c];
+        ctx->memo_spare[c] = (struct sd_memo_slot *)(uintptr_t)s->k1;
+        ctx->memo_spare_bytes -= cap * sizeof *s;
+    } else {
+        s = (struct sd_memo_slot *)ctx->alloc(ctx->ud, NULL, 0, cap * sizeof *s);
+        if (!s) {
+            sd__fail(ctx, SD_ENOMEM, NULL);
+            return NULL;
+        }
+    }
+    memset(s, 0, cap * sizeof *s);
+    return s;
+}
+
+static void slots_put(sd_ctx *ctx, struct sd_memo_slot *s, size_t cap)
+{
+    int c;
+    if (!s) return; /* an empty map: ctx may be NULL (sd__memo_free) */
+    c = spare_class(ctx, cap);
+    if (c >= 0 && ctx->memo_spare_bytes + cap * sizeof *s <= SPARE_MAX_BYTES) {
+        s->k1 = ctx->memo_spare[c];
+        ctx->memo_spare[c] = s;
+        ctx->memo_spare_bytes += cap * sizeof *s;
+        return;
+    }
+    ctx->alloc(ctx->ud, s, cap * sizeof *s, 0);
+}
+
+void sd__memo_spares_free(sd_ctx *ctx)
+{
+    int c;
+    for (c = 0; c < SD__MEMO_SPARES; c++) {
+        while (ctx->memo_spare[c]) {
+            struct sd_memo_slot *s = ctx->memo_spare[c];
+            ctx->memo_spare[c] = (struct sd_memo_slot *)(uintptr_t)s->k1;
+            ctx->alloc(ctx->ud, s, ((size_t)64 << c) * sizeof *s, 0);
+        }
+    }
+    ctx->memo_spare_bytes = 0;
+}
+
 void sd__memo_free(sd_ctx *ctx, sd_memo *m)
 {
-    if (m->slots) ctx->alloc(ctx->ud, m->slots, m->cap * sizeof *m->slots, 0);
+    slots_put(ctx, m->slots, m->cap);
     sd__memo_init(m);
 }
 
@@ -399,50 +476,22 @@ void sd__memo_clear(sd_memo *m)
     m->count = 0;
 }
 
-static void memo_insert(struct sd_memo_slot *slots, size_t cap, const void *k1, const void *k2,
-                        void *v, size_t *count)
+int sd__memo_grow(sd_ctx *ctx, sd_memo *m)
 {
-    size_t mask = cap - 1, i;
-    for (i = sd__memo_hash(k1, k2) & mask;; i = (i + 1) & mask) {
-        struct sd_memo_slot *s = &slots[i];
-        if (!s->k1) {
-            s->k1 = k1;
-            s->k2 = k2;
-            s->v = v;
-            (*count)++;
-            return;
-        }
-        if (s->k1 == k1 && s->k2 == k2) {
-            s->v = v;
-            return;
-        }
+    size_t ncap = m->cap ? m->cap * 2 : 64, i, cnt = 0;
+    struct sd_memo_slot *ns;
+    if (ncap > (size_t)-1 / sizeof *ns) {
+        sd__fail(ctx, SD_ENOMEM, NULL);
+        return -1;
     }
-}
-
-int sd__memo_put(sd_ctx *ctx, sd_memo *m, const void *k1, const void *k2, void *v)
-{
-    if ((m->count + 1) * 2 > m->cap) {
-        size_t ncap = m->cap ? m->cap * 2 : 64, i, cnt = 0;
-        struct sd_memo_slot *ns;
-        if (ncap > (size_t)-1 / sizeof *ns) {
-            sd__fail(ctx, SD_ENOMEM, NULL);
-            return -1;
-        }
-        ns = (struct sd_memo_slot *)ctx->alloc(ctx->ud, NULL, 0, ncap * sizeof *ns);
-        if (!ns) {
-            sd__fail(ctx, SD_ENOMEM, NULL);
-            return -1;
-        }
-        memset(ns, 0, ncap * sizeof *ns);
-        for (i = 0; i < m->cap; i++)
-            if (m->slots[i].k1)
-                memo_insert(ns, ncap, m->slots[i].k1, m->slots[i].k2, m->slots[i].v, &cnt);
-        if (m->slots) ctx->alloc(ctx->ud, m->slots, m->cap * sizeof *ns, 0);
-        m->slots = ns;
-        m->cap = ncap;
-        m->count = cnt;
-    }
-    memo_insert(m->slots, m->cap, k1, k2, v, &m->count);
+    ns = slots_get(ctx, ncap);
+    if (!ns) return -1;
+    for (i = 0; i < m->cap; i++)
+        if (m->slots[i].k1) sd__memo_set(ns, ncap, m->slots[i].k1, m->slots[i].k2, m->slots[i].v, &cnt);
+    slots_put(ctx, m->slots, m->cap);
+    m->slots = ns;
+    m->cap = ncap;
+    m->count = cnt;
     return 0;
 }
 
@@ -498,6 +547,8 @@ static int cmp_from(const sd_expr *a, const sd_expr *b, int depth)
             return cmp_number(a, b);
         case SD_CONST:
         case SD_SYM:
+            /* the keys decide unless both names start with the same 8 bytes */
+            if (a->u.s.key != b->u.s.key) return a->u.s.key < b->u.s.key ? -1 : 1;
             r = strcmp(a->u.s.name, b->u.s.name);
             return (r > 0) - (r < 0);
         case SD_FUNC:

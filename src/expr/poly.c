@@ -7,28 +7,140 @@
 /* ------------------------------------------------------------------------ */
 /* Polynomials                                                               */
 
-void sd__poly_free(st *s, poly *p)
+struct st_chunk {
+    struct st_chunk *next, *prev;
+    size_t size;
+};
+
+#define CHUNK_HDR ((sizeof(struct st_chunk) + 15) & ~(size_t)15)
+/* a power of two, as the context's pool sizes its big blocks */
+#define CHUNK_FIRST ((size_t)4096)
+#define CHUNK_MAX ((size_t)256 * 1024)
+/* An array of this many bytes or more is a chunk of its own, freed when
+ * the array grows again or is dropped (its size says which it is): left in
+ * the chunks, the old copies of grown arrays held 74 MB more at the peak of
+ * the 32-joint tree (humanoid32.urdf, 100 MB before); from 2 KB on as
+ * chunks of their own 38 MB more, from 512 bytes on 3 MB, from 256 bytes
+ * on 10 MB (malloc's fragments) and more instructions. */
+#define OWN_MIN ((size_t)512)
+
+static void chunk_link(st *s, struct st_chunk *c)
 {
-    if (!p) return;
-    sd_ctx_dealloc(s->ctx, p->t, p->ct * sizeof(term));
-    sd_ctx_dealloc(s->ctx, p->f, p->cfac * sizeof(fac));
-    sd_ctx_dealloc(s->ctx, p->idx, p->icap * sizeof(uint32_t));
-    sd_ctx_dealloc(s->ctx, p, sizeof(poly));
+    c->prev = NULL;
+    c->next = s->chunks;
+    if (s->chunks) s->chunks->prev = c;
+    s->chunks = c;
 }
+
+/* size bytes (16-aligned) that live until sd__poly_mem_free, or for a big
+ * array until poly_drop. */
+static void *poly_mem(st *s, size_t size)
+{
+    struct st_chunk *c;
+    size_t csize;
+    int own;
+    void *p;
+    own = size >= OWN_MIN;
+    size = (size + 15) & ~(size_t)15;
+    if (!own && size <= (size_t)(s->mend - s->mcur)) {
+        p = s->mcur;
+        s->mcur += size;
+        return p;
+    }
+    if (!s->mnext) s->mnext = CHUNK_FIRST;
+#ifdef SD_ASAN
+    own = 1; /* every block a chunk of its own */
+#endif
+    if (own && size > (size_t)-1 - CHUNK_HDR) {
+        sd__fail(s->ctx, SD_ENOMEM, NULL);
+        s->failed = 1;
+        return NULL;
+    }
+    csize = own ? size + CHUNK_HDR : s->mnext;
+    c = sd_ctx_alloc(s->ctx, csize);
+    if (!c) {
+        s->failed = 1;
+        return NULL;
+    }
+    c->size = csize;
+    chunk_link(s, c);
+    p = (char *)c + CHUNK_HDR;
+    if (!own) {
+        s->mcur = (char *)p + size;
+        s->mend = (char *)c + csize;
+        if (s->mnext < CHUNK_MAX) s->mnext *= 2;
+    }
+    return p;
+}
+
+/* An array of bytes bytes from poly_mem is no longer used: a big one's
+ * chunk is freed. */
+static void poly_drop(st *s, void *arr, size_t bytes)
+{
+    struct st_chunk *c;
+    if (!arr || bytes < OWN_MIN) return;
+    c = (struct st_chunk *)(void *)((char *)arr - CHUNK_HDR);
+    if (c->prev) c->prev->next = c->next;
+    else s->chunks = c->next;
+    if (c->next) c->next->prev = c->prev;
+    sd_ctx_dealloc(s->ctx, c, c->size);
+}
+
+/* p's array *arr of *cap elements of elem bytes, n in use, with room for
+ * need: 1, or 0 on failure. */
+static int poly_regrow(st *s, void **arr, size_t *cap, size_t n, size_t need, size_t elem)
+{
+    size_t nc = *cap ? *cap : 4;
+    void *q;
+    while (nc < need) nc *= 2;
+    if (nc > (size_t)-1 / elem) {
+        sd__fail(s->ctx, SD_ENOMEM, NULL);
+        s->failed = 1;
+        return 0;
+    }
+    q = poly_mem(s, nc * elem);
+    if (!q) return 0;
+    if (n) memcpy(q, *arr, n * elem);
+    poly_drop(s, *arr, *cap * elem);
+    *arr = q;
+    *cap = nc;
+    return 1;
+}
+
+/* Inline: every term insertion asks. */
+static inline int poly_grow(st *s, void **arr, size_t *cap, size_t n, size_t need, size_t elem)
+{
+    return need <= *cap || poly_regrow(s, arr, cap, n, need, elem);
+}
+
+void sd__poly_mem_free(st *s)
+{
+    struct st_chunk *c = s->chunks, *next;
+    for (; c; c = next) {
+        next = c->next;
+        sd_ctx_dealloc(s->ctx, c, c->size);
+    }
+    s->chunks = NULL;
+    s->mcur = s->mend = NULL;
+}
+
+#define POLY_HEAD ((sizeof(poly) + 15) & ~(size_t)15)
+#define POLY_T0 2
+#define POLY_F0 4
 
 poly *sd__poly_new(st *s)
 {
     poly *p;
     if (!st_ok(s)) return NULL;
     if (!st_work(s)) return NULL;
-    GROWN(s, s->all, s->call, s->nall + 1);
-    p = sd_ctx_alloc(s->ctx, sizeof(poly));
-    if (!p) {
-        s->failed = 1;
-        return NULL;
-    }
+    /* with room for the one or two terms most polys have, in one piece */
+    p = poly_mem(s, POLY_HEAD + POLY_T0 * sizeof(term) + POLY_F0 * sizeof(fac));
+    if (!p) return NULL;
     memset(p, 0, sizeof(*p));
-    s->all[s->nall++] = p;
+    p->t = (term *)((char *)p + POLY_HEAD);
+    p->ct = POLY_T0;
+    p->f = (fac *)(p->t + POLY_T0);
+    p->cfac = POLY_F0;
     return p;
 }
 
@@ -46,28 +158,52 @@ uint32_t sd__mono_hash(const fac *f, size_t n)
 
 static int poly_rehash(st *s, poly *p, size_t ncap)
 {
-    uint32_t *ni = sd_ctx_alloc(s->ctx, ncap * sizeof(uint32_t));
+    uint32_t *ni = poly_mem(s, ncap * sizeof(uint32_t));
     size_t i;
-    if (!ni) {
-        s->failed = 1;
-        return 0;
-    }
+    if (!ni) return 0;
     memset(ni, 0, ncap * sizeof(uint32_t));
     for (i = 0; i < p->nt; i++) {
         size_t j = p->t[i].h & (ncap - 1);
         while (ni[j]) j = (j + 1) & (ncap - 1);
         ni[j] = (uint32_t)(i + 1);
     }
-    sd_ctx_dealloc(s->ctx, p->idx, p->icap * sizeof(uint32_t));
+    poly_drop(s, p->idx, p->icap * sizeof(uint32_t));
     p->idx = ni;
     p->icap = ncap;
     return 1;
 }
 
 /* Adds c * monomial (already sorted, merged, reduced; h its mono_hash) to p. */
-static int poly_insert_h(st *s, poly *p, cf c, const fac *f, size_t n, uint32_t h)
+/* Up to this many terms a poly is searched term by term, without a hash
+ * index: most polys of a normal form have one or two terms, and an index of
+ * their own cost more than it saved. */
+#define POLY_SCAN_MAX 8
+
+long sd__poly_find(const poly *p, const fac *f, size_t n, uint32_t h, size_t *slot)
 {
     size_t j;
+    const term *t;
+    if (!p->idx) {
+        for (j = 0; j < p->nt; j++) {
+            t = &p->t[j];
+            if (t->h == h && t->len == n && (n == 0 || memcmp(p->f + t->off, f, n * sizeof(fac)) == 0))
+                return (long)j;
+        }
+        return -1;
+    }
+    for (j = h & (p->icap - 1); p->idx[j]; j = (j + 1) & (p->icap - 1)) {
+        t = &p->t[p->idx[j] - 1];
+        if (t->h == h && t->len == n && (n == 0 || memcmp(p->f + t->off, f, n * sizeof(fac)) == 0))
+            return (long)p->idx[j] - 1;
+    }
+    if (slot) *slot = j;
+    return -1;
+}
+
+static int poly_insert_h(st *s, poly *p, cf c, const fac *f, size_t n, uint32_t h)
+{
+    size_t j = 0;
+    long k;
     term *t;
     if (cf_is_zero(c)) return 1;
     if (!st_ok(s)) return 0;
@@ -75,29 +211,30 @@ static int poly_insert_h(st *s, poly *p, cf c, const fac *f, size_t n, uint32_t 
      * bounds the time of a normal form whatever the number of terms its
      * intermediate results keep (cancelling products stay small). */
     if (!st_work(s)) return 0;
-    if (p->icap < 2 * (p->nt + 1) + 8) {
-        if (!poly_rehash(s, p, p->icap ? p->icap * 2 : 16)) return 0;
+    if (p->nt >= POLY_SCAN_MAX && p->icap < 2 * (p->nt + 1) + 8) {
+        size_t ncap = p->icap ? p->icap * 2 : 4 * POLY_SCAN_MAX;
+        while (ncap < 2 * (p->nt + 1) + 8) ncap *= 2;
+        if (!poly_rehash(s, p, ncap)) return 0;
     }
-    j = h & (p->icap - 1);
-    while (p->idx[j]) {
-        t = &p->t[p->idx[j] - 1];
-        if (t->h == h && t->len == n && (n == 0 || memcmp(p->f + t->off, f, n * sizeof(fac)) == 0)) {
-            int wasz = cf_is_zero(t->c);
-            t->c = cf_add(t->c, c);
-            if (cf_is_zero(t->c)) {
-                if (!wasz) p->nlive--;
-            } else if (wasz) {
-                p->nlive++;
-            }
-            goto check;
+    k = sd__poly_find(p, f, n, h, &j);
+    if (k >= 0) {
+        int wasz;
+        t = &p->t[k];
+        wasz = cf_is_zero(t->c);
+        t->c = cf_add(t->c, c);
+        if (cf_is_zero(t->c)) {
+            if (!wasz) p->nlive--;
+        } else if (wasz) {
+            p->nlive++;
         }
-        j = (j + 1) & (p->icap - 1);
+        goto check;
     }
-    GROW(s, p->t, p->ct, p->nt + 1);
+    if (!poly_grow(s, (void **)&p->t, &p->ct, p->nt, p->nt + 1, sizeof(term))) return 0;
     /* At least one slot even for a constant term: a poly with terms then
      * always has f != NULL, so p->f + t->off is never arithmetic on NULL
      * (UB, reported by clang -fsanitize=pointer-overflow). */
-    GROW(s, p->f, p->cfac, p->nf + n ? p->nf + n : 1);
+    if (!poly_grow(s, (void **)&p->f, &p->cfac, p->nf, p->nf + n ? p->nf + n : 1, sizeof(fac)))
+        return 0;
     if (n) memcpy(p->f + p->nf, f, n * sizeof(fac));
     t = &p->t[p->nt];
     t->c = c;
@@ -105,7 +242,8 @@ static int poly_insert_h(st *s, poly *p, cf c, const fac *f, size_t n, uint32_t 
     t->len = (uint32_t)n;
     t->h = h;
     p->nf += n;
-    p->idx[j] = (uint32_t)(++p->nt);
+    p->nt++;
+    if (p->idx) p->idx[j] = (uint32_t)p->nt;
     p->nlive++;
 check:
     if (s->max_terms && p->nlive > s->max_terms) {
@@ -124,7 +262,17 @@ int sd__poly_insert(st *s, poly *p, cf c, const fac *f, size_t n)
 
 static int exp_add(st *s, int32_t an, int32_t ad, int32_t bn, int32_t bd, int32_t *rn, int32_t *rd)
 {
-    int64_t n = (int64_t)an * bd + (int64_t)bn * ad, d = (int64_t)ad * bd, g = sd__gcd64(n, d);
+    int64_t n, d, g;
+    if (ad == 1 && bd == 1) {
+        /* integer exponents (most): the gcd below is 1 */
+        n = (int64_t)an + bn;
+        d = 1;
+        g = 1;
+    } else {
+        n = (int64_t)an * bd + (int64_t)bn * ad;
+        d = (int64_t)ad * bd;
+        g = sd__gcd64(n, d);
+    }
     if (g > 1) {
         n /= g;
         d /= g;
@@ -172,19 +320,30 @@ static int64_t floordiv(int64_t a, int64_t b)
     return q;
 }
 
+/* 1 if a number atom of f has an exponent outside [0, 1): insert_folded. */
+static inline int fac_numfold(const st *s, const fac *f)
+{
+    return s->atoms[f->atom].kind == A_NUM && (f->en >= f->ed || f->en < 0);
+}
+
+static int insert_folded(st *s, poly *p, cf c, const fac *f, size_t n);
+
 /* Folds integer parts of the exponents of number atoms into c, then inserts. */
 static int insert_numfold(st *s, poly *p, cf c, const fac *f, size_t n)
 {
+    size_t i;
+    for (i = 0; i < n; i++)
+        if (fac_numfold(s, &f[i])) return insert_folded(s, p, c, f, n);
+    return poly_insert_h(s, p, c, f, n, sd__mono_hash(f, n));
+}
+
+static int insert_folded(st *s, poly *p, cf c, const fac *f, size_t n)
+{
     size_t i, k = 0;
-    int need = 0;
-    for (i = 0; i < n; i++) {
-        if (s->atoms[f[i].atom].kind == A_NUM && (f[i].en >= f[i].ed || f[i].en < 0)) need = 1;
-    }
-    if (!need) return poly_insert_h(s, p, c, f, n, sd__mono_hash(f, n));
     GROW(s, s->tmp3, s->ctmp3, n + 1);
     for (i = 0; i < n; i++) {
         fac g = f[i];
-        if (s->atoms[g.atom].kind == A_NUM && (g.en >= g.ed || g.en < 0)) {
+        if (fac_numfold(s, &g)) {
             int64_t q = floordiv(g.en, g.ed);
             sd_expr *b = s->atoms[g.atom].node;
             cf bc = cf_make(b->u.q.num, b->u.q.den);
@@ -219,12 +378,16 @@ int sd__add_term(st *s, poly *p, cf c, const fac *f, size_t n)
     enum { MAXR = 64 };
     uint32_t rs[MAXR];
     int64_t rm[MAXR], rj[MAXR];
+    int fold = 0;
     if (cf_is_zero(c)) return 1;
-    if (s->mode == MODE_NORMAL) {
-        for (i = 0; i < n && nr < MAXR; i++)
-            if (s->atoms[f[i].atom].kind == A_SIN && f[i].ed == 1 && f[i].en >= 2) rs[nr++] = (uint32_t)i;
+    /* one scan for both rewritings (insert_numfold's own, done here) */
+    for (i = 0; i < n; i++) {
+        if (s->mode == MODE_NORMAL && nr < MAXR && s->atoms[f[i].atom].kind == A_SIN && f[i].ed == 1 &&
+            f[i].en >= 2)
+            rs[nr++] = (uint32_t)i;
+        fold |= fac_numfold(s, &f[i]);
     }
-    if (nr == 0) return insert_numfold(s, p, c, f, n);
+    if (nr == 0) return fold ? insert_folded(s, p, c, f, n) : poly_insert_h(s, p, c, f, n, sd__mono_hash(f, n));
     /* Odometer over j_i = 0..m_i: term sin^r * cos^(2 j_i) * C(m_i, j_i) (-1)^j_i. */
     for (i = 0; i < nr; i++) {
         rm[i] = f[rs[i]].en / 2;
@@ -283,10 +446,18 @@ int sd__add_term(st *s, poly *p, cf c, const fac *f, size_t n)
 void sd__poly_finish(st *s, poly *p)
 {
     size_t i, k = 0, nf = 0;
+    poly_drop(s, p->idx, p->icap * sizeof(uint32_t));
+    if (p->nlive == p->nt) {
+        /* no zero term: the terms' factors are in place already (each term
+         * is appended behind the ones before it) */
+        p->idx = NULL;
+        p->icap = 0;
+        return;
+    }
     for (i = 0; i < p->nt; i++) {
         term t = p->t[i];
         if (cf_is_zero(t.c)) continue;
-        if (t.len) memmove(p->f + nf, p->f + t.off, t.len * sizeof(fac));
+        if (t.len && t.off != nf) memmove(p->f + nf, p->f + t.off, t.len * sizeof(fac));
         t.off = nf;
         nf += t.len;
         p->t[k++] = t;
@@ -294,7 +465,6 @@ void sd__poly_finish(st *s, poly *p)
     p->nt = k;
     p->nlive = k;
     p->nf = nf;
-    sd_ctx_dealloc(s->ctx, p->idx, p->icap * sizeof(uint32_t));
     p->idx = NULL;
     p->icap = 0;
 }
@@ -404,11 +574,7 @@ int sd__poly_mul_mono(st *s, poly *p, const poly *f)
         return 1;
     }
     if (!st_work(s)) return -1; /* the insertion's */
-    {
-        void *q = st_grow(s, p->f, &p->cfac, len ? (size_t)len : 1, sizeof(fac));
-        if (!q) return -1;
-        p->f = q;
-    }
+    if (!poly_grow(s, (void **)&p->f, &p->cfac, 0, len ? (size_t)len : 1, sizeof(fac))) return -1;
     if (len) memcpy(p->f, s->tmp1, (size_t)len * sizeof(fac));
     p->t[0].c = c;
     p->t[0].off = 0;
@@ -523,6 +689,37 @@ sd_expr *sd__mono_node(st *s, cf c, const fac *f, size_t n)
     return r;
 }
 
+/* Term t of p as a sum takes it: its coefficient node *c and its factors'
+ * product *a without it (a MUL with coefficient k goes into a sum as k times
+ * the MUL without it), without making the product with k first.  Only
+ * where the factors' atoms are symbols, pi, functions or powers, whose
+ * nodes are the atom or MUL(1; atom^e) (no pair that folds into a
+ * coefficient); else *c is 1 and *a sd__mono_node's.  The sums of normal
+ * forms made half their nodes only to take them apart again. */
+static void term_pair(st *s, const poly *p, const term *t, sd_expr **c, sd_expr **a)
+{
+    const fac *f = p->f + t->off;
+    sd_expr *v[16];
+    size_t i;
+    for (i = 0; i < t->len && t->len <= 16; i++) {
+        sd_kind k = (sd_kind)s->atoms[f[i].atom].node->kind;
+        if (k != SD_SYM && k != SD_CONST && k != SD_FUNC && k != SD_POW) break;
+    }
+    if (i < t->len || t->len > 16) {
+        *c = s->ctx->one;
+        *a = sd__mono_node(s, t->c, f, t->len);
+        return;
+    }
+    *c = sd__cf_node(s, t->c);
+    if (t->len == 0) {
+        *a = *c;
+        *c = s->ctx->one;
+        return;
+    }
+    for (i = 0; i < t->len; i++) v[i] = sd__fac_node(s, &f[i]);
+    *a = t->len == 1 ? v[0] : sd_expr_mul_n(s->ctx, t->len, v);
+}
+
 sd_expr *sd__poly_node(st *s, const poly *p)
 {
     sd_expr **v, *r;
@@ -530,11 +727,11 @@ sd_expr *sd__poly_node(st *s, const poly *p)
     if (!p) return NULL;
     if (p->nt == 0) return s->ctx->zero;
     if (p->nt == 1) return sd__mono_node(s, p->t[0].c, p->f + p->t[0].off, p->t[0].len);
-    v = sd_ctx_alloc(s->ctx, p->nt * sizeof(*v));
+    if (p->nt > (size_t)-1 / (2 * sizeof(*v))) return sd__fail(s->ctx, SD_ENOMEM, NULL);
+    v = sd_ctx_alloc(s->ctx, 2 * p->nt * sizeof(*v));
     if (!v) return NULL;
-    for (i = 0; i < p->nt; i++) v[i] = sd__mono_node(s, p->t[i].c, p->f + p->t[i].off, p->t[i].len);
-    r = sd_expr_add_n(s->ctx, p->nt, v);
-    sd_ctx_dealloc(s->ctx, v, p->nt * sizeof(*v));
+    for (i = 0; i < p->nt; i++) term_pair(s, p, &p->t[i], &v[p->nt + i], &v[i]);
+    r = sd__add_pairs(s->ctx, s->ctx->zero, p->nt, v + p->nt, v);
+    sd_ctx_dealloc(s->ctx, v, 2 * p->nt * sizeof(*v));
     return r;
 }
-
