@@ -53,6 +53,8 @@ void sd__ir_init(ir *r, sd_ctx *ctx, const sd_memo *syms, int fl, int libm_trig,
     r->fl = fl;
     r->libm_trig = libm_trig;
     r->allowed = allowed;
+    r->one = sd_expr_int(ctx, 1);
+    r->mone = sd_expr_int(ctx, -1);
 }
 
 void sd__ir_free(ir *r)
@@ -102,20 +104,31 @@ static inline int irn_eq(const irn *x, const irn *y)
            x->vi == y->vi && x->num == y->num;
 }
 
-int sd__ir_intern(ir *r, const irn *k)
+/* Room for want nodes in r->nd and its hash table, by doubling (the
+ * sizes do not change what the table finds).  Out of line: most interns
+ * find both with room, and a call here inline would only cost the fast path
+ * its registers.  -1 (r failed) on out of memory. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+int sd__ir_reserve(ir *r, size_t want)
 {
     size_t i;
     if (r->failed) return -1;
-    if (r->n + 1 > r->cap) {
+    if (want > r->cap) {
         size_t ncap = r->cap ? r->cap * 2 : 64;
-        irn *nd = sd_ctx_realloc(r->ctx, r->nd, r->cap * sizeof *nd, ncap * sizeof *nd);
+        irn *nd;
+        while (ncap < want) ncap *= 2;
+        nd = sd_ctx_realloc(r->ctx, r->nd, r->cap * sizeof *nd, ncap * sizeof *nd);
         if (!nd) return sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
         r->nd = nd;
         r->cap = ncap;
     }
-    if ((r->n + 1) * 2 > r->hcap) {
+    if (want * 2 > r->hcap) {
         size_t ncap = r->hcap ? r->hcap * 2 : 128, j;
-        int *ht = sd_ctx_alloc(r->ctx, ncap * sizeof *ht);
+        int *ht;
+        while (ncap < want * 2) ncap *= 2;
+        ht = sd_ctx_alloc(r->ctx, ncap * sizeof *ht);
         if (!ht) return sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
         memset(ht, 0, ncap * sizeof *ht);
         for (j = 0; j < r->n; j++) {
@@ -127,23 +140,20 @@ int sd__ir_intern(ir *r, const irn *k)
         r->ht = ht;
         r->hcap = ncap;
     }
+    return 0;
+}
+
+int sd__ir_intern(ir *r, const irn *k)
+{
+    size_t i;
+    if (r->failed) return -1;
+    if ((r->n + 1 > r->cap || (r->n + 1) * 2 > r->hcap) && sd__ir_reserve(r, r->n + 1)) return -1;
     for (i = irn_hash(k) & (r->hcap - 1); r->ht[i]; i = (i + 1) & (r->hcap - 1)) {
         if (irn_eq(&r->nd[r->ht[i] - 1], k)) return r->ht[i] - 1;
     }
     r->nd[r->n] = *k;
     r->ht[i] = (int)r->n + 1;
     return (int)r->n++;
-}
-
-irn sd__irn_make(int op, int a, int b)
-{
-    irn k;
-    memset(&k, 0, sizeof k);
-    k.op = op;
-    k.a = a;
-    k.b = b;
-    k.vc = k.vi = -1;
-    return k;
 }
 
 int sd__ir_num(ir *r, sd_expr *num)
@@ -202,12 +212,8 @@ int sd__ir_neg(ir *r, int a)
     return sd__ir_intern(r, &k);
 }
 
-int sd__ir_bin(ir *r, int op, int a, int b)
+int sd__ir_bin_rules(ir *r, int op, int a, int b)
 {
-    irn k;
-    if (a < 0 || b < 0) return -1;
-    /* most operands are no literal: then only a - a is a rule below */
-    if (r->nd[a].op != OP_NUM && r->nd[b].op != OP_NUM && (op != OP_SUB || a != b)) goto build;
     if (sd__ir_lit(r, a) && sd__ir_lit(r, b) && !(op == OP_DIV && sd_expr_is_zero(sd__ir_lit(r, b)))) {
         int f = fold(r, op, a, b);
         if (f != -2) return f;
@@ -236,15 +242,7 @@ int sd__ir_bin(ir *r, int op, int a, int b)
         break;
     default: break;
     }
-build:
-    /* commutative operations in a fixed operand order, so a*b and b*a share */
-    if ((op == OP_ADD || op == OP_MUL) && a > b) {
-        int t = a;
-        a = b;
-        b = t;
-    }
-    k = sd__irn_make(op, a, b);
-    return sd__ir_intern(r, &k);
+    return sd__ir_bin_build(r, op, a, b);
 }
 
 int sd__ir_call(ir *r, int fn, int a)

@@ -28,6 +28,7 @@
 #define LIN_MAX_PIECES 64       /* subset reuses per sum */
 #define LIN_POOL_MAX ((size_t)1 << 20)
 #define LIN_PREFIX_MAX 128      /* prefixes recorded per sum */
+#define LIN_SMALL_BYTES 2048    /* sd__lin_emit's tables on the stack: sums of up to 24 terms */
 
 /* A coefficient as a double for the filter of lin_subset, or NAN where the
  * double could be far from the exact value's (tiny or huge magnitudes,
@@ -105,8 +106,14 @@ static void lin_record(ir *r, const int *T, sd_expr *const *C, const double *D, 
     r->lrn++;
 }
 
-/* (sd_expr_is_rational tests the kind itself) */
-static int num_is(sd_expr *e, int64_t v) { return sd_expr_is_rational(e, v, 1); }
+/* e is the number v (1 or -1): a pointer test, numbers being hash-consed
+ * (sd_expr_is_rational, which tests the kind itself, where the context
+ * could not build them) */
+static inline int num_is(const ir *r, sd_expr *e, int64_t v)
+{
+    sd_expr *u = v == 1 ? r->one : r->mone;
+    return u ? e == u : sd_expr_is_rational(e, v, 1);
+}
 
 static int is_real(sd_expr *e) { return sd_expr_kind(e) == SD_REAL; }
 
@@ -120,8 +127,8 @@ static int real_close(double a, double b) { return fabs(a - b) <= 4 * DBL_EPSILO
 static sd_expr *coef_ratio(ir *r, sd_expr *cp, sd_expr *cs)
 {
     if (cp == cs) return sd_expr_int(r->ctx, 1);
-    if (num_is(cs, 1)) return cp;
-    if (num_is(cs, -1)) return sd_expr_neg(r->ctx, cp);
+    if (num_is(r, cs, 1)) return cp;
+    if (num_is(r, cs, -1)) return sd_expr_neg(r->ctx, cp);
     if (sd_expr_kind(cp) == SD_NUM && sd_expr_kind(cs) == SD_NUM) return sd_expr_div(r->ctx, cp, cs);
     if (sd_expr_neg(r->ctx, cs) == cp) return sd_expr_int(r->ctx, -1);
     if (is_real(cp) || is_real(cs)) {
@@ -201,7 +208,7 @@ static sd_expr *lin_subset(ir *r, int rec, const int *T, sd_expr *const *C, cons
         if (!k) {
             k = coef_ratio(r, C[i], SC[j]);
             if (!k) return NULL;
-            unit = num_is(k, 1);
+            unit = num_is(r, k, 1);
             rat = !unit && rat_of(k, &kp, &kq);
         } else if (unit) {
             if (C[i] != SC[j]) return NULL;
@@ -252,7 +259,7 @@ static int lin_find(ir *r, const int *T, sd_expr *const *C, const double *Cd, in
             /* its first term is T[i]: the pairs before cannot be in it */
             k = lin_subset(r, E->rec, T + i, C + i, Cd + i, own + i, n - i, 0, 0);
             if (!k) continue;
-            score = 2 * len - (num_is(k, 1) || num_is(k, -1) ? 0 : 1);
+            score = 2 * len - (num_is(r, k, 1) || num_is(r, k, -1) ? 0 : 1);
             if (score > bestscore) {
                 best = E->rec;
                 bestscore = score;
@@ -271,8 +278,8 @@ static int lin_find(ir *r, const int *T, sd_expr *const *C, const double *Cd, in
 static sv sv_scaled(ir *r, sv x, sd_expr *k)
 {
     if (x.v < 0 || !k) return sd__sv_make(-1, 0);
-    if (num_is(k, 1)) return x;
-    if (num_is(k, -1)) return sd__sv_make(x.v, !x.neg);
+    if (num_is(r, k, 1)) return x;
+    if (num_is(r, k, -1)) return sd__sv_make(x.v, !x.neg);
     return sd__sv_mul(r, x, sd__sv_number(r, k));
 }
 
@@ -318,7 +325,7 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
     double *Cd, *dd;
     lpiece *pc;
     sv acc = sd__sv_make(-1, 0);
-    void *mem;
+    void *mem, *small[LIN_SMALL_BYTES / sizeof(void *)];
     int p, m, nchain = 0;
     if (r->failed) return acc;
     if (n == 0) return sd__sv_make(sd__ir_int(r, 0), 0);
@@ -337,7 +344,7 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
         rec = lin_find(r, T, C, d2, own2, 2, 2, &k, &at);
         if (rec >= 0) return sv_scaled(r, sd__sv_make(r->lr[rec].v, r->lr[rec].neg), k);
         a0 = num_abs(r, C[0]);
-        if (num_is(a0, 1) || num_abs(r, C[1]) != a0) {
+        if (num_is(r, a0, 1) || num_abs(r, C[1]) != a0) {
             acc = sv_scaled(r, sd__sv_make(T[0], 0), C[0]);
             acc = sd__sv_add(r, acc, sv_scaled(r, sd__sv_make(T[1], 0), C[1]));
             lin_record(r, T, C, d2, 2, acc);
@@ -345,7 +352,9 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
         }
     }
     sz = n * (7 * sizeof(int) + 2 * sizeof(sd_expr *) + 2 * sizeof(double) + sizeof(lpiece)) + (n + 1) * sizeof(int) + 16;
-    mem = sd_ctx_alloc(r->ctx, sz);
+    /* a short sum's tables on the stack: no allocation per sum (pointers
+     * and doubles: alignment enough for every table) */
+    mem = sz <= sizeof small ? (void *)small : sd_ctx_alloc(r->ctx, sz);
     if (!mem) {
         sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
         return acc;
@@ -371,7 +380,7 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
         int rec = lin_find(r, T, C, Cd, own, n, nfree, &k, &at);
         if (rec < 0) break;
         if (r->lr[rec].len == n) {
-            sd_ctx_dealloc(r->ctx, mem, sz);
+            if (mem != (void *)small) sd_ctx_dealloc(r->ctx, mem, sz);
             return sv_scaled(r, sd__sv_make(r->lr[rec].v, r->lr[rec].neg), k);
         }
         lin_subset(r, rec, T + at, C + at, Cd + at, own + at, n - at, 1, (int)npc);
@@ -400,7 +409,7 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
         int q, cnt = 1;
         sv in;
         if (pc[p].group >= 0) continue;
-        if (num_is(ak[p], 1)) continue;
+        if (num_is(r, ak[p], 1)) continue;
         for (q = p + 1; q < (int)npc; q++)
             if (pc[q].group < 0 && ak[q] == ak[p]) cnt++;
         if (cnt < 2) continue;
@@ -460,7 +469,7 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
             lin_record(r, tt, cc, dd, npre, acc);
         }
     }
-    sd_ctx_dealloc(r->ctx, mem, sz);
+    if (mem != (void *)small) sd_ctx_dealloc(r->ctx, mem, sz);
     return acc;
 }
 

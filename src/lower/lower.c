@@ -312,6 +312,10 @@ static sv lower_mul(ir *r, sd_expr *e)
     return sv_quotient(r, num, den);
 }
 
+/* The sums of up to this many terms lower_add keeps its tables for on
+ * the stack (about 1 KB). */
+#define ADD_SMALL 24
+
 /* A sum: every term split into its coefficient (the pair's number times
  * the constant factors of a product) and the node of its symbolic factors;
  * terms over the same node merge, constant terms join the constant. */
@@ -322,7 +326,10 @@ static sv lower_add(ir *r, sd_expr *e)
     int *T;
     sv acc = sd__sv_make(-1, 0);
     sd_expr **Ce;
-    void *mem = sd_ctx_alloc(r->ctx, sz + (np + 1) * sizeof(sd_expr *));
+    /* most sums are short: their tables on the stack, not an allocation
+     * per sum (cnum first: the widest alignment) */
+    cnum small[ADD_SMALL + 1 + (ADD_SMALL + 1) * (sizeof(int) + sizeof(sd_expr *)) / sizeof(cnum) + 1];
+    void *mem = np <= ADD_SMALL ? (void *)small : sd_ctx_alloc(r->ctx, sz + (np + 1) * sizeof(sd_expr *));
     if (!mem) {
         sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
         return acc;
@@ -403,7 +410,7 @@ static sv lower_add(ir *r, sd_expr *e)
         T[j++] = T[i];
     }
     if (!r->failed) acc = sd__lin_emit(r, T, Ce, j);
-    sd_ctx_dealloc(r->ctx, mem, sz + (np + 1) * sizeof(sd_expr *));
+    if (mem != (void *)small) sd_ctx_dealloc(r->ctx, mem, sz + (np + 1) * sizeof(sd_expr *));
     return acc;
 }
 

@@ -81,6 +81,9 @@ typedef struct ir {
      * lower.c's tag) -> index + 1 */
     struct mulvars *mv;
     size_t mvn, mvcap;
+    /* the numbers 1 and -1 (hash-consed: a number is one of them exactly
+     * when it is the node), NULL if the context could not build them */
+    sd_expr *one, *mone;
 } ir;
 
 /* a value with a pending sign: -(node v) when neg */
@@ -156,13 +159,51 @@ void sd__ir_reset(ir *r);
 int sd__ir_fail(ir *r, sd_status st, const char *msg, const char *arg);
 /* *p grows from *cap to ncap elements; -1 (r failed) on out of memory. */
 int sd__ir_grow(ir *r, void **p, size_t *cap, size_t elsz, size_t ncap);
-irn sd__irn_make(int op, int a, int b);
+/* inline: every node built is one */
+static inline irn sd__irn_make(int op, int a, int b)
+{
+    irn k;
+    k.op = op;
+    k.fn = 0;
+    k.a = a;
+    k.b = b;
+    k.vc = k.vi = -1;
+    k.num = NULL;
+    return k;
+}
 int sd__ir_intern(ir *r, const irn *k);
+/* Room for want nodes without growing; -1 (r failed) on out of memory. */
+int sd__ir_reserve(ir *r, size_t want);
 int sd__ir_num(ir *r, sd_expr *num);
 int sd__ir_int(ir *r, int64_t v);
 int sd__ir_var(ir *r, int vc, int vi);
 int sd__ir_neg(ir *r, int a);
-int sd__ir_bin(ir *r, int op, int a, int b);
+/* a op b with the literal rules (constant folding, x + 0, x * 1, a - a)
+ * applied; sd__ir_bin's path for operands where one may apply. */
+int sd__ir_bin_rules(ir *r, int op, int a, int b);
+
+static inline int sd__ir_bin_build(ir *r, int op, int a, int b)
+{
+    irn k;
+    /* commutative operations in a fixed operand order, so a*b and b*a share */
+    if ((op == OP_ADD || op == OP_MUL) && a > b) {
+        int t = a;
+        a = b;
+        b = t;
+    }
+    k = sd__irn_make(op, a, b);
+    return sd__ir_intern(r, &k);
+}
+
+/* Inline: a product's every factor and a sum's every term is one, and most
+ * operands are no literal, when only a - a is a rule. */
+static inline int sd__ir_bin(ir *r, int op, int a, int b)
+{
+    if (a < 0 || b < 0) return -1;
+    if (r->nd[a].op != OP_NUM && r->nd[b].op != OP_NUM && (op != OP_SUB || a != b))
+        return sd__ir_bin_build(r, op, a, b);
+    return sd__ir_bin_rules(r, op, a, b);
+}
 int sd__ir_call(ir *r, int fn, int a);
 /* forward_dynamics' test of pivot a against tolerance tol */
 int sd__ir_check(ir *r, int a, int tol);
