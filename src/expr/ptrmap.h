@@ -89,6 +89,16 @@ static inline int sd__memo_put(sd_ctx *ctx, sd_memo *m, const void *k1, const vo
     return 0;
 }
 
+/* Room for n entries without growing (by doubling: one rehash of what m
+ * holds instead of one per doubling as it fills).  0 on success, -1 on out
+ * of memory (status set). */
+static inline int sd__memo_reserve(sd_ctx *ctx, sd_memo *m, size_t n)
+{
+    while ((n + 1) * 2 > m->cap)
+        if (sd__memo_grow(ctx, m) != 0) return -1;
+    return 0;
+}
+
 /* A well-mixed hash of a pointer, for tables of its users keyed by
  * structures that contain pointers. */
 static inline size_t sd__ptr_hash(const void *p)
