@@ -63,7 +63,7 @@ endif()
 # include paths are made of links in the build tree, so sources keep writing
 # #include "expr/ptrmap.h".
 set(SYMDYN_LAYERS expr lower lagrange import sim control teach ident kinematics codegen)
-set(SYMDYN_EXPORTS_expr ptrmap.h numfmt.h readfile.h diag.h rational.h intpow.h workform.h
+set(SYMDYN_EXPORTS_expr access.h ptrmap.h numfmt.h readfile.h diag.h rational.h intpow.h workform.h
   print_opts.h)
 set(SYMDYN_EXPORTS_lower lower.h)
 set(SYMDYN_EXPORTS_lagrange model_build.h energy_parts.h rnea_deriv.h)

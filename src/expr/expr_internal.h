@@ -1,5 +1,5 @@
 /*
- * expr_internal.h -- node layout and canonical forms of the expression core.
+ * expr_internal.h -- canonical forms and the context of the expression core
  * Only src/expr/ includes this; other layers use include/symdyn/expr.h.
  *
  * CANONICAL FORMS (asserted by sd__check_canonical in debug builds)
@@ -38,6 +38,7 @@
 #ifndef SYMDYN_EXPR_INTERNAL_H
 #define SYMDYN_EXPR_INTERNAL_H
 
+#include "expr/access.h"
 #include "expr/ptrmap.h"
 #include "expr/workform.h"
 #include "symdyn/expr.h"
@@ -63,28 +64,8 @@ enum {
     SD_F_EXPANDED = 1u << 2   /* the node is its own expansion */
 };
 
-struct sd_expr {
-    uint32_t hash;
-    uint8_t kind;    /* sd_kind */
-    uint8_t fn;      /* sd_fn, for FUNC */
-    uint16_t flags;
-    uint32_t n;      /* number of pairs (MUL/ADD), 1 for FUNC, 2 for POW */
-    uint32_t serial; /* creation index in the context */
-    uint64_t symmask; /* bloom mask of the symbols occurring (bit = hash%64) */
-    struct sd_expr *next; /* hash-cons bucket chain */
-    union {
-        struct { int64_t num, den; } q;   /* NUM */
-        double r;                          /* REAL */
-        /* SYM, CONST; dt = declared time derivative; key: the name's first 8
-         * bytes big-endian, zero-padded, which orders as strcmp does them */
-        struct { const char *name; struct sd_expr *dt; uint64_t key; } s;
-        struct {
-            struct sd_expr *coef;          /* MUL, ADD: a number */
-            struct sd_expr **a;            /* FUNC: a[0]; POW: a[0], a[1]; MUL/ADD: exprs */
-            struct sd_expr **c;            /* MUL/ADD: the numbers paired with a[i] */
-        } v;
-    } u;
-};
+/* struct sd_expr, the node layout: access.h, with the accessors the layers
+ * above inline. */
 
 /* ---- context internals shared by the files of src/expr ---- */
 

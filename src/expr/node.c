@@ -609,23 +609,11 @@ int sd_expr_cmp(const sd_expr *a, const sd_expr *b)
 /* ------------------------------------------------------------------------ */
 /* Inspection                                                                */
 
-sd_kind sd_expr_kind(const sd_expr *e)
-{
-    return e ? (sd_kind)e->kind : SD_NUM;
-}
+sd_kind sd_expr_kind(const sd_expr *e) { return sd__expr_kind(e); }
 
 int sd__expr_has_symbol(const sd_expr *e) { return e && e->symmask != 0; }
 
-void sd_expr_num_value(const sd_expr *e, int64_t *num, int64_t *den)
-{
-    int64_t n = 0, d = 1;
-    if (e && e->kind == SD_NUM) {
-        n = e->u.q.num;
-        d = e->u.q.den;
-    }
-    if (num) *num = n;
-    if (den) *den = d;
-}
+void sd_expr_num_value(const sd_expr *e, int64_t *num, int64_t *den) { sd__expr_num_value(e, num, den); }
 
 double sd_expr_number_to_double(const sd_expr *e)
 {
@@ -633,15 +621,9 @@ double sd_expr_number_to_double(const sd_expr *e)
     return sd__num_to_double(e);
 }
 
-int sd_expr_is_number(const sd_expr *e)
-{
-    return e && (e->kind == SD_NUM || e->kind == SD_REAL);
-}
+int sd_expr_is_number(const sd_expr *e) { return sd__expr_is_number(e); }
 
-int sd_expr_is_rational(const sd_expr *e, int64_t num, int64_t den)
-{
-    return e && e->kind == SD_NUM && e->u.q.num == num && e->u.q.den == den;
-}
+int sd_expr_is_rational(const sd_expr *e, int64_t num, int64_t den) { return sd__expr_is_rational(e, num, den); }
 
 int sd_expr_is_zero(const sd_expr *e)
 {
@@ -664,10 +646,7 @@ const char *sd_expr_name(const sd_expr *e)
     return e->u.s.name;
 }
 
-sd_fn sd_expr_fn(const sd_expr *e)
-{
-    return e && e->kind == SD_FUNC ? (sd_fn)e->fn : SD_FN_COUNT;
-}
+sd_fn sd_expr_fn(const sd_expr *e) { return sd__expr_fn(e); }
 
 const char *sd_fn_name(sd_fn fn)
 {
@@ -676,42 +655,19 @@ const char *sd_fn_name(sd_fn fn)
     return (unsigned)fn < SD_FN_COUNT ? names[fn] : "?";
 }
 
-sd_expr *sd_expr_fn_arg(const sd_expr *e)
-{
-    return e && e->kind == SD_FUNC ? e->u.v.a[0] : NULL;
-}
+sd_expr *sd_expr_fn_arg(const sd_expr *e) { return sd__expr_fn_arg(e); }
 
-sd_expr *sd_expr_pow_base(const sd_expr *e)
-{
-    return e && e->kind == SD_POW ? e->u.v.a[0] : NULL;
-}
+sd_expr *sd_expr_pow_base(const sd_expr *e) { return sd__expr_pow_base(e); }
 
-sd_expr *sd_expr_pow_exp(const sd_expr *e)
-{
-    return e && e->kind == SD_POW ? e->u.v.a[1] : NULL;
-}
+sd_expr *sd_expr_pow_exp(const sd_expr *e) { return sd__expr_pow_exp(e); }
 
-sd_expr *sd_expr_coef(const sd_expr *e)
-{
-    return e && (e->kind == SD_MUL || e->kind == SD_ADD) ? e->u.v.coef : NULL;
-}
+sd_expr *sd_expr_coef(const sd_expr *e) { return sd__expr_coef(e); }
 
-size_t sd_expr_npairs(const sd_expr *e)
-{
-    return e && (e->kind == SD_MUL || e->kind == SD_ADD) ? e->n : 0;
-}
+size_t sd_expr_npairs(const sd_expr *e) { return sd__expr_npairs(e); }
 
-sd_expr *sd_expr_pair_num(const sd_expr *e, size_t i)
-{
-    if (!e || (e->kind != SD_MUL && e->kind != SD_ADD) || i >= e->n) return NULL;
-    return e->u.v.c[i];
-}
+sd_expr *sd_expr_pair_num(const sd_expr *e, size_t i) { return sd__expr_pair_num(e, i); }
 
-sd_expr *sd_expr_pair_expr(const sd_expr *e, size_t i)
-{
-    if (!e || (e->kind != SD_MUL && e->kind != SD_ADD) || i >= e->n) return NULL;
-    return e->u.v.a[i];
-}
+sd_expr *sd_expr_pair_expr(const sd_expr *e, size_t i) { return sd__expr_pair_expr(e, i); }
 
 int sd__is_negated(const sd_expr *e)
 {

@@ -27,6 +27,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "expr/access.h"
 #include "expr/ptrmap.h"
 #include "symdyn/expr.h"
 
