@@ -50,7 +50,14 @@ static int trig_multiple(st *s, uint32_t is, int64_t m, poly **pc, poly **ps)
     int64_t i, j;
     uint32_t ic = s->atoms[is].partner;
     poly *c, *sp;
-    /* rows 0..k are all the recurrence reads (m is 1 almost always) */
+    if (k == 1) {
+        /* the recurrence's row 1, cos(A) and m sin(A), without its tables:
+         * the same polys, made and filled as it does (the same work) */
+        *pc = sd__poly_mono(s, cf_int(1), ic, 1, 1);
+        *ps = *pc ? sd__poly_mono(s, cf_int(m), is, 1, 1) : NULL;
+        return *ps != NULL;
+    }
+    /* rows 0..k are all the recurrence reads */
     memset(T, 0, (size_t)(k + 1) * sizeof(T[0]));
     memset(U, 0, (size_t)(k + 1) * sizeof(U[0]));
     T[0][0] = 1;
@@ -283,6 +290,14 @@ static poly *trig_poly_of(st *s, sd_fn fn, poly *arg)
             if (!Cm || !Sm) return NULL;
         } else if (!trig_multiple(s, (uint32_t)is, mult, &Cm, &Sm)) {
             return NULL;
+        } else if (!s->max_work && C->nt == 1 && C->t[0].len == 0 && cf_is_one(C->t[0].c) && S->nt == 0) {
+            /* no offset: cos = 1 Cm - 0 Sm and sin = 0 Cm + 1 Sm are Cm and
+             * Sm term for term (fresh, reduced polys), the angle of most
+             * trig atoms; only their work would differ, which nothing
+             * reads without a work bound */
+            C = Cm;
+            S = Sm;
+            continue;
         }
         C2 = sd__poly_mul2(s, C, Cm, cf_int(-1), S, Sm);
         S2 = sd__poly_mul2(s, S, Cm, cf_int(1), C, Sm);
