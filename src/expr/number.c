@@ -58,6 +58,9 @@ sd_expr *sd_expr_rational(sd_ctx *ctx, int64_t num, int64_t den)
     if (!ctx || ctx->status != SD_OK) return NULL;
     if (den == 0) return sd__fail(ctx, SD_EDOMAIN, "division by zero in rational %lld/0",
                                   (long long)num);
+    /* an integer is in lowest terms: mk_rat128's 128-bit reduction would
+     * give it back (the normal forms' coefficients and exponents, mostly) */
+    if (den == 1 && num != INT64_MIN) return sd__mk_num(ctx, num, 1);
     return mk_rat128(ctx, sd__i128_mul(num, 1), sd__i128_mul(den, 1));
 }
 

@@ -689,6 +689,30 @@ sd_expr *sd__mono_node(st *s, cf c, const fac *f, size_t n)
     return r;
 }
 
+/* The product of the n >= 2 facs f, whose atoms are distinct symbols, pi,
+ * functions or powers (v: room for n).  sd_expr_mul_n of their nodes
+ * (atoms, or MUL(1; atom^e) of sd_expr_pow, which folds nothing for such
+ * a base) takes the pairs (atom, e) apart again, sorts them and finds no
+ * two equal: that product is MUL(1; the pairs in sd_expr_cmp order), made
+ * here without the nodes of the powers and the builder's general sort. */
+static sd_expr *atoms_product(st *s, const fac *f, size_t n, sd_expr **v)
+{
+    sd_expr *c[16];
+    size_t i, j;
+    for (i = 0; i < n; i++) {
+        sd_expr *b = s->atoms[f[i].atom].node,
+                *e = f[i].en == 1 && f[i].ed == 1 ? s->ctx->one : sd_expr_rational(s->ctx, f[i].en, f[i].ed);
+        if (!e) return NULL;
+        for (j = i; j > 0 && sd_expr_cmp(v[j - 1], b) > 0; j--) {
+            v[j] = v[j - 1];
+            c[j] = c[j - 1];
+        }
+        v[j] = b;
+        c[j] = e;
+    }
+    return sd__mk_seq(s->ctx, SD_MUL, s->ctx->one, n, v, c);
+}
+
 /* Term t of p as a sum takes it: its coefficient node *c and its factors'
  * product *a without it (a MUL with coefficient k goes into a sum as k times
  * the MUL without it), without making the product with k first.  Only
@@ -716,8 +740,11 @@ static void term_pair(st *s, const poly *p, const term *t, sd_expr **c, sd_expr 
         *c = s->ctx->one;
         return;
     }
-    for (i = 0; i < t->len; i++) v[i] = sd__fac_node(s, &f[i]);
-    *a = t->len == 1 ? v[0] : sd_expr_mul_n(s->ctx, t->len, v);
+    if (t->len == 1) {
+        *a = sd__fac_node(s, &f[0]);
+        return;
+    }
+    *a = atoms_product(s, f, t->len, v);
 }
 
 sd_expr *sd__poly_node(st *s, const poly *p)
