@@ -678,6 +678,13 @@ sd_expr *sd__mono_node(st *s, cf c, const fac *f, size_t n)
 {
     sd_expr *buf[16], **v = buf, *r;
     size_t i;
+    if (n == 1 && cf_is_one(c) && f[0].en == 1 && f[0].ed == 1) {
+        /* an atom itself (the angle of most sines and cosines): the product
+         * of 1 and a node that is no number and no product is that node */
+        sd_expr *b = s->atoms[f[0].atom].node;
+        sd_kind k = (sd_kind)b->kind;
+        if (k == SD_SYM || k == SD_CONST || k == SD_FUNC || k == SD_POW || k == SD_ADD) return b;
+    }
     if (n + 1 > 16) {
         v = sd_ctx_alloc(s->ctx, (n + 1) * sizeof(*v));
         if (!v) return NULL;
