@@ -678,6 +678,13 @@ sd_expr *sd__mono_node(st *s, cf c, const fac *f, size_t n)
 {
     sd_expr *buf[16], **v = buf, *r;
     size_t i;
+    if (n == 1 && cf_is_one(c) && f[0].en == 1 && f[0].ed == 1) {
+        /* an atom itself (the angle of most sines and cosines): the product
+         * of 1 and a node that is no number and no product is that node */
+        sd_expr *b = s->atoms[f[0].atom].node;
+        sd_kind k = (sd_kind)b->kind;
+        if (k == SD_SYM || k == SD_CONST || k == SD_FUNC || k == SD_POW || k == SD_ADD) return b;
+    }
     if (n + 1 > 16) {
         v = sd_ctx_alloc(s->ctx, (n + 1) * sizeof(*v));
         if (!v) return NULL;
@@ -687,6 +694,30 @@ sd_expr *sd__mono_node(st *s, cf c, const fac *f, size_t n)
     r = sd_expr_mul_n(s->ctx, n + 1, v);
     if (v != buf) sd_ctx_dealloc(s->ctx, v, (n + 1) * sizeof(*v));
     return r;
+}
+
+/* The product of the n >= 2 facs f, whose atoms are distinct symbols, pi,
+ * functions or powers (v: room for n).  sd_expr_mul_n of their nodes
+ * (atoms, or MUL(1; atom^e) of sd_expr_pow, which folds nothing for such
+ * a base) takes the pairs (atom, e) apart again, sorts them and finds no
+ * two equal: that product is MUL(1; the pairs in sd_expr_cmp order), made
+ * here without the nodes of the powers and the builder's general sort. */
+static sd_expr *atoms_product(st *s, const fac *f, size_t n, sd_expr **v)
+{
+    sd_expr *c[16];
+    size_t i, j;
+    for (i = 0; i < n; i++) {
+        sd_expr *b = s->atoms[f[i].atom].node,
+                *e = f[i].en == 1 && f[i].ed == 1 ? s->ctx->one : sd_expr_rational(s->ctx, f[i].en, f[i].ed);
+        if (!e) return NULL;
+        for (j = i; j > 0 && sd_expr_cmp(v[j - 1], b) > 0; j--) {
+            v[j] = v[j - 1];
+            c[j] = c[j - 1];
+        }
+        v[j] = b;
+        c[j] = e;
+    }
+    return sd__mk_seq(s->ctx, SD_MUL, s->ctx->one, n, v, c);
 }
 
 /* Term t of p as a sum takes it: its coefficient node *c and its factors'
@@ -716,8 +747,11 @@ static void term_pair(st *s, const poly *p, const term *t, sd_expr **c, sd_expr 
         *c = s->ctx->one;
         return;
     }
-    for (i = 0; i < t->len; i++) v[i] = sd__fac_node(s, &f[i]);
-    *a = t->len == 1 ? v[0] : sd_expr_mul_n(s->ctx, t->len, v);
+    if (t->len == 1) {
+        *a = sd__fac_node(s, &f[0]);
+        return;
+    }
+    *a = atoms_product(s, f, t->len, v);
 }
 
 sd_expr *sd__poly_node(st *s, const poly *p)
