@@ -19,7 +19,9 @@
  * (wait4 ru_maxrss) is its own and a row that runs away can be stopped by
  * alarm() without losing the rows before it.  Each timed run uses a fresh
  * context; the time printed is the median of --runs runs (a run longer than
- * one second is not repeated, to keep the whole table under a minute).
+ * one second is not repeated, to keep the whole table under a minute), the
+ * code generation's too: each simplified run's dynamics is generated
+ * (where simplification is skipped, the one unsimplified run's).
  * Only the public API is used.
  *
  * Then a second table (alone with --commands): what `symdyn text`, `latex`
@@ -247,12 +249,16 @@ static void set_error(row_result *r, const char *what, sd_ctx *ctx)
 }
 
 /* Times `runs` derivations in fresh contexts; keeps the last context, model
- * and dynamics alive in *keep_* when asked. */
+ * and dynamics alive in *keep_* when asked.  With cg_out, each run's
+ * dynamics is also turned into the header (what `symdyn c` does after the
+ * derivation) and *cg_out is the median of those times: one cold run alone
+ * measured mostly the first touch of the generator's memory and code. */
 static int time_derive(const row_spec *spec, int simplify, int runs, double *t_out, int *runs_out,
-                       row_result *r, sd_ctx **keep_ctx, sd_model **keep_m, sd_dynamics **keep_d)
+                       row_result *r, sd_ctx **keep_ctx, sd_model **keep_m, sd_dynamics **keep_d,
+                       double *cg_out)
 {
-    double t[MAX_RUNS];
-    int done = 0;
+    double t[MAX_RUNS], tc[MAX_RUNS];
+    int done = 0, cg_done = 0;
     for (int k = 0; k < runs; k++) {
         sd_ctx *ctx = sd_ctx_new(NULL, NULL);
         if (!ctx) {
@@ -277,6 +283,17 @@ static int time_derive(const row_spec *spec, int simplify, int runs, double *t_o
             return -1;
         }
         t[done++] = t1 - t0;
+        if (cg_out) {
+            sd_codegen_opts co = {.source = spec->src == SRC_FILE ? spec->path : NULL};
+            sd_buf b;
+            sd_buf_init(&b, ctx);
+            double c0 = timer_s();
+            sd_status st = sd_codegen_c(d, &co, &b);
+            double c1 = timer_s();
+            sd_buf_free(&b);
+            if (st == SD_OK) tc[cg_done++] = c1 - c0;
+            else sd_ctx_clear_error(ctx); /* run_row's own call reports it */
+        }
         int last = (k == runs - 1) || (t1 - t0 > 1.0);
         if (last && keep_ctx) {
             *keep_ctx = ctx;
@@ -291,6 +308,7 @@ static int time_derive(const row_spec *spec, int simplify, int runs, double *t_o
     }
     *t_out = median(t, done);
     *runs_out = done;
+    if (cg_out) *cg_out = cg_done > 0 ? median(tc, cg_done) : -1.0;
     return 0;
 }
 
@@ -310,7 +328,8 @@ static void run_row(const row_spec *spec, const options *opt, int fd)
     sd_model *m = NULL;
     sd_dynamics *d = NULL;
 
-    if (time_derive(spec, 0, opt->runs, &r.t_raw, &r.runs_raw, &r, &ctx, &m, &d) != 0) {
+    double t_cg_runs = -1.0;
+    if (time_derive(spec, 0, opt->runs, &r.t_raw, &r.runs_raw, &r, &ctx, &m, &d, NULL) != 0) {
         send(fd, &r);
         return;
     }
@@ -324,7 +343,7 @@ static void run_row(const row_spec *spec, const options *opt, int fd)
         sd_model_free(m);
         sd_ctx_free(ctx);
         ctx = NULL;
-        if (time_derive(spec, 1, opt->runs, &r.t_simp, &r.runs_simp, &r, &ctx, &m, &d) != 0) {
+        if (time_derive(spec, 1, opt->runs, &r.t_simp, &r.runs_simp, &r, &ctx, &m, &d, &t_cg_runs) != 0) {
             send(fd, &r);
             return;
         }
@@ -345,7 +364,7 @@ static void run_row(const row_spec *spec, const options *opt, int fd)
     if (st != SD_OK) {
         set_error(&r, "codegen", ctx);
     } else {
-        r.t_cg = t1 - t0;
+        r.t_cg = t_cg_runs >= 0 ? t_cg_runs : t1 - t0;
         r.header_bytes = b.len;
         r.nodes = sd_ctx_node_count(ctx);
         r.stage = 3;
