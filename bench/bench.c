@@ -248,6 +248,16 @@ static void set_error(row_result *r, const char *what, sd_ctx *ctx)
     snprintf(r->error, sizeof r->error, "%s: %s", what, ctx ? sd_ctx_errmsg(ctx) : "no context");
 }
 
+/* sd_codegen_c of d into b (initialised by the caller), timed. */
+static sd_status codegen_timed(const row_spec *spec, sd_dynamics *d, sd_buf *b, double *secs)
+{
+    sd_codegen_opts co = {.source = spec->src == SRC_FILE ? spec->path : NULL};
+    double t0 = timer_s();
+    sd_status st = sd_codegen_c(d, &co, b);
+    *secs = timer_s() - t0;
+    return st;
+}
+
 /* Times `runs` derivations in fresh contexts; keeps the last context, model
  * and dynamics alive in *keep_* when asked.  With cg_out, each run's
  * dynamics is also turned into the header (what `symdyn c` does after the
@@ -284,14 +294,12 @@ static int time_derive(const row_spec *spec, int simplify, int runs, double *t_o
         }
         t[done++] = t1 - t0;
         if (cg_out) {
-            sd_codegen_opts co = {.source = spec->src == SRC_FILE ? spec->path : NULL};
             sd_buf b;
+            double secs;
             sd_buf_init(&b, ctx);
-            double c0 = timer_s();
-            sd_status st = sd_codegen_c(d, &co, &b);
-            double c1 = timer_s();
+            sd_status st = codegen_timed(spec, d, &b, &secs);
             sd_buf_free(&b);
-            if (st == SD_OK) tc[cg_done++] = c1 - c0;
+            if (st == SD_OK) tc[cg_done++] = secs;
             else sd_ctx_clear_error(ctx); /* run_row's own call reports it */
         }
         int last = (k == runs - 1) || (t1 - t0 > 1.0);
@@ -355,20 +363,19 @@ static void run_row(const row_spec *spec, const options *opt, int fd)
         r.cg_on_raw = 1;
     }
 
-    sd_codegen_opts co = {.source = spec->src == SRC_FILE ? spec->path : NULL};
     sd_buf b;
+    double secs;
     sd_buf_init(&b, ctx);
-    double t0 = timer_s();
-    sd_status st = sd_codegen_c(d, &co, &b);
-    double t1 = timer_s();
+    sd_status st = codegen_timed(spec, d, &b, &secs);
     if (st != SD_OK) {
         set_error(&r, "codegen", ctx);
     } else {
-        r.t_cg = t_cg_runs >= 0 ? t_cg_runs : t1 - t0;
+        r.t_cg = t_cg_runs >= 0 ? t_cg_runs : secs;
         r.header_bytes = b.len;
         r.nodes = sd_ctx_node_count(ctx);
         r.stage = 3;
         send(fd, &r);
+        sd_codegen_opts co = {.source = spec->src == SRC_FILE ? spec->path : NULL};
         if (sd_codegen_stats(d, &co, r.stats) == SD_OK) {
             for (int i = 0; i < SD_CODEGEN_NFUNCS; i++) {
                 snprintf(r.fn_names[i], sizeof r.fn_names[i], "%s",
