@@ -399,7 +399,7 @@ static void put_operand(sd_buf *b, const gen *g, const ir *r, const prog *p, int
         } else {
             put_element(b, var_arrays[k->vc], (size_t)k->vi);
         }
-    } else if (sd__cg_is_trig(r, id)) {
+    } else if (sd__ir_is_trig_of_q(r, id)) {
         sd__buf_add(b, k->fn == SD_FN_SIN ? "s" : "c", 1);
         sd__buf_put_int(b, r->nd[k->a].vi + 1);
     } else if (sd__cg_is_inlined(r, p, id)) {
@@ -617,7 +617,7 @@ static int emit_function(const gen *g, const job *jb, ir *r, const outs *os, pro
                 continue;
             }
             if (sd__cg_is_inlined(r, p, id)) continue;
-            trig = sd__cg_is_trig(r, id);
+            trig = sd__ir_is_trig_of_q(r, id);
             if (trig && !g->libm_trig) {
                 /* one kernel call gives both; the first of the pair declares them */
                 int j = r->nd[k->a].vi;

@@ -145,12 +145,6 @@ typedef struct plan {
     int trig_in_ord; /* ord lists the sines and cosines too, each pair where its
                       * body's block starts (sd__cg_body_order) */
 } plan;
-/* sd__ir_is_trig_of_q, asked of calls only: the printing and the lifetimes
- * ask it of every node, most of which are no call */
-static inline int sd__cg_is_trig(const ir *r, int id)
-{
-    return r->nd[id].op == OP_CALL && sd__ir_is_trig_of_q(r, id);
-}
 /* 1 if temporary id is printed inside its one user instead of as a line */
 int sd__cg_is_inlined(const ir *r, const prog *p, int id);
 /* forward_dynamics' order: each temporary right before the first test or

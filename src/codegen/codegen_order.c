@@ -13,7 +13,7 @@ int sd__cg_is_inlined(const ir *r, const prog *p, int id)
 {
     int op = r->nd[id].op;
     /* (the use counts first: most temporaries are read by other nodes) */
-    return p->outuses[id] == 1 && p->uses[id] == 1 && op >= OP_ADD && op != OP_CHECK && !sd__cg_is_trig(r, id);
+    return p->outuses[id] == 1 && p->uses[id] == 1 && op >= OP_ADD && op != OP_CHECK && !sd__ir_is_trig_of_q(r, id);
 }
 
 /* The temporary after whose definition output o is stored when stores are
@@ -25,11 +25,11 @@ static int store_anchor(const ir *r, const prog *p, const outv *o)
     const irn *x;
     if (v < 0) return -1;
     x = &r->nd[v];
-    if (x->op < OP_ADD || x->op == OP_CHECK || sd__cg_is_trig(r, v)) return -1;
+    if (x->op < OP_ADD || x->op == OP_CHECK || sd__ir_is_trig_of_q(r, v)) return -1;
     if (!sd__cg_is_inlined(r, p, v)) return v;
     for (k = 0; k < 2; k++) {
         int u = k == 0 ? x->a : x->op != OP_NEG && x->op != OP_CALL ? x->b : -1;
-        if (u > a && r->nd[u].op >= OP_ADD && !sd__cg_is_trig(r, u) && !sd__cg_is_inlined(r, p, u)) a = u;
+        if (u > a && r->nd[u].op >= OP_ADD && !sd__ir_is_trig_of_q(r, u) && !sd__cg_is_inlined(r, p, u)) a = u;
     }
     return a;
 }
@@ -80,7 +80,7 @@ int sd__cg_dfs_order(const gen *g, const ir *r, const prog *p, const outs *os, p
             int e = st[--sp], v = e / 2;
             const irn *x = &r->nd[v];
             int b = x->op != OP_NEG && x->op != OP_CALL ? x->b : -1;
-            if (x->op < OP_ADD || sd__cg_is_trig(r, v)) continue;
+            if (x->op < OP_ADD || sd__ir_is_trig_of_q(r, v)) continue;
             if (e & 1) {
                 if (!sd__cg_is_inlined(r, p, v)) pl->ord[pl->nord++] = v;
                 continue;
@@ -151,7 +151,7 @@ int sd__cg_body_order(const gen *g, const ir *r, const prog *p, plan *pl)
 int sd__cg_in_pass(const ir *r, const plan *pl, size_t i, int pass)
 {
     if (pl->trig_in_ord) return pass == 1;
-    return sd__cg_is_trig(r, (int)i) == (pass == 0);
+    return sd__ir_is_trig_of_q(r, (int)i) == (pass == 0);
 }
 
 static int cmp_anchor(const void *a, const void *b)
@@ -284,7 +284,7 @@ size_t sd__cg_assign_slots(const gen *g, const ir *r, const plan *pl, prog *p)
     freev = byend + (n + 2);
     end = lifetimes(r, p, pl, at, last);
     for (i = 0; i < n; i++)
-        if (sd__cg_is_trig(r, (int)i)) at[i] = SIZE_MAX;
+        if (sd__ir_is_trig_of_q(r, (int)i)) at[i] = SIZE_MAX;
     /* byend[cnt[t] .. cnt[t + 1]): the nodes read last at t (a counting sort) */
     memset(cnt, 0, (end + 2) * sizeof *cnt);
     for (t = 0; t < end; t++) ord[t] = SIZE_MAX; /* a sine or cosine */

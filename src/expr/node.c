@@ -476,11 +476,12 @@ void sd__memo_clear(sd_memo *m)
     m->count = 0;
 }
 
-int sd__memo_grow(sd_ctx *ctx, sd_memo *m)
+int sd__memo_grow(sd_ctx *ctx, sd_memo *m, size_t want)
 {
     size_t ncap = m->cap ? m->cap * 2 : 64, i, cnt = 0;
     struct sd_memo_slot *ns;
-    if (ncap > (size_t)-1 / sizeof *ns) {
+    while (ncap < (size_t)-1 / 4 && (want + 1) * 2 > ncap) ncap *= 2;
+    if (ncap > (size_t)-1 / sizeof *ns || (want + 1) * 2 > ncap) {
         sd__fail(ctx, SD_ENOMEM, NULL);
         return -1;
     }

@@ -492,9 +492,11 @@ static poly *to_poly_raw(st *s, sd_expr *e)
                 if (f->nt == 1 && x->u.q.num == 1 && !f->raw) {
                     /* a monomial to the power 1: its own poly, not
                      * pow_poly's copy (the same term), most factors of a
-                     * product; the copy's work (a poly made, a term
-                     * inserted) is charged as before */
-                    p = mul_into(s, p, st_work(s) && st_work(s) ? f : NULL);
+                     * product; the copy's two units of work (a poly made,
+                     * a term inserted) are charged as before, so bounded
+                     * forms give up where they did */
+                    int copy_charged = st_work(s) && st_work(s);
+                    p = mul_into(s, p, copy_charged ? f : NULL);
                 } else if (f->nt == 1 || !expansion_fits(s, f->nt, x->u.q.num)) {
                     /* a monomial's power, or a sum kept as atom^k */
                     f = pow_poly(s, b, x->u.q.num, 1);

@@ -674,6 +674,14 @@ sd_expr *sd__fac_node(st *s, const fac *f)
     return sd_expr_pow(s->ctx, b, sd_expr_rational(s->ctx, f->en, f->ed));
 }
 
+/* 1 if the node of an atom is a symbol, pi, a function or a power: to a
+ * power it is MUL(1; node^e), with no pair that folds into a coefficient */
+static int plain_atom(const sd_expr *b)
+{
+    sd_kind k = (sd_kind)b->kind;
+    return k == SD_SYM || k == SD_CONST || k == SD_FUNC || k == SD_POW;
+}
+
 sd_expr *sd__mono_node(st *s, cf c, const fac *f, size_t n)
 {
     sd_expr *buf[16], **v = buf, *r;
@@ -682,8 +690,7 @@ sd_expr *sd__mono_node(st *s, cf c, const fac *f, size_t n)
         /* an atom itself (the angle of most sines and cosines): the product
          * of 1 and a node that is no number and no product is that node */
         sd_expr *b = s->atoms[f[0].atom].node;
-        sd_kind k = (sd_kind)b->kind;
-        if (k == SD_SYM || k == SD_CONST || k == SD_FUNC || k == SD_POW || k == SD_ADD) return b;
+        if (plain_atom(b) || b->kind == SD_ADD) return b;
     }
     if (n + 1 > 16) {
         v = sd_ctx_alloc(s->ctx, (n + 1) * sizeof(*v));
@@ -732,10 +739,8 @@ static void term_pair(st *s, const poly *p, const term *t, sd_expr **c, sd_expr 
     const fac *f = p->f + t->off;
     sd_expr *v[16];
     size_t i;
-    for (i = 0; i < t->len && t->len <= 16; i++) {
-        sd_kind k = (sd_kind)s->atoms[f[i].atom].node->kind;
-        if (k != SD_SYM && k != SD_CONST && k != SD_FUNC && k != SD_POW) break;
-    }
+    for (i = 0; i < t->len && t->len <= 16; i++)
+        if (!plain_atom(s->atoms[f[i].atom].node)) break;
     if (i < t->len || t->len > 16) {
         *c = s->ctx->one;
         *a = sd__mono_node(s, t->c, f, t->len);

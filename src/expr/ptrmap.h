@@ -77,26 +77,25 @@ static inline void sd__memo_set(struct sd_memo_slot *slots, size_t cap, const vo
     }
 }
 
-/* Doubles m's table (node.c). 0 on success, -1 on out of memory. */
-int sd__memo_grow(sd_ctx *ctx, sd_memo *m);
+/* m's table doubled, or more until it has room for want entries (node.c):
+ * one rehash.  0 on success, -1 on out of memory (status set). */
+int sd__memo_grow(sd_ctx *ctx, sd_memo *m, size_t want);
 
 /* 0 on success, -1 on out of memory (status set).  Inline as the lookup:
  * the lowering records a result per node it visits. */
 static inline int sd__memo_put(sd_ctx *ctx, sd_memo *m, const void *k1, const void *k2, void *v)
 {
-    if ((m->count + 1) * 2 > m->cap && sd__memo_grow(ctx, m) != 0) return -1;
+    if ((m->count + 1) * 2 > m->cap && sd__memo_grow(ctx, m, m->count + 1) != 0) return -1;
     sd__memo_set(m->slots, m->cap, k1, k2, v, &m->count);
     return 0;
 }
 
-/* Room for n entries without growing (by doubling: one rehash of what m
- * holds instead of one per doubling as it fills).  0 on success, -1 on out
- * of memory (status set). */
+/* Room for n entries without growing (one rehash of what m holds instead
+ * of one per doubling as it fills).  0 on success, -1 on out of memory
+ * (status set). */
 static inline int sd__memo_reserve(sd_ctx *ctx, sd_memo *m, size_t n)
 {
-    while ((n + 1) * 2 > m->cap)
-        if (sd__memo_grow(ctx, m) != 0) return -1;
-    return 0;
+    return (n + 1) * 2 > m->cap ? sd__memo_grow(ctx, m, n) : 0;
 }
 
 /* A well-mixed hash of a pointer, for tables of its users keyed by
