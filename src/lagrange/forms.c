@@ -306,6 +306,18 @@ static void tri_put(size_t n, sd_expr *const *tri, sd_expr **M)
         for (j = 0; j <= i; j++, e++) M[i * n + j] = M[j * n + i] = tri[e];
 }
 
+/* Whether the recursive C (composite.c) is a candidate for n joints.  It
+ * needs three carried forces per pair of joints on a path, which pays only
+ * from 4 joints on: below, on every model measured it lost to the
+ * Lagrangian forms, and by far (the examples of 2 and 3 joints: 20 against
+ * 7, 69 against 57 operations; the planar chains: 22 against 10, 71 against
+ * 62; gen_robot's chains and trees of 2 and 3 joints, seeds 1-8, revolute
+ * and prismatic: 24 against 8 to 513 against 472, mostly twice or more),
+ * while building it was 10% of chain2-rl's whole code generation.  From 4
+ * joints on it is tried (chain4-rl: a tie, pendulum5: 186 against 248). */
+#define REC_CORIOLIS_MIN_JOINTS 4
+static int rec_coriolis(size_t n) { return n >= REC_CORIOLIS_MIN_JOINTS; }
+
 /* M: the Jacobian form (in d->M on entry), M_ij = d tau_acc_i / d qdd_j of
  * the Newton-Euler tau with accelerations only (linear in qdd, so its
  * derivative is M: the shared forward recursion makes it a DAG of O(n^2)
@@ -339,9 +351,10 @@ sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplif
      * took 0.7 ms to expand from it, 21 ms from the Jacobians */
     if (simplify) cands_add_normals(&cs);
     /* C with M: the composites are the same, so choose_coriolis's are
-     * made here once instead of rebuilt there */
-    if (rec) sd__composite_mc_planes(m, SD__REC_M(rc, n, 0), SD__REC_C(rc, n, 0));
-    if (rg) sd__composite_mc_planes(rg, SD__REC_M(rc, n, 1), SD__REC_C(rc, n, 1));
+     * made here once instead of rebuilt there (M alone where C's is not
+     * tried, rec_coriolis) */
+    if (rec) sd__composite_mc_planes(m, SD__REC_M(rc, n, 0), rec_coriolis(n) ? SD__REC_C(rc, n, 0) : NULL);
+    if (rg) sd__composite_mc_planes(rg, SD__REC_M(rc, n, 1), rec_coriolis(n) ? SD__REC_C(rc, n, 1) : NULL);
     for (plane = 0; plane < 2; plane++) {
         if (rec && (v = cands_new(&cs)) != NULL) {
             tri_get(n, SD__REC_M(rc, n, 0) + plane * n * n, v);
@@ -409,7 +422,7 @@ sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int sim
         cands_done(&cs);
     }
     if (simplify) cands_add_normals(&cs);
-    for (plane = 0; plane < 2; plane++) {
+    for (plane = 0; plane < 2 && rec_coriolis(n); plane++) {
         if (rec && (v = cands_new(&cs)) != NULL) {
             memcpy(v, SD__REC_C(rc, n, 0) + plane * nn, nn * sizeof *v);
             cands_done(&cs);

@@ -46,7 +46,8 @@ static inline void sd__exprs_free(sd_ctx *ctx, sd_expr **v, size_t n)
 /* The recursive forms of composite.c that sd__choose_mass builds and
  * sd__choose_coriolis takes (rc: SD__REC_LEN(n) entries): M and C, plane 0
  * then plane 1 (2 n x n each), of the model (who 0) and of its regrouped
- * line frames (who 1). */
+ * line frames (who 1); C only where it is a candidate (from 4 joints,
+ * forms.c). */
 #define SD__REC_LEN(n) (8 * (n) * (n))
 #define SD__REC_M(rc, n, who) ((rc) + (size_t)(who) * 4 * (n) * (n))
 #define SD__REC_C(rc, n, who) (SD__REC_M(rc, n, who) + 2 * (n) * (n))
