@@ -120,7 +120,7 @@ TEST(matches_stats)
     sd_dynamics *d = load_derived(ctx, "examples/robots/puma560.sdm", &m);
     sd_function_stats st[SD_CODEGEN_NFUNCS];
     sd_op_counts o, without;
-    sd_memo coords;
+    sd__coords coords;
     int over, k;
     if (d) {
         CHECK_EQ_INT(sd_codegen_stats(d, NULL, st), SD_OK);
@@ -132,25 +132,25 @@ TEST(matches_stats)
         CHECK(total(&st[0].ops) < 388);
         CHECK(total(&st[2].ops) < 57);
         /* with the coordinates, as the derivation counts, and without */
-        CHECK_EQ_INT(sd__coords_memo(ctx, &coords, d->n, d->q), 0);
+        CHECK_EQ_INT(sd__coords_init(ctx, &coords, d->n, d->q), 0);
         for (k = 0; k < 2; k++) {
-            check_below(ctx, d->n * d->n, d->M, k ? &coords : NULL);
-            check_below(ctx, d->n * d->n, d->C, k ? &coords : NULL);
-            check_below(ctx, d->n, d->G, k ? &coords : NULL);
-            check_below(ctx, d->n, d->tau, k ? &coords : NULL);
+            check_below(ctx, d->n * d->n, d->M, k ? &coords.map : NULL);
+            check_below(ctx, d->n * d->n, d->C, k ? &coords.map : NULL);
+            check_below(ctx, d->n, d->G, k ? &coords.map : NULL);
+            check_below(ctx, d->n, d->tau, k ? &coords.map : NULL);
         }
-        sd__memo_free(ctx, &coords);
+        sd__coords_free(ctx, &coords);
         sd_dynamics_free(d);
     }
     sd_model_free(m);
     if ((d = load_derived(ctx, "examples/robots/panda.urdf", &m)) != NULL) {
         CHECK_EQ_INT(sd_codegen_stats(d, NULL, st), SD_OK);
-        CHECK_EQ_INT(sd__coords_memo(ctx, &coords, d->n, d->q), 0);
-        CHECK_EQ_INT(sd__count_ops_below(ctx, d->n, d->tau, &coords, 0, SIZE_MAX, &o, &over), SD_OK);
+        CHECK_EQ_INT(sd__coords_init(ctx, &coords, d->n, d->q), 0);
+        CHECK_EQ_INT(sd__count_ops_below(ctx, d->n, d->tau, &coords.map, 0, SIZE_MAX, &o, &over), SD_OK);
         CHECK_EQ_INT(sd__count_ops_below(ctx, d->n, d->tau, NULL, 0, SIZE_MAX, &without, &over), SD_OK);
         if (!d->tau_compact) CHECK_EQ_INT(total(&o), total(&st[4].ops));
         CHECK(total(&without) < total(&o));
-        sd__memo_free(ctx, &coords);
+        sd__coords_free(ctx, &coords);
         sd_dynamics_free(d);
     }
     sd_model_free(m);
@@ -199,7 +199,7 @@ TEST(count_is_the_cheaper_order)
     sd_op_counts o, pre, plain, want;
     sd_model *m;
     sd_dynamics *d;
-    sd_memo coords;
+    sd__coords coords;
     size_t i, j;
     int over, k;
     for (i = 0; i < sizeof sets / sizeof sets[0]; i++) {
@@ -211,17 +211,28 @@ TEST(count_is_the_cheaper_order)
         CHECK_MSG(memcmp(&o, &want, sizeof o) == 0, "set %zu: %zu, want %zu", i, total(&o), total(&want));
     }
     if ((d = load_derived(ctx, "examples/lecture/planar2.sdm", &m)) != NULL) {
-        CHECK_EQ_INT(sd__coords_memo(ctx, &coords, d->n, d->q), 0);
-        for (k = 0; k < 3; k++) {
-            sd_expr **v = k == 0 ? d->M : k == 1 ? d->C : d->G;
+        CHECK_EQ_INT(sd__coords_init(ctx, &coords, d->n, d->q), 0);
+        for (k = 0; k < 4; k++) {
+            /* k = 3: the Coriolis matrix's second row, roots no count of
+             * the derivation had */
+            sd_expr **v = k == 0 ? d->M : k == 1 ? d->C : k == 2 ? d->G : d->C + d->n;
             size_t n = k == 0 ? d->n * d->n : d->n;
-            pre = one_order(ctx, n, v, &coords, 1);
-            plain = one_order(ctx, n, v, &coords, 0);
+            pre = one_order(ctx, n, v, &coords.map, 1);
+            plain = one_order(ctx, n, v, &coords.map, 0);
             want = sd__op_cost(&pre) < sd__op_cost(&plain) ? pre : plain;
-            CHECK_EQ_INT(sd__count_ops_below(ctx, n, v, &coords, 0, SIZE_MAX, &o, &over), SD_OK);
+            CHECK_EQ_INT(sd__count_ops_below(ctx, n, v, &coords.map, 0, SIZE_MAX, &o, &over), SD_OK);
             CHECK_MSG(memcmp(&o, &want, sizeof o) == 0, "quantity %d: %zu, want %zu", k, total(&o), total(&want));
+            /* the order the generator takes from the count is the one that
+             * wins, the plain one on a tie */
+            if (k == 3) CHECK_EQ_INT(sd__count_order(ctx, d->n, d->q, n, v), -1);
+            CHECK_EQ_INT(sd__count_ops_coords(ctx, n, v, &coords, SIZE_MAX, &o, &over), SD_OK);
+            CHECK_MSG(memcmp(&o, &want, sizeof o) == 0, "quantity %d: %zu, want %zu", k, total(&o), total(&want));
+            CHECK_EQ_INT(sd__count_order(ctx, d->n, d->q, n, v), sd__op_cost(&pre) < sd__op_cost(&plain));
+            /* not for other coordinates, nor for the roots in part */
+            CHECK_EQ_INT(sd__count_order(ctx, d->n - 1, d->q, n, v), -1);
+            CHECK_EQ_INT(sd__count_order(ctx, d->n, d->q, n - 1, v), -1);
         }
-        sd__memo_free(ctx, &coords);
+        sd__coords_free(ctx, &coords);
         sd_dynamics_free(d);
     }
     sd_model_free(m);

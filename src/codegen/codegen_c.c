@@ -714,6 +714,17 @@ static int prelower_never_wins(int fn, int variant, double best_cost)
     return 0;
 }
 
+/* Whether derive's counts may know which order of lowering fn's roots wins
+ * (sd__count_order): they count in double with the sincos kernel, and
+ * these functions are their roots lowered in turn, nothing more (the forms
+ * derive chose among; not forward_dynamics, which solves with them, nor
+ * the functions whose sums smallest first are not tried, prelower_never_wins). */
+static int order_known_applies(const gen *g, const job *j)
+{
+    if (j->x || g->fl || g->libm_trig) return 0;
+    return j->fn == F_MASS || j->fn == F_CORIOLIS || j->fn == F_GRAVITY || j->fn == F_INVERSE;
+}
+
 /* Builds every applicable variant of the function, keeps the cheapest
  * (first on a tie), counts its operations into fs and, when b != NULL,
  * prints it (*uses_sincos |= 1 when it calls P_sincos); b == NULL: also the
@@ -769,6 +780,18 @@ static sd_status do_function(const gen *g, const job *j, sd_buf *b, sd_function_
                 (roots[v].n == 0 ||
                  memcmp(roots[v].e, roots[v & ~VARIANT_COMPACT].e, roots[v].n * sizeof *roots[v].e) == 0))
                 continue;
+        }
+        /* the order that derive's count of the same roots found the
+         * dearer would only be built to lose (sd__count_order): the winner
+         * is the same, the first of the cheapest, as the loser is neither */
+        if (v == 0 && order_known_applies(g, j)) {
+            int order;
+            if (job_roots(g, j, 0, roots, rcs) < 2) {
+                st = sd_ctx_status(g->ctx) ? sd_ctx_status(g->ctx) : SD_EINVAL;
+                break;
+            }
+            order = rcs[0] == 2 ? sd__count_order(g->ctx, g->n, g->d->q, roots[0].n, roots[0].e) : -1;
+            if (order >= 0 && order != ((variant & VARIANT_PRELOWER) != 0)) continue;
         }
         rc = build(g, j, variant, r, &os, j->x ? NULL : &roots[v]);
         if (rc == 0 && sd__prog_analyse(r, &os, &p, &cnt) == 0) {

@@ -82,6 +82,7 @@ sd_ctx *sd_ctx_new(sd_alloc_fn alloc, void *ud)
     sd__memo_init(&ctx->has_memo);
     sd__memo_init(&ctx->normal_memo);
     sd__memo_init(&ctx->swell_memo);
+    sd__memo_init(&ctx->order_memo);
     if (sd__nodes_init(ctx) != 0) {
         sd_ctx_free(ctx);
         return NULL;
@@ -101,6 +102,7 @@ void sd_ctx_free(sd_ctx *ctx)
     sd__memo_free(ctx, &ctx->has_memo);
     sd__memo_free(ctx, &ctx->normal_memo);
     sd__memo_free(ctx, &ctx->swell_memo);
+    sd__memo_free(ctx, &ctx->order_memo);
     sd__memo_spares_free(ctx);
     sd__nodes_free(ctx);
     pool_free(ctx);
@@ -108,6 +110,8 @@ void sd_ctx_free(sd_ctx *ctx)
     ud = ctx->ud;
     alloc(ud, ctx, sizeof *ctx, 0);
 }
+
+sd_memo *sd__ctx_order_memo(sd_ctx *ctx) { return &ctx->order_memo; }
 
 void sd_ctx_set_node_budget(sd_ctx *ctx, size_t max_nodes)
 {

@@ -140,10 +140,13 @@ struct sd_ctx {
      * in all (node.c, slots_get), when pooled */
     struct sd_memo_slot *memo_spare[SD__MEMO_SPARES];
     size_t memo_spare_bytes;
+
+    /* the lowering's record of which order won per list of roots
+     * (sd__ctx_order_memo) */
+    sd_memo order_memo;
 };
 
-/* Allocation from the context's node arena (freed with the context). */
-void *sd__arena_alloc(sd_ctx *ctx, size_t size);
+/* sd__arena_alloc: ptrmap.h */
 
 /* Sets the sticky error if none is set; returns NULL for convenient
  * `return sd__fail(...)`. */

@@ -21,6 +21,13 @@ typedef struct sd_memo {
     size_t cap, count;
 } sd_memo;
 
+/* Allocation from the context's node arena, freed with the context. */
+void *sd__arena_alloc(sd_ctx *ctx, size_t size);
+/* A map that lives as long as the context, for the lowering's record of
+ * the cheaper order of lowering per list of roots (src/lower/count.c): its
+ * entries in the arena, so the lowering needs no hook in sd_ctx_free. */
+sd_memo *sd__ctx_order_memo(sd_ctx *ctx);
+
 void sd__memo_init(sd_memo *m);
 void sd__memo_free(sd_ctx *ctx, sd_memo *m);
 /* Empty, keeping the table: a map filled again to about the same size

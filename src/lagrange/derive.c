@@ -355,7 +355,7 @@ typedef struct dstate {
     int ne; /* the Newton-Euler forms apply (ne_applies) */
     int rec; /* and the composite recursion (sd__composite_applies) */
     sd_model *lf; /* m on frames along its axes (sd__line_frames), or NULL */
-    sd_memo coords; /* the coordinates, for the counts of the forms (sd__coords_memo) */
+    sd__coords coords; /* the coordinates, for the counts of the forms */
     sd_expr *z, *half;
     fstate *fs;        /* per frame: world rotation, origin, angular Jacobian */
     sd_expr **jwbuf;   /* storage of the frames' Jw */
@@ -447,7 +447,7 @@ static sd_status ds_init(dstate *s, sd_model *m, const sd_derive_opts *opts)
         d->qd[i] = m->coords.v[i].qd;
         d->qdd[i] = m->coords.v[i].qdd;
     }
-    return sd__coords_memo(ctx, &s->coords, n, d->q) ? ds_fail(s) : SD_OK;
+    return sd__coords_init(ctx, &s->coords, n, d->q) ? ds_fail(s) : SD_OK;
 }
 
 /* The one cleanup: the scratch arrays always, the dynamics unless kept. */
@@ -465,7 +465,7 @@ static void ds_free(dstate *s, int keep)
     sd__exprs_free(ctx, s->rc, SD__REC_LEN(s->n));
     sd__exprs_free(ctx, s->nfbuf, 2 * s->nn + 3 * s->n);
     sd__line_frames_free(s->lf);
-    sd__memo_free(ctx, &s->coords);
+    sd__coords_free(ctx, &s->coords);
     if (!keep) sd_dynamics_free(s->d);
 }
 

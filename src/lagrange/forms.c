@@ -39,7 +39,7 @@
 #define MAX_CAND 10 /* C: 6 of the Lagrangian and Newton-Euler, 4 recursive */
 typedef struct cands {
     sd_ctx *ctx;
-    const sd_memo *coords;
+    const sd__coords *coords;
     size_t count, nc, best;
     sd_expr **v[MAX_CAND];
     size_t cost[MAX_CAND];
@@ -64,7 +64,7 @@ static size_t ops_cost(cands *cs, sd_expr *const *v, size_t limit)
     size_t k;
     if (!cs->dag) {
         int over;
-        sd_status st = sd__count_ops_below(cs->ctx, cs->count, v, cs->coords, 0, limit, &oc, &over);
+        sd_status st = sd__count_ops_coords(cs->ctx, cs->count, v, cs->coords, limit, &oc, &over);
         if (st == SD_OK) return oc.add + oc.mul + oc.div;
         if (st == SD_ENOMEM) return (size_t)-1;
         sd_ctx_clear_error(cs->ctx);
@@ -77,7 +77,7 @@ static size_t ops_cost(cands *cs, sd_expr *const *v, size_t limit)
 }
 
 /* simplify: normal forms of the candidates will be tried (cands_add_normal) */
-static void cands_init(cands *cs, sd_ctx *ctx, size_t count, int simplify, const sd_memo *coords)
+static void cands_init(cands *cs, sd_ctx *ctx, size_t count, int simplify, const sd__coords *coords)
 {
     memset(cs, 0, sizeof *cs);
     cs->ctx = ctx;
@@ -326,7 +326,7 @@ static int rec_coriolis(size_t n) { return n >= REC_CORIOLIS_MIN_JOINTS; }
 #define ALT_MAX_RATIO 2
 
 sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne, int rec,
-                          sd_expr **alt, sd_expr **nf, sd_expr **rc, const sd_memo *coords)
+                          sd_expr **alt, sd_expr **nf, sd_expr **rc, const sd__coords *coords)
 {
     sd_ctx *ctx = m->ctx;
     size_t n = d->n, nt = n * (n + 1) / 2, i, j, e;
@@ -394,7 +394,7 @@ sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplif
 #define CHR_BUDGET 1000000
 sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne,
                               int rec, sd_expr *half, sd_expr *const *altM, sd_expr **nf,
-                              sd_expr *const *rc, const sd_memo *coords)
+                              sd_expr *const *rc, const sd__coords *coords)
 {
     sd_ctx *ctx = m->ctx;
     size_t n = d->n, nn = n * n, i, j, msize;
@@ -467,7 +467,7 @@ size_t sd__normal_terms(size_t count, sd_expr *const *e)
  * operations), and expanding and counting it was 40% of chain4-rl's
  * derivation: with `terms` (0: unknown) it is not tried. */
 sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd__proxy_fn proxy, void *arg, size_t terms,
-                            sd_expr **nf, const sd_memo *coords)
+                            sd_expr **nf, const sd__coords *coords)
 {
     cands cs;
     sd_expr **c;
@@ -487,7 +487,7 @@ sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd__proxy_fn
  * potential terms alone, their normal forms, and the static forces of the
  * subtrees (statics.c). */
 sd_status sd__choose_gravity(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne, sd_expr **nf,
-                             const sd_memo *coords)
+                             const sd__coords *coords)
 {
     sd_ctx *ctx = m->ctx;
     size_t n = d->n;
@@ -521,7 +521,7 @@ sd_status sd__choose_gravity(sd_model *m, sd_model *lf, sd_dynamics *d, int simp
 /* The Newton-Euler tau of the model as it is, on frames along its axes and
  * with the inertias regrouped there, in both forms of the body wrench: the
  * cheapest in d->tau. */
-sd_status sd__choose_tau(sd_model *m, sd_model *lf, size_t n, sd_expr **tau, const sd_memo *coords)
+sd_status sd__choose_tau(sd_model *m, sd_model *lf, size_t n, sd_expr **tau, const sd__coords *coords)
 {
     unsigned all = SD__RNEA_STATIC | SD__RNEA_VEL | SD__RNEA_ACC;
     sd_expr **v;

@@ -8,6 +8,7 @@
 #define SYMDYN_LAGRANGE_FORMS_H
 
 #include "expr/ptrmap.h"
+#include "lower/lower.h"
 #include "lagrange/model_internal.h"
 
 #include <string.h>
@@ -37,9 +38,9 @@ static inline void sd__exprs_free(sd_ctx *ctx, sd_expr **v, size_t n)
     if (v) sd_ctx_dealloc(ctx, v, (n ? n : 1) * sizeof(sd_expr *));
 }
 
-/* Each sd__choose_* counts with coords, the coordinates' map of
- * sd__coords_memo (src/lower), so that a form is charged what the header
- * spends on its angle offsets.  Each sd__choose_* with an nf (NULL: not wanted) leaves there the
+/* Each sd__choose_* counts with coords (sd__coords of src/lower), so that a
+ * form is charged what the header spends on its angle offsets, and the
+ * generator later builds only the cheaper order of the forms kept.  Each sd__choose_* with an nf (NULL: not wanted) leaves there the
  * quantity's normal form where one was computed whole, else nf[0] NULL:
  * the quantities made of it take their normal form from it (proxy). */
 
@@ -57,12 +58,12 @@ static inline void sd__exprs_free(sd_ctx *ctx, sd_expr **v, size_t n)
  * its Christoffel C may still win (n x n), else NULL; nf n x n; rc: see
  * SD__REC_LEN, filled where the recursion applies. */
 sd_status sd__choose_mass(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne, int rec,
-                          sd_expr **alt, sd_expr **nf, sd_expr **rc, const sd_memo *coords);
+                          sd_expr **alt, sd_expr **nf, sd_expr **rc, const sd__coords *coords);
 /* d->C and d->V (= C qd) from the cheapest form of C; altM and rc from
  * sd__choose_mass; half the expression 1/2. */
 sd_status sd__choose_coriolis(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne,
                               int rec, sd_expr *half, sd_expr *const *altM, sd_expr **nf,
-                              sd_expr *const *rc, const sd_memo *coords);
+                              sd_expr *const *rc, const sd__coords *coords);
 /* The proxy of sd__choose_normal, made only where it is tried (building
  * it multiplies whole normal forms out: on a 5-link chain more than its
  * normal form saves where it is not tried): count entries into out, 0 if
@@ -73,13 +74,13 @@ typedef int (*sd__proxy_fn)(void *arg, sd_expr **out);
  * normal form is the cheaper to compute; terms: how many terms that normal
  * form has (sd__normal_terms of its parts), or 0 where not known. */
 sd_status sd__choose_normal(sd_ctx *ctx, sd_expr **v, size_t count, sd__proxy_fn proxy, void *arg, size_t terms,
-                            sd_expr **nf, const sd_memo *coords);
+                            sd_expr **nf, const sd__coords *coords);
 /* The terms of the normal forms e[0..count) together. */
 size_t sd__normal_terms(size_t count, sd_expr *const *e);
 /* d->G (dU/dq on entry) as the cheapest of its forms. */
 sd_status sd__choose_gravity(sd_model *m, sd_model *lf, sd_dynamics *d, int simplify, int ne, sd_expr **nf,
-                             const sd_memo *coords);
+                             const sd__coords *coords);
 /* tau[0..n): the Newton-Euler tau of m, or of lf where that is cheaper. */
-sd_status sd__choose_tau(sd_model *m, sd_model *lf, size_t n, sd_expr **tau, const sd_memo *coords);
+sd_status sd__choose_tau(sd_model *m, sd_model *lf, size_t n, sd_expr **tau, const sd__coords *coords);
 
 #endif

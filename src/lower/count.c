@@ -219,13 +219,86 @@ static int count_once(counter *cn, size_t n, sd_expr *const *roots, int pre, siz
     return rc;
 }
 
-int sd__coords_memo(sd_ctx *ctx, sd_memo *map, size_t n, sd_expr *const *q)
+int sd__coords_init(sd_ctx *ctx, sd__coords *c, size_t n, sd_expr *const *q)
 {
     size_t i;
-    sd__memo_init(map);
+    sd__memo_init(&c->map);
+    c->n = n;
+    c->q = q;
     for (i = 0; i < n; i++)
-        if (sd__memo_put_int(ctx, map, q[i], V_Q << 24 | (int)i)) return -1;
+        if (sd__memo_put_int(ctx, &c->map, q[i], V_Q << 24 | (int)i)) return -1;
     return 0;
+}
+
+void sd__coords_free(sd_ctx *ctx, sd__coords *c) { sd__memo_free(ctx, &c->map); }
+
+/* ---- The cheaper order, for the generator ------------------------------
+ *
+ * Derive counts each candidate form in both orders; the form it keeps is
+ * what sd_codegen_c lowers again, in both orders, to keep the cheaper.
+ * Where the count found out which order is the cheaper, it is recorded
+ * here, keyed by the list of roots and the coordinates (the lowering's
+ * result depends on nothing else in double with the sincos kernel: the
+ * IR's nodes are numbered in the order they are made, the other symbols
+ * are distinct inputs in both maps), so that the generator builds only
+ * that order.  Expressions are immutable and live as long as the context,
+ * so equal pointers are equal expressions.  A record is a few hundred
+ * bytes of the context's arena; chain2-rl's header was built 4 times of
+ * its 16 for nothing without them. */
+typedef struct order_rec {
+    struct order_rec *next; /* another list of the same hash */
+    size_t n, nq;
+    int prelower;
+    sd_expr **e; /* roots[0..n), then q[0..nq) */
+} order_rec;
+
+/* The records are keyed by a hash of the lists (k1 never NULL), k2 this tag. */
+static const char order_tag = 0;
+
+static const void *order_key(size_t nq, sd_expr *const *q, size_t n, sd_expr *const *roots)
+{
+    uint64_t h = sd__mix64(n, nq);
+    size_t i;
+    for (i = 0; i < n; i++) h = sd__mix64(h, (uint64_t)(uintptr_t)roots[i]);
+    for (i = 0; i < nq; i++) h = sd__mix64(h, (uint64_t)(uintptr_t)q[i]);
+    return (const void *)(uintptr_t)(h | 1);
+}
+
+static order_rec *order_find(sd_ctx *ctx, const void *key, size_t nq, sd_expr *const *q, size_t n,
+                             sd_expr *const *roots)
+{
+    order_rec *r = sd__memo_get(sd__ctx_order_memo(ctx), key, &order_tag);
+    for (; r; r = r->next)
+        if (r->n == n && r->nq == nq && (n == 0 || memcmp(r->e, roots, n * sizeof *roots) == 0) &&
+            (nq == 0 || memcmp(r->e + n, q, nq * sizeof *q) == 0))
+            return r;
+    return NULL;
+}
+
+int sd__count_order(sd_ctx *ctx, size_t nq, sd_expr *const *q, size_t n, sd_expr *const *roots)
+{
+    order_rec *r;
+    if (!ctx || (n && !roots) || (nq && !q)) return -1;
+    r = order_find(ctx, order_key(nq, q, n, roots), nq, q, n, roots);
+    return r ? r->prelower : -1;
+}
+
+/* Out of memory is the context's error, as anywhere. */
+static void order_record(sd_ctx *ctx, size_t nq, sd_expr *const *q, size_t n, sd_expr *const *roots,
+                         int prelower)
+{
+    const void *key = order_key(nq, q, n, roots);
+    sd_memo *memo = sd__ctx_order_memo(ctx);
+    order_rec *r;
+    if (order_find(ctx, key, nq, q, n, roots)) return;
+    r = sd__arena_alloc(ctx, sizeof *r + (n + nq) * sizeof *r->e);
+    if (!r) return;
+    r->e = (sd_expr **)(r + 1);
+    if (n) memcpy(r->e, roots, n * sizeof *roots);
+    if (nq) memcpy(r->e + n, q, nq * sizeof *q);
+    r->n = n, r->nq = nq, r->prelower = prelower;
+    r->next = sd__memo_get(memo, key, &order_tag);
+    if (sd__memo_put(ctx, memo, key, &order_tag, r)) return;
 }
 
 /* Both orders of lowering sd_codegen_c tries, the cheaper (by op_cost, the
@@ -234,12 +307,12 @@ int sd__coords_memo(sd_ctx *ctx, sd_memo *map, size_t n, sd_expr *const *q)
  * it costs more, which decides for prelower.  With a limit both stop once
  * they reach it (the result is then >= limit whichever would have been
  * kept: prelower's figure there, a lower bound). */
-sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, const sd_memo *syms,
-                              int use_float, size_t limit, sd_op_counts *out, int *over)
+static sd_status count_ops(sd_ctx *ctx, size_t n, sd_expr *const *roots, const sd_memo *syms, int use_float,
+                           const sd__coords *rec, size_t limit, sd_op_counts *out, int *over)
 {
     counter cn;
     sd_op_counts a, b;
-    int ra = 0, rb, same = 0;
+    int ra = 0, rb, same = 0, order = -1;
     if (!ctx) return SD_EINVAL;
     if (!out || !over || (n && !roots)) return sd_ctx_error(ctx, SD_EINVAL, "codegen: NULL argument");
     memset(out, 0, sizeof *out);
@@ -249,16 +322,20 @@ sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, cons
     *over = 0;
     sd__ir_init(&cn.r, ctx, syms, use_float, 0, (1 << V_NCLASS) - 1);
     cn.r.anysym = 1;
+    /* order: which one the figures below show the cheaper (the plain
+     * order on a tie), -1 where neither is known */
     rb = count_once(&cn, n, roots, 1, limit, HUGE_VAL, &b, &same);
     if (rb >= 0 && same) {
         /* the plain order builds the same program (sd__prelower) */
         a = b;
         ra = rb;
+        if (rb == 0) order = 0;
     } else if (rb == 0) {
         /* op_costs are whole numbers: the plain order wins unless it costs
          * at least one more */
         ra = count_once(&cn, n, roots, 0, SIZE_MAX, sd__op_cost(&b) + 1, &a, NULL);
         if (ra == 1) a = b, ra = 2; /* a cannot win */
+        if (ra >= 0) order = ra == 2 || sd__op_cost(&b) < sd__op_cost(&a);
     } else if (rb == 1) {
         ra = count_once(&cn, n, roots, 0, limit, HUGE_VAL, &a, NULL);
         /* b >= limit; a too, or a exact: then b (>= its partial) can only
@@ -266,8 +343,10 @@ sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, cons
         if (ra == 0 && sd__op_cost(&b) < sd__op_cost(&a)) {
             rb = count_once(&cn, n, roots, 1, SIZE_MAX, sd__op_cost(&a), &b, NULL);
             if (rb == 1) b = a, rb = 2;
+            if (rb >= 0) order = rb == 0 && sd__op_cost(&b) < sd__op_cost(&a);
         } else if (ra == 0) {
             b = a, rb = 2;
+            order = 0;
         }
     }
     sd_ctx_dealloc(ctx, cn.live, cn.lcap);
@@ -281,5 +360,18 @@ sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, cons
     } else {
         *out = sd__op_cost(&b) < sd__op_cost(&a) ? b : a;
     }
-    return SD_OK;
+    if (rec && order >= 0) order_record(ctx, rec->n, rec->q, n, roots, order);
+    return sd_ctx_status(ctx);
+}
+
+sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, const sd_memo *syms,
+                              int use_float, size_t limit, sd_op_counts *out, int *over)
+{
+    return count_ops(ctx, n, roots, syms, use_float, NULL, limit, out, over);
+}
+
+sd_status sd__count_ops_coords(sd_ctx *ctx, size_t n, sd_expr *const *roots, const sd__coords *c,
+                               size_t limit, sd_op_counts *out, int *over)
+{
+    return count_ops(ctx, n, roots, c ? &c->map : NULL, 0, c, limit, out, over);
 }

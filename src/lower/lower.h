@@ -282,10 +282,19 @@ void sd__prog_free(sd_ctx *ctx, prog *p);
  * operations, a call 8). */
 double sd__op_cost(const sd_op_counts *o);
 
-/* The coordinates q[0..n) as the lowering knows them (symbol -> V_Q << 24 |
- * index) into map, which the caller frees (sd__memo_free); -1 on out of
- * memory (status set). */
-int sd__coords_memo(sd_ctx *ctx, sd_memo *map, size_t n, sd_expr *const *q);
+/* The coordinates as derive's counts of its forms know them: their map
+ * (symbol -> V_Q << 24 | index, as sd_codegen_c declares them) and the
+ * list q[0..n) it was made of (the caller's, not copied), so that a count
+ * can leave the generator of the same coordinates its cheaper order
+ * (sd__count_order).  init: -1 on out of memory (status set); free it
+ * with sd__coords_free either way. */
+typedef struct sd__coords {
+    sd_memo map;
+    size_t n;
+    sd_expr *const *q;
+} sd__coords;
+int sd__coords_init(sd_ctx *ctx, sd__coords *c, size_t n, sd_expr *const *q);
+void sd__coords_free(sd_ctx *ctx, sd__coords *c);
 
 /* Operations of the generated code evaluating these roots together (every
  * symbol an input, NULL roots zeros): the cheaper of the two lowering orders
@@ -301,5 +310,19 @@ int sd__coords_memo(sd_ctx *ctx, sd_memo *map, size_t n, sd_expr *const *q);
  * integer powers beyond the exact literals are split (expr/intpow.h). */
 sd_status sd__count_ops_below(sd_ctx *ctx, size_t n, sd_expr *const *roots, const sd_memo *syms,
                               int use_float, size_t limit, sd_op_counts *out, int *over);
+
+/* sd__count_ops_below in double with the coordinates c, which also records
+ * in the context which order was the cheaper where the count found out
+ * (both exact, or the loser stopped for costing more): sd_codegen_c, whose
+ * lowering of the same roots with the same coordinates builds the same
+ * programs, then builds only that one (sd__count_order). */
+sd_status sd__count_ops_coords(sd_ctx *ctx, size_t n, sd_expr *const *roots, const sd__coords *c,
+                               size_t limit, sd_op_counts *out, int *over);
+/* What such a count recorded for these roots, lowered in double with sin
+ * and cos of the coordinates q[0..nq) by the sincos kernel: 1 if sums
+ * smallest first (prelower) cost strictly less than the plain order, 0 if
+ * the plain order costs no more (it wins the tie), -1 if no count of them
+ * found out. */
+int sd__count_order(sd_ctx *ctx, size_t nq, sd_expr *const *q, size_t n, sd_expr *const *roots);
 
 #endif
