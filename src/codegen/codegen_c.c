@@ -255,6 +255,8 @@ static int build_pass(const gen *g, int fn, int variant, ir *r, outs *os)
  * so that storing it cannot overwrite an input that is read later. */
 static int stores_early(const job *j) { return !j->x && (j->fn == F_MASS || j->fn == F_CORIOLIS); }
 
+static void put_str(sd_buf *b, const char *s) { sd__buf_add(b, s, strlen(s)); }
+
 static void put_double(sd_buf *b, double v, int fl)
 {
     sd_buf_put_double(b, v);
@@ -297,7 +299,7 @@ static int put_decimal(sd_buf *b, int64_t nu, int64_t de, const char *f)
     sd__buf_put_int(b, (long long)(scaled / p10)); /* < 2^64 / 10: k >= 1 */
     SD__BUF_LIT(b, ".");
     sd__buf_add(b, digits, (size_t)nd);
-    sd__buf_add(b, f, strlen(f));
+    put_str(b, f);
     return 1;
 }
 
@@ -312,7 +314,7 @@ static void put_number(sd_buf *b, const sd_expr *e, int fl)
         if (de == 1) {
             sd__buf_put_int(b, (long long)nu);
             SD__BUF_LIT(b, ".0");
-            sd__buf_add(b, f, strlen(f));
+            put_str(b, f);
         } else if (!put_decimal(b, nu, de, f)) {
             sd_buf_printf(b, "(%lld.0%s/%lld.0%s)", (long long)nu, f, (long long)de, f);
         }
@@ -323,10 +325,19 @@ static void put_number(sd_buf *b, const sd_expr *e, int fl)
 
 static const char *const var_arrays[V_NCLASS] = {"p", "q", "qd", "qdd", "tau"};
 
+/* "P_real name[]" */
+static void put_real_array(sd_buf *b, const char *P, const char *name)
+{
+    put_str(b, P);
+    SD__BUF_LIT(b, "_real ");
+    put_str(b, name);
+    SD__BUF_LIT(b, "[]");
+}
+
 /* arr[idx] */
 static void put_element(sd_buf *b, const char *arr, size_t idx)
 {
-    sd__buf_add(b, arr, strlen(arr));
+    put_str(b, arr);
     SD__BUF_LIT(b, "[");
     sd__buf_put_int(b, (long long)idx);
     SD__BUF_LIT(b, "]");
@@ -395,7 +406,7 @@ static void put_operand(sd_buf *b, const gen *g, const ir *r, const prog *p, int
     } else if (k->op == OP_VAR) {
         if (k->vc == V_P) {
             SD__BUF_LIT(b, "p->");
-            sd__buf_add(b, g->pname[k->vi], strlen(g->pname[k->vi]));
+            put_str(b, g->pname[k->vi]);
         } else {
             put_element(b, var_arrays[k->vc], (size_t)k->vi);
         }
@@ -452,30 +463,49 @@ static void emit_fd_helpers(const gen *g, sd_buf *b)
  * "name:(q[2],qd[2])->(tau[2])". */
 static const char *job_name(const job *j) { return j->x ? j->x->name : fn_names[j->fn]; }
 
+/* The output array of a fixed function, NULL for a scalar one or an
+ * optional one */
+static const char *job_outarr(const job *j)
+{
+    int fn = j->fn;
+    if (j->x) return NULL;
+    return fn == F_MASS ? "M" : fn == F_CORIOLIS ? "C" : fn == F_GRAVITY ? "G" : fn == F_DISSIPATION ? "D"
+         : fn == F_INVERSE ? "tau" : fn == F_FORWARD ? "qdd" : NULL;
+}
+
+/* "name[size]", after a comma unless first */
+static void put_sized(sd_buf *b, int first, const char *name, size_t size)
+{
+    if (!first) SD__BUF_LIT(b, ",");
+    put_str(b, name);
+    SD__BUF_LIT(b, "[");
+    sd__buf_put_int(b, (long long)size);
+    SD__BUF_LIT(b, "]");
+}
+
 static void emit_signature_comment(const gen *g, const job *j, sd_buf *b)
 {
     size_t n = g->n, k;
     int c, first = 1, fn = j->fn;
-    const char *outarr = fn == F_MASS ? "M" : fn == F_CORIOLIS ? "C" : fn == F_GRAVITY ? "G"
-                       : fn == F_DISSIPATION ? "D" : fn == F_INVERSE ? "tau" : fn == F_FORWARD ? "qdd"
-                       : NULL;
-    sd_buf_printf(b, "/* %s:(", job_name(j));
+    const char *outarr = job_outarr(j);
+    SD__BUF_LIT(b, "/* ");
+    put_str(b, job_name(j));
+    SD__BUF_LIT(b, ":(");
     for (c = V_Q; c < V_NCLASS; c++) {
         if (!(job_args(j) & (1 << c))) continue;
-        sd_buf_printf(b, "%s%s[%zu]", first ? "" : ",", var_arrays[c], n);
+        put_sized(b, first, var_arrays[c], n);
         first = 0;
     }
+    SD__BUF_LIT(b, ")->(");
     if (j->x) {
-        sd_buf_puts(b, ")->(");
         for (k = 0; k < j->x->nout; k++)
-            sd_buf_printf(b, "%s%s[%zu]", k ? "," : "", j->x->out[k].name,
-                          j->x->out[k].rows * j->x->out[k].cols);
-        sd_buf_puts(b, ") */\n");
+            put_sized(b, k == 0, j->x->out[k].name, j->x->out[k].rows * j->x->out[k].cols);
     } else if (outarr) {
-        sd_buf_printf(b, ")->(%s[%zu]) */\n", outarr, fn == F_MASS || fn == F_CORIOLIS ? n * n : n);
+        put_sized(b, 1, outarr, fn == F_MASS || fn == F_CORIOLIS ? n * n : n);
     } else {
-        sd_buf_printf(b, ")->(%s) */\n", fn == F_KINETIC ? "T" : "U");
+        put_str(b, fn == F_KINETIC ? "T" : "U");
     }
+    SD__BUF_LIT(b, ") */\n");
 }
 
 /* An optional function's doc as a comment, and for a status function the
@@ -560,9 +590,7 @@ static int emit_function(const gen *g, const job *jb, ir *r, const outs *os, pro
     int used = 0, pass, c, tcount = 0, first = 1, uses_sincos = 0, fn = jb->fn, trig;
     unsigned char sincos_done[SINCOS_SEEN_BYTES];
     const char *P = g->prefix;
-    const char *outarr = jb->x ? NULL : fn == F_MASS ? "M" : fn == F_CORIOLIS ? "C" : fn == F_GRAVITY ? "G"
-                       : fn == F_DISSIPATION ? "D" : fn == F_INVERSE ? "tau" : fn == F_FORWARD ? "qdd"
-                       : NULL;
+    const char *outarr = job_outarr(jb);
     int status = jb->x ? jb->x->status : fn == F_FORWARD;
     /* "    const P_real t", before most statements */
     char decl[sizeof g->prefix + 20];
@@ -577,21 +605,47 @@ static int emit_function(const gen *g, const job *jb, ir *r, const outs *os, pro
     if (jb->x) emit_extra_head(g, jb->x, b);
     emit_signature_comment(g, jb, b);
     if (!jb->x && fn == F_FORWARD) emit_fd_helpers(g, b);
-    if (status) sd_buf_printf(b, "static inline int %s_%s(", P, job_name(jb));
-    else if (outarr || jb->x) sd_buf_printf(b, "static inline void %s_%s(", P, job_name(jb));
-    else sd_buf_printf(b, "static inline %s_real %s_%s(", P, P, job_name(jb));
+    /* printed piece by piece, not by format: a header is mostly such
+     * small pieces (sd__buf_add) */
+    if (status) {
+        SD__BUF_LIT(b, "static inline int ");
+    } else if (outarr || jb->x) {
+        SD__BUF_LIT(b, "static inline void ");
+    } else {
+        SD__BUF_LIT(b, "static inline ");
+        put_str(b, P);
+        SD__BUF_LIT(b, "_real ");
+    }
+    put_str(b, P);
+    SD__BUF_LIT(b, "_");
+    put_str(b, job_name(jb));
+    SD__BUF_LIT(b, "(");
     for (c = 0; c < V_NCLASS; c++) {
         if (!(job_args(jb) & (1 << c))) continue;
         if (!first) SD__BUF_LIT(b, ", ");
-        sd_buf_printf(b, "const %s_%s%s%s", P, arg_type[c], var_arrays[c], c == V_P ? "" : "[]");
+        SD__BUF_LIT(b, "const ");
+        put_str(b, P);
+        SD__BUF_LIT(b, "_");
+        put_str(b, arg_type[c]);
+        put_str(b, var_arrays[c]);
+        if (c != V_P) SD__BUF_LIT(b, "[]");
         first = 0;
     }
-    if (outarr) sd_buf_printf(b, ", %s_real %s[]", P, outarr);
-    for (ko = 0; jb->x && ko < jb->x->nout; ko++)
-        sd_buf_printf(b, "%s%s_real %s[]", first && ko == 0 ? "" : ", ", P, jb->x->out[ko].name);
+    if (outarr) {
+        SD__BUF_LIT(b, ", ");
+        put_real_array(b, P, outarr);
+    }
+    for (ko = 0; jb->x && ko < jb->x->nout; ko++) {
+        if (!first || ko > 0) SD__BUF_LIT(b, ", ");
+        put_real_array(b, P, jb->x->out[ko].name);
+    }
     SD__BUF_LIT(b, ")\n{\n");
     for (c = 0; c < V_NCLASS; c++)
-        if ((job_args(jb) & (1 << c)) && !(used & (1 << c))) sd_buf_printf(b, "    (void)%s;\n", var_arrays[c]);
+        if ((job_args(jb) & (1 << c)) && !(used & (1 << c))) {
+            SD__BUF_LIT(b, "    (void)");
+            put_str(b, var_arrays[c]);
+            SD__BUF_LIT(b, ";\n");
+        }
     /* an output of no entries (a regressor of a model without bodies) */
     for (ko = 0; jb->x && ko < jb->x->nout; ko++)
         if (jb->x->out[ko].rows * jb->x->out[ko].cols == 0) sd_buf_printf(b, "    (void)%s;\n", jb->x->out[ko].name);
@@ -622,8 +676,22 @@ static int emit_function(const gen *g, const job *jb, ir *r, const outs *os, pro
                 /* one kernel call gives both; the first of the pair declares them */
                 int j = r->nd[k->a].vi;
                 if (!sd__sincos_first(sincos_done, j)) continue;
-                sd_buf_printf(b, "    %s_real s%d, c%d;\n    %s_sincos(q[%d], &s%d, &c%d);\n", P,
-                              j + 1, j + 1, P, j, j + 1, j + 1);
+                /* "    P_real sJ, cJ;\n    P_sincos(q[j], &sJ, &cJ);\n", J = j + 1 */
+                SD__BUF_LIT(b, "    ");
+                put_str(b, P);
+                SD__BUF_LIT(b, "_real s");
+                sd__buf_put_int(b, j + 1);
+                SD__BUF_LIT(b, ", c");
+                sd__buf_put_int(b, j + 1);
+                SD__BUF_LIT(b, ";\n    ");
+                put_str(b, P);
+                SD__BUF_LIT(b, "_sincos(q[");
+                sd__buf_put_int(b, j);
+                SD__BUF_LIT(b, "], &s");
+                sd__buf_put_int(b, j + 1);
+                SD__BUF_LIT(b, ", &c");
+                sd__buf_put_int(b, j + 1);
+                SD__BUF_LIT(b, ");\n");
                 uses_sincos = 1;
                 continue;
             }
