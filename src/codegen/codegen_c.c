@@ -343,6 +343,16 @@ static void put_element(sd_buf *b, const char *arr, size_t idx)
     SD__BUF_LIT(b, "]");
 }
 
+/* "sJ, cJ" with the prefixes s and c */
+static void put_sincos_pair(sd_buf *b, const char *s, const char *c, int J)
+{
+    put_str(b, s);
+    sd__buf_put_int(b, J);
+    SD__BUF_LIT(b, ", ");
+    put_str(b, c);
+    sd__buf_put_int(b, J);
+}
+
 static void put_operand(sd_buf *b, const gen *g, const ir *r, const prog *p, int id);
 
 static void put_node_expr(sd_buf *b, const gen *g, const ir *r, const prog *p, int id)
@@ -679,18 +689,14 @@ static int emit_function(const gen *g, const job *jb, ir *r, const outs *os, pro
                 /* "    P_real sJ, cJ;\n    P_sincos(q[j], &sJ, &cJ);\n", J = j + 1 */
                 SD__BUF_LIT(b, "    ");
                 put_str(b, P);
-                SD__BUF_LIT(b, "_real s");
-                sd__buf_put_int(b, j + 1);
-                SD__BUF_LIT(b, ", c");
-                sd__buf_put_int(b, j + 1);
+                SD__BUF_LIT(b, "_real ");
+                put_sincos_pair(b, "s", "c", j + 1);
                 SD__BUF_LIT(b, ";\n    ");
                 put_str(b, P);
-                SD__BUF_LIT(b, "_sincos(q[");
-                sd__buf_put_int(b, j);
-                SD__BUF_LIT(b, "], &s");
-                sd__buf_put_int(b, j + 1);
-                SD__BUF_LIT(b, ", &c");
-                sd__buf_put_int(b, j + 1);
+                SD__BUF_LIT(b, "_sincos(");
+                put_element(b, "q", (size_t)j);
+                SD__BUF_LIT(b, ", ");
+                put_sincos_pair(b, "&s", "&c", j + 1);
                 SD__BUF_LIT(b, ");\n");
                 uses_sincos = 1;
                 continue;
