@@ -573,7 +573,12 @@ static sd_expr *collect_form(sd_ctx *ctx, sd_expr *rec, size_t nstate, sd_expr *
                 const term *t = &P2->t[i];
                 size_t j, k = 0;
                 if (grp[i] != g) continue;
-                GROWN(&s2, s2.tmp1, s2.ctmp1, t->len + 1);
+                /* not GROWN, whose return would leak what this loop holds */
+                if (t->len + 1 > s2.ctmp1) {
+                    void *q = st_grow(&s2, s2.tmp1, &s2.ctmp1, t->len + 1, sizeof(fac));
+                    if (!q) break;
+                    s2.tmp1 = q;
+                }
                 for (j = 0; j < t->len; j++)
                     if (!isst || !isst[P2->f[t->off + j].atom]) s2.tmp1[k++] = P2->f[t->off + j];
                 if (!sd__poly_insert(&s2, Q, t->c, s2.tmp1, k)) break;
