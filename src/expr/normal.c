@@ -438,6 +438,69 @@ static poly *mul_into(st *s, poly *p, const poly *f)
     return r > 0 ? p : r < 0 ? NULL : sd__poly_mul(s, p, f);
 }
 
+#define ATOMS_MUL_MAX 16
+
+/* The poly of the product e (a MUL) where every factor converts to one atom
+ * to the power 1 (coefficient 1) and every exponent is a number: the
+ * monomials of normal forms, converted again wherever a larger form
+ * contains one.  It is the term that the general conversion below makes
+ * with a poly for the coefficient and one multiplication in place per
+ * factor (sd__poly_mul_mono): the same factors converted in the same order,
+ * the same merges of exponents (sd__mono_mul) and the same coefficient
+ * (each factor's is exactly 1); where a merge or a power would need one of
+ * sd__add_term's reductions it gives up (0) before anything but the
+ * factors' own conversions, which the general path then finds memoised;
+ * 1 when *out is the poly, or NULL where that path fails as well.  Not
+ * under a work bound, whose charges differ. */
+static int atoms_mul_poly(st *s, sd_expr *e, poly **out)
+{
+    fac acc[2][ATOMS_MUL_MAX];
+    size_t i, len = 0;
+    int cur = 0;
+    poly *p;
+    cf c;
+    *out = NULL;
+    if (s->max_work || e->n > ATOMS_MUL_MAX) return 0;
+    for (i = 0; i < e->n; i++) {
+        sd_expr *x = e->u.v.c[i];
+        const poly *f;
+        const fac *g;
+        fac h;
+        long k;
+        size_t j;
+        if (x->kind != SD_NUM || x->u.q.num > INT32_MAX || x->u.q.num < -INT32_MAX || x->u.q.den > INT32_MAX)
+            return 0;
+        /* NULL: the general path's conversion of this factor fails too */
+        f = sd__to_poly(s, e->u.v.a[i]);
+        if (!f) return 1;
+        if (f->nt != 1 || f->raw || f->t[0].len != 1 || !cf_is_one(f->t[0].c)) return 0;
+        g = f->f + f->t[0].off;
+        if (g->en != 1 || g->ed != 1 || s->atoms[g->atom].kind == A_NUM) return 0;
+        h.atom = g->atom;
+        h.en = (int32_t)x->u.q.num;
+        h.ed = (int32_t)x->u.q.den;
+        if (s->mode == MODE_NORMAL && s->atoms[h.atom].kind == A_SIN && h.ed == 1 && h.en >= 2) return 0;
+        k = sd__mono_mul(s, acc[cur], len, &h, 1, acc[!cur]);
+        if (k < 0) return 1;
+        cur = !cur;
+        len = (size_t)k;
+        for (j = 0; j < len; j++) {
+            int kind = s->atoms[acc[cur][j].atom].kind;
+            if (kind == A_NUM && (acc[cur][j].en >= acc[cur][j].ed || acc[cur][j].en < 0)) return 0;
+            if (s->mode == MODE_NORMAL && kind == A_SIN && acc[cur][j].ed == 1 && acc[cur][j].en >= 2)
+                return 0;
+        }
+    }
+    if (!st_ok(s)) return 1;
+    c = e->u.v.coef->kind == SD_REAL ? cf_realv(e->u.v.coef->u.r)
+                                     : cf_make(e->u.v.coef->u.q.num, e->u.v.coef->u.q.den);
+    p = sd__poly_new(s);
+    if (!p || !sd__add_term(s, p, c, acc[cur], len)) return 1;
+    sd__poly_finish(s, p);
+    *out = p;
+    return 1;
+}
+
 static poly *to_poly_raw(st *s, sd_expr *e)
 {
     size_t i;
@@ -479,7 +542,9 @@ static poly *to_poly_raw(st *s, sd_expr *e)
         return opaque_or_poly(s, r, r && r->kind == SD_POW);
     }
     case SD_MUL: {
-        poly *p = sd__poly_const(s, e->u.v.coef->kind == SD_REAL
+        poly *p;
+        if (atoms_mul_poly(s, e, &p)) return p;
+        p = sd__poly_const(s, e->u.v.coef->kind == SD_REAL
                                     ? cf_realv(e->u.v.coef->u.r)
                                     : cf_make(e->u.v.coef->u.q.num, e->u.v.coef->u.q.den));
         for (i = 0; i < e->n && p; i++) {
