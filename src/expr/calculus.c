@@ -614,26 +614,46 @@ int sd_expr_has(sd_ctx *ctx, const sd_expr *e, const sd_expr *sym)
 /* DAG size: distinct nodes reachable, numbers (coefficients, exponents)     */
 /* included.                                                                 */
 
+/* The nodes counted carry SD_F_SEEN and are listed in `seen`, which grows
+ * by doubling (a node is marked only once it is listed), so that the marks
+ * are cleared again on every return, out of memory included.  A memo of
+ * the nodes seen was the same count at a hash, a probe and a share of its
+ * tables' growth per node: the candidates' sizes the derivation compares
+ * (forms.c) walk every candidate. */
 typedef struct size_st {
     sd_ctx *ctx;
-    sd_memo seen; /* the nodes counted: seen.count is the size */
+    sd_expr **seen, *seen_local[256];
+    size_t n, cap;
     int failed;
 } size_st;
 
-/* One probe: a node put again stays one key. */
-static void size_mark(size_st *s, const sd_expr *e)
+static void size_mark(size_st *s, sd_expr *e)
 {
-    if (!s->failed && sd__memo_put(s->ctx, &s->seen, e, NULL, (void *)1) != 0) s->failed = 1;
+    if (e->flags & SD_F_SEEN) return;
+    if (s->n == s->cap) {
+        size_t ncap = s->cap * 2;
+        sd_expr **ns = ncap <= (size_t)-1 / sizeof *ns ? (sd_expr **)sd_ctx_alloc(s->ctx, ncap * sizeof *ns) : NULL;
+        if (!ns) {
+            s->failed = 1;
+            return;
+        }
+        memcpy(ns, s->seen, s->n * sizeof *ns);
+        if (s->seen != s->seen_local) sd_ctx_dealloc(s->ctx, s->seen, s->cap * sizeof *ns);
+        s->seen = ns;
+        s->cap = ncap;
+    }
+    s->seen[s->n++] = e;
+    e->flags |= SD_F_SEEN;
 }
 
 static int size_known(void *ud, const sd_expr *e)
 {
     size_st *s = (size_st *)ud;
     if (nchildren(e) == 0) {
-        size_mark(s, e);
+        size_mark(s, (sd_expr *)e);
         return 1;
     }
-    return sd__memo_get(&s->seen, e, NULL) != NULL;
+    return (e->flags & SD_F_SEEN) != 0;
 }
 
 static int size_compute(void *ud, sd_expr *e)
@@ -656,7 +676,9 @@ size_t sd_expr_dag_size_n(sd_ctx *ctx, size_t n, sd_expr *const *roots)
     if (!ctx || (n && !roots)) return 0;
     s.ctx = ctx;
     s.failed = 0;
-    sd__memo_init(&s.seen);
+    s.seen = s.seen_local;
+    s.n = 0;
+    s.cap = sizeof s.seen_local / sizeof s.seen_local[0];
     ops.ud = &s;
     ops.known = size_known;
     ops.compute = size_compute;
@@ -664,9 +686,10 @@ size_t sd_expr_dag_size_n(sd_ctx *ctx, size_t n, sd_expr *const *roots)
         if (!roots[i]) continue;
         if (walk(ctx, roots[i], &ops) != 0 || s.failed) goto out;
     }
-    r = s.seen.count;
+    r = s.n;
 out:
-    sd__memo_free(ctx, &s.seen);
+    for (i = 0; i < s.n; i++) s.seen[i]->flags &= (uint16_t)~SD_F_SEEN;
+    if (s.seen != s.seen_local) sd_ctx_dealloc(ctx, s.seen, s.cap * sizeof *s.seen);
     return r;
 }
 

@@ -61,7 +61,10 @@
 enum {
     SD_F_HAS_DONE = 1u << 0,  /* `symmask` below is valid */
     SD_F_NORMAL = 1u << 1,    /* the node is its own trig normal form */
-    SD_F_EXPANDED = 1u << 2   /* the node is its own expansion */
+    SD_F_EXPANDED = 1u << 2,  /* the node is its own expansion */
+    /* counted by the running sd_expr_dag_size_n, which clears it again
+     * before it returns (calculus.c) */
+    SD_F_SEEN = 1u << 3
 };
 
 /* struct sd_expr, the node layout: access.h, with the accessors the layers
