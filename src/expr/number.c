@@ -46,6 +46,26 @@ static sd_expr *mk_rat128(sd_ctx *ctx, i128 n, i128 d)
     return sd__mk_num(ctx, rn, rd);
 }
 
+/* mk_rat128's n/d where both fit int64 and neither is INT64_MIN, as the
+ * products and sums of most operands do: the same gcd in 64 bits, and a
+ * quotient that always fits (the 128-bit remainders were most of the cost
+ * of a rational result). */
+static sd_expr *mk_rat64(sd_ctx *ctx, int64_t n, int64_t d)
+{
+    int64_t g;
+    if (d < 0) {
+        n = -n;
+        d = -d;
+    }
+    g = sd__gcd64(n, d);
+    if (g > 1) {
+        n /= g;
+        d /= g;
+    }
+    if (n == 0) d = 1;
+    return sd__mk_num(ctx, n, d);
+}
+
 sd_expr *sd_expr_int(sd_ctx *ctx, int64_t v)
 {
     if (!ctx || ctx->status != SD_OK) return NULL;
@@ -61,6 +81,7 @@ sd_expr *sd_expr_rational(sd_ctx *ctx, int64_t num, int64_t den)
     /* an integer is in lowest terms: mk_rat128's 128-bit reduction would
      * give it back (the normal forms' coefficients and exponents, mostly) */
     if (den == 1 && num != INT64_MIN) return sd__mk_num(ctx, num, 1);
+    if (num != INT64_MIN && den != INT64_MIN) return mk_rat64(ctx, num, den);
     return mk_rat128(ctx, sd__i128_mul(num, 1), sd__i128_mul(den, 1));
 }
 
@@ -77,10 +98,13 @@ sd_expr *sd__num_add_rest(sd_ctx *ctx, const sd_expr *a, const sd_expr *b)
 {
     if (!a || !b) return NULL;
     if (a->kind == SD_NUM && b->kind == SD_NUM) {
-        int64_t r;
+        int64_t r, x, y, d;
         if (a->u.q.den == 1 && b->u.q.den == 1 &&
             !sd__add_ovf(a->u.q.num, b->u.q.num, &r))
             return sd__mk_num(ctx, r, 1);
+        if (!sd__mul_ovf(a->u.q.num, b->u.q.den, &x) && !sd__mul_ovf(b->u.q.num, a->u.q.den, &y) &&
+            !sd__add_ovf(x, y, &r) && !sd__mul_ovf(a->u.q.den, b->u.q.den, &d))
+            return mk_rat64(ctx, r, d);
         return mk_rat128(ctx,
                          sd__i128_add(sd__i128_mul(a->u.q.num, b->u.q.den),
                                       sd__i128_mul(b->u.q.num, a->u.q.den)),
@@ -93,12 +117,14 @@ sd_expr *sd__num_mul_rest(sd_ctx *ctx, const sd_expr *a, const sd_expr *b)
 {
     if (!a || !b) return NULL;
     if (a->kind == SD_NUM && b->kind == SD_NUM) {
-        int64_t r;
+        int64_t r, d;
         if (a->u.q.num == 0) return (sd_expr *)a; /* the one 0/1 */
         if (b->u.q.num == 0) return (sd_expr *)b;
         if (a->u.q.den == 1 && b->u.q.den == 1 &&
             !sd__mul_ovf(a->u.q.num, b->u.q.num, &r))
             return sd__mk_num(ctx, r, 1);
+        if (!sd__mul_ovf(a->u.q.num, b->u.q.num, &r) && !sd__mul_ovf(a->u.q.den, b->u.q.den, &d))
+            return mk_rat64(ctx, r, d);
         return mk_rat128(ctx, sd__i128_mul(a->u.q.num, b->u.q.num),
                          sd__i128_mul(a->u.q.den, b->u.q.den));
     }
@@ -110,7 +136,10 @@ sd_expr *sd__num_div(sd_ctx *ctx, const sd_expr *a, const sd_expr *b)
     if (!a || !b) return NULL;
     if (sd__num_is_zero(b)) return sd__fail(ctx, SD_EDOMAIN, "division by zero");
     if (a->kind == SD_NUM && b->kind == SD_NUM) {
+        int64_t r, d;
         if (b->u.q.num == 1 && b->u.q.den == 1) return (sd_expr *)a;
+        if (!sd__mul_ovf(a->u.q.num, b->u.q.den, &r) && !sd__mul_ovf(a->u.q.den, b->u.q.num, &d))
+            return mk_rat64(ctx, r, d);
         return mk_rat128(ctx, sd__i128_mul(a->u.q.num, b->u.q.den),
                          sd__i128_mul(a->u.q.den, b->u.q.num));
     }
