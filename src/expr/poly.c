@@ -506,10 +506,52 @@ int sd__poly_addto(st *s, poly *dst, const poly *src, cf k)
     return 1;
 }
 
-/* dst += k * a * b */
+/* poly_insert_h of a monomial that p does not hold, p having no hash
+ * index: the same term, checks and charges without the search. */
+static int poly_append_h(st *s, poly *p, cf c, const fac *f, size_t n, uint32_t h)
+{
+    term *t;
+    if (cf_is_zero(c)) return 1;
+    if (!st_ok(s) || !st_work(s)) return 0;
+    if (!poly_grow(s, (void **)&p->t, &p->ct, p->nt, p->nt + 1, sizeof(term))) return 0;
+    if (!poly_grow(s, (void **)&p->f, &p->cfac, p->nf, p->nf + n ? p->nf + n : 1, sizeof(fac))) return 0;
+    if (n) memcpy(p->f + p->nf, f, n * sizeof(fac));
+    t = &p->t[p->nt];
+    t->c = c;
+    t->off = p->nf;
+    t->len = (uint32_t)n;
+    t->h = h;
+    p->nf += n;
+    p->nt++;
+    p->nlive++;
+    if (s->max_terms && p->nlive > s->max_terms) {
+        s->abandoned = 1;
+        s->swelled = 1;
+        return 0;
+    }
+    return 1;
+}
+
+/* 1 if sd__add_term would rewrite the monomial f[0..n) (a sine to a power
+ * of 2 or more, a whole power of a number). */
+static int needs_reduction(const st *s, const fac *f, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; i++)
+        if ((s->mode == MODE_NORMAL && s->atoms[f[i].atom].kind == A_SIN && f[i].ed == 1 && f[i].en >= 2) ||
+            fac_numfold(s, &f[i]))
+            return 1;
+    return 0;
+}
+
+/* dst += k * a * b.  Where one factor is one term, its products of the
+ * other's distinct monomials are distinct (exponents add), so into an
+ * empty dst each is a new term: appended without sd__add_term's search,
+ * until one needs a reduction, which may meet an earlier term. */
 static int poly_muladd(st *s, poly *dst, const poly *a, const poly *b, cf k)
 {
     size_t i, j, maxa = 0, maxb = 0;
+    int fresh = dst->nt == 0 && !dst->idx && (a->nt == 1 || b->nt == 1);
     for (i = 0; i < a->nt; i++)
         if (a->t[i].len > maxa) maxa = a->t[i].len;
     for (j = 0; j < b->nt; j++)
@@ -522,6 +564,13 @@ static int poly_muladd(st *s, poly *dst, const poly *a, const poly *b, cf k)
             const term *tb = &b->t[j];
             long len = sd__mono_mul(s, a->f + ta->off, ta->len, b->f + tb->off, tb->len, s->tmp1);
             if (len < 0) return 0;
+            if (fresh && !needs_reduction(s, s->tmp1, (size_t)len)) {
+                if (!poly_append_h(s, dst, cf_mul(ka, tb->c), s->tmp1, (size_t)len,
+                                   sd__mono_hash(s->tmp1, (size_t)len)))
+                    return 0;
+                continue;
+            }
+            fresh = 0;
             if (!sd__add_term(s, dst, cf_mul(ka, tb->c), s->tmp1, (size_t)len)) return 0;
         }
     }
