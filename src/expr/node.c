@@ -616,11 +616,7 @@ int sd__expr_has_symbol(const sd_expr *e) { return e && e->symmask != 0; }
 
 void sd_expr_num_value(const sd_expr *e, int64_t *num, int64_t *den) { sd__expr_num_value(e, num, den); }
 
-double sd_expr_number_to_double(const sd_expr *e)
-{
-    if (!e) return NAN;
-    return sd__num_to_double(e);
-}
+double sd_expr_number_to_double(const sd_expr *e) { return sd__expr_number_to_double(e); }
 
 int sd_expr_is_number(const sd_expr *e) { return sd__expr_is_number(e); }
 
@@ -636,10 +632,7 @@ int sd_expr_is_one(const sd_expr *e)
     return sd_expr_is_rational(e, 1, 1);
 }
 
-int sd_expr_is_negative_number(const sd_expr *e)
-{
-    return sd_expr_is_number(e) && sd__num_sign(e) < 0;
-}
+int sd_expr_is_negative_number(const sd_expr *e) { return sd__expr_is_negative_number(e); }
 
 const char *sd_expr_name(const sd_expr *e)
 {
