@@ -570,13 +570,112 @@ static int reads_back(char *tmp, size_t cap, int n, double v, int as_float)
     return as_float ? (float)r == (float)v : r == v;
 }
 
+/* The first NEAR_DIGITS significant digits of a double, correctly rounded
+ * (one "%.40e"), from which the searches below round each candidate length
+ * themselves instead of printing it again: the same value as "%.Ng" gives
+ * wherever the digits past N are not exactly 5 0 0 ..., where a tie of the
+ * rounded digits need not be one of v's (then that N is printed as
+ * before).  A power of two tries up to 13 lengths one by one, a print and a
+ * read each: 2^-51 in the sincos kernel was 1.5% of a small chain's
+ * derivation and header. */
+#define NEAR_DIGITS 41
+
+typedef struct near_digits {
+    char d[NEAR_DIGITS];
+    int e10; /* the decimal exponent of d[0] */
+    int neg, ok;
+    /* half the gap from |v| to the next double up (the wider side), or 0
+     * where v is not normal: a decimal twice as far as that from v reads
+     * back as another double, which tells most lengths without strtod */
+    double half_gap;
+} near_digits;
+
+static void near_digits_make(near_digits *nd, double v)
+{
+    char buf[80];
+    const char *p = buf;
+    int k = 0;
+    nd->ok = 0;
+    if (snprintf(buf, sizeof buf, "%.40e", v) >= (int)sizeof buf) return;
+    nd->neg = *p == '-';
+    if (nd->neg) p++;
+    /* digits, the locale's radix between the first two, then the exponent */
+    for (; *p && *p != 'e' && *p != 'E'; p++)
+        if (*p >= '0' && *p <= '9') {
+            if (k == NEAR_DIGITS) return;
+            nd->d[k++] = *p;
+        }
+    if (k != NEAR_DIGITS || !*p || nd->d[0] == '0') return;
+    nd->e10 = atoi(p + 1);
+    nd->ok = 1;
+    nd->half_gap = 0.0;
+    if (fabs(v) >= 2.2250738585072014e-308 && fabs(v) <= 1e300) {
+        int e2;
+        frexp(v, &e2);
+        nd->half_gap = ldexp(1.0, e2 - 54);
+    }
+}
+
+/* 1 or 0: v's N-digit rounding from nd reads back as v; -1 where nd cannot
+ * tell that rounding. */
+static int near_reads_back(const near_digits *nd, int n, double v)
+{
+    char buf[NEAR_DIGITS + 16], *q = buf;
+    int i, up, e = nd->e10 - (n - 1);
+    char m[NEAR_DIGITS + 1];
+    if (nd->d[n] != '5') {
+        up = nd->d[n] > '5';
+    } else {
+        for (i = n + 1; i < NEAR_DIGITS && nd->d[i] == '0'; i++)
+            ;
+        if (i == NEAR_DIGITS) return -1;
+        up = 1;
+    }
+    if (nd->half_gap > 0.0) {
+        /* the distance from v in units of the last digit kept: the digits
+         * dropped, or what rounding up adds (41 digits: v to 1e-40) */
+        double t = 0.0;
+        for (i = NEAR_DIGITS - 1; i >= n; i--) t = (t + (nd->d[i] - '0')) / 10.0;
+        if (up) t = 1.0 - t;
+        if (t * pow(10.0, e) > 2.0 * nd->half_gap) return 0;
+    }
+    memcpy(m + 1, nd->d, (size_t)n);
+    m[0] = '0';
+    if (up) {
+        for (i = n; m[i] == '9'; i--) m[i] = '0';
+        m[i]++;
+    }
+    if (nd->neg) *q++ = '-';
+    /* the mantissa as an integer: no radix, which is the locale's */
+    memcpy(q, m[0] == '0' ? m + 1 : m, (size_t)(m[0] == '0' ? n : n + 1));
+    q += m[0] == '0' ? n : n + 1;
+    snprintf(q, sizeof buf - (size_t)(q - buf), "e%d", e);
+    return strtod(buf, NULL) == v;
+}
+
+/* reads_back of length n, by nd where it can tell; *in_tmp: the length
+ * whose "%.Ng" tmp holds. */
+static int try_length(char *tmp, size_t cap, int n, double v, int as_float, const near_digits *nd, int *in_tmp)
+{
+    if (!as_float && nd->ok) {
+        int r = near_reads_back(nd, n, v);
+        if (r >= 0) return r;
+    }
+    *in_tmp = n;
+    return reads_back(tmp, cap, n, v, as_float);
+}
+
 static void shortest_g(char *tmp, size_t cap, double v, int as_float)
 {
     int n, max = as_float ? 9 : 17, lo, hi, in_tmp; /* in_tmp: the N tmp holds */
     double m;
     int e;
+    near_digits nd;
     for (n = 1; n < max && n <= 4; n++)
         if (reads_back(tmp, cap, n, v, as_float)) return;
+    in_tmp = n - 1;
+    nd.ok = 0;
+    if (!as_float) near_digits_make(&nd, v);
     /* Past 4 digits (a computed constant: up to 17) by bisection, the same
      * N as the upward search: the N+1 digits nearest v are at most as far
      * from v as the N nearest (those are N+1 digits too), and a double whose
@@ -587,24 +686,22 @@ static void shortest_g(char *tmp, size_t cap, double v, int as_float)
     m = frexp(v, &e);
     if (as_float || v != v || fabs(m) == 0.5 || m == 0.0 || fabs(v) > 1e308) {
         for (; n < max; n++)
-            if (reads_back(tmp, cap, n, v, as_float)) return;
-        snprintf(tmp, cap, "%.*g", max, v);
+            if (try_length(tmp, cap, n, v, as_float, &nd, &in_tmp)) break;
+        if (in_tmp != n) snprintf(tmp, cap, "%.*g", n, v);
         return;
     }
     lo = n - 1; /* does not read back; max does */
     hi = max;
     /* a computed constant mostly needs 16 or 17: those two first */
-    if (!reads_back(tmp, cap, max - 2, v, 0)) {
-        hi = reads_back(tmp, cap, max - 1, v, 0) ? max - 1 : max;
+    if (!try_length(tmp, cap, max - 2, v, 0, &nd, &in_tmp)) {
+        hi = try_length(tmp, cap, max - 1, v, 0, &nd, &in_tmp) ? max - 1 : max;
         lo = hi - 1;
-        in_tmp = max - 1;
     } else {
-        hi = in_tmp = max - 2;
+        hi = max - 2;
     }
     while (hi - lo > 1) {
         int mid = lo + (hi - lo) / 2;
-        in_tmp = mid;
-        if (reads_back(tmp, cap, mid, v, 0)) hi = mid;
+        if (try_length(tmp, cap, mid, v, 0, &nd, &in_tmp)) hi = mid;
         else lo = mid;
     }
     if (in_tmp != hi) snprintf(tmp, cap, "%.*g", hi, v);
