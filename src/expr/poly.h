@@ -117,6 +117,10 @@ static inline cf cf_add(cf a, cf b)
 static inline cf cf_mul(cf a, cf b)
 {
     int64_t n, d;
+    /* an exact 1 (most scales of a conversion) gives the other as every
+     * path below would: coefficients are kept reduced, reals never -0.0 */
+    if (cf_is_one(a)) return b;
+    if (cf_is_one(b)) return a;
     if (a.real || b.real) return cf_realv(cf_dbl(a) * cf_dbl(b));
     if (a.n == 0 || b.n == 0) return cf_int(0);
     if (a.d == 1 && b.d == 1) {
