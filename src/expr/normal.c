@@ -242,7 +242,7 @@ static poly *tan_poly(st *s, poly *S, poly *C)
     }
 }
 
-static int swelled_before(st *s, sd_expr *e, int angle);
+static inline int swelled_before(st *s, sd_expr *e, int angle);
 static void note_swell(st *s, sd_expr *e, int angle);
 
 /* sin / cos / tan of the normalised angle arg. */
@@ -673,7 +673,7 @@ static void *swell_key(const st *s, int angle)
     return (void *)(uintptr_t)(2 * s->max_terms + (size_t)angle);
 }
 
-static int swelled_before(st *s, sd_expr *e, int angle)
+static int swelled_record(st *s, sd_expr *e, int angle)
 {
     void *v;
     if (!swell_memo_applies(s)) return 0;
@@ -683,6 +683,13 @@ static int swelled_before(st *s, sd_expr *e, int angle)
         return 1;
     }
     return 0;
+}
+
+/* Inline where nothing has swelled yet (most derivations): every
+ * conversion asks. */
+static inline int swelled_before(st *s, sd_expr *e, int angle)
+{
+    return s->ctx->swell_memo.count && swelled_record(s, e, angle);
 }
 
 /* After a computation of s that failed: records that e swelled, if it did
