@@ -446,6 +446,17 @@ static void put_unsigned(sd_buf *b, unsigned long long v, int neg)
 {
     char tmp[24];
     size_t i = sizeof tmp;
+    if (!neg && v < 1000 && !b->failed && b->cap - b->len > 4) {
+        /* the generated code's indices and temporaries' numbers (t12, q[3]):
+         * sd__buf_add's bytes without the copy */
+        char *q = b->data + b->len;
+        if (v >= 100) *q++ = (char)('0' + v / 100);
+        if (v >= 10) *q++ = (char)('0' + v / 10 % 10);
+        *q++ = (char)('0' + v % 10);
+        *q = '\0';
+        b->len = (size_t)(q - b->data);
+        return;
+    }
     do {
         tmp[--i] = (char)('0' + v % 10);
         v /= 10;
