@@ -66,18 +66,17 @@ static void lin_record(ir *r, const int *T, sd_expr *const *C, const double *D, 
         size_t nc = r->lrcap ? r->lrcap * 2 : 16;
         if (sd__ir_grow(r, (void **)&r->lr, &r->lrcap, sizeof *r->lr, nc)) return;
     }
-    if (r->lpn + n > r->lpcap || r->lpn + n > r->lccap || r->lpn + n > r->ldcap) {
-        size_t nc = r->lpcap ? r->lpcap * 2 : 64;
+    /* a pair has one chain entry (lentn == lpn), and the programs of a
+     * count hold about as many pairs as nodes: all four from the node
+     * table's size, grown together */
+    if (r->lpn + n > r->lpcap || r->lpn + n > r->lccap || r->lpn + n > r->ldcap || r->lentn + n > r->lentcap) {
+        size_t nc = r->lpcap ? r->lpcap * 2 : r->cap > 64 ? r->cap : 64;
         while (nc < r->lpn + n) nc *= 2;
         if (sd__ir_grow(r, (void **)&r->lt, &r->lpcap, sizeof *r->lt, nc) ||
             sd__ir_grow(r, (void **)&r->lc, &r->lccap, sizeof *r->lc, nc) ||
-            sd__ir_grow(r, (void **)&r->ld, &r->ldcap, sizeof *r->ld, nc))
+            sd__ir_grow(r, (void **)&r->ld, &r->ldcap, sizeof *r->ld, nc) ||
+            sd__ir_grow(r, (void **)&r->lent, &r->lentcap, sizeof *r->lent, nc))
             return;
-    }
-    if (r->lentn + n > r->lentcap) {
-        size_t nc = r->lentcap ? r->lentcap * 2 : 16;
-        while (nc < r->lentn + n) nc *= 2;
-        if (sd__ir_grow(r, (void **)&r->lent, &r->lentcap, sizeof *r->lent, nc)) return;
     }
     if (r->lheadcap < r->cap) {
         old = r->lheadcap;
