@@ -86,24 +86,6 @@ void sd__ir_reset(ir *r)
     if (r->lcnt) memset(r->lcnt, 0, r->lcntcap * sizeof *r->lcnt);
 }
 
-/* One multiplication of the fields folded into a word, its high bits
- * folded down to the index bits: the table only finds nodes (ids follow
- * creation), so any good mix gives the same programs. */
-static inline size_t irn_hash(const irn *k)
-{
-    uint64_t h = ((uint64_t)(uint32_t)k->a << 32 | (uint32_t)k->b) ^
-                 ((uint64_t)(uint32_t)k->vi << 32 | (uint32_t)(k->op | k->fn << 4 | (k->vc + 1) << 12)) ^
-                 (uint64_t)(uintptr_t)k->num << 7;
-    h *= 0x9e3779b97f4a7c15ULL;
-    return (size_t)(h ^ (h >> 32));
-}
-
-static inline int irn_eq(const irn *x, const irn *y)
-{
-    return x->op == y->op && x->fn == y->fn && x->a == y->a && x->b == y->b && x->vc == y->vc &&
-           x->vi == y->vi && x->num == y->num;
-}
-
 /* Room for want nodes in r->nd and its hash table, by doubling (the
  * sizes do not change what the table finds).  Out of line: most interns
  * find both with room, and a call here inline would only cost the fast path
@@ -132,7 +114,7 @@ int sd__ir_reserve(ir *r, size_t want)
         if (!ht) return sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
         memset(ht, 0, ncap * sizeof *ht);
         for (j = 0; j < r->n; j++) {
-            for (i = irn_hash(&r->nd[j]) & (ncap - 1); ht[i]; i = (i + 1) & (ncap - 1)) {
+            for (i = sd__irn_hash(&r->nd[j]) & (ncap - 1); ht[i]; i = (i + 1) & (ncap - 1)) {
             }
             ht[i] = (int)j + 1;
         }
@@ -141,19 +123,6 @@ int sd__ir_reserve(ir *r, size_t want)
         r->hcap = ncap;
     }
     return 0;
-}
-
-int sd__ir_intern(ir *r, const irn *k)
-{
-    size_t i;
-    if (r->failed) return -1;
-    if ((r->n + 1 > r->cap || (r->n + 1) * 2 > r->hcap) && sd__ir_reserve(r, r->n + 1)) return -1;
-    for (i = irn_hash(k) & (r->hcap - 1); r->ht[i]; i = (i + 1) & (r->hcap - 1)) {
-        if (irn_eq(&r->nd[r->ht[i] - 1], k)) return r->ht[i] - 1;
-    }
-    r->nd[r->n] = *k;
-    r->ht[i] = (int)r->n + 1;
-    return (int)r->n++;
 }
 
 int sd__ir_num(ir *r, sd_expr *num)

@@ -172,9 +172,44 @@ static inline irn sd__irn_make(int op, int a, int b)
     k.num = NULL;
     return k;
 }
-int sd__ir_intern(ir *r, const irn *k);
 /* Room for want nodes without growing; -1 (r failed) on out of memory. */
 int sd__ir_reserve(ir *r, size_t want);
+/* One multiplication of the fields folded into a word, its high bits
+ * folded down to the index bits: the table only finds nodes (ids follow
+ * creation), so any good mix gives the same programs. */
+static inline size_t sd__irn_hash(const irn *k)
+{
+    uint64_t h = ((uint64_t)(uint32_t)k->a << 32 | (uint32_t)k->b) ^
+                 ((uint64_t)(uint32_t)k->vi << 32 | (uint32_t)(k->op | k->fn << 4 | (k->vc + 1) << 12)) ^
+                 (uint64_t)(uintptr_t)k->num << 7;
+    h *= 0x9e3779b97f4a7c15ULL;
+    return (size_t)(h ^ (h >> 32));
+}
+
+static inline int sd__irn_eq(const irn *x, const irn *y)
+{
+    return x->op == y->op && x->fn == y->fn && x->a == y->a && x->b == y->b && x->vc == y->vc &&
+           x->vi == y->vi && x->num == y->num;
+}
+
+/* Inline (forced: the compiler keeps it a call by its size): every node
+ * built is interned, most of them new, and the callers' keys are constants
+ * but for the operands, which the probe then compares alone. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline int sd__ir_intern(ir *r, const irn *k)
+{
+    size_t i;
+    if (r->failed) return -1;
+    if ((r->n + 1 > r->cap || (r->n + 1) * 2 > r->hcap) && sd__ir_reserve(r, r->n + 1)) return -1;
+    for (i = sd__irn_hash(k) & (r->hcap - 1); r->ht[i]; i = (i + 1) & (r->hcap - 1)) {
+        if (sd__irn_eq(&r->nd[r->ht[i] - 1], k)) return r->ht[i] - 1;
+    }
+    r->nd[r->n] = *k;
+    r->ht[i] = (int)r->n + 1;
+    return (int)r->n++;
+}
 int sd__ir_num(ir *r, sd_expr *num);
 int sd__ir_int(ir *r, int64_t v);
 int sd__ir_var(ir *r, int vc, int vi);
