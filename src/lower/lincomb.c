@@ -299,13 +299,17 @@ static void lin_record_owned(ir *r, const int *T, sd_expr *const *C, const int *
                              const int *rank, int m, sd_expr *div, sv val, int *tt, sd_expr **cc)
 {
     size_t i, k = 0;
-    sd_expr *one = div ? sd_expr_int(r->ctx, 1) : NULL;
+    sd_expr *one = div ? (r->one ? r->one : sd_expr_int(r->ctx, 1)) : NULL, *mdiv = NULL;
     for (i = 0; i < n; i++) {
         if (rank[own[i]] > m) continue;
         tt[k] = T[i];
         cc[k] = C[i];
         if (div) {
+            /* the group's single terms are +-div: -div / div is -1 whichever
+             * test below would have said so, without a division each */
+            if (C[i] != div && !mdiv) mdiv = sd_expr_neg(r->ctx, div);
             if (C[i] == div) cc[k] = one;
+            else if (C[i] == mdiv && r->mone) cc[k] = r->mone;
             else if (sd_expr_kind(C[i]) == SD_NUM && sd_expr_kind(div) == SD_NUM) cc[k] = sd_expr_div(r->ctx, C[i], div);
             else if (sd_expr_neg(r->ctx, C[i]) == div) cc[k] = sd_expr_int(r->ctx, -1);
             else return;
