@@ -581,9 +581,12 @@ int sd__prelower(ir *r, const rootlist *rs)
     int flat = 1;
     memset(&seen, 0, sizeof seen);
     for (i = 0; i < rs->n && !r->failed; i++) {
-        int dummy;
-        if (!rs->e[i] || sd__memo_get_int(&seen, rs->e[i], &dummy)) continue;
+        size_t had = seen.count;
+        if (!rs->e[i]) continue;
+        /* one probe for "met before?" and "now met": a key already there
+         * leaves the count as it was */
         if (sd__memo_put_int(r->ctx, &seen, rs->e[i], 0)) break;
+        if (seen.count == had) continue;
         /* explicit stack: no recursion on user-controlled depth */
         if (sp == scap) {
             size_t nc = scap ? scap * 2 : 64;
@@ -614,12 +617,14 @@ int sd__prelower(ir *r, const rootlist *rs)
                 sd_expr *k = j < np ? sd_expr_pair_expr(e, np - 1 - j) : kids[j - np];
                 sd_kind kk = sd_expr_kind(k);
                 /* a leaf holds no sum: not worth a slot of seen */
-                if (!k || kk <= SD_SYM || sd__memo_get_int(&seen, k, &dummy)) continue;
-                if (kk == SD_ADD) flat = 0;
+                if (!k || kk <= SD_SYM) continue;
+                had = seen.count;
                 if (sd__memo_put_int(r->ctx, &seen, k, 0)) {
                     sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
                     break;
                 }
+                if (seen.count == had) continue;
+                if (kk == SD_ADD) flat = 0;
                 if (sp == scap && sd__ir_grow(r, (void **)&stack, &scap, sizeof *stack, scap * 2)) break;
                 stack[sp++] = k;
             }
