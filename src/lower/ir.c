@@ -75,15 +75,18 @@ void sd__ir_free(ir *r)
 
 void sd__ir_reset(ir *r)
 {
+    /* a table nothing was put into since it was last cleared is clear
+     * (the hash table holds only interned nodes, the memo has no delete,
+     * the chains' heads and counts change only with an entry) */
+    if (r->ht && r->n) memset(r->ht, 0, r->hcap * sizeof *r->ht);
+    if (r->memo.count) sd__memo_clear(&r->memo);
+    if (r->lhead && r->lentn) memset(r->lhead, 0xff, r->lheadcap * sizeof *r->lhead);
+    if (r->lcnt && r->lentn) memset(r->lcnt, 0, r->lcntcap * sizeof *r->lcnt);
     r->n = 0;
     r->depth = 0;
     r->collect = NULL;
-    if (r->ht) memset(r->ht, 0, r->hcap * sizeof *r->ht);
-    sd__memo_clear(&r->memo);
     r->mvn = 0;
     r->lrn = r->lpn = r->lentn = 0;
-    if (r->lhead) memset(r->lhead, 0xff, r->lheadcap * sizeof *r->lhead);
-    if (r->lcnt) memset(r->lcnt, 0, r->lcntcap * sizeof *r->lcnt);
 }
 
 /* Room for want nodes in r->nd and its hash table, by doubling (the
