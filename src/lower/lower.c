@@ -562,6 +562,9 @@ typedef struct sumref {
     size_t size, order;
 } sumref;
 
+/* up to this many sums sorted by insertion */
+#define PRELOWER_SORT_SMALL 16
+
 static int sumref_cmp(const void *a, const void *b)
 {
     const sumref *x = a, *y = b;
@@ -639,7 +642,20 @@ int sd__prelower(ir *r, const rootlist *rs)
                        sd__ir_reserve(r, r->n + seen.count)))
         sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
     if (sums && !r->failed) {
-        qsort(sums, ns, sizeof *sums, sumref_cmp);
+        /* a count's sets of roots hold a few sums (4 to 10 on the planar
+         * chains), where qsort cost about 580 instructions a call: those
+         * by insertion, the same order since (size, order) is a total
+         * order */
+        if (ns <= PRELOWER_SORT_SMALL) {
+            size_t a, b;
+            for (a = 1; a < ns; a++) {
+                sumref x = sums[a];
+                for (b = a; b > 0 && sumref_cmp(&x, &sums[b - 1]) < 0; b--) sums[b] = sums[b - 1];
+                sums[b] = x;
+            }
+        } else {
+            qsort(sums, ns, sizeof *sums, sumref_cmp);
+        }
         for (i = 0; i < ns && !r->failed; i++) {
             if (sums[i].order != i) flat = 0;
             sd__lower(r, sums[i].e);
