@@ -66,17 +66,17 @@ typedef struct ir {
      * (entries lent[], newest first), kept by its lead entries (linent) */
     struct linrec *lr;
     size_t lrn, lrcap;
+    /* the pairs' pools, lpcap entries each in one block (SD__LIN_PAIR_BYTES
+     * an entry, from ld): a pair has one chain entry, so lentn == lpn */
     int *lt;
     sd_expr **lc;
     double *ld;  /* the coefficients lc as doubles (NAN: no filter), see lin_subset */
-    size_t lpn, lpcap, ldcap;
-    int *lhead;
-    size_t lheadcap;
-    int *lcnt; /* the length of lhead[node]'s chain */
-    size_t lcntcap;
     struct linent *lent;
-    size_t lentn, lentcap;
-    size_t lccap;
+    size_t lpn, lentn, lpcap;
+    /* per node, lheadcap entries each in one block (from lhead) */
+    int *lhead;
+    int *lcnt; /* the length of lhead[node]'s chain */
+    size_t lheadcap;
     struct rootlist *collect; /* non-NULL: lowering only lists the roots it would lower */
     /* the products lowered so far, by memo (their expression paired with
      * lower.c's tag) -> index + 1 */
@@ -118,6 +118,9 @@ typedef struct linent {
     int nextlead;
     unsigned leaddist;
 } linent;
+
+/* the bytes of one entry of each of the pairs' pools (ir.ld) */
+#define SD__LIN_PAIR_BYTES (sizeof(double) + sizeof(sd_expr *) + sizeof(linent) + sizeof(int))
 
 typedef struct outv {
     const char *arr; /* output array; NULL: the return value */
