@@ -252,6 +252,13 @@ sv sd__sv_number(ir *r, sd_expr *e)
 }
 
 
+size_t sd__ir_cap_pow2(size_t want, size_t elsz)
+{
+    size_t bytes = 1024;
+    while (bytes < want * elsz) bytes *= 2;
+    return bytes / elsz;
+}
+
 /* *p grows from *cap to ncap elements; *cap follows what is allocated */
 int sd__ir_grow(ir *r, void **p, size_t *cap, size_t elsz, size_t ncap)
 {

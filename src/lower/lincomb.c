@@ -112,15 +112,15 @@ static void lin_record(ir *r, const int *T, sd_expr *const *C, const double *D, 
     linrec *L;
     if (n < 2 || val.v < 0 || r->failed || r->lpn + n > LIN_POOL_MAX) return;
     if (r->lrn == r->lrcap) {
-        size_t nc = r->lrcap ? r->lrcap * 2 : 16;
+        size_t nc = r->lrcap ? r->lrcap * 2 : sd__ir_cap_pow2(16, sizeof *r->lr);
         if (sd__ir_grow(r, (void **)&r->lr, &r->lrcap, sizeof *r->lr, nc)) return;
     }
     /* the programs of a count hold about as many pairs as nodes: the
      * pools from the node table's size */
     if (r->lpn + n > r->lpcap) {
-        size_t nc = r->lpcap ? r->lpcap * 2 : r->cap > 64 ? r->cap : 64;
-        while (nc < r->lpn + n) nc *= 2;
-        if (lin_pool_grow(r, nc)) return;
+        size_t want = r->lpcap ? r->lpcap * 2 : r->cap > 64 ? r->cap : 64;
+        if (want < r->lpn + n) want = r->lpn + n;
+        if (lin_pool_grow(r, sd__ir_cap_pow2(want, SD__LIN_PAIR_BYTES))) return;
     }
     if (r->lheadcap < r->cap && lin_heads_grow(r, r->cap)) return;
     L = &r->lr[r->lrn];

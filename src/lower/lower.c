@@ -277,8 +277,9 @@ static sv lower_mul_vars(ir *r, sd_expr *e, cnum *k, sv *den_out)
     }
     *k = folded ? cnum_value(const_ld(sd_expr_coef(e)) * kv) : cnum_exact(sd_expr_coef(e));
     *den_out = den;
-    if (np >= MULVARS_MIN && !r->failed && (r->mvn < r->mvcap ||
-                       !sd__ir_grow(r, (void **)&r->mv, &r->mvcap, sizeof *r->mv, r->mvcap ? 2 * r->mvcap : 16))) {
+    if (np >= MULVARS_MIN && !r->failed &&
+        (r->mvn < r->mvcap || !sd__ir_grow(r, (void **)&r->mv, &r->mvcap, sizeof *r->mv,
+                                           r->mvcap ? 2 * r->mvcap : sd__ir_cap_pow2(16, sizeof *r->mv)))) {
         mulvars *m = &r->mv[r->mvn];
         m->num = num;
         m->den = den;

@@ -163,6 +163,11 @@ void sd__ir_reset(ir *r);
 int sd__ir_fail(ir *r, sd_status st, const char *msg, const char *arg);
 /* *p grows from *cap to ncap elements; -1 (r failed) on out of memory. */
 int sd__ir_grow(ir *r, void **p, size_t *cap, size_t elsz, size_t ncap);
+/* The capacity for at least want elements of elsz bytes that fills a power
+ * of two of bytes (1 KB at least): blocks of those sizes come from the
+ * context's lists (ctx.c), others from malloc, 300 instructions more an
+ * allocation; doubled, it stays such a capacity. */
+size_t sd__ir_cap_pow2(size_t want, size_t elsz);
 /* inline: every node built is one */
 static inline irn sd__irn_make(int op, int a, int b)
 {
