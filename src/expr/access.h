@@ -10,6 +10,7 @@
 #ifndef SYMDYN_EXPR_ACCESS_H
 #define SYMDYN_EXPR_ACCESS_H
 
+#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -58,6 +59,25 @@ static inline int sd__expr_is_rational(const sd_expr *e, int64_t num, int64_t de
     return e && e->kind == SD_NUM && e->u.q.num == num && e->u.q.den == den;
 }
 
+/* A number's value (pi for the constant, NAN for anything else) and its
+ * sign: the lowering asks both of every coefficient it meets. */
+static inline double sd__expr_number_to_double(const sd_expr *e)
+{
+    if (!e) return NAN;
+    if (e->kind == SD_NUM) {
+        if (e->u.q.den == 1) return (double)e->u.q.num;
+        return (double)e->u.q.num / (double)e->u.q.den;
+    }
+    if (e->kind == SD_REAL) return e->u.r;
+    if (e->kind == SD_CONST) return 3.14159265358979323846;
+    return NAN;
+}
+
+static inline int sd__expr_is_negative_number(const sd_expr *e)
+{
+    return e && ((e->kind == SD_NUM && e->u.q.num < 0) || (e->kind == SD_REAL && e->u.r < 0));
+}
+
 static inline sd_fn sd__expr_fn(const sd_expr *e) { return e && e->kind == SD_FUNC ? (sd_fn)e->fn : SD_FN_COUNT; }
 
 static inline sd_expr *sd__expr_fn_arg(const sd_expr *e) { return e && e->kind == SD_FUNC ? e->u.v.a[0] : NULL; }
@@ -88,6 +108,8 @@ static inline sd_expr *sd__expr_pair_expr(const sd_expr *e, size_t i)
 #define sd_expr_is_number(e) sd__expr_is_number(e)
 #define sd_expr_is_rational(e, num, den) sd__expr_is_rational((e), (num), (den))
 #define sd_expr_is_zero(e) sd__expr_is_rational((e), 0, 1)
+#define sd_expr_number_to_double(e) sd__expr_number_to_double(e)
+#define sd_expr_is_negative_number(e) sd__expr_is_negative_number(e)
 #define sd_expr_fn(e) sd__expr_fn(e)
 #define sd_expr_fn_arg(e) sd__expr_fn_arg(e)
 #define sd_expr_pow_base(e) sd__expr_pow_base(e)

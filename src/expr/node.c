@@ -638,7 +638,7 @@ int sd_expr_is_one(const sd_expr *e)
 
 int sd_expr_is_negative_number(const sd_expr *e)
 {
-    return sd_expr_is_number(e) && sd__num_sign(e) < 0;
+    return sd__expr_is_negative_number(e);
 }
 
 const char *sd_expr_name(const sd_expr *e)

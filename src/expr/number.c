@@ -17,16 +17,7 @@
 
 typedef sd__i128 i128;
 
-double sd__num_to_double(const sd_expr *e)
-{
-    if (e->kind == SD_NUM) {
-        if (e->u.q.den == 1) return (double)e->u.q.num;
-        return (double)e->u.q.num / (double)e->u.q.den;
-    }
-    if (e->kind == SD_REAL) return e->u.r;
-    if (e->kind == SD_CONST) return 3.14159265358979323846;
-    return NAN;
-}
+double sd__num_to_double(const sd_expr *e) { return sd__expr_number_to_double(e); }
 
 static sd_expr *mk_real_checked(sd_ctx *ctx, double v)
 {
