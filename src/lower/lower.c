@@ -565,6 +565,22 @@ typedef struct sumref {
 
 /* up to this many sums sorted by insertion */
 #define PRELOWER_SORT_SMALL 16
+/* the entries of prelower's stack and list of sums on the C stack */
+#define PRELOWER_SMALL 64
+
+/* *p, of *cap elements of elsz bytes, doubled; while it is still the
+ * caller's buffer on the C stack (local) it moves to the heap */
+static int grow_from(ir *r, void **p, size_t *cap, size_t elsz, void *local)
+{
+    void *q;
+    if (*p != local) return sd__ir_grow(r, p, cap, elsz, *cap * 2);
+    q = sd_ctx_alloc(r->ctx, *cap * 2 * elsz);
+    if (!q) return sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
+    memcpy(q, local, *cap * elsz);
+    *p = q;
+    *cap *= 2;
+    return 0;
+}
 
 static int sumref_cmp(const void *a, const void *b)
 {
@@ -578,10 +594,13 @@ static int sumref_cmp(const void *a, const void *b)
  * already computed and reuses them. */
 int sd__prelower(ir *r, const rootlist *rs)
 {
-    sd_expr **stack = NULL;
+    /* the walk's stack and the sums met start on the C stack: a count's
+     * roots need a few dozen entries, and two allocations per count cost
+     * more than the walk of its small sets of roots */
+    sd_expr *stack_small[PRELOWER_SMALL], **stack = stack_small;
+    sumref sums_small[PRELOWER_SMALL], *sums = sums_small;
     sd_memo seen;
-    sumref *sums = NULL;
-    size_t sp = 0, scap = 0, ns = 0, ncap = 0, i;
+    size_t sp = 0, scap = PRELOWER_SMALL, ns = 0, ncap = PRELOWER_SMALL, i;
     int flat = 1;
     memset(&seen, 0, sizeof seen);
     for (i = 0; i < rs->n && !r->failed; i++) {
@@ -592,10 +611,7 @@ int sd__prelower(ir *r, const rootlist *rs)
         if (sd__memo_put_int(r->ctx, &seen, rs->e[i], 0)) break;
         if (seen.count == had) continue;
         /* explicit stack: no recursion on user-controlled depth */
-        if (sp == scap) {
-            size_t nc = scap ? scap * 2 : 64;
-            if (sd__ir_grow(r, (void **)&stack, &scap, sizeof *stack, nc)) break;
-        }
+        if (sp == scap && grow_from(r, (void **)&stack, &scap, sizeof *stack, stack_small)) break;
         stack[sp++] = rs->e[i];
         while (sp && !r->failed) {
             sd_expr *e = stack[--sp], *kids[2];
@@ -603,10 +619,7 @@ int sd__prelower(ir *r, const rootlist *rs)
             sd_kind kd = sd_expr_kind(e);
             if (kd == SD_ADD || kd == SD_MUL) np = sd_expr_npairs(e);
             if (kd == SD_ADD) {
-                if (ns == ncap) {
-                    size_t nc = ncap ? ncap * 2 : 16;
-                    if (sd__ir_grow(r, (void **)&sums, &ncap, sizeof *sums, nc)) break;
-                }
+                if (ns == ncap && grow_from(r, (void **)&sums, &ncap, sizeof *sums, sums_small)) break;
                 sums[ns].e = e;
                 sums[ns].size = np;
                 sums[ns].order = ns;
@@ -629,7 +642,7 @@ int sd__prelower(ir *r, const rootlist *rs)
                 }
                 if (seen.count == had) continue;
                 if (kk == SD_ADD) flat = 0;
-                if (sp == scap && sd__ir_grow(r, (void **)&stack, &scap, sizeof *stack, scap * 2)) break;
+                if (sp == scap && grow_from(r, (void **)&stack, &scap, sizeof *stack, stack_small)) break;
                 stack[sp++] = k;
             }
         }
@@ -642,7 +655,7 @@ int sd__prelower(ir *r, const rootlist *rs)
     if (!r->failed && (sd__memo_reserve(r->ctx, &r->memo, r->memo.count + seen.count / 2) ||
                        sd__ir_reserve(r, r->n + seen.count)))
         sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
-    if (sums && !r->failed) {
+    if (ns && !r->failed) {
         /* a count's sets of roots hold a few sums (4 to 10 on the planar
          * chains), where qsort cost about 580 instructions a call: those
          * by insertion, the same order since (size, order) is a total
@@ -662,8 +675,8 @@ int sd__prelower(ir *r, const rootlist *rs)
             sd__lower(r, sums[i].e);
         }
     }
-    sd_ctx_dealloc(r->ctx, stack, scap * sizeof *stack);
-    sd_ctx_dealloc(r->ctx, sums, ncap * sizeof *sums);
+    if (stack != stack_small) sd_ctx_dealloc(r->ctx, stack, scap * sizeof *stack);
+    if (sums != sums_small) sd_ctx_dealloc(r->ctx, sums, ncap * sizeof *sums);
     sd__memo_free(r->ctx, &seen);
     return flat && !r->failed;
 }
