@@ -258,7 +258,9 @@ static sv lower_mul_vars(ir *r, sd_expr *e, cnum *k, sv *den_out)
         if (xd == 1 && xn != 0 && xn >= -64 && xn <= 64) {
             sv b = known;
             int64_t kk = xn < 0 ? -xn : xn;
-            f = sd__sv_make(kk == 1 ? b.v : sd__ir_powi(r, b.v, kk), b.neg && (kk & 1));
+            /* a square (most powers) inline: what sd__ir_powi builds for it */
+            f = sd__sv_make(kk == 1 ? b.v : kk == 2 ? sd__ir_bin(r, OP_MUL, b.v, b.v) : sd__ir_powi(r, b.v, kk),
+                            b.neg && (kk & 1));
             inv = xn < 0;
         } else if (xd == 2 && xn >= -129 && xn <= 129) {
             int64_t kk = xn < 0 ? -xn : xn;
