@@ -149,6 +149,14 @@ static inline int num_is(const ir *r, sd_expr *e, int64_t v)
     return u ? e == u : sd_expr_is_rational(e, v, 1);
 }
 
+/* the number 1 or -1: the IR's own, built once (sd_expr_int where the
+ * context could not) */
+static sd_expr *unit_num(ir *r, int64_t v)
+{
+    sd_expr *u = v == 1 ? r->one : r->mone;
+    return u ? u : sd_expr_int(r->ctx, v);
+}
+
 static int is_real(sd_expr *e) { return sd_expr_kind(e) == SD_REAL; }
 
 /* Reals (the constants folded at lowering, lower.c) are rounded values: a
@@ -160,11 +168,11 @@ static int real_close(double a, double b) { return fabs(a - b) <= 4 * DBL_EPSILO
 /* k with cp = k * cs exactly (to rounding where a real is involved), or NULL */
 static sd_expr *coef_ratio(ir *r, sd_expr *cp, sd_expr *cs)
 {
-    if (cp == cs) return sd_expr_int(r->ctx, 1);
+    if (cp == cs) return unit_num(r, 1);
     if (num_is(r, cs, 1)) return cp;
     if (num_is(r, cs, -1)) return sd_expr_neg(r->ctx, cp);
     if (sd_expr_kind(cp) == SD_NUM && sd_expr_kind(cs) == SD_NUM) return sd_expr_div(r->ctx, cp, cs);
-    if (sd_expr_neg(r->ctx, cs) == cp) return sd_expr_int(r->ctx, -1);
+    if (sd_expr_neg(r->ctx, cs) == cp) return unit_num(r, -1);
     if (is_real(cp) || is_real(cs)) {
         double k = sd_expr_number_to_double(cp) / sd_expr_number_to_double(cs);
         if (k == k && fabs(k) <= DBL_MAX && k != 0) return sd_expr_real(r->ctx, k);
@@ -218,7 +226,7 @@ static sd_expr *lin_subset(ir *r, int rec, const int *T, sd_expr *const *C, cons
             if (i == n || T[i] != ST[j]) return NULL;
             own[i++] = piece;
         }
-        return sd_expr_int(r->ctx, 1);
+        return unit_num(r, 1);
     }
     {
         double kd = NAN;
@@ -334,7 +342,7 @@ static void lin_record_owned(ir *r, const int *T, sd_expr *const *C, const int *
                              const int *rank, int m, sd_expr *div, sv val, int *tt, sd_expr **cc)
 {
     size_t i, k = 0;
-    sd_expr *one = div ? (r->one ? r->one : sd_expr_int(r->ctx, 1)) : NULL, *mdiv = NULL;
+    sd_expr *one = div ? unit_num(r, 1) : NULL, *mdiv = NULL;
     for (i = 0; i < n; i++) {
         if (rank[own[i]] > m) continue;
         tt[k] = T[i];
@@ -344,9 +352,9 @@ static void lin_record_owned(ir *r, const int *T, sd_expr *const *C, const int *
              * test below would have said so, without a division each */
             if (C[i] != div && !mdiv) mdiv = sd_expr_neg(r->ctx, div);
             if (C[i] == div) cc[k] = one;
-            else if (C[i] == mdiv && r->mone) cc[k] = r->mone;
+            else if (C[i] == mdiv) cc[k] = unit_num(r, -1);
             else if (sd_expr_kind(C[i]) == SD_NUM && sd_expr_kind(div) == SD_NUM) cc[k] = sd_expr_div(r->ctx, C[i], div);
-            else if (sd_expr_neg(r->ctx, C[i]) == div) cc[k] = sd_expr_int(r->ctx, -1);
+            else if (sd_expr_neg(r->ctx, C[i]) == div) cc[k] = unit_num(r, -1);
             else return;
         }
         k++;
@@ -466,7 +474,7 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
         }
         lin_record_owned(r, T, C, own, n, rank, 0, ak[p], in, tt, cc);
         pc[p].val = sv_scaled(r, in, ak[p]);
-        pc[p].k = sd_expr_int(r->ctx, 1);
+        pc[p].k = unit_num(r, 1);
         lin_record_owned(r, T, C, own, n, rank, 0, NULL, pc[p].val, tt, cc);
     }
     /* the chain, in the order of first pairs; prefixes recorded */
