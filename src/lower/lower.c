@@ -243,9 +243,9 @@ static sv lower_mul_vars(ir *r, sd_expr *e, cnum *k, sv *den_out)
         int64_t xn = 0, xd = 0;
         sv f, known = sd__sv_make(-1, 0);
         int inv = 0, memo;
-        /* a compound lowered before has symbols (sd__lower memoises no
-         * constant): its value, without asking is_const first */
-        if (bk > SD_SYM && sd__memo_get_int(&r->memo, base, &memo))
+        /* a symbol or compound lowered before has symbols (sd__lower
+         * memoises no constant): its value, without asking is_const first */
+        if (bk >= SD_SYM && sd__memo_get_int(&r->memo, base, &memo))
             known = sd__sv_make(memo >> 1, memo & 1);
         if (known.v < 0 && is_const_k(r, base, bk)) {
             kv *= pow_ld(const_ld(base), x);
@@ -253,8 +253,8 @@ static sv lower_mul_vars(ir *r, sd_expr *e, cnum *k, sv *den_out)
             continue;
         }
         if (sd_expr_kind(x) == SD_NUM) sd_expr_num_value(x, &xn, &xd);
-        /* the memo has missed a compound base already */
-        if (known.v < 0) known = bk > SD_SYM ? lower_new(r, base, 1) : lower_sym(r, base);
+        /* the memo has missed the base already */
+        if (known.v < 0) known = lower_new(r, base, 1);
         if (xd == 1 && xn != 0 && xn >= -64 && xn <= 64) {
             sv b = known;
             int64_t kk = xn < 0 ? -xn : xn;
