@@ -433,6 +433,9 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
         pc[npc].val = sd__sv_make(r->lr[rec].v, r->lr[rec].neg);
         pc[npc].k = k;
         pc[npc].group = -1;
+        /* the record's first term is T[at], which lin_subset has just
+         * marked: the piece's first pair */
+        pc[npc].first = (int)at;
         nfree -= r->lr[rec].len;
         npc++;
     }
@@ -443,11 +446,9 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
         pc[npc].val = sd__sv_make(T[i], 0);
         pc[npc].k = C[i];
         pc[npc].group = -1;
+        pc[npc].first = (int)i;
         npc++;
     }
-    for (p = 0; p < (int)npc; p++) pc[p].first = -1;
-    for (i = 0; i < n; i++)
-        if (pc[own[i]].first < 0) pc[own[i]].first = (int)i;
     /* pieces sharing |k| != 1: |k| * (x + y - z); a piece's k changes only
      * once the loop is past it, so each |k| is taken once */
     for (p = 0; p < (int)npc; p++) ak[p] = num_abs(r, pc[p].k);
