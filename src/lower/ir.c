@@ -27,15 +27,22 @@ int sd__ir_fail(ir *r, sd_status st, const char *msg, const char *arg)
 static void lin_free(ir *r)
 {
     sd_ctx_dealloc(r->ctx, r->lr, r->lrcap * sizeof *r->lr);
-    sd_ctx_dealloc(r->ctx, r->ld, r->lpcap * SD__LIN_PAIR_BYTES);
-    sd_ctx_dealloc(r->ctx, r->lhead, r->lheadcap * 2 * sizeof *r->lhead);
+    sd_ctx_dealloc(r->ctx, r->lt, r->lpcap * sizeof *r->lt);
+    sd_ctx_dealloc(r->ctx, r->lc, r->lccap * sizeof *r->lc);
+    sd_ctx_dealloc(r->ctx, r->ld, r->ldcap * sizeof *r->ld);
+    sd_ctx_dealloc(r->ctx, r->lhead, r->lheadcap * sizeof *r->lhead);
+    sd_ctx_dealloc(r->ctx, r->lcnt, r->lcntcap * sizeof *r->lcnt);
+    r->lcnt = NULL;
+    r->lcntcap = 0;
+    sd_ctx_dealloc(r->ctx, r->lent, r->lentcap * sizeof *r->lent);
     r->lr = NULL;
     r->lt = NULL;
     r->lc = NULL;
     r->ld = NULL;
+    r->lhead = NULL;
     r->lent = NULL;
-    r->lhead = r->lcnt = NULL;
-    r->lrn = r->lrcap = r->lpn = r->lpcap = r->lheadcap = r->lentn = 0;
+    r->lrn = r->lrcap = r->lpn = r->lpcap = r->ldcap = r->lheadcap = r->lentn = r->lentcap = 0;
+    r->lccap = 0;
 }
 
 void sd__ir_init(ir *r, sd_ctx *ctx, const sd_memo *syms, int fl, int libm_trig, int allowed)
@@ -74,7 +81,7 @@ void sd__ir_reset(ir *r)
     if (r->ht && r->n) memset(r->ht, 0, r->hcap * sizeof *r->ht);
     if (r->memo.count) sd__memo_clear(&r->memo);
     if (r->lhead && r->lentn) memset(r->lhead, 0xff, r->lheadcap * sizeof *r->lhead);
-    if (r->lcnt && r->lentn) memset(r->lcnt, 0, r->lheadcap * sizeof *r->lcnt);
+    if (r->lcnt && r->lentn) memset(r->lcnt, 0, r->lcntcap * sizeof *r->lcnt);
     r->n = 0;
     r->depth = 0;
     r->collect = NULL;

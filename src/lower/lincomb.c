@@ -55,74 +55,41 @@ static void lin_chain(ir *r, int h, int rec, size_t len, int lead)
     E->leaddist = h < 0 ? 0 : r->lent[h].lead ? 1 : 1 + r->lent[h].leaddist;
 }
 
-/* The pairs' pools grown to nc entries.  One block for the four: a fresh
- * IR per count allocates them once, not four times, and frees them once. */
-static int lin_pool_grow(ir *r, size_t nc)
-{
-    char *b = sd_ctx_alloc(r->ctx, nc * SD__LIN_PAIR_BYTES);
-    double *ld;
-    sd_expr **lc;
-    linent *le;
-    int *lt;
-    if (!b) return sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
-    /* the widest alignment first */
-    ld = (double *)(void *)b;
-    lc = (sd_expr **)(void *)(ld + nc);
-    le = (linent *)(void *)(lc + nc);
-    lt = (int *)(void *)(le + nc);
-    if (r->lpn) {
-        memcpy(ld, r->ld, r->lpn * sizeof *ld);
-        memcpy(lc, r->lc, r->lpn * sizeof *lc);
-        memcpy(le, r->lent, r->lentn * sizeof *le);
-        memcpy(lt, r->lt, r->lpn * sizeof *lt);
-    }
-    sd_ctx_dealloc(r->ctx, r->ld, r->lpcap * SD__LIN_PAIR_BYTES);
-    r->ld = ld;
-    r->lc = lc;
-    r->lent = le;
-    r->lt = lt;
-    r->lpcap = nc;
-    return 0;
-}
-
-/* lhead (no chain: -1) and lcnt (0) for nc nodes, in one block. */
-static int lin_heads_grow(ir *r, size_t nc)
-{
-    size_t old = r->lheadcap;
-    int *b = sd_ctx_alloc(r->ctx, nc * 2 * sizeof *b);
-    if (!b) return sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
-    if (old) {
-        memcpy(b, r->lhead, old * sizeof *b);
-        memcpy(b + nc, r->lcnt, old * sizeof *b);
-    }
-    memset(b + old, 0xff, (nc - old) * sizeof *b);
-    memset(b + nc + old, 0, (nc - old) * sizeof *b);
-    sd_ctx_dealloc(r->ctx, r->lhead, old * 2 * sizeof *b);
-    r->lhead = b;
-    r->lcnt = b + nc;
-    r->lheadcap = nc;
-    return 0;
-}
-
 /* Records the pairs (T, C)[0..n) with value val; D: C as coef_double gives
  * them, or NULL to compute them here. */
 static void lin_record(ir *r, const int *T, sd_expr *const *C, const double *D, size_t n, sv val)
 {
-    size_t i;
+    size_t i, old;
     linrec *L;
     if (n < 2 || val.v < 0 || r->failed || r->lpn + n > LIN_POOL_MAX) return;
     if (r->lrn == r->lrcap) {
         size_t nc = r->lrcap ? r->lrcap * 2 : sd__ir_cap_pow2(16, sizeof *r->lr);
         if (sd__ir_grow(r, (void **)&r->lr, &r->lrcap, sizeof *r->lr, nc)) return;
     }
-    /* the programs of a count hold about as many pairs as nodes: the
-     * pools from the node table's size */
-    if (r->lpn + n > r->lpcap) {
-        size_t want = r->lpcap ? r->lpcap * 2 : r->cap > 64 ? r->cap : 64;
-        if (want < r->lpn + n) want = r->lpn + n;
-        if (lin_pool_grow(r, sd__ir_cap_pow2(want, SD__LIN_PAIR_BYTES))) return;
+    /* a pair has one chain entry (lentn == lpn), and the programs of a
+     * count hold about as many pairs as nodes: all four from the node
+     * table's size, grown together (each by realloc, in place where malloc
+     * can: one block for the four, moved on each growth, raised the 32-joint
+     * humanoid's peak by 5 MB) */
+    if (r->lpn + n > r->lpcap || r->lpn + n > r->lccap || r->lpn + n > r->ldcap || r->lentn + n > r->lentcap) {
+        size_t nc = r->lpcap ? r->lpcap * 2 : r->cap > 64 ? r->cap : 64;
+        while (nc < r->lpn + n) nc *= 2;
+        if (sd__ir_grow(r, (void **)&r->lt, &r->lpcap, sizeof *r->lt, nc) ||
+            sd__ir_grow(r, (void **)&r->lc, &r->lccap, sizeof *r->lc, nc) ||
+            sd__ir_grow(r, (void **)&r->ld, &r->ldcap, sizeof *r->ld, nc) ||
+            sd__ir_grow(r, (void **)&r->lent, &r->lentcap, sizeof *r->lent, nc))
+            return;
     }
-    if (r->lheadcap < r->cap && lin_heads_grow(r, r->cap)) return;
+    if (r->lheadcap < r->cap) {
+        old = r->lheadcap;
+        if (sd__ir_grow(r, (void **)&r->lhead, &r->lheadcap, sizeof *r->lhead, r->cap)) return;
+        memset(r->lhead + old, 0xff, (r->cap - old) * sizeof *r->lhead);
+    }
+    if (r->lcntcap < r->cap) {
+        old = r->lcntcap;
+        if (sd__ir_grow(r, (void **)&r->lcnt, &r->lcntcap, sizeof *r->lcnt, r->cap)) return;
+        memset(r->lcnt + old, 0, (r->cap - old) * sizeof *r->lcnt);
+    }
     L = &r->lr[r->lrn];
     L->off = r->lpn;
     L->len = n;
@@ -285,7 +252,7 @@ static int lin_find(ir *r, const int *T, sd_expr *const *C, const double *Cd, in
     for (i = 0; i < n && budget; i++) {
         int e, next;
         size_t pos = 0, dist, cnt;
-        if (own[i] >= 0 || (size_t)T[i] >= r->lheadcap) continue;
+        if (own[i] >= 0 || (size_t)T[i] >= r->lheadcap || (size_t)T[i] >= r->lcntcap) continue;
         e = r->lhead[T[i]];
         cnt = (size_t)r->lcnt[T[i]];
         if (e >= 0 && !r->lent[e].lead) pos = r->lent[e].leaddist, e = r->lent[e].nextlead;

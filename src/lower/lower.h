@@ -66,17 +66,17 @@ typedef struct ir {
      * (entries lent[], newest first), kept by its lead entries (linent) */
     struct linrec *lr;
     size_t lrn, lrcap;
-    /* the pairs' pools, lpcap entries each in one block (SD__LIN_PAIR_BYTES
-     * an entry, from ld): a pair has one chain entry, so lentn == lpn */
     int *lt;
     sd_expr **lc;
     double *ld;  /* the coefficients lc as doubles (NAN: no filter), see lin_subset */
-    struct linent *lent;
-    size_t lpn, lentn, lpcap;
-    /* per node, lheadcap entries each in one block (from lhead) */
+    size_t lpn, lpcap, ldcap;
     int *lhead;
-    int *lcnt; /* the length of lhead[node]'s chain */
     size_t lheadcap;
+    int *lcnt; /* the length of lhead[node]'s chain */
+    size_t lcntcap;
+    struct linent *lent;
+    size_t lentn, lentcap;
+    size_t lccap;
     struct rootlist *collect; /* non-NULL: lowering only lists the roots it would lower */
     /* the products lowered so far, by memo (their expression paired with
      * lower.c's tag) -> index + 1 */
@@ -113,14 +113,13 @@ typedef struct linrec {
  * (-1 if none), leaddist entries further. */
 typedef struct linent {
     int rec;
-    unsigned len;
-    int lead;
+    /* 16 bytes an entry, so that the table's blocks are sizes the context's
+     * lists keep (ctx.c): a record has at most LIN_POOL_MAX pairs */
+    unsigned len : 31;
+    unsigned lead : 1;
     int nextlead;
     unsigned leaddist;
 } linent;
-
-/* the bytes of one entry of each of the pairs' pools (ir.ld) */
-#define SD__LIN_PAIR_BYTES (sizeof(double) + sizeof(sd_expr *) + sizeof(linent) + sizeof(int))
 
 typedef struct outv {
     const char *arr; /* output array; NULL: the return value */
