@@ -75,33 +75,18 @@ void sd__ir_free(ir *r)
 
 void sd__ir_reset(ir *r)
 {
+    /* a table nothing was put into since it was last cleared is clear
+     * (the hash table holds only interned nodes, the memo has no delete,
+     * the chains' heads and counts change only with an entry) */
+    if (r->ht && r->n) memset(r->ht, 0, r->hcap * sizeof *r->ht);
+    if (r->memo.count) sd__memo_clear(&r->memo);
+    if (r->lhead && r->lentn) memset(r->lhead, 0xff, r->lheadcap * sizeof *r->lhead);
+    if (r->lcnt && r->lentn) memset(r->lcnt, 0, r->lcntcap * sizeof *r->lcnt);
     r->n = 0;
     r->depth = 0;
     r->collect = NULL;
-    if (r->ht) memset(r->ht, 0, r->hcap * sizeof *r->ht);
-    sd__memo_clear(&r->memo);
     r->mvn = 0;
     r->lrn = r->lpn = r->lentn = 0;
-    if (r->lhead) memset(r->lhead, 0xff, r->lheadcap * sizeof *r->lhead);
-    if (r->lcnt) memset(r->lcnt, 0, r->lcntcap * sizeof *r->lcnt);
-}
-
-/* One multiplication of the fields folded into a word, its high bits
- * folded down to the index bits: the table only finds nodes (ids follow
- * creation), so any good mix gives the same programs. */
-static inline size_t irn_hash(const irn *k)
-{
-    uint64_t h = ((uint64_t)(uint32_t)k->a << 32 | (uint32_t)k->b) ^
-                 ((uint64_t)(uint32_t)k->vi << 32 | (uint32_t)(k->op | k->fn << 4 | (k->vc + 1) << 12)) ^
-                 (uint64_t)(uintptr_t)k->num << 7;
-    h *= 0x9e3779b97f4a7c15ULL;
-    return (size_t)(h ^ (h >> 32));
-}
-
-static inline int irn_eq(const irn *x, const irn *y)
-{
-    return x->op == y->op && x->fn == y->fn && x->a == y->a && x->b == y->b && x->vc == y->vc &&
-           x->vi == y->vi && x->num == y->num;
 }
 
 /* Room for want nodes in r->nd and its hash table, by doubling (the
@@ -132,7 +117,7 @@ int sd__ir_reserve(ir *r, size_t want)
         if (!ht) return sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
         memset(ht, 0, ncap * sizeof *ht);
         for (j = 0; j < r->n; j++) {
-            for (i = irn_hash(&r->nd[j]) & (ncap - 1); ht[i]; i = (i + 1) & (ncap - 1)) {
+            for (i = sd__irn_hash(&r->nd[j]) & (ncap - 1); ht[i]; i = (i + 1) & (ncap - 1)) {
             }
             ht[i] = (int)j + 1;
         }
@@ -141,19 +126,6 @@ int sd__ir_reserve(ir *r, size_t want)
         r->hcap = ncap;
     }
     return 0;
-}
-
-int sd__ir_intern(ir *r, const irn *k)
-{
-    size_t i;
-    if (r->failed) return -1;
-    if ((r->n + 1 > r->cap || (r->n + 1) * 2 > r->hcap) && sd__ir_reserve(r, r->n + 1)) return -1;
-    for (i = irn_hash(k) & (r->hcap - 1); r->ht[i]; i = (i + 1) & (r->hcap - 1)) {
-        if (irn_eq(&r->nd[r->ht[i] - 1], k)) return r->ht[i] - 1;
-    }
-    r->nd[r->n] = *k;
-    r->ht[i] = (int)r->n + 1;
-    return (int)r->n++;
 }
 
 int sd__ir_num(ir *r, sd_expr *num)
@@ -286,6 +258,13 @@ sv sd__sv_number(ir *r, sd_expr *e)
     return sd__sv_make(sd__ir_num(r, e), 0);
 }
 
+
+size_t sd__ir_cap_pow2(size_t want, size_t elsz)
+{
+    size_t bytes = 1024;
+    while (bytes < want * elsz) bytes *= 2;
+    return bytes / elsz;
+}
 
 /* *p grows from *cap to ncap elements; *cap follows what is allocated */
 int sd__ir_grow(ir *r, void **p, size_t *cap, size_t elsz, size_t ncap)

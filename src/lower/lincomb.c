@@ -63,21 +63,22 @@ static void lin_record(ir *r, const int *T, sd_expr *const *C, const double *D, 
     linrec *L;
     if (n < 2 || val.v < 0 || r->failed || r->lpn + n > LIN_POOL_MAX) return;
     if (r->lrn == r->lrcap) {
-        size_t nc = r->lrcap ? r->lrcap * 2 : 16;
+        size_t nc = r->lrcap ? r->lrcap * 2 : sd__ir_cap_pow2(16, sizeof *r->lr);
         if (sd__ir_grow(r, (void **)&r->lr, &r->lrcap, sizeof *r->lr, nc)) return;
     }
-    if (r->lpn + n > r->lpcap || r->lpn + n > r->lccap || r->lpn + n > r->ldcap) {
-        size_t nc = r->lpcap ? r->lpcap * 2 : 64;
+    /* a pair has one chain entry (lentn == lpn), and the programs of a
+     * count hold about as many pairs as nodes: all four from the node
+     * table's size, grown together (each by realloc, in place where malloc
+     * can: one block for the four, moved on each growth, raised the 32-joint
+     * humanoid's peak by 5 MB) */
+    if (r->lpn + n > r->lpcap || r->lpn + n > r->lccap || r->lpn + n > r->ldcap || r->lentn + n > r->lentcap) {
+        size_t nc = r->lpcap ? r->lpcap * 2 : r->cap > 64 ? r->cap : 64;
         while (nc < r->lpn + n) nc *= 2;
         if (sd__ir_grow(r, (void **)&r->lt, &r->lpcap, sizeof *r->lt, nc) ||
             sd__ir_grow(r, (void **)&r->lc, &r->lccap, sizeof *r->lc, nc) ||
-            sd__ir_grow(r, (void **)&r->ld, &r->ldcap, sizeof *r->ld, nc))
+            sd__ir_grow(r, (void **)&r->ld, &r->ldcap, sizeof *r->ld, nc) ||
+            sd__ir_grow(r, (void **)&r->lent, &r->lentcap, sizeof *r->lent, nc))
             return;
-    }
-    if (r->lentn + n > r->lentcap) {
-        size_t nc = r->lentcap ? r->lentcap * 2 : 16;
-        while (nc < r->lentn + n) nc *= 2;
-        if (sd__ir_grow(r, (void **)&r->lent, &r->lentcap, sizeof *r->lent, nc)) return;
     }
     if (r->lheadcap < r->cap) {
         old = r->lheadcap;
@@ -115,6 +116,14 @@ static inline int num_is(const ir *r, sd_expr *e, int64_t v)
     return u ? e == u : sd_expr_is_rational(e, v, 1);
 }
 
+/* the number 1 or -1: the IR's own, built once (sd_expr_int where the
+ * context could not) */
+static sd_expr *unit_num(ir *r, int64_t v)
+{
+    sd_expr *u = v == 1 ? r->one : r->mone;
+    return u ? u : sd_expr_int(r->ctx, v);
+}
+
 static int is_real(sd_expr *e) { return sd_expr_kind(e) == SD_REAL; }
 
 /* Reals (the constants folded at lowering, lower.c) are rounded values: a
@@ -126,11 +135,11 @@ static int real_close(double a, double b) { return fabs(a - b) <= 4 * DBL_EPSILO
 /* k with cp = k * cs exactly (to rounding where a real is involved), or NULL */
 static sd_expr *coef_ratio(ir *r, sd_expr *cp, sd_expr *cs)
 {
-    if (cp == cs) return sd_expr_int(r->ctx, 1);
+    if (cp == cs) return unit_num(r, 1);
     if (num_is(r, cs, 1)) return cp;
     if (num_is(r, cs, -1)) return sd_expr_neg(r->ctx, cp);
     if (sd_expr_kind(cp) == SD_NUM && sd_expr_kind(cs) == SD_NUM) return sd_expr_div(r->ctx, cp, cs);
-    if (sd_expr_neg(r->ctx, cs) == cp) return sd_expr_int(r->ctx, -1);
+    if (sd_expr_neg(r->ctx, cs) == cp) return unit_num(r, -1);
     if (is_real(cp) || is_real(cs)) {
         double k = sd_expr_number_to_double(cp) / sd_expr_number_to_double(cs);
         if (k == k && fabs(k) <= DBL_MAX && k != 0) return sd_expr_real(r->ctx, k);
@@ -184,7 +193,7 @@ static sd_expr *lin_subset(ir *r, int rec, const int *T, sd_expr *const *C, cons
             if (i == n || T[i] != ST[j]) return NULL;
             own[i++] = piece;
         }
-        return sd_expr_int(r->ctx, 1);
+        return unit_num(r, 1);
     }
     {
         double kd = NAN;
@@ -300,15 +309,19 @@ static void lin_record_owned(ir *r, const int *T, sd_expr *const *C, const int *
                              const int *rank, int m, sd_expr *div, sv val, int *tt, sd_expr **cc)
 {
     size_t i, k = 0;
-    sd_expr *one = div ? sd_expr_int(r->ctx, 1) : NULL;
+    sd_expr *one = div ? unit_num(r, 1) : NULL, *mdiv = NULL;
     for (i = 0; i < n; i++) {
         if (rank[own[i]] > m) continue;
         tt[k] = T[i];
         cc[k] = C[i];
         if (div) {
+            /* the group's single terms are +-div: -div / div is -1 whichever
+             * test below would have said so, without a division each */
+            if (C[i] != div && !mdiv) mdiv = sd_expr_neg(r->ctx, div);
             if (C[i] == div) cc[k] = one;
+            else if (C[i] == mdiv) cc[k] = unit_num(r, -1);
             else if (sd_expr_kind(C[i]) == SD_NUM && sd_expr_kind(div) == SD_NUM) cc[k] = sd_expr_div(r->ctx, C[i], div);
-            else if (sd_expr_neg(r->ctx, C[i]) == div) cc[k] = sd_expr_int(r->ctx, -1);
+            else if (sd_expr_neg(r->ctx, C[i]) == div) cc[k] = unit_num(r, -1);
             else return;
         }
         k++;
@@ -387,6 +400,9 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
         pc[npc].val = sd__sv_make(r->lr[rec].v, r->lr[rec].neg);
         pc[npc].k = k;
         pc[npc].group = -1;
+        /* the record's first term is T[at], which lin_subset has just
+         * marked: the piece's first pair */
+        pc[npc].first = (int)at;
         nfree -= r->lr[rec].len;
         npc++;
     }
@@ -397,11 +413,9 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
         pc[npc].val = sd__sv_make(T[i], 0);
         pc[npc].k = C[i];
         pc[npc].group = -1;
+        pc[npc].first = (int)i;
         npc++;
     }
-    for (p = 0; p < (int)npc; p++) pc[p].first = -1;
-    for (i = 0; i < n; i++)
-        if (pc[own[i]].first < 0) pc[own[i]].first = (int)i;
     /* pieces sharing |k| != 1: |k| * (x + y - z); a piece's k changes only
      * once the loop is past it, so each |k| is taken once */
     for (p = 0; p < (int)npc; p++) ak[p] = num_abs(r, pc[p].k);
@@ -428,7 +442,7 @@ sv sd__lin_emit(ir *r, const int *T, sd_expr *const *C, size_t n)
         }
         lin_record_owned(r, T, C, own, n, rank, 0, ak[p], in, tt, cc);
         pc[p].val = sv_scaled(r, in, ak[p]);
-        pc[p].k = sd_expr_int(r->ctx, 1);
+        pc[p].k = unit_num(r, 1);
         lin_record_owned(r, T, C, own, n, rank, 0, NULL, pc[p].val, tt, cc);
     }
     /* the chain, in the order of first pairs; prefixes recorded */

@@ -243,9 +243,9 @@ static sv lower_mul_vars(ir *r, sd_expr *e, cnum *k, sv *den_out)
         int64_t xn = 0, xd = 0;
         sv f, known = sd__sv_make(-1, 0);
         int inv = 0, memo;
-        /* a compound lowered before has symbols (sd__lower memoises no
-         * constant): its value, without asking is_const first */
-        if (bk > SD_SYM && sd__memo_get_int(&r->memo, base, &memo))
+        /* a symbol or compound lowered before has symbols (sd__lower
+         * memoises no constant): its value, without asking is_const first */
+        if (bk >= SD_SYM && sd__memo_get_int(&r->memo, base, &memo))
             known = sd__sv_make(memo >> 1, memo & 1);
         if (known.v < 0 && is_const_k(r, base, bk)) {
             kv *= pow_ld(const_ld(base), x);
@@ -253,12 +253,14 @@ static sv lower_mul_vars(ir *r, sd_expr *e, cnum *k, sv *den_out)
             continue;
         }
         if (sd_expr_kind(x) == SD_NUM) sd_expr_num_value(x, &xn, &xd);
-        /* the memo has missed a compound base already */
-        if (known.v < 0) known = bk > SD_SYM ? lower_new(r, base, 1) : lower_sym(r, base);
+        /* the memo has missed the base already */
+        if (known.v < 0) known = lower_new(r, base, 1);
         if (xd == 1 && xn != 0 && xn >= -64 && xn <= 64) {
             sv b = known;
             int64_t kk = xn < 0 ? -xn : xn;
-            f = sd__sv_make(kk == 1 ? b.v : sd__ir_powi(r, b.v, kk), b.neg && (kk & 1));
+            /* a square (most powers) inline: what sd__ir_powi builds for it */
+            f = sd__sv_make(kk == 1 ? b.v : kk == 2 ? sd__ir_bin(r, OP_MUL, b.v, b.v) : sd__ir_powi(r, b.v, kk),
+                            b.neg && (kk & 1));
             inv = xn < 0;
         } else if (xd == 2 && xn >= -129 && xn <= 129) {
             int64_t kk = xn < 0 ? -xn : xn;
@@ -277,8 +279,9 @@ static sv lower_mul_vars(ir *r, sd_expr *e, cnum *k, sv *den_out)
     }
     *k = folded ? cnum_value(const_ld(sd_expr_coef(e)) * kv) : cnum_exact(sd_expr_coef(e));
     *den_out = den;
-    if (np >= MULVARS_MIN && !r->failed && (r->mvn < r->mvcap ||
-                       !sd__ir_grow(r, (void **)&r->mv, &r->mvcap, sizeof *r->mv, r->mvcap ? 2 * r->mvcap : 16))) {
+    if (np >= MULVARS_MIN && !r->failed &&
+        (r->mvn < r->mvcap || !sd__ir_grow(r, (void **)&r->mv, &r->mvcap, sizeof *r->mv,
+                                           r->mvcap ? 2 * r->mvcap : sd__ir_cap_pow2(16, sizeof *r->mv)))) {
         mulvars *m = &r->mv[r->mvn];
         m->num = num;
         m->den = den;
@@ -562,6 +565,25 @@ typedef struct sumref {
     size_t size, order;
 } sumref;
 
+/* up to this many sums sorted by insertion */
+#define PRELOWER_SORT_SMALL 16
+/* the entries of prelower's stack and list of sums on the C stack */
+#define PRELOWER_SMALL 64
+
+/* *p, of *cap elements of elsz bytes, doubled; while it is still the
+ * caller's buffer on the C stack (local) it moves to the heap */
+static int grow_from(ir *r, void **p, size_t *cap, size_t elsz, void *local)
+{
+    void *q;
+    if (*p != local) return sd__ir_grow(r, p, cap, elsz, *cap * 2);
+    q = sd_ctx_alloc(r->ctx, *cap * 2 * elsz);
+    if (!q) return sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
+    memcpy(q, local, *cap * elsz);
+    *p = q;
+    *cap *= 2;
+    return 0;
+}
+
 static int sumref_cmp(const void *a, const void *b)
 {
     const sumref *x = a, *y = b;
@@ -574,21 +596,24 @@ static int sumref_cmp(const void *a, const void *b)
  * already computed and reuses them. */
 int sd__prelower(ir *r, const rootlist *rs)
 {
-    sd_expr **stack = NULL;
+    /* the walk's stack and the sums met start on the C stack: a count's
+     * roots need a few dozen entries, and two allocations per count cost
+     * more than the walk of its small sets of roots */
+    sd_expr *stack_small[PRELOWER_SMALL], **stack = stack_small;
+    sumref sums_small[PRELOWER_SMALL], *sums = sums_small;
     sd_memo seen;
-    sumref *sums = NULL;
-    size_t sp = 0, scap = 0, ns = 0, ncap = 0, i;
+    size_t sp = 0, scap = PRELOWER_SMALL, ns = 0, ncap = PRELOWER_SMALL, i;
     int flat = 1;
     memset(&seen, 0, sizeof seen);
     for (i = 0; i < rs->n && !r->failed; i++) {
-        int dummy;
-        if (!rs->e[i] || sd__memo_get_int(&seen, rs->e[i], &dummy)) continue;
+        size_t had = seen.count;
+        if (!rs->e[i]) continue;
+        /* one probe for "met before?" and "now met": a key already there
+         * leaves the count as it was */
         if (sd__memo_put_int(r->ctx, &seen, rs->e[i], 0)) break;
+        if (seen.count == had) continue;
         /* explicit stack: no recursion on user-controlled depth */
-        if (sp == scap) {
-            size_t nc = scap ? scap * 2 : 64;
-            if (sd__ir_grow(r, (void **)&stack, &scap, sizeof *stack, nc)) break;
-        }
+        if (sp == scap && grow_from(r, (void **)&stack, &scap, sizeof *stack, stack_small)) break;
         stack[sp++] = rs->e[i];
         while (sp && !r->failed) {
             sd_expr *e = stack[--sp], *kids[2];
@@ -596,10 +621,7 @@ int sd__prelower(ir *r, const rootlist *rs)
             sd_kind kd = sd_expr_kind(e);
             if (kd == SD_ADD || kd == SD_MUL) np = sd_expr_npairs(e);
             if (kd == SD_ADD) {
-                if (ns == ncap) {
-                    size_t nc = ncap ? ncap * 2 : 16;
-                    if (sd__ir_grow(r, (void **)&sums, &ncap, sizeof *sums, nc)) break;
-                }
+                if (ns == ncap && grow_from(r, (void **)&sums, &ncap, sizeof *sums, sums_small)) break;
                 sums[ns].e = e;
                 sums[ns].size = np;
                 sums[ns].order = ns;
@@ -614,13 +636,15 @@ int sd__prelower(ir *r, const rootlist *rs)
                 sd_expr *k = j < np ? sd_expr_pair_expr(e, np - 1 - j) : kids[j - np];
                 sd_kind kk = sd_expr_kind(k);
                 /* a leaf holds no sum: not worth a slot of seen */
-                if (!k || kk <= SD_SYM || sd__memo_get_int(&seen, k, &dummy)) continue;
-                if (kk == SD_ADD) flat = 0;
+                if (!k || kk <= SD_SYM) continue;
+                had = seen.count;
                 if (sd__memo_put_int(r->ctx, &seen, k, 0)) {
                     sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
                     break;
                 }
-                if (sp == scap && sd__ir_grow(r, (void **)&stack, &scap, sizeof *stack, scap * 2)) break;
+                if (seen.count == had) continue;
+                if (kk == SD_ADD) flat = 0;
+                if (sp == scap && grow_from(r, (void **)&stack, &scap, sizeof *stack, stack_small)) break;
                 stack[sp++] = k;
             }
         }
@@ -633,15 +657,28 @@ int sd__prelower(ir *r, const rootlist *rs)
     if (!r->failed && (sd__memo_reserve(r->ctx, &r->memo, r->memo.count + seen.count / 2) ||
                        sd__ir_reserve(r, r->n + seen.count)))
         sd__ir_fail(r, SD_ENOMEM, "out of memory", NULL);
-    if (sums && !r->failed) {
-        qsort(sums, ns, sizeof *sums, sumref_cmp);
+    if (ns && !r->failed) {
+        /* a count's sets of roots hold a few sums (4 to 10 on the planar
+         * chains), where qsort cost about 580 instructions a call: those
+         * by insertion, the same order since (size, order) is a total
+         * order */
+        if (ns <= PRELOWER_SORT_SMALL) {
+            size_t a, b;
+            for (a = 1; a < ns; a++) {
+                sumref x = sums[a];
+                for (b = a; b > 0 && sumref_cmp(&x, &sums[b - 1]) < 0; b--) sums[b] = sums[b - 1];
+                sums[b] = x;
+            }
+        } else {
+            qsort(sums, ns, sizeof *sums, sumref_cmp);
+        }
         for (i = 0; i < ns && !r->failed; i++) {
             if (sums[i].order != i) flat = 0;
             sd__lower(r, sums[i].e);
         }
     }
-    sd_ctx_dealloc(r->ctx, stack, scap * sizeof *stack);
-    sd_ctx_dealloc(r->ctx, sums, ncap * sizeof *sums);
+    if (stack != stack_small) sd_ctx_dealloc(r->ctx, stack, scap * sizeof *stack);
+    if (sums != sums_small) sd_ctx_dealloc(r->ctx, sums, ncap * sizeof *sums);
     sd__memo_free(r->ctx, &seen);
     return flat && !r->failed;
 }
