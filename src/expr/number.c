@@ -43,17 +43,7 @@ static sd_expr *mk_rat128(sd_ctx *ctx, i128 n, i128 d)
  * of a rational result). */
 static sd_expr *mk_rat64(sd_ctx *ctx, int64_t n, int64_t d)
 {
-    int64_t g;
-    if (d < 0) {
-        n = -n;
-        d = -d;
-    }
-    g = sd__gcd64(n, d);
-    if (g > 1) {
-        n /= g;
-        d /= g;
-    }
-    if (n == 0) d = 1;
+    sd__rat64_reduce(&n, &d);
     return sd__mk_num(ctx, n, d);
 }
 

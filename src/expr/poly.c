@@ -200,6 +200,40 @@ long sd__poly_find(const poly *p, const fac *f, size_t n, uint32_t h, size_t *sl
     return -1;
 }
 
+/* The term c f[0..n) as p's last (p holds no such monomial); 0 on out of
+ * memory. */
+static inline int poly_push(st *s, poly *p, cf c, const fac *f, size_t n, uint32_t h)
+{
+    term *t;
+    if (!poly_grow(s, (void **)&p->t, &p->ct, p->nt, p->nt + 1, sizeof(term))) return 0;
+    /* At least one slot even for a constant term: a poly with terms then
+     * always has f != NULL, so p->f + t->off is never arithmetic on NULL
+     * (UB, reported by clang -fsanitize=pointer-overflow). */
+    if (!poly_grow(s, (void **)&p->f, &p->cfac, p->nf, p->nf + n ? p->nf + n : 1, sizeof(fac)))
+        return 0;
+    if (n) memcpy(p->f + p->nf, f, n * sizeof(fac));
+    t = &p->t[p->nt];
+    t->c = c;
+    t->off = p->nf;
+    t->len = (uint32_t)n;
+    t->h = h;
+    p->nf += n;
+    p->nt++;
+    p->nlive++;
+    return 1;
+}
+
+/* 0 (the normal form abandoned) once p has more live terms than the bound */
+static inline int within_bound(st *s, const poly *p)
+{
+    if (s->max_terms && p->nlive > s->max_terms) {
+        s->abandoned = 1;
+        s->swelled = 1;
+        return 0;
+    }
+    return 1;
+}
+
 static int poly_insert_h(st *s, poly *p, cf c, const fac *f, size_t n, uint32_t h)
 {
     size_t j = 0;
@@ -227,31 +261,11 @@ static int poly_insert_h(st *s, poly *p, cf c, const fac *f, size_t n, uint32_t 
         } else if (wasz) {
             p->nlive++;
         }
-        goto check;
+        return within_bound(s, p);
     }
-    if (!poly_grow(s, (void **)&p->t, &p->ct, p->nt, p->nt + 1, sizeof(term))) return 0;
-    /* At least one slot even for a constant term: a poly with terms then
-     * always has f != NULL, so p->f + t->off is never arithmetic on NULL
-     * (UB, reported by clang -fsanitize=pointer-overflow). */
-    if (!poly_grow(s, (void **)&p->f, &p->cfac, p->nf, p->nf + n ? p->nf + n : 1, sizeof(fac)))
-        return 0;
-    if (n) memcpy(p->f + p->nf, f, n * sizeof(fac));
-    t = &p->t[p->nt];
-    t->c = c;
-    t->off = p->nf;
-    t->len = (uint32_t)n;
-    t->h = h;
-    p->nf += n;
-    p->nt++;
+    if (!poly_push(s, p, c, f, n, h)) return 0;
     if (p->idx) p->idx[j] = (uint32_t)p->nt;
-    p->nlive++;
-check:
-    if (s->max_terms && p->nlive > s->max_terms) {
-        s->abandoned = 1;
-        s->swelled = 1;
-        return 0;
-    }
-    return 1;
+    return within_bound(s, p);
 }
 
 int sd__poly_insert(st *s, poly *p, cf c, const fac *f, size_t n)
@@ -510,26 +524,9 @@ int sd__poly_addto(st *s, poly *dst, const poly *src, cf k)
  * index: the same term, checks and charges without the search. */
 static int poly_append_h(st *s, poly *p, cf c, const fac *f, size_t n, uint32_t h)
 {
-    term *t;
     if (cf_is_zero(c)) return 1;
     if (!st_ok(s) || !st_work(s)) return 0;
-    if (!poly_grow(s, (void **)&p->t, &p->ct, p->nt, p->nt + 1, sizeof(term))) return 0;
-    if (!poly_grow(s, (void **)&p->f, &p->cfac, p->nf, p->nf + n ? p->nf + n : 1, sizeof(fac))) return 0;
-    if (n) memcpy(p->f + p->nf, f, n * sizeof(fac));
-    t = &p->t[p->nt];
-    t->c = c;
-    t->off = p->nf;
-    t->len = (uint32_t)n;
-    t->h = h;
-    p->nf += n;
-    p->nt++;
-    p->nlive++;
-    if (s->max_terms && p->nlive > s->max_terms) {
-        s->abandoned = 1;
-        s->swelled = 1;
-        return 0;
-    }
-    return 1;
+    return poly_push(s, p, c, f, n, h) && within_bound(s, p);
 }
 
 /* 1 if sd__add_term would rewrite the monomial f[0..n) (a sine to a power

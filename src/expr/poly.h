@@ -85,22 +85,11 @@ static inline int cf_is_one(cf a)
 
 static inline cf cf_make(int64_t n, int64_t d)
 {
-    int64_t g;
-    if (d < 0) {
-        n = -n;
-        d = -d;
-    }
-    g = sd__gcd64(n, d);
-    if (g > 1) {
-        n /= g;
-        d /= g;
-    }
-    if (n == 0) d = 1;
-    {
-        cf c = cf_int(n);
-        c.d = d;
-        return c;
-    }
+    cf c;
+    sd__rat64_reduce(&n, &d);
+    c = cf_int(n);
+    c.d = d;
+    return c;
 }
 
 /* Integer coefficients (most of them) skip the gcds, which are 1 for them:

@@ -65,6 +65,23 @@ static inline int64_t sd__gcd64(int64_t a, int64_t b)
     return (int64_t)sd__gcd_u64(sd__uabs64(a), sd__uabs64(b));
 }
 
+/* n/d in lowest terms with d > 0 (0 as 0/1), in place: d != 0 and
+ * neither INT64_MIN, so that the negations and the quotients fit. */
+static inline void sd__rat64_reduce(int64_t *n, int64_t *d)
+{
+    int64_t g;
+    if (*d < 0) {
+        *n = -*n;
+        *d = -*d;
+    }
+    g = sd__gcd64(*n, *d);
+    if (g > 1) {
+        *n /= g;
+        *d /= g;
+    }
+    if (*n == 0) *d = 1;
+}
+
 /* *r = a * b, or 1 if that overflows int64 (*r is then unspecified). */
 static inline int sd__mul64_ovf(int64_t a, int64_t b, int64_t *r)
 {
