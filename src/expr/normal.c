@@ -492,8 +492,7 @@ static int atoms_mul_poly(st *s, sd_expr *e, poly **out)
         }
     }
     if (!st_ok(s)) return 1;
-    c = e->u.v.coef->kind == SD_REAL ? cf_realv(e->u.v.coef->u.r)
-                                     : cf_make(e->u.v.coef->u.q.num, e->u.v.coef->u.q.den);
+    c = cf_of_number(e->u.v.coef);
     p = sd__poly_new(s);
     if (!p || !sd__add_term(s, p, c, acc[cur], len)) return 1;
     sd__poly_finish(s, p);
@@ -544,9 +543,7 @@ static poly *to_poly_raw(st *s, sd_expr *e)
     case SD_MUL: {
         poly *p;
         if (atoms_mul_poly(s, e, &p)) return p;
-        p = sd__poly_const(s, e->u.v.coef->kind == SD_REAL
-                                    ? cf_realv(e->u.v.coef->u.r)
-                                    : cf_make(e->u.v.coef->u.q.num, e->u.v.coef->u.q.den));
+        p = sd__poly_const(s, cf_of_number(e->u.v.coef));
         for (i = 0; i < e->n && p; i++) {
             sd_expr *x = e->u.v.c[i], *b = e->u.v.a[i];
             poly *f;
@@ -592,17 +589,13 @@ static poly *to_poly_raw(st *s, sd_expr *e)
     case SD_ADD: {
         poly *p = sd__poly_new(s);
         if (!p) return NULL;
-        if (!sd__add_term(s, p, e->u.v.coef->kind == SD_REAL ? cf_realv(e->u.v.coef->u.r)
-                                                          : cf_make(e->u.v.coef->u.q.num,
-                                                                    e->u.v.coef->u.q.den),
-                      NULL, 0))
+        if (!sd__add_term(s, p, cf_of_number(e->u.v.coef), NULL, 0))
             return NULL;
         for (i = 0; i < e->n; i++) {
             poly *t = sd__to_poly(s, e->u.v.a[i]);
             sd_expr *k = e->u.v.c[i];
             if (!t) return NULL;
-            if (!sd__poly_addto(s, p, t, k->kind == SD_REAL ? cf_realv(k->u.r)
-                                                          : cf_make(k->u.q.num, k->u.q.den)))
+            if (!sd__poly_addto(s, p, t, cf_of_number(k)))
                 return NULL;
         }
         sd__poly_finish(s, p);

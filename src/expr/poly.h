@@ -120,6 +120,13 @@ static inline cf cf_mul(cf a, cf b)
     return cf_make(n, d);
 }
 
+/* The coefficient of a number node (NUM or REAL: the pairs' numbers and a
+ * sum's or product's coefficient). */
+static inline cf cf_of_number(const sd_expr *k)
+{
+    return k->kind == SD_REAL ? cf_realv(k->u.r) : cf_make(k->u.q.num, k->u.q.den);
+}
+
 static inline cf cf_neg(cf a)
 {
     if (a.real) return cf_realv(-a.r);

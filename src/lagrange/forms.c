@@ -313,7 +313,7 @@ static void tri_put(size_t n, sd_expr *const *tri, sd_expr **M)
  * 7, 69 against 57 operations; the planar chains: 22 against 10, 71 against
  * 62; gen_robot's chains and trees of 2 and 3 joints, seeds 1-8, revolute
  * and prismatic: 24 against 8 to 513 against 472, mostly twice or more),
- * while building it was 10% of chain2-rl's whole code generation.  From 4
+ * while building it was 10% of chain2-rl's derive + codegen instructions.  From 4
  * joints on it is tried (chain4-rl: a tie, pendulum5: 186 against 248). */
 #define REC_CORIOLIS_MIN_JOINTS 4
 static int rec_coriolis(size_t n) { return n >= REC_CORIOLIS_MIN_JOINTS; }

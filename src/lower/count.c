@@ -243,8 +243,8 @@ void sd__coords_free(sd_ctx *ctx, sd__coords *c) { sd__memo_free(ctx, &c->map); 
  * are distinct inputs in both maps), so that the generator builds only
  * that order.  Expressions are immutable and live as long as the context,
  * so equal pointers are equal expressions.  A record is a few hundred
- * bytes of the context's arena; chain2-rl's header was built 4 times of
- * its 16 for nothing without them. */
+ * bytes of the context's arena; without them 4 of the 16 lowerings of
+ * chain2-rl's header were built only to lose. */
 typedef struct order_rec {
     struct order_rec *next; /* another list of the same hash */
     size_t n, nq;
@@ -264,11 +264,11 @@ static const void *order_key(size_t nq, sd_expr *const *q, size_t n, sd_expr *co
     return (const void *)(uintptr_t)(h | 1);
 }
 
-static order_rec *order_find(sd_ctx *ctx, const void *key, size_t nq, sd_expr *const *q, size_t n,
-                             sd_expr *const *roots)
+/* The record of these lists among those of one hash (head), or NULL */
+static order_rec *order_find(order_rec *head, size_t nq, sd_expr *const *q, size_t n, sd_expr *const *roots)
 {
-    order_rec *r = sd__memo_get(sd__ctx_order_memo(ctx), key, &order_tag);
-    for (; r; r = r->next)
+    order_rec *r;
+    for (r = head; r; r = r->next)
         if (r->n == n && r->nq == nq && (n == 0 || memcmp(r->e, roots, n * sizeof *roots) == 0) &&
             (nq == 0 || memcmp(r->e + n, q, nq * sizeof *q) == 0))
             return r;
@@ -279,26 +279,28 @@ int sd__count_order(sd_ctx *ctx, size_t nq, sd_expr *const *q, size_t n, sd_expr
 {
     order_rec *r;
     if (!ctx || (n && !roots) || (nq && !q)) return -1;
-    r = order_find(ctx, order_key(nq, q, n, roots), nq, q, n, roots);
+    r = order_find(sd__memo_get(sd__ctx_order_memo(ctx), order_key(nq, q, n, roots), &order_tag), nq, q, n,
+                   roots);
     return r ? r->prelower : -1;
 }
 
-/* Out of memory is the context's error, as anywhere. */
+/* Out of memory (the arena, the map's growth) is the context's error, as
+ * anywhere; the record is then lost, which changes no result. */
 static void order_record(sd_ctx *ctx, size_t nq, sd_expr *const *q, size_t n, sd_expr *const *roots,
                          int prelower)
 {
     const void *key = order_key(nq, q, n, roots);
     sd_memo *memo = sd__ctx_order_memo(ctx);
-    order_rec *r;
-    if (order_find(ctx, key, nq, q, n, roots)) return;
+    order_rec *head = sd__memo_get(memo, key, &order_tag), *r;
+    if (order_find(head, nq, q, n, roots)) return;
     r = sd__arena_alloc(ctx, sizeof *r + (n + nq) * sizeof *r->e);
     if (!r) return;
     r->e = (sd_expr **)(r + 1);
     if (n) memcpy(r->e, roots, n * sizeof *roots);
     if (nq) memcpy(r->e + n, q, nq * sizeof *q);
     r->n = n, r->nq = nq, r->prelower = prelower;
-    r->next = sd__memo_get(memo, key, &order_tag);
-    if (sd__memo_put(ctx, memo, key, &order_tag, r)) return;
+    r->next = head;
+    (void)sd__memo_put(ctx, memo, key, &order_tag, r);
 }
 
 /* Both orders of lowering sd_codegen_c tries, the cheaper (by op_cost, the
